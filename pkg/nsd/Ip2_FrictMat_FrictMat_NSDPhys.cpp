@@ -1,0 +1,107 @@
+#include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
+#include "NSDKernels.hpp"
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+#include <pkg/dem/ScGeom.hpp>
+#include <sstream>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
+
+namespace yade {
+
+static_assert(std::is_same<Real, double>::value, "the NSD kernels are written for Real == double (YADE_REAL_BIT=64)");
+
+YADE_PLUGIN((NSDPhys)(Ip2_FrictMat_FrictMat_NSDPhys));
+CREATE_LOGGER(Ip2_FrictMat_FrictMat_NSDPhys);
+
+namespace {
+	void requireRestitution(Real e, const std::string& where)
+	{
+		if (!(e > 0 && e <= 1)) {
+			std::ostringstream o;
+			o << "Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " << e << where;
+			throw std::invalid_argument(o.str());
+		}
+	}
+}
+
+void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
+{
+	if (!(xi >= 0 && xi <= 1)) throw std::invalid_argument("Ip2_FrictMat_FrictMat_NSDPhys.xi must be in [0, 1], got " + std::to_string(xi));
+	if (!(vRef > 0 && std::isfinite(vRef)))
+		throw std::invalid_argument("Ip2_FrictMat_FrictMat_NSDPhys.vRef must be a finite speed > 0, got " + std::to_string(vRef));
+	if (en) {
+		if (en->algo == "val") requireRestitution(en->val, "");
+		for (const Vector3r& m : en->matches) requireRestitution(m[2], " (in en.matches)");
+	}
+}
+
+Real Ip2_FrictMat_FrictMat_NSDPhys::dimensionlessDamping(Real e, Real xi_) const
+{
+	std::lock_guard<std::mutex> lock(calibration->mutex);
+	const auto                  key = std::make_pair(e, xi_);
+	auto                        it  = calibration->pi.find(key);
+	if (it == calibration->pi.end()) it = calibration->pi.emplace(key, nsd::dampingForRestitution(e, xi_)).first;
+	return it->second;
+}
+
+void Ip2_FrictMat_FrictMat_NSDPhys::reportInputError(const std::string& what, const shared_ptr<Interaction>& I)
+{
+	const std::string msg = what + " (interaction " + std::to_string(I->getId1()) + "-" + std::to_string(I->getId2()) + ")";
+#ifdef YADE_OPENMP
+	// No exception may leave an OpenMP region: keep the message, make the contact inert, stop the run.
+	if (omp_in_parallel()) {
+		std::lock_guard<std::mutex> lock(calibration->mutex);
+		if (inputError.empty()) {
+			inputError = msg;
+			LOG_ERROR(msg << "; the simulation stops after this step.");
+		}
+		scene->stopAtIter = scene->iter + 1;
+		I->phys           = shared_ptr<NSDPhys>(new NSDPhys);
+		return;
+	}
+#endif
+	throw std::invalid_argument(msg);
+}
+
+void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& I)
+{
+	if (I->phys) return;
+	const auto m1  = YADE_CAST<FrictMat*>(b1.get());
+	const auto m2  = YADE_CAST<FrictMat*>(b2.get());
+	const auto geo = YADE_CAST<GenericSpheresContact*>(I->geom.get());
+	for (const FrictMat* m : { m1, m2 }) {
+		const std::string who = " (material " + std::to_string(m->id) + (m->label.empty() ? "" : " '" + m->label + "'") + ")";
+		if (!(m->young > 0 && std::isfinite(m->young)))
+			return reportInputError("FrictMat.young must be > 0, got " + std::to_string(m->young) + who, I);
+		if (!(m->poisson > -1 && m->poisson < 0.5))
+			return reportInputError("FrictMat.poisson must be in (-1, 0.5), got " + std::to_string(m->poisson) + who, I);
+	}
+	if (!(geo->refR1 > 0 && geo->refR2 > 0))
+		return reportInputError("Sphere.radius must be > 0, got contact radii " + std::to_string(geo->refR1) + ", " + std::to_string(geo->refR2), I);
+	const Body* bodies[2] = { Body::byId(I->getId1(), scene).get(), Body::byId(I->getId2(), scene).get() };
+	Real        mass[2];
+	for (int k = 0; k < 2; ++k) {
+		// an immovable partner (wall, fixed body) enters m_r as infinite mass
+		mass[k] = bodies[k]->isDynamic() ? bodies[k]->state->mass : 0;
+		if (bodies[k]->isDynamic() && !(mass[k] > 0))
+			return reportInputError("State.mass of body " + std::to_string(bodies[k]->id) + " must be > 0, got " + std::to_string(mass[k]), I);
+	}
+
+	shared_ptr<NSDPhys> phys(new NSDPhys);
+	const Real          Yr = nsd::effectiveModulus(m1->young, m1->poisson, m2->young, m2->poisson);
+	const Real          Rr = nsd::effectiveRadius(geo->refR1, geo->refR2);
+	phys->kno              = nsd::hertzCoefficient(Yr, Rr);
+	phys->xi               = xi;
+	const Real e           = en ? (*en)(m1->id, m2->id) : 1.;
+	if (!(e > 0 && e <= 1)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " + std::to_string(e), I);
+	const Real mr = nsd::effectiveMass(mass[0], mass[1]);
+	if (e < 1 && mr > 0) phys->etan = nsd::etaOfDimensionless(dimensionlessDamping(e, xi), xi, phys->kno, mr, vRef);
+	const Real phi = frictAngle ? (*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle) : math::min(m1->frictionAngle, m2->frictionAngle);
+	phys->tangensOfFrictionAngle = std::tan(phi);
+	if (phys->isFrictional()) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
+	I->phys = phys;
+}
+
+} // namespace yade

@@ -1,0 +1,65 @@
+#include "Law2_ScGeom_NSDPhys_NSD.hpp"
+#include "NSDKernels.hpp"
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
+
+bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	ScGeom*    geom = static_cast<ScGeom*>(ig.get());
+	NSDPhys*   phys = static_cast<NSDPhys*>(ip.get());
+	const Real d    = geom->penetrationDepth;
+	if (d <= 0) return false;
+
+	const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+	const State*     s1 = Body::byId(id1, scene)->state.get();
+	const State*     s2 = Body::byId(id2, scene)->state.get();
+	// approach rate; spins do not enter the normal component of the relative velocity
+	Vector3r dv = s1->vel - s2->vel;
+	if (scene->isPeriodic) dv -= scene->cell->intrShiftVel(I->cellDist);
+	const Real              ddot  = geom->normal.dot(dv);
+	const Real              sqrtD = std::sqrt(d);
+	const nsd::NormalForce  f     = nsd::normalForce(d, sqrtD, ddot, phys->kno, phys->etan, phys->xi);
+	phys->kn                      = f.kt;
+	phys->cn                      = f.c;
+	phys->normalForce             = f.total * geom->normal;
+	Vector3r force                = -phys->normalForce; // on body 1
+
+	if (scene->trackEnergy) {
+		scene->energy->add(nsd::elasticEnergy(d, phys->kno), "elastPotential", elastPotentialIx, /*reset*/ true);
+		// work of the dashpot force actually applied (after clipping) over this step
+		if (phys->etan != 0) scene->energy->add((f.total - f.elastic) * ddot * scene->dt, "viscDissip", viscDissipIx, false);
+	}
+	if (phys->isFrictional()) {
+		friction(geom, phys, sqrtD, f.total, force);
+		Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+		applyForceAtContactPoint(force, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
+	} else {
+		scene->forces.addForce(id1, force);
+		scene->forces.addForce(id2, -force);
+	}
+	return true;
+}
+
+void Law2_ScGeom_NSDPhys_NSD::friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force)
+{
+	phys->ks     = nsd::tangentialStiffness(phys->kso, sqrtD);
+	Vector3r& Fs = geom->rotate(phys->shearForce);
+	Fs -= phys->ks * geom->shearIncrement();
+	const Real maxFs = Fn * phys->tangensOfFrictionAngle;
+	const Real fs2   = Fs.squaredNorm();
+	if (fs2 > maxFs * maxFs) {
+		const Real fs    = std::sqrt(fs2);
+		const Real ratio = maxFs / fs;
+		// slip: the spring's excess (fs - maxFs)/ks is plastic displacement working against maxFs
+		if (scene->trackEnergy && phys->ks > 0) scene->energy->add((fs - maxFs) * maxFs / phys->ks, "plastDissip", plastDissipIx, false);
+		Fs *= ratio;
+	}
+	if (scene->trackEnergy && phys->ks > 0) scene->energy->add(0.5 * Fs.squaredNorm() / phys->ks, "elastPotential", elastPotentialIx, true);
+	force -= Fs;
+}
+
+} // namespace yade

@@ -1,0 +1,71 @@
+// Physics of the nonlinear spring-dashpot (NSD) normal contact, free of YADE:
+//   F = Kn*d^(3/2) + eta*d^xi*ddot  (d > 0, F clipped at 0: no attraction).
+// The YADE classes (Ip2_FrictMat_FrictMat_NSDPhys, Law2_ScGeom_NSDPhys_NSD) are thin adapters over
+// these functions, so the physics can be tested on its own (python module yade_nsd._kernels).
+// Formulas: shared/physics.md section 1.
+#pragma once
+#include <cmath>
+
+namespace nsd {
+
+// Effective ("relative") quantities of a pair; a non-dynamic partner (wall) is passed as mass <= 0.
+double effectiveModulus(double E1, double nu1, double E2, double nu2);      // Y_r
+double effectiveShearModulus(double E1, double nu1, double E2, double nu2); // G_r of Mindlin (as YADE's Hertz-Mindlin)
+double effectiveRadius(double R1, double R2);                               // R_r
+double effectiveMass(double m1, double m2);                                 // m_r; m <= 0 means immovable
+
+inline double hertzCoefficient(double Yr, double Rr) { return 4. / 3. * Yr * std::sqrt(Rr); } // Kn, eq. 7
+inline double mindlinCoefficient(double Gr, double Rr) { return 8. * Gr * std::sqrt(Rr); }  // ks = kso*sqrt(d)
+
+// d^xi without std::pow for the two common exponents (pow is ~4x slower per contact).
+inline double overlapPower(double d, double sqrtD, double xi)
+{
+	if (xi == 0.25) return std::sqrt(sqrtD);
+	if (xi == 0.5) return sqrtD;
+	if (xi == 0.) return 1.;
+	return std::pow(d, xi);
+}
+
+struct NormalForce {
+	double elastic; // Kn*d^(3/2)
+	double total;   // elastic + damping, clipped at >= 0
+	double kt;      // tangent stiffness dF_elastic/dd = 1.5*Kn*sqrt(d)
+	double c;       // damping coefficient eta*d^xi of the linearised contact
+};
+
+// Normal force for overlap d > 0 (sqrtD = sqrt(d), shared with the shear stiffness) and approach
+// rate ddot (> 0 approaching). The damping term is evaluated only when eta != 0.
+inline NormalForce normalForce(double d, double sqrtD, double ddot, double Kn, double eta, double xi)
+{
+	const double s  = sqrtD;
+	const double fe = Kn * d * s;
+	NormalForce  f { fe, fe, 1.5 * Kn * s, 0. };
+	if (eta != 0.) {
+		f.c     = eta * overlapPower(d, s, xi);
+		f.total = fe + f.c * ddot;
+		if (f.total < 0.) f.total = 0.;
+	}
+	return f;
+}
+inline NormalForce normalForce(double d, double ddot, double Kn, double eta, double xi) { return normalForce(d, std::sqrt(d), ddot, Kn, eta, xi); }
+inline double tangentialStiffness(double kso, double sqrtD) { return kso * sqrtD; } // Mindlin, no slip
+inline double elasticEnergy(double d, double Kn) { return 0.4 * Kn * d * d * std::sqrt(d); } // 2/5*Kn*d^(5/2)
+
+// Restitution of the clipped law in dimensionless form x'' = -x^(3/2) - Pi*x^xi*x', x(0)=0, x'(0)=1,
+// the contact ending when the clipped force vanishes or x returns to 0. Pi is the dimensionless damping
+//   Pi = alpha * (m_r/Kn)^((4xi-1)/10) * v^((4xi-1)/5),   eta = alpha*sqrt(m_r*Kn),
+// so for xi = 1/4, Pi = alpha whatever the impact speed v.
+double restitutionOfDamping(double Pi, double xi);
+// Inverse: the Pi that realises restitution e (0 < e <= 1) for exponent xi in [0, 1].
+double dampingForRestitution(double e, double xi);
+// Dimensional damping coefficient eta from the dimensionless Pi, for a pair (Kn, m_r) at impact speed vRef.
+double etaOfDimensionless(double Pi, double xi, double Kn, double mr, double vRef);
+// Dimensional damping coefficient eta realising restitution e at impact speed vRef (vRef unused for xi = 1/4).
+double etaForRestitution(double e, double xi, double Kn, double mr, double vRef);
+// Dimensionless contact duration of the same ODE (elastic: 3.2145...), for checks of eq. 9.
+double contactDurationOfDamping(double Pi, double xi);
+
+// Elastic Hertz collision time, eq. 9: t_c = 3.2145*(m_r/Kn)^(2/5)*v^(-1/5).
+double hertzCollisionTime(double Kn, double mr, double v);
+
+} // namespace nsd

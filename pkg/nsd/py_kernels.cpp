@@ -1,0 +1,30 @@
+// Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
+#include "NSDKernels.hpp"
+#include <boost/python.hpp>
+#include <stdexcept>
+
+namespace py = boost::python;
+
+static py::tuple normalForce(double d, double ddot, double Kn, double eta, double xi)
+{
+	const nsd::NormalForce f = nsd::normalForce(d, ddot, Kn, eta, xi);
+	return py::make_tuple(f.total, f.elastic, f.kt, f.c);
+}
+
+static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
+
+BOOST_PYTHON_MODULE(_nsd_kernels)
+{
+	py::register_exception_translator<std::domain_error>(&translate);
+	py::def("effectiveModulus", nsd::effectiveModulus, (py::arg("E1"), "nu1", "E2", "nu2"), "Y_r = 1/((1-nu1^2)/E1 + (1-nu2^2)/E2)");
+	py::def("effectiveShearModulus", nsd::effectiveShearModulus, (py::arg("E1"), "nu1", "E2", "nu2"), "Mindlin's G_r, as YADE's Hertz-Mindlin");
+	py::def("effectiveRadius", nsd::effectiveRadius, (py::arg("R1"), "R2"));
+	py::def("effectiveMass", nsd::effectiveMass, (py::arg("m1"), "m2"), "m_r; a mass <= 0 means immovable");
+	py::def("hertzCoefficient", nsd::hertzCoefficient, (py::arg("Yr"), "Rr"), "Kn = 4/3*Y_r*sqrt(R_r)");
+	py::def("normalForce", normalForce, (py::arg("d"), "ddot", "Kn", "eta", "xi"), "(total clipped force, elastic force, tangent stiffness, damping coefficient)");
+	py::def("restitutionOfDamping", nsd::restitutionOfDamping, (py::arg("Pi"), "xi"), "realised restitution of the clipped law for dimensionless damping Pi");
+	py::def("dampingForRestitution", nsd::dampingForRestitution, (py::arg("e"), "xi"), "dimensionless damping Pi realising restitution e");
+	py::def("contactDurationOfDamping", nsd::contactDurationOfDamping, (py::arg("Pi"), "xi"), "dimensionless contact duration");
+	py::def("etaForRestitution", nsd::etaForRestitution, (py::arg("e"), "xi", "Kn", "mr", "vRef"), "eta realising e at impact speed vRef");
+	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
+}

@@ -1,0 +1,48 @@
+# Shared settings for the yade-nsd scripts (sourced, not run).
+# Everything a user may override is an environment variable named YADE_NSD_*.
+
+YADE_NSD_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+YADE_VERSION=2025.2.0
+YADE_DEB_VERSION=2025.2.0-1
+YADE_TARBALL=yade_${YADE_VERSION}.orig.tar.bz2
+YADE_SHA256=42702372251bf5e8f07a364bdf30533a1318947e4db90435b1f89293dc029156
+# The Debian suite that carries YADE_DEB_VERSION (the one after bookworm).
+YADE_SOURCE_SUITE=trixie
+
+# The YADE configuration this project is pinned to. The cache is keyed by version and these options;
+# build-speed options (unity build, no save-temps) do not change the result and are not part of the key.
+YADE_CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DDISABLE_ALL=ON -DENABLE_OPENMP=ON -DENABLE_LOGGER=ON -DENABLE_MULTI_REAL_HP=OFF -DENABLE_USEFUL_ERRORS=OFF -DPYTHON_VERSION=3.11 -DPYTHON_EXECUTABLE=/usr/bin/python3"
+YADE_SPEED_OPTIONS="-DCMAKE_UNITY_BUILD=ON -DDISABLE_SAVE_TEMPS=ON"
+YADE_EXTRA_CMAKE_OPTIONS=${YADE_NSD_EXTRA_CMAKE_OPTIONS:-}
+
+YADE_NSD_CACHE=${YADE_NSD_CACHE:-$HOME/.cache/yade-nsd}
+yade_cache_key() { printf 'yade %s sha256 %s options %s %s\n' "$YADE_VERSION" "$YADE_SHA256" "$YADE_CMAKE_OPTIONS" "$YADE_EXTRA_CMAKE_OPTIONS"; }
+if [ -z "$YADE_EXTRA_CMAKE_OPTIONS" ]; then
+    YADE_CACHE_PREFIX=$YADE_NSD_CACHE/yade-$YADE_VERSION
+else
+    YADE_CACHE_PREFIX=$YADE_NSD_CACHE/yade-$YADE_VERSION-$(yade_cache_key | sha256sum | cut -c1-10)
+fi
+
+# A user's own YADE: YADE_NSD_YADE_BUILD=<its cmake build directory> (must have been `make install`ed).
+# Otherwise the cached YADE is used.
+if [ -n "${YADE_NSD_YADE_BUILD:-}" ]; then
+    YADE_BUILD_INFO=$YADE_NSD_YADE_BUILD
+    YADE_PREFIX_REAL=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$YADE_NSD_YADE_BUILD/CMakeCache.txt" 2>/dev/null)
+    YADE_SRC=$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$YADE_NSD_YADE_BUILD/CMakeCache.txt" 2>/dev/null)
+else
+    YADE_BUILD_INFO=$YADE_CACHE_PREFIX/build-info
+    YADE_PREFIX_REAL=$YADE_CACHE_PREFIX
+    YADE_SRC=$YADE_CACHE_PREFIX/src
+fi
+YADE_LIBDIR_REL=lib/x86_64-linux-gnu/yade-$YADE_VERSION
+
+# The plugin build and its shadow YADE prefix live in the checkout (ignored by git).
+YADE_NSD_BUILD=${YADE_NSD_BUILD:-$YADE_NSD_ROOT/build}
+YADE_NSD_SHADOW=$YADE_NSD_BUILD/prefix
+
+# YADE's CMake breaks on pyenv's shims; YADE must run on Debian's /usr/bin/python3.
+clean_path() { printf '%s' "$PATH" | tr ':' '\n' | grep -v -e pyenv -e '^$' | paste -sd: -; }
+export PATH=$(clean_path)
+
+say() { printf '[yade-nsd] %s\n' "$*" >&2; }
+die() { printf '[yade-nsd] error: %s\n' "$*" >&2; exit 1; }
