@@ -1,0 +1,66 @@
+"""Closed-form formulas of shared/physics.md (sections 1-3). SI units throughout."""
+import math
+
+import numpy as np
+
+HERTZ_TC = 3.2145  # eq. 9 in the (m_r/Kn)^(2/5) v^(-1/5) form
+
+
+def effective_modulus(E1, nu1, E2=None, nu2=None):
+    """Y_r = 1/((1-nu1^2)/E1 + (1-nu2^2)/E2); E2=inf gives a rigid partner."""
+    E2 = E1 if E2 is None else E2
+    nu2 = nu1 if nu2 is None else nu2
+    return 1.0 / ((1 - nu1**2) / E1 + (0.0 if math.isinf(E2) else (1 - nu2**2) / E2))
+
+
+def effective_radius(R1, R2=None):
+    """R_r = R1*R2/(R1+R2); R2=inf (flat wall) gives R1."""
+    R2 = R1 if R2 is None else R2
+    return R1 if math.isinf(R2) else R1 * R2 / (R1 + R2)
+
+
+def effective_mass(m1, m2=None):
+    """m_r; m2=inf (immovable partner) gives m1."""
+    m2 = m1 if m2 is None else m2
+    return m1 if math.isinf(m2) else m1 * m2 / (m1 + m2)
+
+
+def hertz_kn(Yr, Rr):
+    """Kn = 4/3 Y_r sqrt(R_r) (eq. 7)."""
+    return 4.0 / 3.0 * Yr * math.sqrt(Rr)
+
+
+def sphere_mass(R, rho):
+    return 4.0 / 3.0 * math.pi * R**3 * rho
+
+
+def collision_time(Kn, mr, v):
+    """Elastic Hertz collision time, eq. 9: 3.2145 (m_r/Kn)^(2/5) v^(-1/5)."""
+    return HERTZ_TC * (mr / Kn) ** 0.4 * v ** -0.2
+
+
+def tangent_stiffness(Kn, d):
+    """dF/dd = 1.5 Kn sqrt(d)."""
+    return 1.5 * Kn * np.sqrt(d)
+
+
+def rayleigh_time(R, E, nu, rho):
+    """T_R = pi R / c_R, c_R = (0.862+0.114 nu)/(1+nu) sqrt(G/rho)  (eq. 11-12)."""
+    G = E / (2 * (1 + nu))
+    return math.pi * R / ((0.862 + 0.114 * nu) / (1 + nu) * math.sqrt(G / rho))
+
+
+def pwave_time(R, E, rho):
+    """YADE's utils.PWaveTimeStep for one sphere: R sqrt(rho/E)."""
+    return R * math.sqrt(rho / E)
+
+
+def static_column_overlaps(N, m, g, Kn, Kn_floor):
+    """Static overlaps of a 1-D column of N equal spheres on a floor, particle 1 on top.
+
+    Returns an array d of length N: d[i-1] is the overlap of the contact below particle i,
+    (i m g / Kn)^(2/3), the last one (the floor contact) with the floor's Kn."""
+    i = np.arange(1, N + 1, dtype=float)
+    k = np.full(N, float(Kn))
+    k[-1] = Kn_floor
+    return (i * m * g / k) ** (2.0 / 3.0)
