@@ -50,8 +50,9 @@ void Ip2_FrictMat_FrictMat_NSDPhys::reportInputError(const std::string& what, co
 {
 	const std::string msg = what + " (interaction " + std::to_string(I->getId1()) + "-" + std::to_string(I->getId2()) + ")";
 #ifdef YADE_OPENMP
-	// No exception may leave an OpenMP region: keep the message, make the contact inert, stop the run.
-	if (omp_in_parallel()) {
+	// No exception may leave an OpenMP region, even one run by a single thread (GCC makes the region
+	// must-not-throw: std::terminate): keep the message, make the contact inert, stop the run.
+	if (omp_get_level() > 0) {
 		std::lock_guard<std::mutex> lock(calibration->mutex);
 		if (inputError.empty()) {
 			inputError = msg;

@@ -1,0 +1,53 @@
+"""The C++ physics kernels alone (module _nsd_kernels) against independent scipy computations."""
+import math
+
+import pytest
+
+import _nsd_kernels as K
+from yade_nsd import restitution
+
+
+@pytest.mark.parametrize("xi", [0.0, 0.25, 0.5, 1.0])
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.3, 0.5, 0.7, 0.9])
+def test_calibration_matches_scipy(e, xi):
+    assert K.dampingForRestitution(e, xi) == pytest.approx(restitution.damping_for(e, xi), rel=1e-6)
+
+
+@pytest.mark.parametrize("target,realised", [(0.1, 0.253), (0.3, 0.397), (0.5, 0.550), (0.7, 0.718), (0.9, 0.902)])
+def test_eq8_with_clipped_force_overshoots_as_physics_md_measured(target, realised):
+    """The paper's eq. 8 assumes an unclipped force: with clipping it realises the higher e of physics.md."""
+    alpha = restitution.eq8_alpha(target)
+    assert K.restitutionOfDamping(alpha, 0.25) == pytest.approx(realised, abs=1.5e-3)
+    assert restitution.restitution(alpha, 0.25) == pytest.approx(realised, abs=1.5e-3)
+
+
+def test_elastic_contact_duration_is_hertz_constant():
+    assert K.contactDurationOfDamping(0.0, 0.25) == pytest.approx(3.2145, rel=2e-3)
+    assert K.restitutionOfDamping(0.0, 0.25) == pytest.approx(1.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("xi", [0.0, 0.25, 0.5, 0.7, 1.0])
+def test_normal_force_formula_and_clipping(xi):
+    Kn, eta, d = 1.2e5, 3.0, 2e-6
+    for ddot in (0.3, -0.01):
+        total, elastic, kt, c = K.normalForce(d, ddot, Kn, eta, xi)
+        assert elastic == pytest.approx(Kn * d**1.5, rel=1e-14)
+        assert kt == pytest.approx(1.5 * Kn * d**0.5, rel=1e-14)
+        assert c == pytest.approx(eta * d**xi, rel=1e-14)
+        assert total == pytest.approx(max(0.0, elastic + c * ddot), rel=1e-14)
+    assert K.normalForce(d, -1e3, Kn, eta, xi)[0] == 0.0  # no attraction
+    assert K.normalForce(d, -1e3, Kn, 0.0, xi)[0] == pytest.approx(Kn * d**1.5)  # no damping term at all
+
+
+def test_eta_scaling_for_xi_half():
+    """eta for xi=1/2 realises e at vRef: Pi = alpha (m/K)^(1/10) vRef^(1/5)."""
+    Kn, mr, vRef, e = 1e5, 6.5e-7, 0.4, 0.3
+    eta = K.etaForRestitution(e, 0.5, Kn, mr, vRef)
+    Pi = eta / math.sqrt(mr * Kn) * (mr / Kn) ** 0.1 * vRef**0.2
+    assert restitution.restitution(Pi, 0.5) == pytest.approx(e, rel=1e-6)
+
+
+@pytest.mark.parametrize("args", [(0.0, 0.25), (1.2, 0.25), (0.5, -0.1), (0.5, 1.5), (float("nan"), 0.25)])
+def test_bad_calibration_input_raises(args):
+    with pytest.raises(ValueError):
+        K.dampingForRestitution(*args)
