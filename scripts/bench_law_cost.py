@@ -101,10 +101,12 @@ def build(spheres, box, ip2, law2, young, friction, damping, threads):
     return loop
 
 
-def settle(spheres, box, en, threads, tol=1e-3, chunk=500, max_steps=30000):
+def settle(spheres, box, en, threads, tol=1e-2, chunk=500, max_steps=20000):
     """Settle the bed with NSD frictionless; return the settled spheres, the dt to use and the overlaps."""
     build(spheres, box, *scenes.nsd_functors(en=en, xi=0.25), YOUNG, 0.0, SETTLE_DAMPING, threads)
-    O.dt = 0.5 * utils.PWaveTimeStep()
+    # PWaveTimeStep is very conservative for Hertz contacts at small overlaps (their critical step is
+    # several times larger): a full one settles faster and is still stable
+    O.dt = utils.PWaveTimeStep()
     t0 = time.perf_counter()
     while True:
         O.run(chunk, True)
@@ -136,19 +138,32 @@ def laws(args, young_baseline):
 
 
 def measure(spheres, box, law, dt, args):
-    """One rebuild + warm-up + timed block: (loop ns per real contact per step, contacts at start, at end)."""
+    """One rebuild + warm-up + timed block.
+
+    Returns (loop ns per real contact per step, contacts at start, at end, fraction of clean steps).
+    O.step() runs the step in this (Python) thread, so with one thread a step whose thread CPU time
+    falls short of its wall time was preempted by another process: only the loop's execTime of clean
+    steps is used (all steps if there are too few, or with several threads, where this test does not apply)."""
     functors, friction, young = law
     loop = build(spheres, box, *functors(), young, friction, RUN_DAMPING, args.threads)
     O.dt = dt
     O.timingEnabled = True
     O.run(args.warmup, True)
-    loop.execTime, loop.execCount = 0, 0
     n0 = O.interactions.countReal()
-    O.run(args.steps, True)
+    clean_ns = clean = all_ns = 0
+    for _ in range(args.steps):
+        e0, c0, w0 = loop.execTime, time.thread_time_ns(), time.perf_counter_ns()
+        O.step()
+        c1, w1 = time.thread_time_ns(), time.perf_counter_ns()
+        ns = loop.execTime - e0
+        all_ns += ns
+        if (w1 - w0) - (c1 - c0) < 0.02 * (w1 - w0):
+            clean_ns, clean = clean_ns + ns, clean + 1
     n1 = O.interactions.countReal()
-    ns = loop.execTime / loop.execCount / (0.5 * (n0 + n1))
     O.timingEnabled = False
-    return ns, n0, n1
+    use_clean = args.threads == 1 and clean >= max(5, 0.1 * args.steps)
+    per_step = clean_ns / clean if use_clean else all_ns / args.steps
+    return per_step / (0.5 * (n0 + n1)), n0, n1, (clean / args.steps if args.threads == 1 else float("nan"))
 
 
 def physics_check(name):
@@ -188,12 +203,14 @@ def main():
     table = laws(args, young_baseline)
     ns = {name: [] for name in table}
     counts = {name: set() for name in table}
+    clean = {name: [] for name in table}
     net = {name: [] for name in table if name != BASELINE}
     for rep in range(args.reps):
         for name, law in table.items():
-            t, n0, n1 = measure(spheres, box, law, dt, args)
+            t, n0, n1, c = measure(spheres, box, law, dt, args)
             ns[name].append(t)
             counts[name].update((n0, n1))
+            clean[name].append(c)
             if rep == 0:
                 print(physics_check(name), flush=True)
         for name in net:
@@ -206,12 +223,13 @@ def main():
     print()
     print(f"InteractionLoop time per real contact per step ({len(spheres)} spheres, {args.threads} thread(s),"
           f" median of {args.reps}; net = minus {BASELINE.split(' (')[0]} of the same rep)")
-    print(f"{'law':26s} {'real contacts':>15s} {'loop ns':>9s} {'[min, max]':>16s} {'net ns':>8s}")
+    print(f"{'law':26s} {'real contacts':>15s} {'loop ns':>9s} {'[min, max]':>16s} {'net ns':>8s} {'clean steps':>12s}")
     for name, v in ns.items():
         c = sorted(counts[name])
         c_txt = str(c[0]) if len(c) == 1 else f"{c[0]}-{c[-1]}"
         net_txt = f"{med_net[name]:+8.1f}" if name in med_net else f"{'-':>8s}"
-        print(f"{name:26s} {c_txt:>15s} {med[name]:9.1f} {f'[{min(v):.1f}, {max(v):.1f}]':>16s} {net_txt}")
+        print(f"{name:26s} {c_txt:>15s} {med[name]:9.1f} {f'[{min(v):.1f}, {max(v):.1f}]':>16s} {net_txt}"
+              f" {100 * statistics.median(clean[name]):11.0f}%")
     print()
     print(f"{'ratio':42s} {'loop':>7s} {'net':>7s}")
     for a, b in (("NSD frictionless", "NSD friction"), ("NSD friction", "Mindlin friction"),
