@@ -54,7 +54,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # Physics kernels: no YADE headers, shared by the plugin and the python test module.
-add_library(nsd_kernels STATIC pkg/nsd/NSDKernels.cpp)
+add_library(nsd_kernels STATIC pkg/nsd/NSDKernels.cpp pkg/nsd/ContactSpectrum.cpp)
 set_target_properties(nsd_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(nsd_kernels PUBLIC pkg/nsd ${Boost_INCLUDE_DIRS})
 target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
@@ -63,7 +63,8 @@ target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
 # a shadow prefix. Class indices live in inline statics shared across libraries: default visibility.
 add_library(yade_nsd SHARED
   pkg/nsd/Ip2_FrictMat_FrictMat_NSDPhys.cpp
-  pkg/nsd/Law2_ScGeom_NSDPhys_NSD.cpp)
+  pkg/nsd/Law2_ScGeom_NSDPhys_NSD.cpp
+  pkg/nsd/DepthTimeStepper.cpp)
 target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 target_compile_options(yade_nsd PRIVATE ${YADE_DEFINITIONS} -Wall -fopenmp)
 target_link_directories(yade_nsd PRIVATE ${YADE_LIBDIR})

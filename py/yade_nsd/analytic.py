@@ -45,9 +45,12 @@ def tangent_stiffness(Kn, d):
 
 
 def rayleigh_time(R, E, nu, rho):
-    """T_R = pi R / c_R, c_R = (0.862+0.114 nu)/(1+nu) sqrt(G/rho)  (eq. 11-12)."""
+    """T_R = pi R / c_R (eq. 11) with Achenbach's c_R = (0.862+1.14 nu)/(1+nu) sqrt(G/rho).
+
+    The paper's eq. 12 prints 0.114 nu: a typo (that form decreases with nu, against the paper's own
+    0.955 c_T at nu = 0.5); 1.14 agrees with YADE's RayleighWaveTimeStep fit within 0.1 %."""
     G = E / (2 * (1 + nu))
-    return math.pi * R / ((0.862 + 0.114 * nu) / (1 + nu) * math.sqrt(G / rho))
+    return math.pi * R / ((0.862 + 1.14 * nu) / (1 + nu) * math.sqrt(G / rho))
 
 
 def pwave_time(R, E, rho):

@@ -1,0 +1,197 @@
+#include "DepthTimeStepper.hpp"
+#include "NSDKernels.hpp"
+#include "NSDPhys.hpp"
+#include "TimeStepCriteria.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/GravityEngines.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <pkg/dem/HertzMindlin.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
+#include <pkg/dem/ScGeom.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((DepthTimeStepper));
+CREATE_LOGGER(DepthTimeStepper);
+
+void DepthTimeStepper::postLoad(DepthTimeStepper&)
+{
+	auto bad = [](const std::string& attr, const std::string& rule, Real v) {
+		throw std::invalid_argument("DepthTimeStepper." + attr + " must be " + rule + ", got " + std::to_string(v));
+	};
+	if (!(safety > 0 && safety <= 1)) bad("safety", "in (0, 1]", safety);
+	if (!(maxGrowth >= 1)) bad("maxGrowth", ">= 1", maxGrowth);
+	if (maxSweeps < 1) bad("maxSweeps", ">= 1", maxSweeps);
+	if (!(tolerance > 0 && tolerance < 1)) bad("tolerance", "in (0, 1)", tolerance);
+	if (timeStepUpdateInterval < 1) bad("timeStepUpdateInterval", ">= 1", timeStepUpdateInterval);
+}
+
+bool DepthTimeStepper::isActivated()
+{
+	// the base class computes iter % interval: an interval of 0 set after construction must not crash
+	if (timeStepUpdateInterval < 1) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 1, got 0");
+	return active && (!computedOnce || scene->iter % timeStepUpdateInterval == 0);
+}
+
+Vector3r DepthTimeStepper::sceneGravity() const
+{
+	Vector3r g = Vector3r::Zero();
+	for (const auto& e : scene->engines) {
+		if (!e->dead) {
+			if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get())) g += n->gravity;
+			else if (const auto* ge = dynamic_cast<const GravityEngine*>(e.get()))
+				g += ge->gravity;
+		}
+	}
+	return g;
+}
+
+void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
+{
+	const Real gNorm = g.norm();
+	const Vector3r down  = gNorm > 0 ? Vector3r(g / gNorm) : Vector3r::Zero();
+	Real           tR    = Mathr::MAX_REAL;
+	Real           deepest = -Mathr::MAX_REAL, weight = 0;
+	const Body*    deep  = nullptr;
+	std::vector<std::pair<Real, Real>> depthAndRadius; // of dynamic spheres, for the bottom layer
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->isDynamic()) continue;
+		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
+		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
+		if (!sph || !mat) continue;
+		tR = math::min(tR, Real(nsd::rayleighTime(sph->radius, mat->young, mat->poisson, mat->density)));
+		if (gNorm > 0) {
+			const Real p = b->state->pos.dot(down);
+			depthAndRadius.emplace_back(p, sph->radius);
+			weight += b->state->mass * gNorm;
+			if (p > deepest) {
+				deepest = p;
+				deep    = b.get();
+			}
+		}
+	}
+	if (tR < Mathr::MAX_REAL) dtRayleigh = tR;
+	if (!deep) return;
+	// overburden per particle at the bottom: the whole weight shared by the spheres of the bottom layer
+	int nBottom = 0;
+	for (const auto& pr : depthAndRadius)
+		if (pr.first >= deepest - pr.second) ++nBottom;
+	depthLoad          = weight / nBottom;
+	const auto*  mat   = static_cast<const ElastMat*>(deep->material.get());
+	const Real   R     = static_cast<const Sphere*>(deep->shape.get())->radius;
+	const Real   Kn    = nsd::hertzCoefficient(nsd::effectiveModulus(mat->young, mat->poisson, mat->young, mat->poisson), R / 2);
+	dtDepth            = nsd::depthTime(deep->state->mass, Kn, depthLoad);
+}
+
+bool DepthTimeStepper::gatherContacts()
+{
+	auto& rec = spectrum.contacts();
+	rec.clear();
+	bool friction = false;
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		const auto* phys = dynamic_cast<const NormShearPhys*>(I->phys.get());
+		const auto* geom = dynamic_cast<const GenericSpheresContact*>(I->geom.get());
+		if (!phys || !geom || !(phys->kn > 0)) continue;
+		nsd::SpectralContact c;
+		c.body1 = I->getId1();
+		c.body2 = I->getId2();
+		c.n     = { geom->normal[0], geom->normal[1], geom->normal[2] };
+		c.kn    = phys->kn;
+		c.ks = c.cn = c.cs = 0;
+		const auto* fp     = dynamic_cast<const FrictPhys*>(phys);
+		const bool  frict  = phys->ks > 0 && (!fp || fp->tangensOfFrictionAngle > 0);
+		if (frict) c.ks = phys->ks;
+		if (const auto* nsdp = dynamic_cast<const NSDPhys*>(phys)) c.cn = nsdp->cn;
+		else if (const auto* mp = dynamic_cast<const MindlinPhys*>(phys)) {
+			// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k)
+			const State* s1 = Body::byId(c.body1, scene)->state.get();
+			const State* s2 = Body::byId(c.body2, scene)->state.get();
+			const Real   m  = nsd::effectiveMass(Body::byId(c.body1, scene)->isDynamic() ? s1->mass : 0,
+                                                        Body::byId(c.body2, scene)->isDynamic() ? s2->mass : 0);
+			c.cn            = 2 * mp->betan * std::sqrt(m * phys->kn);
+			if (frict) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
+		}
+		const Real d = dynamic_cast<const ScGeom*>(geom) ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
+		c.r1         = geom->refR1 - d / 2;
+		c.r2         = geom->refR2 - d / 2;
+		friction     = friction || frict;
+		rec.push_back(c);
+	}
+	return friction;
+}
+
+void DepthTimeStepper::gatherBodies(bool rot)
+{
+	const int dofs = rot ? 6 : 3;
+	spectrum.reset(int(scene->bodies->size()), dofs);
+	std::vector<double>& s = spectrum.scale();
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->isDynamic() || !(b->state->mass > 0)) continue; // immovable: its dofs stay 0
+		const unsigned blocked = b->state->blockedDOFs;
+		double*        sb      = &s[size_t(b->id) * dofs];
+		for (int a = 0; a < 3; ++a) {
+			if (!(blocked & (State::DOF_X << a))) sb[a] = 1 / std::sqrt(b->state->mass);
+			if (rot && !(blocked & (State::DOF_RX << a)) && b->state->inertia[a] > 0) sb[3 + a] = 1 / std::sqrt(b->state->inertia[a]);
+		}
+	}
+}
+
+void DepthTimeStepper::contactCriterion()
+{
+	const Real lambdaG = spectrum.gershgorin(false);
+	if (!(lambdaG > 0)) return;
+	dtGershgorin     = 2 / std::sqrt(lambdaG);
+	const auto est   = spectrum.powerIteration(maxSweeps, tolerance);
+	sweeps           = est.sweeps;
+	converged        = est.converged;
+	if (est.lambda > 0) dtSpectral = 2 / std::sqrt(est.lambda);
+	Real dt;
+	if (converged) {
+		// damping ratio of the mode found: v^T C~ v = 2 zeta omega
+		zeta      = est.dampingC / (2 * std::sqrt(est.lambda));
+		dt        = dtSpectral;
+		governing = "spectral";
+	} else {
+		const Real muG = spectrum.gershgorin(true);
+		zeta           = muG / (2 * std::sqrt(lambdaG));
+		dt             = dtGershgorin;
+		governing      = "gershgorin";
+	}
+	if (zeta > 0) {
+		dampingFactor = nsd::leapfrogDampingFactor(zeta);
+		dt *= dampingFactor;
+		governing += "+damping";
+	}
+	newDt = dt;
+}
+
+void DepthTimeStepper::computeTimeStep(Scene*)
+{
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
+	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = "";
+	newDt = NaN;
+	rotations = gatherContacts();
+	contacts  = int(spectrum.contacts().size());
+	if (contacts > 0) {
+		gatherBodies(rotations);
+		contactCriterion();
+	}
+	if (!std::isfinite(newDt)) {
+		// before contacts exist (or none is loaded): the smaller of Rayleigh and depth bounds the step
+		rayleighAndDepth(sceneGravity());
+		if (std::isfinite(dtRayleigh)) { newDt = dtRayleigh; governing = "rayleigh"; }
+		if (std::isfinite(dtDepth) && !(dtDepth >= newDt)) { newDt = dtDepth; governing = "depth"; }
+	}
+	if (!std::isfinite(newDt)) return; // nothing to base a step on: keep O.dt
+	Real dt = safety * newDt;
+	if (std::isfinite(previousDt) && dt > maxGrowth * previousDt) {
+		dt = maxGrowth * previousDt;
+		governing += "+growth";
+	}
+	scene->dt    = dt;
+	previousDt   = dt;
+	computedOnce = true;
+}
+
+} // namespace yade

@@ -1,0 +1,56 @@
+// A TimeStepper setting O.dt to safety x the smallest stability criterion that the scene calls for:
+// Rayleigh and the gravity-depth criterion of Huang, Nydal & Yao (2014) before contacts exist, then the
+// contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog
+// damping factor when the contacts are damped. shared/physics.md sections 2-5.
+#pragma once
+#include "ContactSpectrum.hpp"
+#include <core/TimeStepper.hpp>
+
+namespace yade {
+
+class DepthTimeStepper : public TimeStepper {
+	nsd::ContactSpectrum spectrum; // keeps the eigenvector estimate between updates (warm start)
+	bool                 computedOnce = false;
+	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
+	Vector3r             sceneGravity() const;
+	void                 rayleighAndDepth(const Vector3r& g);
+	bool                 gatherContacts(); // returns whether any contact is frictional
+	void                 gatherBodies(bool rotations);
+	void                 contactCriterion();
+
+public:
+	void computeTimeStep(Scene*) override;
+	bool isActivated() override;
+	void postLoad(DepthTimeStepper&);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(DepthTimeStepper,TimeStepper,R"""(Time stepper for dense Hertzian granular beds under gravity: sets :yref:`O.dt<Omega.dt>` to :yref:`safety<DepthTimeStepper.safety>` times the smallest of the criteria the scene calls for, each computed only when it applies, and records which one governed.
+
+* **before contacts exist** — ``rayleigh``: $\pi R/c_R$ over all spheres (eq. 11-12 of [Huang2014]_), and ``depth`` (only with gravity, from :yref:`NewtonIntegrator.gravity` and any :yref:`GravityEngine`): the tangent stiffness $1.5K_n^{2/3}W^{1/3}$ of a contact carrying the overburden $W$ per particle at the bottom of the bed (total weight / number of spheres within one radius of the deepest one; $N m g$ for a 1-D column), $\Delta t=\sqrt{m/k}$.
+* **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs and rotations enter only when a contact has friction.
+* **damping** — when the contacts are damped (:yref:`NSDPhys.cn`, Hertz-Mindlin's ``betan``/``betas``), the step is multiplied by the leapfrog factor $\sqrt{1+\zeta^2}-\zeta$ with $\zeta$ the damping ratio of the highest mode.
+
+The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update. Default safety 0.9: see the project's README for the measured ratios to the exact stability limit.)""",
+		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
+		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
+		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
+		((Real,tolerance,1e-4,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
+		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
+		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
+		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update (NaN if not computed)."))
+		((Real,depthLoad,NaN,(Attr::readonly|Attr::noSave),"Overburden W per bottom particle used by the depth criterion [N]."))
+		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Undamped contact criterion from the Gershgorin bound (NaN if not computed)."))
+		((Real,dtSpectral,NaN,(Attr::readonly|Attr::noSave),"Undamped contact criterion from the power-iteration estimate (NaN if not computed)."))
+		((Real,zeta,0,(Attr::readonly|Attr::noSave),"Damping ratio of the highest mode used for the damping factor."))
+		((Real,dampingFactor,1,(Attr::readonly|Attr::noSave),"Leapfrog damping factor applied (1: no damping)."))
+		((int,sweeps,0,(Attr::readonly|Attr::noSave),"Power-iteration sweeps used in the last update."))
+		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update."))
+		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction active)."))
+		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth)."))
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+};
+REGISTER_SERIALIZABLE(DepthTimeStepper);
+
+} // namespace yade
