@@ -1,0 +1,134 @@
+"""DepthTimeStepper: criteria before contacts (Rayleigh, gravity depth), attributes, bad input, and the
+column on which YADE's GlobalStiffnessTimeStepper blows up."""
+import math
+
+import pytest
+
+from yade_nsd import analytic
+
+R, NU, RHO, G = 0.5e-3, 0.3, 2500.0, 9.81
+
+
+def separated_column(yade, N, E, g=G):
+    """A 1-D column with gaps between the spheres: no contacts yet."""
+    from yade_nsd import scenes
+    ids = scenes.column_1d(N, radius=R, material=scenes.Material(E, NU, RHO), en=0.5, g=g)
+    for k, i in enumerate(ids):
+        yade.O.bodies[i].state.pos += yade.Vector3(0, 0, (k + 1) * 1e-3 * R)
+    ts = yade.wrapper.DepthTimeStepper()
+    yade.O.engines = yade.O.engines[:1] + [ts] + yade.O.engines[1:]
+    yade.O.step()
+    return ts
+
+
+def depth_formula(N, E):
+    m = analytic.sphere_mass(R, RHO)
+    Kn = analytic.hertz_kn(analytic.effective_modulus(E, NU), R / 2)
+    return math.sqrt(m / (1.5 * Kn ** (2 / 3) * (N * m * G) ** (1 / 3)))
+
+
+@pytest.mark.parametrize("N", [10, 300])
+@pytest.mark.parametrize("E", [1e6, 1e8])
+def test_depth_criterion_alone_is_sqrt_m_over_kN(yade, N, E):
+    ts = separated_column(yade, N, E)
+    assert ts.contacts == 0
+    assert ts.dtDepth == pytest.approx(depth_formula(N, E), rel=0.01)
+    assert ts.depthLoad == pytest.approx(N * analytic.sphere_mass(R, RHO) * G, rel=1e-9)
+    assert ts.dtRayleigh == pytest.approx(analytic.rayleigh_time(R, E, NU, RHO), rel=1e-9)
+    assert yade.O.dt == pytest.approx(ts.safety * min(ts.dtDepth, ts.dtRayleigh), rel=1e-12)
+
+
+@pytest.mark.parametrize("E", [1e6, 1e7])
+def test_depth_crosses_rayleigh_where_physics_md_predicts(yade, E):
+    """physics.md sec. 3: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6), so depth governs beyond
+    N* = E/(rho g R (1/0.30)^6) (about 600 at E = 1e7 Pa)."""
+    n_star = E / (RHO * G * R * (1 / 0.30) ** 6)
+    below = separated_column(yade, max(2, int(n_star / 2)), E)
+    assert below.governing == "rayleigh"
+    above = separated_column(yade, int(2 * n_star), E)
+    assert above.governing == "depth"
+    ratio = above.dtDepth / above.dtRayleigh
+    assert ratio == pytest.approx(0.30 * (E / (RHO * G * R * int(2 * n_star))) ** (1 / 6), rel=0.02)
+
+
+def test_zero_gravity_computes_no_depth(yade):
+    ts = separated_column(yade, 50, 1e7, g=0.0)
+    assert math.isnan(ts.dtDepth) and ts.governing == "rayleigh"
+
+
+def test_gravity_engine_is_read_too(yade):
+    ts = separated_column(yade, 50, 1e7, g=0.0)
+    yade.O.engines = yade.O.engines[:-1] + [yade.wrapper.GravityEngine(gravity=(0, 0, -G), warnOnce=False)] + yade.O.engines[-1:]
+    yade.O.step()
+    assert ts.dtDepth == pytest.approx(depth_formula(50, 1e7), rel=0.01)
+
+
+@pytest.mark.parametrize("kw,name", [(dict(safety=0.0), "safety"), (dict(safety=1.2), "safety"),
+                                     (dict(timeStepUpdateInterval=0), "timeStepUpdateInterval"),
+                                     (dict(maxGrowth=0.9), "maxGrowth"), (dict(maxSweeps=0), "maxSweeps")])
+def test_bad_attributes_raise_naming_them(yade, kw, name):
+    with pytest.raises(ValueError, match=name):
+        yade.wrapper.DepthTimeStepper(**kw)
+    ts = yade.wrapper.DepthTimeStepper()
+    attr, value = next(iter(kw.items()))
+    if attr == "timeStepUpdateInterval":  # a base-class attribute: caught when the engine would run
+        setattr(ts, attr, value)
+        yade.O.engines = [ts]
+        with pytest.raises(ValueError, match=name):
+            yade.O.step()
+    else:
+        with pytest.raises(ValueError, match=name):
+            setattr(ts, attr, value)
+
+
+def test_is_a_timestepper_for_dyndt(yade):
+    separated_column(yade, 5, 1e7)
+    assert yade.O.dynDtAvailable and yade.O.dynDt
+    yade.O.dynDt = False
+    dt = yade.O.dt
+    yade.O.step()
+    assert yade.O.dt == dt
+
+
+def kinetic(O):
+    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
+
+
+def damped_column(yade, N, stepper, law):
+    """A settled column, strongly damped (en = 0.1), perturbed, then run under `stepper`."""
+    from yade_nsd import scenes
+    ids = scenes.column_1d(N, radius=R, material=scenes.Material(1e7, NU, RHO), en=0.1, damping=0.5, law=law())
+    O = yade.O
+    for _ in range(200):
+        O.run(1000, True)
+        if yade.utils.unbalancedForce() < 1e-5:
+            break
+    O.engines[-1].damping = 0.0
+    O.bodies[ids[-1]].state.vel = (0, 0, 1e-4)  # a small kick at the top
+    O.engines = O.engines[:1] + [stepper] + O.engines[1:]
+    O.dynDt = True
+    k0 = kinetic(O)
+    worst = 0.0
+    for _ in range(20):
+        O.run(100, True)
+        worst = max(worst, kinetic(O))
+    return worst / k0
+
+
+def hertz_mindlin(en=0.1):
+    from yade.wrapper import Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin
+    return lambda: (Ip2_FrictMat_FrictMat_MindlinPhys(en=en), Law2_ScGeom_MindlinPhys_Mindlin())
+
+
+def nsd(en=0.1):
+    from yade_nsd import scenes
+    return lambda: scenes.nsd_functors(en=en)
+
+
+@pytest.mark.parametrize("law", [hertz_mindlin(), nsd()], ids=["hertz-mindlin", "nsd"])
+def test_gsts_blows_up_where_depth_stepper_is_stable(yade, law):
+    from yade.wrapper import DepthTimeStepper, GlobalStiffnessTimeStepper
+    growth_gsts = damped_column(yade, 30, GlobalStiffnessTimeStepper(timeStepUpdateInterval=1), law)
+    growth_depth = damped_column(yade, 30, DepthTimeStepper(timeStepUpdateInterval=1), law)
+    assert growth_gsts > 1e3     # GSTS ignores damping: the kick grows by orders of magnitude
+    assert growth_depth < 2.0    # bounded under DepthTimeStepper
