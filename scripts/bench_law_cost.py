@@ -1,28 +1,35 @@
 """Cost per contact of the NSD contact law, compared with YADE's Hertz-Mindlin law.
 
-Run:  scripts/yade-nsd -n -x scripts/bench_law_cost.py [--spheres 3000] [--reps 7] [--steps 150] [--threads 1]
+Run:  scripts/yade-nsd -n -x scripts/bench_law_cost.py [--spheres 3000] [--rounds 80] [--steps 15] [--threads 1]
+      (with --threads N, start YADE with N OpenMP threads too: scripts/yade-nsd -jN -n -x ...)
 
-What it measures: the wall-clock time of the InteractionLoop (O.timingEnabled, engine.execTime in ns)
-per real contact per step, on one dense static bed of spheres, for
+What it measures: the time of the InteractionLoop (O.timingEnabled, engine.execTime, ns) per real
+contact per step, on one dense bed of spheres at rest, for
   (a) NSD frictionless      Ip2_FrictMat_FrictMat_NSDPhys(en, xi=0.25) + Law2_ScGeom_NSDPhys_NSD, phi = 0
   (b) NSD with friction     the same, phi = --friction
   (c) Mindlin with friction Ip2_FrictMat_FrictMat_MindlinPhys(en) + Law2_ScGeom_MindlinPhys_Mindlin, phi = --friction
   (d) Mindlin frictionless  the same, phi = 0
   baseline                  Ip2_FrictMat_FrictMat_FrictPhys + Law2_ScGeom_FrictPhys_CundallStrack, phi = --friction
-The loop time also contains the dispatch, the geometry functor (Ig2_*_ScGeom), the Ip2 call (an early
-return for existing contacts) and the rejection of AABB-only (virtual) interactions. Those are the same
-for every law on identical geometry, so "net" = loop time minus the baseline's loop time (same
-repetition) is the law's cost *in excess of* CundallStrack's (YADE has no per-functor timing here).
+YADE has no per-functor timing here, so the loop time also holds the dispatch, the geometry functor, the
+Ip2 call (an early return for existing contacts) and the distance check of AABB-only (virtual)
+interactions. Those are the same for every law on the same geometry, so "net" = loop time minus the
+baseline's loop time in the same round is the law's cost in excess of CundallStrack's, and the difference
+of two laws' loop times is the difference of their own costs. (With YADE's
+default collider verletDist most interactions are virtual; a small --verlet-dist, e.g. 5e-5, makes the
+law a larger share of the loop time.)
 
 How: an FCC lattice of slightly shrunk spheres (random radii, fixed seed) in a box of walls is settled
-under gravity once, with NSD frictionless; its positions are then rebuilt from scratch for every law
-(O.reset, same bodies, zero velocities, same dt = --dt-factor * PWaveTimeStep). Both Hertz laws share the
-settled normal forces, so their scene stays at rest; the linear baseline gets a Young's modulus chosen
-so its secant stiffness matches the Hertz one at the median overlap, so it stays near rest too. Each
-measurement is: rebuild, warm-up steps (contacts and physics created, caches hot), reset the loop's
-counters, timed steps. Laws are measured interleaved (a, b, c, d, baseline, a, ...) --reps times and the
-median is reported, since the machine is shared and noisy. The number of real contacts at the start and
-end of each timed block is printed; it should be the same for every law.
+under gravity once, with NSD frictionless. For every law a new YADE scene (O.addScene) is built from the
+settled positions (zero velocities, the same dt = --dt-factor * PWaveTimeStep) and warmed up (contacts and
+physics created, caches hot). Both Hertz laws share the settled normal forces, so their beds stay at rest.
+The linear baseline is not in equilibrium there (it would slowly rearrange and lose contacts), so its
+spheres are frozen (blockedDOFs), which leaves the loop's work unchanged; its Young's modulus matches its
+stiffness to the Hertz secant one at the median overlap, for realistic forces. Then rounds of --steps
+timed steps run interleaved (a, b, c, d, baseline, a, b, ...), switching scenes: a round is short, so the
+drift of a shared, noisy machine affects all laws of a round alike. Steps are run by O.step() in this
+thread, so a step whose thread CPU time is short of its wall time was preempted: with one thread only the
+other ("clean") steps are used. The table gives medians over rounds, ratios and differences of the laws;
+the real contact counts, printed for every law, should agree.
 """
 import argparse
 import math
@@ -32,45 +39,48 @@ import sys
 import time
 
 from yade import O, utils
-from yade.wrapper import (Ip2_FrictMat_FrictMat_FrictPhys, Ip2_FrictMat_FrictMat_MindlinPhys, InteractionLoop,
-                          Law2_ScGeom_FrictPhys_CundallStrack, Law2_ScGeom_MindlinPhys_Mindlin, Sphere)
+from yade.wrapper import (Ip2_FrictMat_FrictMat_FrictPhys, Ip2_FrictMat_FrictMat_MindlinPhys, InsertionSortCollider,
+                          InteractionLoop, Law2_ScGeom_FrictPhys_CundallStrack, Law2_ScGeom_MindlinPhys_Mindlin, Sphere)
 
 from yade_nsd import analytic, scenes
 
-SETTLE_DAMPING = 0.5  # NewtonIntegrator damping while settling: only to reach rest quickly
+RADIUS, YOUNG, POISSON, DENSITY, GRAVITY = 1e-3, 1e8, 0.3, 2500.0, 9.81
+SETTLE_DAMPING = 0.7  # NewtonIntegrator damping while settling: only to reach rest quickly
 RUN_DAMPING = 0.2  # while measuring: keeps the bed at rest; NewtonIntegrator is not timed
 BASELINE = "CundallStrack (baseline)"
+RATIOS = (("NSD frictionless", "NSD friction"), ("NSD friction", "Mindlin friction"),
+          ("NSD frictionless", "Mindlin frictionless"))
 
 
 def parse_args():
     p = argparse.ArgumentParser(prog="bench_law_cost.py", description=__doc__.split("\n")[0])
     p.add_argument("--spheres", type=int, default=3000, help="number of spheres (default 3000)")
-    p.add_argument("--reps", type=int, default=7, help="interleaved repetitions per law (default 7)")
-    p.add_argument("--steps", type=int, default=150, help="timed steps per measurement (default 150)")
-    p.add_argument("--warmup", type=int, default=20, help="untimed steps after each rebuild (default 20)")
+    p.add_argument("--rounds", type=int, default=80, help="interleaved rounds over all laws (default 80)")
+    p.add_argument("--steps", type=int, default=15, help="timed steps per law and round (default 15)")
+    p.add_argument("--warmup", type=int, default=20, help="untimed steps after building a law's scene (default 20)")
     p.add_argument("--threads", type=int, default=1, help="InteractionLoop.ompThreads (default 1; needs yade -jN)")
     p.add_argument("--friction", type=float, default=0.5, help="friction angle [rad] of the frictional cases (default 0.5)")
-    p.add_argument("--en", type=float, default=0.5, help="restitution coefficient for NSD and Mindlin (default 0.5)")
+    p.add_argument("--en", type=float, default=0.5, help="restitution coefficient of NSD and Mindlin (default 0.5)")
     p.add_argument("--dt-factor", type=float, default=0.1, help="dt = factor * PWaveTimeStep (default 0.1)")
+    p.add_argument("--verlet-dist", type=float, default=-0.5,
+                   help="InsertionSortCollider.verletDist of the timed scenes [m], or if negative a fraction of the smallest"
+                        " radius (default YADE's -0.5): it sets how many virtual interactions the loop checks per real contact")
     p.add_argument("--seed", type=int, default=1, help="seed of the radii (default 1)")
     a = p.parse_args(sys.argv[1:])
-    if a.spheres < 10 or a.reps < 1 or a.steps < 1 or a.warmup < 1 or a.threads < 1:
-        p.error("need --spheres >= 10, --reps, --steps, --warmup, --threads >= 1")
+    if a.spheres < 10 or min(a.rounds, a.steps, a.warmup, a.threads) < 1:
+        p.error("need --spheres >= 10 and --rounds, --steps, --warmup, --threads >= 1")
     return a
 
 
-# --- geometry -------------------------------------------------------------------------------------------
+# --- the bed --------------------------------------------------------------------------------------------
 
-RADIUS, YOUNG, POISSON, DENSITY, GRAVITY = 1e-3, 1e8, 0.3, 2500.0, 9.81
+def fcc_bed(n, seed, shrink=0.02):
+    """Centres and radii of n spheres on an FCC lattice (square {100} layers, filled bottom-up), and the box.
 
-
-def fcc_bed(n, seed, shrink=0.04):
-    """Centres and radii of n spheres on an FCC lattice (square {100} layers, bottom-up), and the box.
-
-    Radii are RADIUS*(1 - shrink*U(0,1)): the lattice is loose and settles into a slightly disordered,
-    dense bed in which a sphere has several contacts. Returns (spheres [(pos, r)], (xmax, ymax))."""
+    Radii are RADIUS*(1 - shrink*U(0,1)): the lattice is loose and settles into a slightly disordered
+    dense bed where a sphere has several contacts. Returns ([(pos, r)], (xmax, ymax)) of the centres."""
     h = math.sqrt(2) * RADIUS  # half the cubic lattice constant: nearest neighbours are 2*RADIUS apart
-    nx = max(3, round((4 * n / 3) ** (1 / 3)))  # footprint nx*nx, height about 1.5 nx layers
+    nx = max(3, round((4 * n / 3) ** (1 / 3)))  # footprint nx*nx sites, about 1.5 nx layers high
     rng = random.Random(seed)
     spheres, k = [], 0
     while len(spheres) < n:
@@ -82,9 +92,10 @@ def fcc_bed(n, seed, shrink=0.04):
     return spheres, ((nx - 1) * h, (nx - 1) * h)
 
 
-def build(spheres, box, ip2, law2, young, friction, damping, threads):
-    """O.reset() and the bed: floor and four side walls, all with the particles' material."""
-    O.reset()
+def build(spheres, box, ip2, law2, young, friction, damping, threads, verlet_dist=-0.5, frozen=False):
+    """Fill the current (empty) scene: floor, four side walls and the spheres, all of one material.
+
+    frozen: block all degrees of freedom of the spheres (they stay where they are, at rest)."""
     mat = O.materials.append(scenes.Material(young, POISSON, DENSITY, friction).frictmat("particles"))
     xmax, ymax = box
     O.bodies.append([
@@ -94,15 +105,20 @@ def build(spheres, box, ip2, law2, young, friction, damping, threads):
         utils.wall(-RADIUS, axis=1, sense=1, material=mat),
         utils.wall(ymax + RADIUS, axis=1, sense=-1, material=mat),
     ])
-    O.bodies.append([utils.sphere(pos, r, material=mat) for pos, r in spheres])
+    balls = [utils.sphere(pos, r, material=mat) for pos, r in spheres]
+    if frozen:
+        for b in balls:
+            b.state.blockedDOFs = "xyzXYZ"
+    O.bodies.append(balls)
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -GRAVITY), damping=damping)
+    next(e for e in O.engines if isinstance(e, InsertionSortCollider)).verletDist = verlet_dist
     loop = next(e for e in O.engines if isinstance(e, InteractionLoop))
     loop.ompThreads = threads
     return loop
 
 
 def settle(spheres, box, en, threads, tol=1e-2, chunk=500, max_steps=20000):
-    """Settle the bed with NSD frictionless; return the settled spheres, the dt to use and the overlaps."""
+    """Settle the bed in the current scene with NSD frictionless; return the settled spheres."""
     build(spheres, box, *scenes.nsd_functors(en=en, xi=0.25), YOUNG, 0.0, SETTLE_DAMPING, threads)
     # PWaveTimeStep is very conservative for Hertz contacts at small overlaps (their critical step is
     # several times larger): a full one settles faster and is still stable
@@ -115,132 +131,159 @@ def settle(spheres, box, en, threads, tol=1e-2, chunk=500, max_steps=20000):
         if uf < tol or O.iter >= max_steps:
             break
     if uf >= tol:
-        print(f"  WARNING: not settled to unbalanced force < {tol} after {O.iter} steps; measuring anyway", flush=True)
-    settled = [(tuple(b.state.pos), b.shape.radius) for b in O.bodies if isinstance(b.shape, Sphere)]
-    overlaps = [i.geom.penetrationDepth for i in O.interactions if i.isReal]
-    return settled, overlaps
+        print(f"  WARNING: unbalanced force still {uf:.2e} after {O.iter} steps; measuring anyway", flush=True)
+    return [(tuple(b.state.pos), b.shape.radius) for b in O.bodies if isinstance(b.shape, Sphere)]
+
+
+def describe_contacts():
+    """(real contacts, sphere-sphere ones, median overlap) of the current scene."""
+    real = [i for i in O.interactions if i.isReal]
+    n_ss = sum(1 for i in real if isinstance(O.bodies[i.id1].shape, Sphere) and isinstance(O.bodies[i.id2].shape, Sphere))
+    return len(real), n_ss, statistics.median(i.geom.penetrationDepth for i in real)
 
 
 # --- measurement ----------------------------------------------------------------------------------------
 
 def laws(args, young_baseline):
-    """name -> (functor factory, friction angle, Young's modulus). Fresh functors for every rebuild."""
+    """name -> (functor factory, friction angle, Young's modulus, frozen).
+
+    The baseline's spheres are frozen: its linear law is not in equilibrium with the Hertz bed, which
+    would slowly rearrange and lose contacts over the run; the loop's work does not depend on motion."""
+    def nsd():
+        return scenes.nsd_functors(en=args.en, xi=0.25)
+
+    def mindlin():  # en only: YADE then uses es = en, i.e. shear damping too
+        return Ip2_FrictMat_FrictMat_MindlinPhys(en=args.en), Law2_ScGeom_MindlinPhys_Mindlin()
+
+    def linear():
+        return Ip2_FrictMat_FrictMat_FrictPhys(), Law2_ScGeom_FrictPhys_CundallStrack()
+
     return {
-        "NSD frictionless": (lambda: scenes.nsd_functors(en=args.en, xi=0.25), 0.0, YOUNG),
-        "NSD friction": (lambda: scenes.nsd_functors(en=args.en, xi=0.25), args.friction, YOUNG),
-        "Mindlin friction": (lambda: (Ip2_FrictMat_FrictMat_MindlinPhys(en=args.en), Law2_ScGeom_MindlinPhys_Mindlin()),
-                             args.friction, YOUNG),
-        "Mindlin frictionless": (lambda: (Ip2_FrictMat_FrictMat_MindlinPhys(en=args.en), Law2_ScGeom_MindlinPhys_Mindlin()),
-                                 0.0, YOUNG),
-        BASELINE: (lambda: (Ip2_FrictMat_FrictMat_FrictPhys(), Law2_ScGeom_FrictPhys_CundallStrack()), args.friction,
-                   young_baseline),
+        "NSD frictionless": (nsd, 0.0, YOUNG, False),
+        "NSD friction": (nsd, args.friction, YOUNG, False),
+        "Mindlin friction": (mindlin, args.friction, YOUNG, False),
+        "Mindlin frictionless": (mindlin, 0.0, YOUNG, False),
+        BASELINE: (linear, args.friction, young_baseline, True),
     }
 
 
-def measure(spheres, box, law, dt, args):
-    """One rebuild + warm-up + timed block.
+def physics_check(name):
+    """One line on the interactions of the current scene (and that the friction switch works)."""
+    p = next(i for i in O.interactions if i.isReal).phys
+    extra = f" kso={p.kso:.3g}" if hasattr(p, "kso") else ""
+    return (f"  {name:26s} {O.interactions.countReal()} real of {len(O.interactions)} interactions;"
+            f" {type(p).__name__} tan(phi)={p.tangensOfFrictionAngle:.3g} ks={p.ks:.3g}{extra}")
 
-    Returns (loop ns per real contact per step, contacts at start, at end, fraction of clean steps).
-    O.step() runs the step in this (Python) thread, so with one thread a step whose thread CPU time
-    falls short of its wall time was preempted by another process: only the loop's execTime of clean
-    steps is used (all steps if there are too few, or with several threads, where this test does not apply)."""
-    functors, friction, young = law
-    loop = build(spheres, box, *functors(), young, friction, RUN_DAMPING, args.threads)
-    O.dt = dt
-    O.timingEnabled = True
-    O.run(args.warmup, True)
+
+def timed_block(loop, steps, threads):
+    """Run `steps` steps; return (loop ns per real contact per step, real contacts after, clean-step fraction).
+
+    O.step() runs the step in this thread: with one thread, a step whose thread CPU time is short of its
+    wall time was preempted, and only the loop time of the other ("clean") steps is kept (all steps if
+    fewer than a third are clean, or with several threads, where the test does not apply)."""
     n0 = O.interactions.countReal()
     clean_ns = clean = all_ns = 0
-    for _ in range(args.steps):
+    for _ in range(steps):
         e0, c0, w0 = loop.execTime, time.thread_time_ns(), time.perf_counter_ns()
         O.step()
         c1, w1 = time.thread_time_ns(), time.perf_counter_ns()
-        ns = loop.execTime - e0
-        all_ns += ns
+        all_ns += loop.execTime - e0
         if (w1 - w0) - (c1 - c0) < 0.02 * (w1 - w0):
-            clean_ns, clean = clean_ns + ns, clean + 1
+            clean_ns, clean = clean_ns + loop.execTime - e0, clean + 1
     n1 = O.interactions.countReal()
-    O.timingEnabled = False
-    use_clean = args.threads == 1 and clean >= max(5, 0.1 * args.steps)
-    per_step = clean_ns / clean if use_clean else all_ns / args.steps
-    return per_step / (0.5 * (n0 + n1)), n0, n1, (clean / args.steps if args.threads == 1 else float("nan"))
+    use_clean = threads == 1 and clean >= steps / 3
+    per_step = clean_ns / clean if use_clean else all_ns / steps
+    return per_step / (0.5 * (n0 + n1)), n1, (clean / steps if threads == 1 else float("nan"))
 
 
-def physics_check(name):
-    """One line saying what the contacts of the current scene really are (the friction switch works)."""
-    I = next(i for i in O.interactions if i.isReal)
-    p = I.phys
-    extra = f" kso={p.kso:.3g}" if hasattr(p, "kso") else ""
-    return f"  {name:26s} phys {type(p).__name__:10s} tan(phi)={p.tangensOfFrictionAngle:.3g} ks={p.ks:.3g}{extra}"
-
-
-def ratio(a, b):
-    return a / b if b > 0 else float("nan")
+def clean_txt(fractions):
+    f = statistics.median(fractions)
+    return "n/a" if math.isnan(f) else f"{100 * f:.0f}%"
 
 
 def main():
     args = parse_args()
     t_start = time.perf_counter()
     if args.threads > O.numThreads:
-        print(f"WARNING: --threads {args.threads} but YADE runs {O.numThreads} OpenMP thread(s); use yade-nsd -j{args.threads}")
+        print(f"WARNING: --threads {args.threads} but YADE runs {O.numThreads} OpenMP thread(s): start it with -j{args.threads}")
     lattice, box = fcc_bed(args.spheres, args.seed)
-    print(f"bed: {len(lattice)} spheres, radius {RADIUS:g} m (-4% random), box {box[0] + 2 * RADIUS:.4g} m wide;"
+    print(f"bed: {len(lattice)} spheres, radius {RADIUS:g} m (up to 2% smaller), box {box[0] + 2 * RADIUS:.4g} m wide;"
           f" E={YOUNG:g} Pa, nu={POISSON}, rho={DENSITY:g}; en={args.en}, xi=0.25, friction {args.friction} rad", flush=True)
-    spheres, overlaps = settle(lattice, box, args.en, args.threads)
+    O.reset()
+    spheres = settle(lattice, box, args.en, args.threads)
     dt = args.dt_factor * utils.PWaveTimeStep()
-    d_med = statistics.median(overlaps)
-    # linear baseline: E*R (equal spheres) = secant Hertz stiffness Kn*sqrt(d) at the median overlap
-    kn = analytic.hertz_kn(analytic.effective_modulus(YOUNG, POISSON), RADIUS / 2)
-    young_baseline = kn * math.sqrt(d_med) / RADIUS
-    n_sph = sum(1 for i in O.interactions if i.isReal and isinstance(O.bodies[i.id1].shape, Sphere)
-                and isinstance(O.bodies[i.id2].shape, Sphere))
-    print(f"settled: {len(overlaps)} real contacts ({2 * n_sph / len(spheres):.2f} sphere-sphere contacts per sphere),"
-          f" median overlap {d_med / RADIUS:.2e} R; dt = {args.dt_factor} PWaveTimeStep = {dt:.3e} s;"
-          f" baseline young {young_baseline:.3g} Pa", flush=True)
-    print(f"measuring: {args.reps} reps x {len(laws(args, young_baseline))} laws x ({args.warmup} warm-up + {args.steps}"
-          f" timed steps), InteractionLoop.ompThreads={args.threads}", flush=True)
+    n_real, n_ss, d_med = describe_contacts()
+    # linear baseline: its kn = E*R (equal spheres) equals the Hertz secant stiffness Kn*sqrt(d) at the median overlap
+    young_baseline = analytic.hertz_kn(analytic.effective_modulus(YOUNG, POISSON), RADIUS / 2) * math.sqrt(d_med) / RADIUS
+    print(f"settled: {n_real} real contacts ({2 * n_ss / len(spheres):.2f} sphere-sphere contacts per sphere),"
+          f" median overlap {d_med / RADIUS:.2e} R", flush=True)
+    print(f"dt = {args.dt_factor} PWaveTimeStep = {dt:.3e} s; baseline young {young_baseline:.3g} Pa;"
+          f" verletDist {args.verlet_dist:g}; InteractionLoop.ompThreads = {args.threads}", flush=True)
 
+    # one scene per law, built from the same positions; the settling scene (0) is emptied to free memory
     table = laws(args, young_baseline)
+    O.resetThisScene()
+    scene_of, loop_of = {}, {}
+    for name, (functors, friction, young, frozen) in table.items():
+        scene_of[name] = O.addScene()
+        O.switchToScene(scene_of[name])
+        loop_of[name] = build(spheres, box, *functors(), young, friction, RUN_DAMPING, args.threads, args.verlet_dist, frozen)
+        O.dt = dt
+        O.run(args.warmup, True)
+        print(physics_check(name), flush=True)
+
+    print(f"measuring: {args.rounds} rounds x {len(table)} laws x {args.steps} steps", flush=True)
+    O.timingEnabled = True
     ns = {name: [] for name in table}
     counts = {name: set() for name in table}
     clean = {name: [] for name in table}
-    net = {name: [] for name in table if name != BASELINE}
-    for rep in range(args.reps):
-        for name, law in table.items():
-            t, n0, n1, c = measure(spheres, box, law, dt, args)
+    for r in range(args.rounds):
+        for name in table:
+            O.switchToScene(scene_of[name])
+            t, n, c = timed_block(loop_of[name], args.steps, args.threads)
             ns[name].append(t)
-            counts[name].update((n0, n1))
+            counts[name].add(n)
             clean[name].append(c)
-            if rep == 0:
-                print(physics_check(name), flush=True)
-        for name in net:
-            net[name].append(ns[name][-1] - ns[BASELINE][-1])  # same repetition: noise partly cancels
-        print(f"  rep {rep + 1}/{args.reps}: " + ", ".join(f"{name.split(' (')[0]} {ns[name][-1]:.1f}" for name in table)
-              + f" ns  ({time.perf_counter() - t_start:.0f} s)", flush=True)
+        if (r + 1) % 10 == 0 or r + 1 == args.rounds:
+            print(f"  round {r + 1}/{args.rounds}: " + ", ".join(f"{name.split(' (')[0]} {ns[name][-1]:.0f}" for name in table)
+                  + f" ns  ({time.perf_counter() - t_start:.0f} s)", flush=True)
+    O.timingEnabled = False
 
+    # A round's laws share the machine's state of the moment, whose slow drift (other jobs) scales all
+    # times alike: differences are taken in units of the same round's baseline time, and their median is
+    # scaled back to ns by the median baseline time.
     med = {name: statistics.median(v) for name, v in ns.items()}
-    med_net = {name: statistics.median(v) for name, v in net.items()}
+    base = ns[BASELINE]
+
+    def difference(a, b):
+        return med[BASELINE] * statistics.median((x - y) / z for x, y, z in zip(ns[a], ns[b], base))
+
+    med_net = {name: difference(name, BASELINE) for name in table if name != BASELINE}
     print()
-    print(f"InteractionLoop time per real contact per step ({len(spheres)} spheres, {args.threads} thread(s),"
-          f" median of {args.reps}; net = minus {BASELINE.split(' (')[0]} of the same rep)")
-    print(f"{'law':26s} {'real contacts':>15s} {'loop ns':>9s} {'[min, max]':>16s} {'net ns':>8s} {'clean steps':>12s}")
+    print(f"InteractionLoop time per real contact per step: {len(spheres)} spheres, {args.threads} thread(s),"
+          f" median of {args.rounds} rounds x {args.steps} steps;\nnet = minus {BASELINE.split(' (')[0]} of the same round")
+    print(f"{'law':26s} {'real contacts':>14s} {'loop ns':>8s} {'[min, max]':>14s} {'net ns':>7s} {'clean steps':>12s}")
     for name, v in ns.items():
         c = sorted(counts[name])
         c_txt = str(c[0]) if len(c) == 1 else f"{c[0]}-{c[-1]}"
-        net_txt = f"{med_net[name]:+8.1f}" if name in med_net else f"{'-':>8s}"
-        print(f"{name:26s} {c_txt:>15s} {med[name]:9.1f} {f'[{min(v):.1f}, {max(v):.1f}]':>16s} {net_txt}"
-              f" {100 * statistics.median(clean[name]):11.0f}%")
+        net_txt = f"{med_net[name]:+7.1f}" if name in med_net else f"{'-':>7s}"
+        print(f"{name:26s} {c_txt:>14s} {med[name]:8.1f} {f'[{min(v):.0f}, {max(v):.0f}]':>14s} {net_txt}"
+              f" {clean_txt(clean[name]):>12s}")
     print()
-    print(f"{'ratio':42s} {'loop':>7s} {'net':>7s}")
-    for a, b in (("NSD frictionless", "NSD friction"), ("NSD friction", "Mindlin friction"),
-                 ("NSD frictionless", "Mindlin frictionless")):
-        print(f"{a + ' / ' + b:42s} {ratio(med[a], med[b]):7.3f} {ratio(med_net[a], med_net[b]):7.3f}")
+    print(f"{'ratio a / b':42s} {'loop':>6s} {'net':>6s} {'a - b [ns]':>11s}")
+    for a, b in RATIOS:
+        loop_ratio = statistics.median(x / y for x, y in zip(ns[a], ns[b]))
+        net_ratio = f"{med_net[a] / med_net[b]:6.3f}" if med_net[b] > 0 and med_net[a] > 0 else f"{'n/a':>6s}"
+        diff = difference(a, b)
+        print(f"{a + ' / ' + b:42s} {loop_ratio:6.3f} {net_ratio} {diff:+11.1f}")
+    print("loop: median of per-round ratios of loop times; net: ratio of the nets (n/a if a net is <= 0, i.e. not\n"
+          "costlier than the baseline); a - b: difference of loop times = difference of the two laws' own costs [ns]")
     all_counts = set().union(*counts.values())
-    if len(all_counts) > 1:
-        print(f"NOTE: real contacts differ across laws/steps ({min(all_counts)}-{max(all_counts)}); ns are per mean count")
+    if max(all_counts) - min(all_counts) > 0.01 * max(all_counts):
+        print(f"WARNING: real contact counts differ by more than 1% ({min(all_counts)}-{max(all_counts)})")
     print(f"total runtime {time.perf_counter() - t_start:.0f} s")
 
 
 main()
-sys.stdout.flush()  # O.exitNoBacktrace() calls exit() from C: Python's buffered output would be lost
+sys.stdout.flush()  # O.exitNoBacktrace() exits from C: Python's own output buffer would be lost
 O.exitNoBacktrace()
