@@ -11,24 +11,33 @@ namespace {
 	// Two unit vectors orthogonal to n.
 	void tangents(const Vec& n, Vec& t1, Vec& t2)
 	{
-		const Vec a = std::fabs(n[0]) < 0.9 ? Vec { 1, 0, 0 } : Vec { 0, 1, 0 };
-		t1          = cross(n, a);
+		const Vec    a = std::fabs(n[0]) < 0.9 ? Vec { 1, 0, 0 } : Vec { 0, 1, 0 };
+		t1             = cross(n, a);
 		const double l = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
 		for (double& x : t1)
 			x /= l;
 		t2 = cross(n, t1);
 	}
 
-	// The 12 (or 6) entries of w for direction e: relative displacement at the contact along e is
-	// e.(u1 + th1 x r1 n - u2 - th2 x (-r2 n)) = e.u1 + (r1 n x e).th1 - e.u2 + (r2 n x e).th2
-	struct Direction {
-		Vec t1, rot1, t2, rot2;
+	// w for direction e over the D dofs of each body: the relative displacement at the contact along e is
+	// e.(u1 + th1 x r1 n) - e.(u2 + th2 x (-r2 n)) = e.u1 + (r1 n x e).th1 - e.u2 + (r2 n x e).th2
+	template <int D> struct W {
+		double w1[D], w2[D];
+		W(const SpectralContact& k, const Vec& e)
+		{
+			for (int a = 0; a < 3; ++a) {
+				w1[a] = e[a];
+				w2[a] = -e[a];
+			}
+			if constexpr (D == 6) {
+				const Vec ne = cross(k.n, e);
+				for (int a = 0; a < 3; ++a) {
+					w1[3 + a] = k.r1 * ne[a];
+					w2[3 + a] = k.r2 * ne[a];
+				}
+			}
+		}
 	};
-	inline Direction direction(const SpectralContact& k, const Vec& e)
-	{
-		const Vec ne = cross(k.n, e);
-		return { e, { k.r1 * ne[0], k.r1 * ne[1], k.r1 * ne[2] }, { -e[0], -e[1], -e[2] }, { k.r2 * ne[0], k.r2 * ne[1], k.r2 * ne[2] } };
-	}
 }
 
 void ContactSpectrum::reset(int nBodies, int dofsPerBody)
@@ -37,85 +46,61 @@ void ContactSpectrum::reset(int nBodies, int dofsPerBody)
 	s.assign(size_t(nBodies) * dofs, 0.);
 }
 
-void ContactSpectrum::apply(const std::vector<double>& x, std::vector<double>& y, bool damping) const
+template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool rows)
 {
-	y.assign(x.size(), 0.);
-	const bool rot = dofs == 6;
+	const size_t n = s.size();
+	yK.assign(n, 0.);
+	yC.assign(n, 0.);
+	if (rows) {
+		rowK.assign(n, 0.);
+		rowC.assign(n, 0.);
+	}
 	for (const SpectralContact& k : c) {
-		const double* s1 = k.body1 >= 0 ? &s[size_t(k.body1) * dofs] : nullptr;
-		const double* s2 = k.body2 >= 0 ? &s[size_t(k.body2) * dofs] : nullptr;
-		const double* x1 = k.body1 >= 0 ? &x[size_t(k.body1) * dofs] : nullptr;
-		const double* x2 = k.body2 >= 0 ? &x[size_t(k.body2) * dofs] : nullptr;
-		double*       y1 = k.body1 >= 0 ? &y[size_t(k.body1) * dofs] : nullptr;
-		double*       y2 = k.body2 >= 0 ? &y[size_t(k.body2) * dofs] : nullptr;
-		auto          add = [&](const Direction& d, double stiff) {
-                        if (stiff == 0.) return;
-                        double p = 0.; // w . (S x)
-                        for (int a = 0; a < 3; ++a) {
-                                if (s1) p += d.t1[a] * s1[a] * x1[a] + (rot ? d.rot1[a] * s1[3 + a] * x1[3 + a] : 0.);
-                                if (s2) p += d.t2[a] * s2[a] * x2[a] + (rot ? d.rot2[a] * s2[3 + a] * x2[3 + a] : 0.);
-                        }
-                        p *= stiff;
-                        for (int a = 0; a < 3; ++a) {
-                                if (s1) {
-                                        y1[a] += s1[a] * d.t1[a] * p;
-                                        if (rot) y1[3 + a] += s1[3 + a] * d.rot1[a] * p;
-                                }
-                                if (s2) {
-                                        y2[a] += s2[a] * d.t2[a] * p;
-                                        if (rot) y2[3 + a] += s2[3 + a] * d.rot2[a] * p;
-                                }
-                        }
+		const double* s1 = &s[size_t(k.body1) * D];
+		const double* s2 = &s[size_t(k.body2) * D];
+		const double* x1 = &x[size_t(k.body1) * D];
+		const double* x2 = &x[size_t(k.body2) * D];
+		// S w for one direction, projected on x, scattered back with stiffness and damping coefficients
+		auto add = [&](const W<D>& w, double kk, double cc) {
+			double sw1[D], sw2[D], p = 0., q = 0.;
+			for (int a = 0; a < D; ++a) {
+				sw1[a] = s1[a] * w.w1[a];
+				sw2[a] = s2[a] * w.w2[a];
+				p += sw1[a] * x1[a] + sw2[a] * x2[a];
+				if (rows) q += std::fabs(sw1[a]) + std::fabs(sw2[a]);
+			}
+			double* k1 = &yK[size_t(k.body1) * D];
+			double* k2 = &yK[size_t(k.body2) * D];
+			double* c1 = &yC[size_t(k.body1) * D];
+			double* c2 = &yC[size_t(k.body2) * D];
+			for (int a = 0; a < D; ++a) {
+				k1[a] += kk * p * sw1[a];
+				k2[a] += kk * p * sw2[a];
+				c1[a] += cc * p * sw1[a];
+				c2[a] += cc * p * sw2[a];
+			}
+			if (rows) {
+				double* g1 = &rowK[size_t(k.body1) * D];
+				double* g2 = &rowK[size_t(k.body2) * D];
+				double* h1 = &rowC[size_t(k.body1) * D];
+				double* h2 = &rowC[size_t(k.body2) * D];
+				for (int a = 0; a < D; ++a) {
+					g1[a] += kk * q * std::fabs(sw1[a]);
+					g2[a] += kk * q * std::fabs(sw2[a]);
+					h1[a] += cc * q * std::fabs(sw1[a]);
+					h2[a] += cc * q * std::fabs(sw2[a]);
+				}
+			}
 		};
-		add(direction(k, k.n), damping ? k.cn : k.kn);
-		if (rot) {
+		add(W<D>(k, k.n), k.kn, k.cn);
+		if constexpr (D == 6) {
+			if (k.ks == 0. && k.cs == 0.) continue;
 			Vec t1, t2;
 			tangents(k.n, t1, t2);
-			const double kt = damping ? k.cs : k.ks;
-			add(direction(k, t1), kt);
-			add(direction(k, t2), kt);
+			add(W<D>(k, t1), k.ks, k.cs);
+			add(W<D>(k, t2), k.ks, k.cs);
 		}
 	}
-}
-
-double ContactSpectrum::gershgorin(bool damping) const
-{
-	std::vector<double> row(s.size(), 0.);
-	const bool          rot = dofs == 6;
-	for (const SpectralContact& k : c) {
-		const double* s1  = k.body1 >= 0 ? &s[size_t(k.body1) * dofs] : nullptr;
-		const double* s2  = k.body2 >= 0 ? &s[size_t(k.body2) * dofs] : nullptr;
-		double*       r1  = k.body1 >= 0 ? &row[size_t(k.body1) * dofs] : nullptr;
-		double*       r2  = k.body2 >= 0 ? &row[size_t(k.body2) * dofs] : nullptr;
-		auto          add = [&](const Direction& d, double stiff) {
-                        if (stiff == 0.) return;
-                        double sum = 0.; // sum_j |w_j| s_j
-                        for (int a = 0; a < 3; ++a) {
-                                if (s1) sum += std::fabs(d.t1[a]) * s1[a] + (rot ? std::fabs(d.rot1[a]) * s1[3 + a] : 0.);
-                                if (s2) sum += std::fabs(d.t2[a]) * s2[a] + (rot ? std::fabs(d.rot2[a]) * s2[3 + a] : 0.);
-                        }
-                        sum *= stiff;
-                        for (int a = 0; a < 3; ++a) {
-                                if (s1) {
-                                        r1[a] += s1[a] * std::fabs(d.t1[a]) * sum;
-                                        if (rot) r1[3 + a] += s1[3 + a] * std::fabs(d.rot1[a]) * sum;
-                                }
-                                if (s2) {
-                                        r2[a] += s2[a] * std::fabs(d.t2[a]) * sum;
-                                        if (rot) r2[3 + a] += s2[3 + a] * std::fabs(d.rot2[a]) * sum;
-                                }
-                        }
-		};
-		add(direction(k, k.n), damping ? k.cn : k.kn);
-		if (rot) {
-			Vec t1, t2;
-			tangents(k.n, t1, t2);
-			const double kt = damping ? k.cs : k.ks;
-			add(direction(k, t1), kt);
-			add(direction(k, t2), kt);
-		}
-	}
-	return row.empty() ? 0. : *std::max_element(row.begin(), row.end());
 }
 
 ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol)
@@ -125,42 +110,51 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
 			v[i] = std::sin(1.0 + 2.3999632 * double(i));
+		lastLambda = -1;
 	}
-	for (size_t i = 0; i < n; ++i)
+	Estimate est { 0., 0., 0., 0., 0, false };
+	double   nv = 0.;
+	for (size_t i = 0; i < n; ++i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
-	auto norm = [](const std::vector<double>& a) {
-		double q = 0.;
-		for (double x : a)
-			q += x * x;
-		return std::sqrt(q);
-	};
-	Estimate est { 0., 0., 0, false };
-	double   nv = norm(v);
+		nv += v[i] * v[i];
+	}
+	nv = std::sqrt(nv);
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
-	double lambda = -1.;
+	// the previous update's eigenvalue is the reference of the first sweep (warm start)
+	double lambda = lastLambda;
 	for (int k = 0; k < std::max(1, maxSweeps); ++k) {
-		apply(v, w, false);
-		double q = 0.;
-		for (size_t i = 0; i < n; ++i)
-			q += v[i] * w[i];
-		est.sweeps = k + 1;
-		const double nw = norm(w);
+		const bool first = (k == 0);
+		if (dofs == 6) sweepT<6>(v, first);
+		else
+			sweepT<3>(v, first);
+		if (first) {
+			est.gershgorin  = rowK.empty() ? 0. : *std::max_element(rowK.begin(), rowK.end());
+			est.gershgorinC = rowC.empty() ? 0. : *std::max_element(rowC.begin(), rowC.end());
+		}
+		double q = 0., d = 0., nw = 0.;
+		for (size_t i = 0; i < n; ++i) {
+			q += v[i] * yK[i];
+			d += v[i] * yC[i];
+			nw += yK[i] * yK[i];
+		}
+		est.sweeps   = k + 1;
+		est.lambda   = q;
+		est.dampingC = d;
+		nw           = std::sqrt(nw);
 		if (nw == 0.) break;
 		for (size_t i = 0; i < n; ++i)
-			v[i] = w[i] / nw;
-		if (lambda > 0. && std::fabs(q - lambda) <= tol * q) {
+			v[i] = yK[i] / nw;
+		const bool done = lambda > 0. && std::fabs(q - lambda) <= tol * q;
+		lambda          = q;
+		if (done) {
 			est.converged = true;
-			lambda        = q;
 			break;
 		}
-		lambda = q;
 	}
-	est.lambda = std::max(lambda, 0.);
-	apply(v, w, true);
-	for (size_t i = 0; i < n; ++i)
-		est.dampingC += v[i] * w[i];
+	lastLambda = est.converged ? est.lambda : -1; // an unconverged estimate is no reference
+	est.lambda = std::max(est.lambda, 0.);
 	return est;
 }
 

@@ -1,7 +1,9 @@
 // Largest eigenvalue of the linearised contact stiffness A = M^-1/2 K M^-1/2 of a DEM scene, free of YADE:
 // a guaranteed upper bound (Gershgorin) and a near-exact estimate (power iteration, warm-started).
 // Matrix-free: each contact contributes k*w*w^T per direction, with w the map from the two bodies'
-// generalised displacements to the relative displacement at the contact along that direction.
+// generalised displacements to the relative displacement at the contact along that direction. One fused
+// pass over the contacts gives K~x, C~x and the Gershgorin row sums; without rotations (frictionless
+// scenes) a 3-dof pass of the normal direction alone is used.
 #pragma once
 #include <array>
 #include <vector>
@@ -9,7 +11,7 @@
 namespace nsd {
 
 struct SpectralContact {
-	int                   body1, body2; // indices into the body arrays (-1: immovable partner)
+	int                   body1, body2; // indices into the body arrays
 	std::array<double, 3> n;            // unit normal, from body 1 to body 2
 	double                kn, ks;       // tangent stiffnesses (ks used only with rotations)
 	double                cn, cs;       // linearised dashpot coefficients
@@ -18,38 +20,33 @@ struct SpectralContact {
 
 class ContactSpectrum {
 public:
-	// dofsPerBody: 3 (translations) or 6 (translations and rotations, when friction is active).
-	explicit ContactSpectrum(int dofsPerBody = 3)
-	        : dofs(dofsPerBody)
-	{
-	}
-	int  dofsPerBody() const { return dofs; }
-	// Size the body arrays for nBodies bodies (all zero); fill scale()[body*dofs + c] = 1/sqrt(mass or
-	// inertia), leaving 0 for blocked dofs and immovable bodies. contacts() is filled separately.
-	void                         reset(int nBodies, int dofsPerBody);
-	std::vector<double>&         scale() { return s; }
+	// Size the body arrays for nBodies bodies with dofsPerBody = 3 (translations) or 6 (and rotations),
+	// all zero; then fill scale()[body*dofs + c] = 1/sqrt(mass or inertia), leaving 0 for blocked dofs and
+	// immovable bodies. contacts() is filled separately.
+	void                          reset(int nBodies, int dofsPerBody);
+	int                           dofsPerBody() const { return dofs; }
+	std::vector<double>&          scale() { return s; }
 	std::vector<SpectralContact>& contacts() { return c; }
 
-	// y = A x (stiffness) or y = M^-1/2 C M^-1/2 x (damping)
-	void   apply(const std::vector<double>& x, std::vector<double>& y, bool damping) const;
-	// Gershgorin upper bound of the largest eigenvalue (max absolute row sum; row sums of the contact
-	// terms, which bound those of the assembled matrix)
-	double gershgorin(bool damping) const;
-
 	struct Estimate {
-		double lambda;    // Rayleigh quotient after the last sweep (a lower bound of the largest eigenvalue)
-		double dampingC;  // v^T C~ v of the same unit vector: 2*zeta*omega of that mode
-		int    sweeps;    // sweeps used
-		bool   converged; // relative change of lambda below tol
+		double lambda;     // Rayleigh quotient of the last sweep (a lower bound of the largest eigenvalue)
+		double dampingC;   // v^T C~ v of the same unit vector: 2*zeta*omega of that mode
+		double gershgorin; // upper bound of the largest eigenvalue of K~
+		double gershgorinC; // the same for C~
+		int    sweeps;     // sweeps used
+		bool   converged;  // relative change of lambda (from the previous sweep or update) below tol
 	};
-	// Power iteration from the vector kept from the previous call (when sizes match), at most maxSweeps.
+	// Power iteration from the vector kept from the previous call (when the size matches), at most maxSweeps.
 	Estimate powerIteration(int maxSweeps, double tol);
 
 private:
-	int                          dofs;
+	int                          dofs = 3;
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;
-	std::vector<double>          v, w; // eigenvector estimate (kept between calls) and work vector
+	std::vector<double>          v, yK, yC, rowK, rowC; // v: eigenvector estimate, kept between calls
+	double                       lastLambda = -1;
+	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
+	template <int D> void sweepT(const std::vector<double>& x, bool rows);
 };
 
 } // namespace nsd

@@ -83,6 +83,24 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 	dtDepth            = nsd::depthTime(deep->state->mass, Kn, depthLoad);
 }
 
+const DepthTimeStepper::Kind& DepthTimeStepper::kindOf(std::vector<Kind>& kinds, int index, const Serializable* sample)
+{
+	// dynamic_cast once per class, not once per contact and update: indices are per class
+	if (index < 0) index = 0;
+	if (size_t(index) >= kinds.size()) kinds.resize(index + 1);
+	Kind& k = kinds[index];
+	if (!k.known) {
+		k.known     = true;
+		k.normShear = dynamic_cast<const NormShearPhys*>(sample);
+		k.frict     = dynamic_cast<const FrictPhys*>(sample);
+		k.nsd       = dynamic_cast<const NSDPhys*>(sample);
+		k.mindlin   = dynamic_cast<const MindlinPhys*>(sample);
+		k.spheres   = dynamic_cast<const GenericSpheresContact*>(sample);
+		k.scGeom    = dynamic_cast<const ScGeom*>(sample);
+	}
+	return k;
+}
+
 bool DepthTimeStepper::gatherContacts()
 {
 	auto& rec = spectrum.contacts();
@@ -90,29 +108,31 @@ bool DepthTimeStepper::gatherContacts()
 	bool friction = false;
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		const auto* phys = dynamic_cast<const NormShearPhys*>(I->phys.get());
-		const auto* geom = dynamic_cast<const GenericSpheresContact*>(I->geom.get());
-		if (!phys || !geom || !(phys->kn > 0)) continue;
+		const Kind& pk = kindOf(physKinds, I->phys->getClassIndex(), I->phys.get());
+		const Kind& gk = kindOf(geomKinds, I->geom->getClassIndex(), I->geom.get());
+		if (!pk.normShear || !gk.spheres) continue;
+		const auto* phys = static_cast<const NormShearPhys*>(I->phys.get());
+		const auto* geom = static_cast<const GenericSpheresContact*>(I->geom.get());
+		if (!(phys->kn > 0)) continue;
 		nsd::SpectralContact c;
-		c.body1 = I->getId1();
-		c.body2 = I->getId2();
-		c.n     = { geom->normal[0], geom->normal[1], geom->normal[2] };
-		c.kn    = phys->kn;
+		c.body1          = I->getId1();
+		c.body2          = I->getId2();
+		c.n              = { geom->normal[0], geom->normal[1], geom->normal[2] };
+		c.kn             = phys->kn;
 		c.ks = c.cn = c.cs = 0;
-		const auto* fp     = dynamic_cast<const FrictPhys*>(phys);
-		const bool  frict  = phys->ks > 0 && (!fp || fp->tangensOfFrictionAngle > 0);
+		const bool frict = phys->ks > 0 && (!pk.frict || static_cast<const FrictPhys*>(phys)->tangensOfFrictionAngle > 0);
 		if (frict) c.ks = phys->ks;
-		if (const auto* nsdp = dynamic_cast<const NSDPhys*>(phys)) c.cn = nsdp->cn;
-		else if (const auto* mp = dynamic_cast<const MindlinPhys*>(phys)) {
+		if (pk.nsd) c.cn = static_cast<const NSDPhys*>(phys)->cn;
+		else if (pk.mindlin) {
 			// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k)
-			const State* s1 = Body::byId(c.body1, scene)->state.get();
-			const State* s2 = Body::byId(c.body2, scene)->state.get();
-			const Real   m  = nsd::effectiveMass(Body::byId(c.body1, scene)->isDynamic() ? s1->mass : 0,
-                                                        Body::byId(c.body2, scene)->isDynamic() ? s2->mass : 0);
+			const auto*  mp = static_cast<const MindlinPhys*>(phys);
+			const Body*  b1 = Body::byId(c.body1, scene).get();
+			const Body*  b2 = Body::byId(c.body2, scene).get();
+			const Real   m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
 			c.cn            = 2 * mp->betan * std::sqrt(m * phys->kn);
 			if (frict) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
 		}
-		const Real d = dynamic_cast<const ScGeom*>(geom) ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
+		const Real d = gk.scGeom ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
 		c.r1         = geom->refR1 - d / 2;
 		c.r2         = geom->refR2 - d / 2;
 		friction     = friction || frict;
@@ -139,24 +159,21 @@ void DepthTimeStepper::gatherBodies(bool rot)
 
 void DepthTimeStepper::contactCriterion()
 {
-	const Real lambdaG = spectrum.gershgorin(false);
-	if (!(lambdaG > 0)) return;
-	dtGershgorin     = 2 / std::sqrt(lambdaG);
-	const auto est   = spectrum.powerIteration(maxSweeps, tolerance);
-	sweeps           = est.sweeps;
-	converged        = est.converged;
+	const auto est = spectrum.powerIteration(maxSweeps, tolerance);
+	if (!(est.gershgorin > 0)) return;
+	dtGershgorin = 2 / std::sqrt(est.gershgorin);
+	sweeps       = est.sweeps;
+	converged    = est.converged;
 	if (est.lambda > 0) dtSpectral = 2 / std::sqrt(est.lambda);
 	Real dt;
 	if (converged) {
-		// damping ratio of the mode found: v^T C~ v = 2 zeta omega
-		zeta      = est.dampingC / (2 * std::sqrt(est.lambda));
+		zeta      = est.dampingC / (2 * std::sqrt(est.lambda)); // v^T C~ v = 2 zeta omega of the mode found
 		dt        = dtSpectral;
 		governing = "spectral";
-	} else {
-		const Real muG = spectrum.gershgorin(true);
-		zeta           = muG / (2 * std::sqrt(lambdaG));
-		dt             = dtGershgorin;
-		governing      = "gershgorin";
+	} else { // not converged: the guaranteed bound, with the bounds' damping ratio
+		zeta      = est.gershgorinC / (2 * std::sqrt(est.gershgorin));
+		dt        = dtGershgorin;
+		governing = "gershgorin";
 	}
 	if (zeta > 0) {
 		dampingFactor = nsd::leapfrogDampingFactor(zeta);

@@ -10,6 +10,11 @@ namespace yade {
 
 class DepthTimeStepper : public TimeStepper {
 	nsd::ContactSpectrum spectrum; // keeps the eigenvector estimate between updates (warm start)
+	struct Kind {
+		bool known = false, normShear = false, frict = false, nsd = false, mindlin = false, spheres = false, scGeom = false;
+	};
+	std::vector<Kind>  physKinds, geomKinds; // by class index
+	static const Kind& kindOf(std::vector<Kind>& kinds, int index, const Serializable* sample);
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Vector3r             sceneGravity() const;
@@ -33,7 +38,7 @@ The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` 
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
-		((Real,tolerance,1e-4,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
+		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
 		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update (NaN if not computed)."))

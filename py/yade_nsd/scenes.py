@@ -43,10 +43,11 @@ def engines(ip2, law2, gravity=(0, 0, -9.81), damping=0.0):
 
 
 def column_1d(N, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, floor_young=None, g=9.81,
-              damping=0.0, dt=None, law=None):
+              damping=0.0, dt=None, law=None, preloaded=False):
     """Reset O and build a vertical column of N equal spheres on a floor (1-D: x, y and rotations blocked).
 
-    Spheres start just touching (no overlap) and settle under gravity g (along -z). floor_young=None gives
+    Spheres start just touching (no overlap) and settle under gravity g (along -z), or with preloaded=True
+    at the analytic static overlaps of a Hertzian column (analytic.static_column_overlaps). floor_young=None gives
     the floor the particles' material. damping is NewtonIntegrator's (numerical) damping, for settling only.
     law: (ip2, law2) pair to use instead of NSD (e.g. YADE's Hertz-Mindlin). dt defaults to 0.1 of the
     Rayleigh time. Returns the list of sphere ids, bottom first."""
@@ -60,8 +61,19 @@ def column_1d(N, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, floor_
     fmat = O.materials.append(material.frictmat("floor", young=floor_young)) if floor_young is not None else mat
     O.bodies.append(utils.wall(0, axis=2, sense=1, material=fmat))
     ids = []
+    # gaps[k]: overlap of the contact below sphere k counted from the bottom (0: none yet)
+    gaps = [0.0] * N
+    if preloaded:
+        m = analytic.sphere_mass(radius, material.density)
+        Kn = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson), radius / 2)
+        Ef = material.young if floor_young is None else floor_young
+        Kf = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson, Ef, material.poisson), radius)
+        gaps = list(analytic.static_column_overlaps(N, m, g, Kn, Kf)[::-1])
+    z = radius - gaps[0]
     for k in range(N):
-        b = utils.sphere((0, 0, radius * (2 * k + 1)), radius, material=mat)
+        if k:
+            z += 2 * radius - gaps[k]
+        b = utils.sphere((0, 0, z), radius, material=mat)
         b.state.blockedDOFs = "xyXYZ"
         ids.append(O.bodies.append(b))
     ip2, law2 = law if law is not None else nsd_functors(en, xi, vRef)
@@ -88,4 +100,77 @@ def binary_collision(v, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0,
     m = a.state.mass
     Kn = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson), radius / 2)
     O.dt = dt_fraction * analytic.collision_time(Kn, m / 2, v)
+    return ids
+
+
+def _box_walls(lo, hi, axes, material):
+    """Frictionless-or-not walls (material decides) at lo[a] and hi[a] for the given axes."""
+    out = []
+    for a in axes:
+        out.append(utils.wall(lo[a], axis=a, sense=1, material=material))
+        out.append(utils.wall(hi[a], axis=a, sense=-1, material=material))
+    return O.bodies.append(out)
+
+
+def _setup(material, wall_friction, law, en, xi, vRef, g, damping):
+    """Common part of the packed-bed builders: materials and engines; returns (particle, wall) materials."""
+    O.reset()
+    mat = O.materials.append(material.frictmat("particles"))
+    wmat = O.materials.append(Material(material.young, material.poisson, material.density, wall_friction).frictmat("walls"))
+    ip2, law2 = law if law is not None else nsd_functors(en, xi, vRef)
+    O.engines = engines(ip2, law2, gravity=(0, 0, -g), damping=damping)
+    return mat, wmat
+
+
+def column_2d(width, rows, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, g=9.81, damping=0.0,
+              dt=None, law=None):
+    """Reset O and build the paper's 2-D column: a hexagonal packing in the x-z plane, `rows` rows of
+    alternately `width` and `width`-1 spheres, between frictionless side walls, on a frictionless floor.
+    Spheres move in x-z and spin about y only. Returns the sphere ids."""
+    width, rows = int(width), int(rows)
+    if width < 2 or rows < 1:
+        raise ValueError(f"width must be >= 2 and rows >= 1, got {width}, {rows}")
+    validate.positive("radius", radius)
+    material = material or Material()
+    mat, wmat = _setup(material, 0.0, law, en, xi, vRef, g, damping)
+    O.bodies.append(utils.wall(0, axis=2, sense=1, material=wmat))
+    _box_walls((0, 0, 0), (2 * radius * width, 0, 0), [0], wmat)
+    ids = []
+    h = math.sqrt(3.0) * radius
+    for r in range(rows):
+        n, x0 = (width, radius) if r % 2 == 0 else (width - 1, 2 * radius)
+        for i in range(n):
+            b = utils.sphere((x0 + 2 * radius * i, 0, radius + r * h), radius, material=mat)
+            b.state.blockedDOFs = "yXZ"
+            ids.append(O.bodies.append(b))
+    O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius, material.young, material.poisson, material.density)
+    return ids
+
+
+def bed_3d(n, layers, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, g=9.81, damping=0.0, dt=None,
+           law=None, wall_friction=0.0, seed=1, polydispersity=0.05):
+    """Reset O and build a 3-D bed: `layers` square layers of n x n spheres, each layer over the hollows of
+    the one below, in a box (floor and four side walls), radii radius*(1 - polydispersity*U(0,1)) with a
+    fixed seed so that the bed is slightly disordered. Returns the sphere ids."""
+    import random
+    n, layers = int(n), int(layers)
+    if n < 1 or layers < 1:
+        raise ValueError(f"n and layers must be >= 1, got {n}, {layers}")
+    validate.positive("radius", radius)
+    material = material or Material()
+    mat, wmat = _setup(material, wall_friction, law, en, xi, vRef, g, damping)
+    rnd = random.Random(seed)
+    O.bodies.append(utils.wall(0, axis=2, sense=1, material=wmat))
+    _box_walls((0, 0, 0), (2 * radius * n + radius, 2 * radius * n + radius, 0), [0, 1], wmat)
+    ids = []
+    h = math.sqrt(2.0) * radius * 1.001  # square-layer stacking height, slightly loose
+    for k in range(layers):
+        off = radius * (1 + (k % 2))
+        for i in range(n):
+            for j in range(n):
+                r = radius * (1 - polydispersity * rnd.random())
+                ids.append(O.bodies.append(utils.sphere((off + 2 * radius * i, off + 2 * radius * j, radius + k * h), r,
+                                                        material=mat)))
+    O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius * (1 - polydispersity), material.young,
+                                                                   material.poisson, material.density)
     return ids

@@ -1,0 +1,107 @@
+"""DepthTimeStepper against the exact stability limit of the linearised leapfrog (yade_nsd.stability)."""
+import math
+
+import numpy as np
+import pytest
+
+R, NU, RHO = 0.5e-3, 0.3, 2500.0
+
+
+def add_stepper(yade, **kw):
+    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, **kw)
+    yade.O.engines = yade.O.engines[:1] + [ts] + yade.O.engines[1:]
+    yade.O.dynDt = True
+    return ts
+
+
+def preloaded_column(yade, N, E, en):
+    """A 1-D column placed at its analytic static overlaps, contacts created, stepper warmed up."""
+    from yade_nsd import scenes
+    scenes.column_1d(N, radius=R, material=scenes.Material(E, NU, RHO), en=en, preloaded=True)
+    yade.O.dt = 1e-9
+    yade.O.step()
+    ts = add_stepper(yade)
+    for _ in range(40):
+        yade.O.step()
+    return ts
+
+
+@pytest.mark.parametrize("E", [1e6, 1e8])
+@pytest.mark.parametrize("en", [0.1, 0.5, 0.9])
+@pytest.mark.parametrize("N", [10, 100, 1000])
+def test_column_dt_close_below_exact_damped_limit(yade, N, E, en):
+    from yade_nsd import stability
+    ts = preloaded_column(yade, N, E, en)
+    exact = stability.scene_critical_dt(yade.O)
+    assert 0.85 <= yade.O.dt / exact <= 1.0, (ts.governing, yade.O.dt / exact)
+    assert ts.governing.startswith("spectral") and ts.dampingFactor < 1
+
+
+def kinetic(O):
+    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
+
+
+def kick_in_critical_mode(yade, size):
+    """Velocity perturbation along the mode that goes unstable first (from the reference)."""
+    from yade_nsd import stability
+    sm = stability.scene_matrices(yade.O)
+    _, mode = stability.critical_mode(sm.M, sm.K, sm.C)
+    mode = mode / np.abs(mode).max()
+    for (body, comp), a in zip(sm.dofs, mode):
+        v = yade.O.bodies[body].state.vel
+        v["xyz".index(comp)] += size * a  # a 1-D column: translational dofs only
+        yade.O.bodies[body].state.vel = v
+
+
+@pytest.mark.parametrize("en", [0.1, 0.9])
+def test_nonlinear_column_stable_at_engine_dt_and_blows_up_above_exact(yade, en):
+    from yade_nsd import stability
+    N = 100
+    ts = preloaded_column(yade, N, 1e7, en)
+    exact = stability.scene_critical_dt(yade.O)
+    kick_in_critical_mode(yade, 1e-5)
+    k0 = kinetic(yade.O)
+    worst = 0.0
+    for _ in range(30):  # 3000 steps: hundreds of periods of the top mode, several of the column
+        yade.O.run(100, True)
+        worst = max(worst, kinetic(yade.O))
+    assert worst < 2 * k0
+    # the failing side: the same column at 1.05 x the exact limit, stepper off
+    preloaded_column(yade, N, 1e7, en)
+    yade.O.dynDt = False
+    yade.O.dt = 1.05 * exact
+    kick_in_critical_mode(yade, 1e-5)
+    k0 = kinetic(yade.O)
+    yade.O.run(300, True)
+    assert kinetic(yade.O) > 1e4 * k0
+
+
+def settle(yade, tol):
+    for _ in range(300):
+        yade.O.run(1000, True)
+        if yade.utils.unbalancedForce() < tol:
+            break
+    yade.O.engines[-1].damping = 0.0
+
+
+def test_2d_column_below_exact_limit(yade):
+    from yade_nsd import scenes, stability
+    scenes.column_2d(6, 30, radius=R, en=0.5, damping=0.5)
+    settle(yade, 1e-4)
+    ts = add_stepper(yade)
+    yade.O.run(40, True)
+    exact = stability.scene_critical_dt(yade.O)
+    assert 0.85 <= yade.O.dt / exact <= 1.0
+    assert not ts.rotations
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.5])
+def test_3d_bed_below_exact_limit(yade, friction):
+    from yade_nsd import scenes, stability
+    scenes.bed_3d(4, 5, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.5)
+    settle(yade, 1e-3)
+    ts = add_stepper(yade)
+    yade.O.run(40, True)
+    exact = stability.scene_critical_dt(yade.O)
+    assert 0.85 <= yade.O.dt / exact <= 1.0
+    assert ts.rotations == (friction > 0)  # rotational terms only when friction is on
