@@ -4,7 +4,8 @@ Modules (each one concept):
   analytic   closed-form formulas of shared/physics.md (Hertz Kn, collision time, Rayleigh/P-wave
              times, static column overlaps), numpy only
   restitution independent (scipy) calibration of the clipped NSD law: e <-> damping
+  stability  independent (scipy) exact stability limit of YADE's leapfrog for a linearised scene
   validate   input checks that raise ValueError naming the attribute
-  scenes     YADE scene builders (needs yade imported with the plugin: scripts/yade-nsd)
+  scenes     YADE scene builders (collision, 1-D/2-D columns, 3-D bed) (needs yade imported with the plugin: scripts/yade-nsd)
   measure    measurements on running YADE scenes (binary collisions, settled columns)
 """
