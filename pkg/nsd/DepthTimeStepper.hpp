@@ -34,7 +34,9 @@ public:
 * **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs and rotations enter only when a contact has friction.
 * **damping** — when the contacts are damped (:yref:`NSDPhys.cn`, Hertz-Mindlin's ``betan``/``betas``), the step is multiplied by the leapfrog factor $\sqrt{1+\zeta^2}-\zeta$ with $\zeta$ the damping ratio of the highest mode.
 
-The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update. Default safety 0.9: see the project's README for the measured ratios to the exact stability limit.)""",
+The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update.
+
+Default safety 0.9, from measurements against the exact stability limit of the linearised leapfrog (yade_nsd.stability): the damped spectral estimate lies within +0.5 % of that limit on 1-D columns (N = 10-1000, en = 0.1-0.9, E = 1e6-1e8 Pa), the 2-D hexagonal column and 3-D beds with and without friction, so the step is 0.900-0.904 of the limit; at 1.05 of the limit those columns blow up within a few hundred steps.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
