@@ -132,3 +132,26 @@ def test_gsts_blows_up_where_depth_stepper_is_stable(yade, law):
     growth_depth = damped_column(yade, 30, DepthTimeStepper(timeStepUpdateInterval=1), law)
     assert growth_gsts > 1e3     # GSTS ignores damping: the kick grows by orders of magnitude
     assert growth_depth < 2.0    # bounded under DepthTimeStepper
+
+
+def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
+    from yade_nsd import scenes
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    O = yade.O
+    O.dt = 1e-9
+    O.step()
+    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=2)
+    O.engines = O.engines[:1] + [ts] + O.engines[1:]
+    O.run(10, True)
+    assert ts.contactSource == "loop"
+    dt = O.dt
+    f = str(tmp_path / "s.yade")
+    O.save(f)
+    O.load(f)
+    ts = O.engines[1]
+    assert type(ts).__name__ == "DepthTimeStepper" and ts.timeStepUpdateInterval == 2
+    assert [type(c).__name__ for c in O.engines[3].callbacks] == ["ContactCollector"]  # reused, not doubled
+    O.run(10, True)
+    assert ts.contactSource == "loop"
+    assert [type(c).__name__ for c in O.engines[3].callbacks] == ["ContactCollector"]
+    assert O.dt == pytest.approx(dt, rel=0.01)

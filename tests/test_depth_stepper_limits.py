@@ -105,3 +105,21 @@ def test_3d_bed_below_exact_limit(yade, friction):
     exact = stability.scene_critical_dt(yade.O)
     assert 0.85 <= yade.O.dt / exact <= 1.0
     assert ts.rotations == (friction > 0)  # rotational terms only when friction is on
+
+
+def test_contacts_read_in_the_loop_equal_the_scan(yade):
+    """The ContactCollector inside InteractionLoop sees the same contacts as a scan of all interactions
+    (two consecutive updates of a settled bed, one from each source)."""
+    from yade_nsd import scenes
+    scenes.bed_3d(4, 5, radius=R, material=scenes.Material(friction=0.5), en=0.5, damping=0.5)
+    settle(yade, 1e-3)
+    ts = add_stepper(yade, maxSweeps=500, tolerance=1e-10)
+    yade.O.run(20, True)
+    assert ts.contactSource == "loop"
+    loop = (ts.contacts, ts.dtGershgorin, ts.dtSpectral, ts.zeta)
+    ts.collect = False
+    yade.O.step()
+    assert ts.contactSource == "scan"
+    scan = (ts.contacts, ts.dtGershgorin, ts.dtSpectral, ts.zeta)
+    assert scan[0] == loop[0]
+    assert scan[1:] == pytest.approx(loop[1:], rel=1e-4)

@@ -1,13 +1,12 @@
 #include "DepthTimeStepper.hpp"
 #include "NSDKernels.hpp"
-#include "NSDPhys.hpp"
 #include "TimeStepCriteria.hpp"
 #include <core/Scene.hpp>
+#include <pkg/common/ElastMat.hpp>
 #include <pkg/common/GravityEngines.hpp>
 #include <pkg/common/Sphere.hpp>
-#include <pkg/dem/HertzMindlin.hpp>
+#include <core/InteractionLoop.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
-#include <pkg/dem/ScGeom.hpp>
 
 namespace yade {
 
@@ -83,59 +82,44 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 	dtDepth            = nsd::depthTime(deep->state->mass, Kn, depthLoad);
 }
 
-const DepthTimeStepper::Kind& DepthTimeStepper::kindOf(std::vector<Kind>& kinds, int index, const Serializable* sample)
+void DepthTimeStepper::installCollector()
 {
-	// dynamic_cast once per class, not once per contact and update: indices are per class
-	if (index < 0) index = 0;
-	if (size_t(index) >= kinds.size()) kinds.resize(index + 1);
-	Kind& k = kinds[index];
-	if (!k.known) {
-		k.known     = true;
-		k.normShear = dynamic_cast<const NormShearPhys*>(sample);
-		k.frict     = dynamic_cast<const FrictPhys*>(sample);
-		k.nsd       = dynamic_cast<const NSDPhys*>(sample);
-		k.mindlin   = dynamic_cast<const MindlinPhys*>(sample);
-		k.spheres   = dynamic_cast<const GenericSpheresContact*>(sample);
-		k.scGeom    = dynamic_cast<const ScGeom*>(sample);
+	for (const auto& e : scene->engines) {
+		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
+		if (!loop) continue;
+		for (const auto& cb : loop->callbacks)
+			if (auto c = YADE_PTR_DYN_CAST<ContactCollector>(cb)) collector = c; // e.g. after O.load
+		if (!collector) {
+			collector = shared_ptr<ContactCollector>(new ContactCollector);
+			loop->callbacks.push_back(collector);
+		}
+		return;
 	}
-	return k;
 }
 
 bool DepthTimeStepper::gatherContacts()
 {
 	auto& rec = spectrum.contacts();
+	if (collect && !collector) installCollector();
+	if (collect && collector) {
+		// collect during the loop before the next update (isActivated's next multiple of the interval)
+		collector->nextUpdate = (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
+		// the collector saw the InteractionLoop of this step (stepper after it) or of the previous one
+		if (collector->collectedIter == scene->iter || collector->collectedIter == scene->iter - 1) {
+			contactSource = "loop";
+			return collector->take(rec);
+		}
+	} else if (collector)
+		collector->nextUpdate = -1; // switched off: collect nothing
+	contactSource = "scan";
 	rec.clear();
 	bool friction = false;
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		const Kind& pk = kindOf(physKinds, I->phys->getClassIndex(), I->phys.get());
-		const Kind& gk = kindOf(geomKinds, I->geom->getClassIndex(), I->geom.get());
-		if (!pk.normShear || !gk.spheres) continue;
-		const auto* phys = static_cast<const NormShearPhys*>(I->phys.get());
-		const auto* geom = static_cast<const GenericSpheresContact*>(I->geom.get());
-		if (!(phys->kn > 0)) continue;
 		nsd::SpectralContact c;
-		c.body1          = I->getId1();
-		c.body2          = I->getId2();
-		c.n              = { geom->normal[0], geom->normal[1], geom->normal[2] };
-		c.kn             = phys->kn;
-		c.ks = c.cn = c.cs = 0;
-		const bool frict = phys->ks > 0 && (!pk.frict || static_cast<const FrictPhys*>(phys)->tangensOfFrictionAngle > 0);
-		if (frict) c.ks = phys->ks;
-		if (pk.nsd) c.cn = static_cast<const NSDPhys*>(phys)->cn;
-		else if (pk.mindlin) {
-			// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k)
-			const auto*  mp = static_cast<const MindlinPhys*>(phys);
-			const Body*  b1 = Body::byId(c.body1, scene).get();
-			const Body*  b2 = Body::byId(c.body2, scene).get();
-			const Real   m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
-			c.cn            = 2 * mp->betan * std::sqrt(m * phys->kn);
-			if (frict) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
-		}
-		const Real d = gk.scGeom ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
-		c.r1         = geom->refR1 - d / 2;
-		c.r2         = geom->refR2 - d / 2;
-		friction     = friction || frict;
+		bool                 frict;
+		if (!linearisedContact(I.get(), scene, kinds, c, frict)) continue;
+		friction = friction || frict;
 		rec.push_back(c);
 	}
 	return friction;

@@ -3,6 +3,7 @@
 // contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog
 // damping factor when the contacts are damped. shared/physics.md sections 2-5.
 #pragma once
+#include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
 #include <core/TimeStepper.hpp>
 
@@ -10,11 +11,9 @@ namespace yade {
 
 class DepthTimeStepper : public TimeStepper {
 	nsd::ContactSpectrum spectrum; // keeps the eigenvector estimate between updates (warm start)
-	struct Kind {
-		bool known = false, normShear = false, frict = false, nsd = false, mindlin = false, spheres = false, scGeom = false;
-	};
-	std::vector<Kind>  physKinds, geomKinds; // by class index
-	static const Kind& kindOf(std::vector<Kind>& kinds, int index, const Serializable* sample);
+	ContactKinds                 kinds;     // for the scan
+	shared_ptr<ContactCollector> collector; // installed in InteractionLoop.callbacks when collect is on
+	void                         installCollector();
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Vector3r             sceneGravity() const;
@@ -41,6 +40,7 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
+		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
 		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update (NaN if not computed)."))
@@ -53,6 +53,7 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update."))
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction active)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
+		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth)."))
 	);
 	// clang-format on
