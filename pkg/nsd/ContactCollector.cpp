@@ -94,8 +94,12 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 
 bool ContactCollector::take(std::vector<nsd::SpectralContact>& out)
 {
-	out.clear();
 	bool friction = false;
+	if (perThread.size() == 1) { // one thread: hand the buffer over (the old one is reused next time)
+		out.swap(perThread[0]);
+		return frictionPerThread[0];
+	}
+	out.clear();
 	for (size_t t = 0; t < perThread.size(); ++t) {
 		out.insert(out.end(), perThread[t].begin(), perThread[t].end());
 		friction = friction || frictionPerThread[t];
