@@ -19,18 +19,18 @@ unsigned ContactKinds::classify(const Serializable* s)
 	        | (dynamic_cast<const GenericSpheresContact*>(s) ? SPHERES : 0) | (dynamic_cast<const ScGeom*>(s) ? SCGEOM : 0);
 }
 
-unsigned ContactKinds::of(const Serializable* s, int classIndex)
+unsigned ContactKinds::of(Table& t, const Serializable* s, int classIndex)
 {
 	if (classIndex < 0 || classIndex >= N) return classify(s);
-	unsigned k = cache[classIndex].load(std::memory_order_relaxed);
-	if (!k) cache[classIndex].store(k = classify(s), std::memory_order_relaxed); // racing writers store the same value
+	unsigned k = t[classIndex].load(std::memory_order_relaxed);
+	if (!k) t[classIndex].store(k = classify(s), std::memory_order_relaxed); // racing writers store the same value
 	return k;
 }
 
 bool linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional)
 {
-	const unsigned pk = kinds.of(I->phys.get(), I->phys->getClassIndex());
-	const unsigned gk = kinds.of(I->geom.get(), I->geom->getClassIndex());
+	const unsigned pk = kinds.ofPhys(I->phys.get());
+	const unsigned gk = kinds.ofGeom(I->geom.get());
 	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return false;
 	const auto* phys = static_cast<const NormShearPhys*>(I->phys.get());
 	const auto* geom = static_cast<const GenericSpheresContact*>(I->geom.get());

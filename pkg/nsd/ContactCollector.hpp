@@ -12,16 +12,20 @@
 
 namespace yade {
 
-// What a phys/geom class is, found by dynamic_cast once per class index (thread-safe).
+// What a phys/geom class is, found by dynamic_cast once per class index (thread-safe). IPhys and IGeom
+// number their classes separately, hence one table each.
 class ContactKinds {
 public:
 	enum : unsigned { KNOWN = 1, NORMSHEAR = 2, FRICT = 4, NSD = 8, MINDLIN = 16, SPHERES = 32, SCGEOM = 64 };
-	unsigned of(const Serializable* s, int classIndex);
+	unsigned ofPhys(const IPhys* p) { return of(phys, p, p->getClassIndex()); }
+	unsigned ofGeom(const IGeom* g) { return of(geom, g, g->getClassIndex()); }
 
 private:
-	static const int                  N = 1024;
-	std::array<std::atomic<unsigned>, N> cache {};
-	static unsigned                   classify(const Serializable* s);
+	static const int N = 1024;
+	using Table        = std::array<std::atomic<unsigned>, N>;
+	Table           phys {}, geom {};
+	static unsigned of(Table& t, const Serializable* s, int classIndex);
+	static unsigned classify(const Serializable* s);
 };
 
 // Fill c from a real interaction; false if it is not a loaded NormShearPhys contact of spheres-like
