@@ -155,3 +155,16 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
     assert ts.contactSource == "loop"
     assert [type(c).__name__ for c in O.engines[3].callbacks] == ["ContactCollector"]
     assert O.dt == pytest.approx(dt, rel=0.01)
+
+
+def test_growth_cap_limits_upward_jumps(yade):
+    """After an update that set a small step, the next may grow by maxGrowth at most."""
+    ts = separated_column(yade, 20, 1e7, g=0.0)  # no gravity: nothing moves, the criterion stays put
+    free = yade.O.dt
+    ts.previousDt = free / 10  # as if the last update had needed a ten times smaller step
+    yade.O.step()
+    assert yade.O.dt == pytest.approx(ts.maxGrowth * free / 10, rel=1e-12)
+    assert ts.governing.endswith("+growth")
+    for _ in range(60):
+        yade.O.step()
+    assert yade.O.dt == pytest.approx(free, rel=1e-6)  # 1.05^60 > 10: back to the criterion
