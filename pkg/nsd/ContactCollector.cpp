@@ -49,8 +49,14 @@ bool linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& k
 		const Body* b1 = (*scene->bodies)[c.body1].get();
 		const Body* b2 = (*scene->bodies)[c.body2].get();
 		const Real  m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
-		c.cn           = 2 * mp->betan * std::sqrt(m * phys->kn);
-		if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
+		if (mp->betan != 0 || mp->betas != 0) {
+			c.cn = 2 * mp->betan * std::sqrt(m * phys->kn);
+			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
+		} else if (mp->beta != 0) { // velocity-dependent restitution (Mueller 2011): c = A kn for both
+			const Real A = 2 * mp->beta * std::pow(mp->kno / m, -0.4) / 3;
+			c.cn         = A * phys->kn;
+			if (frictional) c.cs = A * phys->kn;
+		}
 	}
 	const Real d = (gk & ContactKinds::SCGEOM) ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
 	c.r1         = geom->refR1 - d / 2;
@@ -95,6 +101,7 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 bool ContactCollector::take(std::vector<nsd::SpectralContact>& out)
 {
 	bool friction = false;
+	collectedIter = -1; // consumed: never handed out twice
 	if (perThread.size() == 1) { // one thread: hand the buffer over (the old one is reused next time)
 		out.swap(perThread[0]);
 		return frictionPerThread[0];

@@ -110,7 +110,6 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
 			v[i] = std::sin(1.0 + 2.3999632 * double(i));
-		lastLambda = -1;
 	}
 	Estimate est { 0., 0., 0., 0., 0, false };
 	double   nv = 0.;
@@ -122,9 +121,10 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
-	// the previous update's eigenvalue is the reference of the first sweep (warm start)
-	double lambda = lastLambda;
-	for (int k = 0; k < std::max(1, maxSweeps); ++k) {
+	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
+	// update only: a new stiff, localised mode (an impact) hardly shows in the first sweep's quotient.
+	double lambda = -1.;
+	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
 		if (dofs == 6) sweepT<6>(v, first);
 		else
@@ -153,7 +153,6 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 			break;
 		}
 	}
-	lastLambda = est.converged ? est.lambda : -1; // an unconverged estimate is no reference
 	est.lambda = std::max(est.lambda, 0.);
 	return est;
 }

@@ -34,9 +34,10 @@ public:
 		double gershgorin; // upper bound of the largest eigenvalue of K~
 		double gershgorinC; // the same for C~
 		int    sweeps;     // sweeps used
-		bool   converged;  // relative change of lambda (from the previous sweep or update) below tol
+		bool   converged;  // relative change of lambda between the last two sweeps below tol
 	};
-	// Power iteration from the vector kept from the previous call (when the size matches), at most maxSweeps.
+	// Power iteration from the vector kept from the previous call (when the size matches), at least 2 and at
+	// most maxSweeps sweeps.
 	Estimate powerIteration(int maxSweeps, double tol);
 
 private:
@@ -44,7 +45,6 @@ private:
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;
 	std::vector<double>          v, yK, yC, rowK, rowC; // v: eigenvector estimate, kept between calls
-	double                       lastLambda = -1;
 	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
 	template <int D> void sweepT(const std::vector<double>& x, bool rows);
 };

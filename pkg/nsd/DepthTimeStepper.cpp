@@ -149,6 +149,11 @@ void DepthTimeStepper::contactCriterion()
 	sweeps       = est.sweeps;
 	converged    = est.converged;
 	if (est.lambda > 0) dtSpectral = 2 / std::sqrt(est.lambda);
+	// A new stiff, localised mode (an impact) may hardly show in the warm-started iteration, but it
+	// shows in the Gershgorin bound, which sees every row: distrust the estimate when their ratio jumps.
+	const Real ratio = est.lambda > 0 ? est.gershgorin / est.lambda : Mathr::MAX_REAL;
+	if (converged && std::isfinite(lastBoundRatio) && ratio > 1.1 * lastBoundRatio) converged = false;
+	lastBoundRatio = converged ? ratio : NaN;
 	Real dt;
 	if (converged) {
 		zeta      = est.dampingC / (2 * std::sqrt(est.lambda)); // v^T C~ v = 2 zeta omega of the mode found
@@ -184,7 +189,10 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		if (std::isfinite(dtRayleigh)) { newDt = dtRayleigh; governing = "rayleigh"; }
 		if (std::isfinite(dtDepth) && !(dtDepth >= newDt)) { newDt = dtDepth; governing = "depth"; }
 	}
-	if (!std::isfinite(newDt)) return; // nothing to base a step on: keep O.dt
+	if (!(std::isfinite(newDt) && newDt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
+		if (std::isfinite(newDt)) LOG_ERROR("criterion " << governing << " gave dt=" << newDt << "; O.dt kept at " << scene->dt);
+		return;
+	}
 	Real dt = safety * newDt;
 	if (std::isfinite(previousDt) && dt > maxGrowth * previousDt) {
 		dt = maxGrowth * previousDt;

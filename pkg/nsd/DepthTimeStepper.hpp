@@ -16,6 +16,7 @@ class DepthTimeStepper : public TimeStepper {
 	void                         installCollector();
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
+	Real                 lastBoundRatio = NaN; // Gershgorin bound / spectral estimate of the last converged update
 	Vector3r             sceneGravity() const;
 	void                 rayleighAndDepth(const Vector3r& g);
 	bool                 gatherContacts(); // returns whether any contact is frictional
@@ -38,7 +39,7 @@ The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` 
 Default safety 0.9, from measurements against the exact stability limit of the linearised leapfrog (yade_nsd.stability): the damped spectral estimate lies within +0.5 % of that limit on 1-D columns (N = 10-1000, en = 0.1-0.9, E = 1e6-1e8 Pa), the 2-D hexagonal column and 3-D beds with and without friction, so the step is 0.900-0.904 of the limit; at 1.05 of the limit those columns blow up within a few hundred steps.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
-		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
+		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; at least 2 are made, convergence being judged between sweeps of the same update)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
 		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))

@@ -98,7 +98,13 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	const Real e           = en ? (*en)(m1->id, m2->id) : 1.;
 	if (!(e > 0 && e <= 1)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " + std::to_string(e), I);
 	const Real mr = nsd::effectiveMass(mass[0], mass[1]);
-	if (e < 1 && mr > 0) phys->etan = nsd::etaOfDimensionless(dimensionlessDamping(e, xi), xi, phys->kno, mr, vRef);
+	if (e < 1 && mr > 0) {
+		try {
+			phys->etan = nsd::etaOfDimensionless(dimensionlessDamping(e, xi), xi, phys->kno, mr, vRef);
+		} catch (const std::exception& err) { // nothing may leave the OpenMP loop
+			return reportInputError(std::string("Ip2_FrictMat_FrictMat_NSDPhys: calibration of en failed: ") + err.what(), I);
+		}
+	}
 	const Real phi = frictAngle ? (*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle) : math::min(m1->frictionAngle, m2->frictionAngle);
 	phys->tangensOfFrictionAngle = std::tan(phi);
 	if (phys->isFrictional()) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
