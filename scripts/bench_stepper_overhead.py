@@ -41,8 +41,7 @@ ts = DepthTimeStepper(timeStepUpdateInterval=1)
 if a.max_sweeps:
     ts.maxSweeps = a.max_sweeps
 ts.collect = not a.scan
-O.engines = O.engines[:1] + [ts] + O.engines[1:]
-O.dynDt = True
+scenes.add_stepper(ts)
 print(f"{len(ids)} spheres; warming up ...", flush=True)
 O.run(300, True)  # let the compacted bed calm down
 contacts = sum(1 for i in O.interactions if i.isReal)

@@ -5,6 +5,7 @@ import math
 import pytest
 
 from yade_nsd import analytic
+from yade_nsd import measure  # imports yade: run through scripts/run-tests
 
 R, NU, RHO, G = 0.5e-3, 0.3, 2500.0, 9.81
 
@@ -15,8 +16,7 @@ def separated_column(yade, N, E, g=G):
     ids = scenes.column_1d(N, radius=R, material=scenes.Material(E, NU, RHO), en=0.5, g=g)
     for k, i in enumerate(ids):
         yade.O.bodies[i].state.pos += yade.Vector3(0, 0, (k + 1) * 1e-3 * R)
-    ts = yade.wrapper.DepthTimeStepper()
-    yade.O.engines = yade.O.engines[:1] + [ts] + yade.O.engines[1:]
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper())
     yade.O.step()
     return ts
 
@@ -90,9 +90,6 @@ def test_is_a_timestepper_for_dyndt(yade):
     assert yade.O.dt == dt
 
 
-def kinetic(O):
-    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
-
 
 def damped_column(yade, N, stepper, law):
     """A settled column, strongly damped (en = 0.1), perturbed, then run under `stepper`."""
@@ -105,13 +102,12 @@ def damped_column(yade, N, stepper, law):
             break
     O.engines[-1].damping = 0.0
     O.bodies[ids[-1]].state.vel = (0, 0, 1e-4)  # a small kick at the top
-    O.engines = O.engines[:1] + [stepper] + O.engines[1:]
-    O.dynDt = True
-    k0 = kinetic(O)
+    scenes.add_stepper(stepper)
+    k0 = measure.kinetic_energy()
     worst = 0.0
     for _ in range(20):
         O.run(100, True)
-        worst = max(worst, kinetic(O))
+        worst = max(worst, measure.kinetic_energy())
     return worst / k0
 
 
@@ -140,8 +136,7 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
     O = yade.O
     O.dt = 1e-9
     O.step()
-    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=2)
-    O.engines = O.engines[:1] + [ts] + O.engines[1:]
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=2))
     O.run(10, True)
     assert ts.contactSource == "loop"
     dt = O.dt

@@ -4,14 +4,14 @@ import math
 import numpy as np
 import pytest
 
+from yade_nsd import measure  # imports yade: run through scripts/run-tests
+
 R, NU, RHO = 0.5e-3, 0.3, 2500.0
 
 
 def add_stepper(yade, **kw):
-    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, **kw)
-    yade.O.engines = yade.O.engines[:1] + [ts] + yade.O.engines[1:]
-    yade.O.dynDt = True
-    return ts
+    from yade_nsd import scenes
+    return scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, **kw))
 
 
 def preloaded_column(yade, N, E, en):
@@ -37,9 +37,6 @@ def test_column_dt_close_below_exact_damped_limit(yade, N, E, en):
     assert ts.governing.startswith("spectral") and ts.dampingFactor < 1
 
 
-def kinetic(O):
-    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
-
 
 def kick_in_critical_mode(yade, size):
     """Velocity perturbation along the mode that goes unstable first (from the reference)."""
@@ -60,20 +57,20 @@ def test_nonlinear_column_stable_at_engine_dt_and_blows_up_above_exact(yade, en)
     ts = preloaded_column(yade, N, 1e7, en)
     exact = stability.scene_critical_dt(yade.O)
     kick_in_critical_mode(yade, 1e-5)
-    k0 = kinetic(yade.O)
+    k0 = measure.kinetic_energy()
     worst = 0.0
     for _ in range(30):  # 3000 steps: hundreds of periods of the top mode, several of the column
         yade.O.run(100, True)
-        worst = max(worst, kinetic(yade.O))
+        worst = max(worst, measure.kinetic_energy())
     assert worst < 2 * k0
     # the failing side: the same column at 1.05 x the exact limit, stepper off
     preloaded_column(yade, N, 1e7, en)
     yade.O.dynDt = False
     yade.O.dt = 1.05 * exact
     kick_in_critical_mode(yade, 1e-5)
-    k0 = kinetic(yade.O)
+    k0 = measure.kinetic_energy()
     yade.O.run(300, True)
-    assert kinetic(yade.O) > 1e4 * k0
+    assert measure.kinetic_energy() > 1e4 * k0
 
 
 def settle(yade, tol):

@@ -3,6 +3,8 @@ import math
 
 import pytest
 
+from yade_nsd import measure  # imports yade: run through scripts/run-tests
+
 
 def bed(yade, friction, n=4):
     """A small 3-D stack: square layers, each shifted into the hollows of the one below and overlapping it
@@ -35,7 +37,7 @@ def test_frictionless_scene_has_exactly_zero_shear(yade):
     assert len(contacts) > 50
     assert all(i.phys.shearForce == yade.Vector3(0, 0, 0) and i.phys.ks == 0 for i in contacts)
     assert all(b.state.angVel == yade.Vector3(0, 0, 0) for b in O.bodies)
-    assert max(b.state.vel.norm() for b in O.bodies) > 1e-4  # the bed did move: something was computed  # no torque either
+    assert max(b.state.vel.norm() for b in O.bodies) > 1e-4  # the bed did move: something was computed
 
 
 def test_frictional_scene_obeys_coulomb(yade):
@@ -49,9 +51,6 @@ def test_frictional_scene_obeys_coulomb(yade):
         assert i.phys.ks == pytest.approx(i.phys.kso * math.sqrt(i.geom.penetrationDepth), rel=1e-12)
 
 
-def kinetic(O):
-    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
-
 
 @pytest.mark.parametrize("en", [1.0, 0.3])
 def test_energy_balance_of_a_collision(yade, en):
@@ -59,7 +58,7 @@ def test_energy_balance_of_a_collision(yade, en):
     ids = scenes.binary_collision(0.5, en=en)
     O = yade.O
     O.trackEnergy = True
-    k0 = kinetic(O)
+    k0 = measure.kinetic_energy()
     # at maximum compression the elastic energy holds what the kinetic energy lost minus the dissipation
     while not (O.interactions.has(*ids) and O.interactions[ids[0], ids[1]].isReal):
         O.step()
@@ -67,9 +66,9 @@ def test_energy_balance_of_a_collision(yade, en):
         O.step()
     E = O.energy
     assert E["elastPotential"] > 0.5 * k0 * en**2
-    assert kinetic(O) + E["elastPotential"] + (E["viscDissip"] if "viscDissip" in E.keys() else 0.0) == pytest.approx(k0, rel=2e-3)
+    assert measure.kinetic_energy() + E["elastPotential"] + (E["viscDissip"] if "viscDissip" in E.keys() else 0.0) == pytest.approx(k0, rel=2e-3)
     e, _ = measure.collision(ids)
-    k1 = kinetic(O)
+    k1 = measure.kinetic_energy()
     assert k1 == pytest.approx(en**2 * k0, rel=2e-3)
     if en < 1:
         assert E["viscDissip"] == pytest.approx(k0 - k1, rel=5e-3)

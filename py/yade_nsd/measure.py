@@ -34,3 +34,8 @@ def column_overlaps(ids):
         I = O.interactions[under, body]
         out.append(I.geom.penetrationDepth)
     return out[::-1]
+
+
+def kinetic_energy():
+    """Translational kinetic energy of all bodies of O [J]."""
+    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)

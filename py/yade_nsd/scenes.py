@@ -174,3 +174,11 @@ def bed_3d(n, layers, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, g
     O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius * (1 - polydispersity), material.young,
                                                                    material.poisson, material.density)
     return ids
+
+
+def add_stepper(stepper):
+    """Insert a time stepper right after ForceResetter (before InteractionLoop, as YADE's examples place
+    GlobalStiffnessTimeStepper), turn O.dynDt on, and return the stepper."""
+    O.engines = O.engines[:1] + [stepper] + O.engines[1:]
+    O.dynDt = True
+    return stepper
