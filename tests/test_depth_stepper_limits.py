@@ -120,3 +120,27 @@ def test_contacts_read_in_the_loop_equal_the_scan(yade):
     scan = (ts.contacts, ts.dtGershgorin, ts.dtSpectral, ts.zeta)
     assert scan[0] == loop[0]
     assert scan[1:] == pytest.approx(loop[1:], rel=1e-4)
+
+
+def test_impact_on_a_settled_bed_stays_below_exact_limit(yade):
+    """A sphere hitting a settled bed at 2 m/s creates a new stiff, localised mode that a warm-started power
+    iteration hardly sees: at every update during the impact the step stays below the exact limit."""
+    from yade import utils
+    from yade_nsd import scenes, stability
+    ids = scenes.bed_3d(4, 5, radius=R, en=0.5, damping=0.5)
+    settle(yade, 1e-3)
+    add_stepper(yade)
+    O = yade.O
+    O.run(40, True)
+    top = max(ids, key=lambda i: O.bodies[i].state.pos[2])
+    ball = utils.sphere(O.bodies[top].state.pos + yade.Vector3(0, 0, 2.0001 * R), R, material=O.bodies[top].material)
+    ball.state.vel = (0, 0, -2.0)
+    O.bodies.append(ball)
+    hit = False
+    for k in range(120):
+        O.step()
+        touching = O.interactions.has(ball.id, top) and O.interactions[ball.id, top].isReal
+        hit = hit or touching
+        if touching or k % 10 == 0:
+            assert O.dt <= stability.scene_critical_dt(O), k
+    assert hit
