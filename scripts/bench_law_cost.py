@@ -214,7 +214,7 @@ def main():
     dt = args.dt_factor * utils.PWaveTimeStep()
     n_real, n_ss, d_med = describe_contacts()
     # linear baseline: its kn = E*R (equal spheres) equals the Hertz secant stiffness Kn*sqrt(d) at the median overlap
-    young_baseline = analytic.hertz_kn(analytic.effective_modulus(YOUNG, POISSON), RADIUS / 2) * math.sqrt(d_med) / RADIUS
+    young_baseline = analytic.sphere_pair_kn(RADIUS, YOUNG, POISSON) * math.sqrt(d_med) / RADIUS
     print(f"settled: {n_real} real contacts ({2 * n_ss / len(spheres):.2f} sphere-sphere contacts per sphere),"
           f" median overlap {d_med / RADIUS:.2e} R", flush=True)
     print(f"dt = {args.dt_factor} PWaveTimeStep = {dt:.3e} s; baseline young {young_baseline:.3g} Pa;"

@@ -38,8 +38,8 @@ while True:
         sys.exit("did not settle")
 
 m = analytic.sphere_mass(a.radius, a.rho)
-Kn = analytic.hertz_kn(analytic.effective_modulus(a.E, a.nu), a.radius / 2)
-Kn_floor = analytic.hertz_kn(analytic.effective_modulus(a.E, a.nu), a.radius)
+Kn = analytic.sphere_pair_kn(a.radius, a.E, a.nu)
+Kn_floor = analytic.floor_kn(a.radius, a.E, a.nu)
 got = np.array(measure.column_overlaps(ids))
 want = analytic.static_column_overlaps(a.N, m, g, Kn, Kn_floor)
 err = got / want - 1

@@ -22,7 +22,7 @@ def test_elastic_collision_time_matches_eq9(collide, v):
     e, tc = collide(v, material=mat, en=1.0)
     R = 0.5e-3
     m = analytic.sphere_mass(R, mat.density)
-    Kn = analytic.hertz_kn(analytic.effective_modulus(mat.young, mat.poisson), R / 2)
+    Kn = analytic.sphere_pair_kn(R, mat.young, mat.poisson)
     assert tc == pytest.approx(analytic.collision_time(Kn, m / 2, v), rel=0.01)
     assert e == pytest.approx(1.0, abs=2e-3)
 

@@ -22,8 +22,8 @@ def settle(yade, N, tol=1e-7, **kw):
 @pytest.fixture(scope="module")
 def expected():
     m = analytic.sphere_mass(R, RHO)
-    Kn = analytic.hertz_kn(analytic.effective_modulus(E, NU), R / 2)        # sphere-sphere
-    Kn_floor = analytic.hertz_kn(analytic.effective_modulus(E, NU), R)     # flat floor, same material
+    Kn = analytic.sphere_pair_kn(R, E, NU)
+    Kn_floor = analytic.floor_kn(R, E, NU)  # flat floor, same material
     return m, Kn, Kn_floor
 
 

@@ -110,8 +110,8 @@ def _column_by_hand(N):
     dashpot eta d^(1/4), eta = Pi sqrt(m_r Kn) with Pi from the independent scipy calibration."""
     from yade_nsd import restitution
     m = analytic.sphere_mass(R, RHO)
-    Kn = analytic.hertz_kn(analytic.effective_modulus(E, NU), R / 2)       # sphere-sphere
-    Kn_floor = analytic.hertz_kn(analytic.effective_modulus(E, NU), R)    # flat floor, same material
+    Kn = analytic.sphere_pair_kn(R, E, NU)
+    Kn_floor = analytic.floor_kn(R, E, NU)  # flat floor, same material
     d = analytic.static_column_overlaps(N, m, G, Kn, Kn_floor)
     kn = np.append(np.full(N - 1, Kn), Kn_floor)
     mr = np.append(np.full(N - 1, m / 2), m)

@@ -30,6 +30,16 @@ def hertz_kn(Yr, Rr):
     return 4.0 / 3.0 * Yr * math.sqrt(Rr)
 
 
+def sphere_pair_kn(R, E, nu):
+    """Kn of two equal spheres of one material: R_r = R/2, Y_r = E/(2(1-nu^2))."""
+    return hertz_kn(effective_modulus(E, nu), R / 2)
+
+
+def floor_kn(R, E, nu, E_floor=None, nu_floor=None):
+    """Kn of a sphere on a flat floor (R_r = R) of its own material unless E_floor/nu_floor are given."""
+    return hertz_kn(effective_modulus(E, nu, E_floor, nu_floor), R)
+
+
 def sphere_mass(R, rho):
     return 4.0 / 3.0 * math.pi * R**3 * rho
 

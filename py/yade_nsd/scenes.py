@@ -20,6 +20,10 @@ class Material:
         validate.material(young, poisson, density)
         self.young, self.poisson, self.density, self.friction = float(young), float(poisson), float(density), float(friction)
 
+    def default_dt(self, radius):
+        """The builders' default step: 0.1 of the Rayleigh time of a sphere of this radius."""
+        return 0.1 * analytic.rayleigh_time(radius, self.young, self.poisson, self.density)
+
     def frictmat(self, label=None, young=None):
         return FrictMat(young=self.young if young is None else young, poisson=self.poisson, density=self.density,
                         frictionAngle=self.friction, label=label or "")
@@ -65,9 +69,8 @@ def column_1d(N, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, floor_
     gaps = [0.0] * N
     if preloaded:
         m = analytic.sphere_mass(radius, material.density)
-        Kn = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson), radius / 2)
-        Ef = material.young if floor_young is None else floor_young
-        Kf = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson, Ef, material.poisson), radius)
+        Kn = analytic.sphere_pair_kn(radius, material.young, material.poisson)
+        Kf = analytic.floor_kn(radius, material.young, material.poisson, floor_young)
         gaps = list(analytic.static_column_overlaps(N, m, g, Kn, Kf)[::-1])
     z = radius - gaps[0]
     for k in range(N):
@@ -78,7 +81,7 @@ def column_1d(N, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, floor_
         ids.append(O.bodies.append(b))
     ip2, law2 = law if law is not None else nsd_functors(en, xi, vRef)
     O.engines = engines(ip2, law2, gravity=(0, 0, -g), damping=damping)
-    O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius, material.young, material.poisson, material.density)
+    O.dt = dt if dt is not None else material.default_dt(radius)
     return ids
 
 
@@ -98,7 +101,7 @@ def binary_collision(v, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0,
     ip2, law2 = law if law is not None else nsd_functors(en, xi, vRef)
     O.engines = engines(ip2, law2, gravity=(0, 0, 0))
     m = a.state.mass
-    Kn = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson), radius / 2)
+    Kn = analytic.sphere_pair_kn(radius, material.young, material.poisson)
     O.dt = dt_fraction * analytic.collision_time(Kn, m / 2, v)
     return ids
 
@@ -143,7 +146,7 @@ def column_2d(width, rows, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1
             b = utils.sphere((x0 + 2 * radius * i, 0, radius + r * h), radius, material=mat)
             b.state.blockedDOFs = "yXZ"
             ids.append(O.bodies.append(b))
-    O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius, material.young, material.poisson, material.density)
+    O.dt = dt if dt is not None else material.default_dt(radius)
     return ids
 
 
@@ -171,8 +174,7 @@ def bed_3d(n, layers, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, g
                 r = radius * (1 - polydispersity * rnd.random())
                 ids.append(O.bodies.append(utils.sphere((off + 2 * radius * i, off + 2 * radius * j, radius + k * h), r,
                                                         material=mat)))
-    O.dt = dt if dt is not None else 0.1 * analytic.rayleigh_time(radius * (1 - polydispersity), material.young,
-                                                                   material.poisson, material.density)
+    O.dt = dt if dt is not None else material.default_dt(radius * (1 - polydispersity))
     return ids
 
 
