@@ -46,3 +46,7 @@ export PATH=$(clean_path)
 
 say() { printf '[yade-nsd] %s\n' "$*" >&2; }
 die() { printf '[yade-nsd] error: %s\n' "$*" >&2; exit 1; }
+# No silent exit under `set -e`: a failing command that ends a script names itself, its status and line
+# (-E: also inside functions and subshells).
+set -E
+trap 'rc=$?; printf "[yade-nsd] error: \"%s\" failed with status %d (%s, line %d)\n" "$BASH_COMMAND" "$rc" "$(basename "$0")" "$LINENO" >&2' ERR
