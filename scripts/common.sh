@@ -23,6 +23,15 @@ else
     YADE_CACHE_PREFIX=$YADE_NSD_CACHE/yade-$YADE_VERSION-$(yade_cache_key | sha256sum | cut -c1-10)
 fi
 
+# The configure options a BUILD-INFO records (the "Options:" line, or the cmake command of its "Configure"
+# block with its continuation lines), without the install prefix and the speed options, one per line, sorted.
+recorded_options() {
+    awk '/^Options:/ {print; exit} /^Configure/ {c = 1; next} c && /cmake / {p = 1} p {print; if ($0 !~ /\\$/) exit}' "$1" \
+        | grep -o -- '-D[A-Za-z0-9_]*=[^ \\]*' | grep -v -e '^-DCMAKE_INSTALL_PREFIX=' -e '^-DCMAKE_UNITY_BUILD=' -e '^-DDISABLE_SAVE_TEMPS=' \
+        | sort -u || true
+}
+wanted_options() { printf '%s\n' $YADE_CMAKE_OPTIONS $YADE_EXTRA_CMAKE_OPTIONS | sort -u; }
+
 # A user's own YADE: YADE_NSD_YADE_BUILD=<its cmake build directory> (must have been `make install`ed).
 # Otherwise the cached YADE is used.
 if [ -n "${YADE_NSD_YADE_BUILD:-}" ]; then
