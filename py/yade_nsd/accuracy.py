@@ -1,0 +1,164 @@
+"""What accuracy costs in time: binary collisions resolved with a given number of steps per contact.
+
+A Hertz collision lasting t_c resolved with a step dt has n = t_c/dt steps. The leapfrog integrates the
+contact force with a second-order error while the contact lasts, but the contact starts and ends on
+step boundaries: the first overlapping step finds an overlap anywhere in (0, v dt] depending on where
+the approach falls between two steps (its *phase*), and the last step ends the contact up to one step
+late. Those are first-order effects in 1/n, so the realised restitution e and the contact duration
+converge like 1/n at worst over the phases, faster on average (the onset errors of different phases
+partly cancel). The study measures that, at every phase, against the law's own target (calibration of
+Ip2_FrictMat_FrictMat_NSDPhys, exact to 1e-6: restitution.py) and eq. 9's elastic collision time.
+
+Scenes (no gravity, E = 5e7 Pa by default as in issue 9):
+* ``sphere-sphere``: radii 1 mm and 0.5 mm (unequal masses), head on;
+* ``sphere-wall``: a 1 mm sphere onto a fixed flat wall (Ig2_Wall_Sphere_ScGeom(hertzian=True)).
+
+The phase is set by the initial gap: gap = (k + phase) v dt for a whole number k of free steps, so
+that the first overlapping step has an overlap (1 - phase) v dt.
+"""
+import math
+import random
+
+import numpy as np
+
+from . import analytic, validate
+
+PAIRS = ("sphere-sphere", "sphere-wall")
+RADII = {"sphere-sphere": (1e-3, 0.5e-3), "sphere-wall": (1e-3, math.inf)}
+FREE_STEPS = 2  # whole steps of approach before the onset step (the collider sees the pair in time)
+
+
+def pair_properties(pair, material):
+    """(Kn, m_r, R_r) of a pair of PAIRS made of material (scenes.Material)."""
+    if pair not in RADII:
+        raise ValueError(f"pair must be one of {PAIRS}, got {pair!r}")
+    R1, R2 = RADII[pair]
+    m1 = analytic.sphere_mass(R1, material.density)
+    m2 = analytic.sphere_mass(R2, material.density) if math.isfinite(R2) else math.inf
+    Rr = analytic.effective_radius(R1, R2)
+    Yr = analytic.effective_modulus(material.young, material.poisson)
+    return analytic.hertz_kn(Yr, Rr), analytic.effective_mass(m1, m2), Rr
+
+
+def peak_overlap(Kn, mr, v):
+    """Largest overlap of an elastic Hertz collision at approach speed v: (5 m_r v^2 / (4 Kn))^(2/5)
+    (the kinetic energy m_r v^2/2 stored as 2/5 Kn d^(5/2))."""
+    return (1.25 * mr * v * v / Kn) ** 0.4
+
+
+def peak_limit_dt(Kn, mr, v):
+    """Undamped leapfrog limit 2/omega of the collision's stiffest moment, omega^2 = 1.5 Kn sqrt(d_max)/m_r."""
+    return 2.0 / math.sqrt(1.5 * Kn * math.sqrt(peak_overlap(Kn, mr, v)) / mr)
+
+
+def build(pair, v, dt, phase, en=0.5, xi=0.25, material=None, law=None):
+    """Reset O and set up one collision of `pair` at approach speed v with the step dt and onset phase in
+    [0, 1); the NSD law (vRef = v, so that the target restitution is en for every xi) unless law=(ip2, law2).
+    Returns the ids (a, b) with b the moving sphere's partner first: measure.collision reads them."""
+    from yade import O, utils
+    from . import scenes
+    validate.positive("v", v)
+    validate.positive("dt", dt)
+    validate.in_range("phase", phase, 0.0, 1.0, lo_open=False)
+    material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    if pair not in RADII:
+        raise ValueError(f"pair must be one of {PAIRS}, got {pair!r}")
+    R1, R2 = RADII[pair]
+    O.reset()
+    mat = O.materials.append(material.frictmat("particles"))
+    gap = (FREE_STEPS + phase) * v * dt
+    if math.isfinite(R2):
+        a = utils.sphere((0, 0, 0), R2, material=mat)
+        b = utils.sphere((0, 0, R2 + R1 + gap), R1, material=mat)
+        ma, mb = a.state.mass, b.state.mass
+        # centre of mass at rest: the approach speed v shared in inverse proportion to the masses
+        a.state.vel, b.state.vel = (0, 0, v * mb / (ma + mb)), (0, 0, -v * ma / (ma + mb))
+        ids = O.bodies.append([a, b])
+    else:
+        a = utils.wall(0, axis=2, sense=1, material=mat)
+        b = utils.sphere((0, 0, R1 + gap), R1, material=mat)
+        b.state.vel = (0, 0, -v)
+        ids = O.bodies.append([a, b])
+    ip2, law2 = law if law is not None else scenes.nsd_functors(en, xi, vRef=v)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
+    O.dt = dt
+    return ids
+
+
+def phases(count, seed=1):
+    """count onset phases in [0, 1): one uniformly at random in each of count equal strata."""
+    rnd = random.Random(seed)
+    return [(k + rnd.random()) / count for k in range(int(count))]
+
+
+def collide(pair, v, dt, phase, en=0.5, xi=0.25, material=None, law=None, stepper=None):
+    """(realised restitution, contact duration, step at the onset) of one collision; stepper: a
+    callable installing a time-step policy on the built scene (it then chooses dt)."""
+    from yade import O
+    from . import measure
+    ids = build(pair, v, dt, phase, en, xi, material, law)
+    if stepper is not None:
+        stepper()
+    e, tc = measure.collision(ids, max_steps=10**7)
+    return e, tc, O.dt
+
+
+def errors(pair, v, n, en=0.5, xi=0.25, nphases=20, material=None, seed=1):
+    """Restitution and duration errors of a collision resolved with n steps per (elastic) contact time,
+    over nphases onset phases. Returns a dict: dt, steps_per_contact, dt_over_peak_limit, e_target,
+    e_mean, e_worst (the realised e farthest from the target), e_err_mean, e_err_worst (relative,
+    absolute value), tc_error (relative error of the mean duration against eq. 9, elastic only)."""
+    from . import scenes
+    validate.positive("n", n)
+    material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    Kn, mr, _ = pair_properties(pair, material)
+    tc = analytic.collision_time(Kn, mr, v)
+    dt = tc / n
+    es, tcs = [], []
+    for ph in phases(nphases, seed):
+        e, t, _ = collide(pair, v, dt, ph, en, xi, material)
+        es.append(e)
+        tcs.append(t)
+    es = np.array(es)
+    err = np.abs(es - en) / en
+    worst = int(np.argmax(err))
+    return {
+        "dt": dt, "steps_per_contact": n, "dt_over_peak_limit": dt / peak_limit_dt(Kn, mr, v), "e_target": en,
+        "e_mean": float(es.mean()), "e_worst": float(es[worst]), "e_err_mean": float(abs(es.mean() - en) / en),
+        "e_err_worst": float(err[worst]),
+        "tc_error": float(np.mean(tcs) / tc - 1) if en == 1.0 else math.nan,
+    }
+
+
+def convergence_order(ns, errs):
+    """Least-squares slope p of log(err) = log C - p log n, and C: err ~ C n^-p (errors > 0 only)."""
+    ns, errs = np.asarray(ns, float), np.asarray(errs, float)
+    ok = errs > 0
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    slope, intercept = np.polyfit(np.log(ns[ok]), np.log(errs[ok]), 1)
+    return float(-slope), float(math.exp(intercept))
+
+
+def steps_needed(tolerance, en=0.5, xi=0.25, nphases=20, n_lo=2.0, n_hi=2000.0, rel=0.02, pair="sphere-wall", seed=1):
+    """Smallest steps per contact n at which the worst relative restitution error over nphases onset
+    phases is <= tolerance, by bisection in log n to a relative width rel (the error is taken to fall
+    with n, as measured: errors() at growing n). Returns (n, error at n); n_hi if even that is not enough."""
+    validate.positive("tolerance", tolerance)
+
+    def err(n):
+        return errors(pair, 0.5, n, en=en, xi=xi, nphases=nphases, seed=seed)["e_err_worst"]
+    e_hi = err(n_hi)
+    if e_hi > tolerance:
+        return n_hi, e_hi
+    lo, hi = n_lo, n_hi
+    if err(lo) <= tolerance:
+        return lo, err(lo)
+    while hi / lo > 1 + rel:
+        mid = math.sqrt(lo * hi)
+        e = err(mid)
+        if e <= tolerance:
+            hi, e_hi = mid, e
+        else:
+            lo = mid
+    return hi, e_hi
