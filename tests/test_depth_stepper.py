@@ -39,8 +39,8 @@ def test_depth_criterion_alone_is_sqrt_m_over_kN(yade, N, E):
 
 
 @pytest.mark.parametrize("E", [1e6, 1e7])
-def test_depth_crosses_rayleigh_where_physics_md_predicts(yade, E):
-    """physics.md sec. 3: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6), so depth governs beyond
+def test_depth_crosses_rayleigh_where_docs_predict(yade, E):
+    """docs/physics.md §7: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6), so depth governs beyond
     N* = E/(rho g R (1/0.30)^6) (about 600 at E = 1e7 Pa)."""
     n_star = E / (RHO * G * R * (1 / 0.30) ** 6)
     below = separated_column(yade, max(2, int(n_star / 2)), E)

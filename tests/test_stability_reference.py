@@ -6,7 +6,7 @@ so the amplification matrix has trace T = 2 - a^2 - 2 z a and determinant D = 1 
 conditions for lam^2 - T lam + D: |D| <= 1 gives a <= 1/z; 1 - T + D >= 0 gives a^2 >= 0; 1 + T + D >= 0
 gives a^2 + 4 z a - 4 <= 0, i.e. a <= 2 (sqrt(1+z^2) - z), which is always below 1/z. Hence
     dt_crit = (2/w) (sqrt(1+z^2) - z),
-the formula of physics.md section 5: it is exact for this scheme (instability through lam = -1).
+the formula of docs/physics.md §9: it is exact for this scheme (instability through lam = -1).
 """
 import math
 
@@ -106,7 +106,7 @@ def test_non_modal_damping_matches_spectral_radius():
 # YADE
 
 def _column_by_hand(N):
-    """M, K, C of the settled column from physics.md: tangent stiffness 1.5 Kn sqrt(d) and the NSD
+    """M, K, C of the settled column of docs/physics.md §6 and §9: tangent stiffness 1.5 Kn sqrt(d) and the NSD
     dashpot eta d^(1/4), eta = Pi sqrt(m_r Kn) with Pi from the independent scipy calibration."""
     from yade_nsd import restitution
     m = analytic.sphere_mass(R, RHO)
@@ -152,7 +152,7 @@ def test_scene_limit_matches_hand_built_column(yade, settled_column):
     assert dt_scene == pytest.approx(dt_hand, rel=1e-3)
     # and the full 2n x 2n spectral radius puts the limit at the same place
     assert stability.critical_dt_spectral(sm[:3]) == pytest.approx(dt_scene, rel=1e-6)
-    # damping lowers the limit (physics.md section 5): e = 0.5 costs about a quarter of the step
+    # damping lowers the limit (docs/physics.md §9): e = 0.5 costs about a quarter of the step (0.725 at N = 20)
     ratio = dt_scene / stability.undamped_critical_dt(sm[:3])
     assert 0.65 < ratio < 0.8
 

@@ -1,7 +1,7 @@
 // A TimeStepper setting O.dt to safety x the smallest stability criterion that the scene calls for:
 // Rayleigh and the gravity-depth criterion of Huang, Nydal & Yao (2014) before contacts exist, then the
 // contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog
-// damping factor when the contacts are damped. shared/physics.md sections 2-5.
+// damping factor when the contacts are damped. docs/physics.md §5-§9.
 #pragma once
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"

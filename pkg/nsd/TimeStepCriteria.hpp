@@ -1,4 +1,4 @@
-// Closed-form time-step criteria, free of YADE (shared/physics.md sections 2, 3 and 5).
+// Closed-form time-step criteria, free of YADE (docs/physics.md §5 Rayleigh, §6 depth, §9 damping).
 #pragma once
 #include <cmath>
 

@@ -1,7 +1,7 @@
 """yade-nsd: nonlinear spring-dashpot (NSD) contact and depth-aware time steps for YADE.
 
 Modules (each one concept):
-  analytic   closed-form formulas of shared/physics.md (Hertz Kn, collision time, Rayleigh/P-wave
+  analytic   closed-form formulas of docs/physics.md (Hertz Kn, collision time, Rayleigh/P-wave
              times, static column overlaps), numpy only
   restitution independent (scipy) calibration of the clipped NSD law: e <-> damping
   stability  independent (scipy) exact stability limit of YADE's leapfrog for a linearised scene

@@ -2,7 +2,7 @@
 
 Dimensionless collision x'' = -x^(3/2) - Pi x^xi x', x(0)=0, x'(0)=1; the contact ends when the
 clipped force x^(3/2) + Pi x^xi x' reaches 0 (or x returns to 0); e = -x' there (the motion is free
-after). Pi = alpha (m_r/Kn)^((4xi-1)/10) v^((4xi-1)/5), eta = alpha sqrt(m_r Kn) (physics.md sec. 1).
+after). Pi = alpha (m_r/Kn)^((4xi-1)/10) v^((4xi-1)/5), eta = alpha sqrt(m_r Kn) (docs/physics.md §3).
 """
 import math
 

@@ -32,7 +32,7 @@ no tolerance on rho is needed, and beyond dt_crit a real eigenvalue lam < -1 exi
 form above is negative definite as |lam| -> infinity and not at lam = -1).
 For one dof (omega, zeta = c/(2 m omega)) this gives dt^2 omega^2 + 4 zeta omega dt - 4 = 0,
     dt_crit = (2/omega) (sqrt(1 + zeta^2) - zeta)               (single_mode_critical_dt)
-i.e. physics.md section 5 is exact for this scheme (the dashpot seeing v_{n-1/2}). For a chain it is
+i.e. docs/physics.md §9 is exact for this scheme (the dashpot seeing v_{n-1/2}). For a chain it is
 exact only if C is diagonal in the modes of (K, M); in general the full matrices are needed.
 
 critical_dt_spectral solves rho(A(dt)) = 1 + tol directly on the 2n x 2n matrix (dense, O(n^3) per
