@@ -4,7 +4,7 @@ import math
 import pytest
 
 import _nsd_kernels as K
-from yade_nsd import restitution
+from yade_nsd import analytic, restitution
 
 
 @pytest.mark.parametrize("xi", [0.0, 0.25, 0.5, 1.0])
@@ -14,15 +14,34 @@ def test_calibration_matches_scipy(e, xi):
 
 
 @pytest.mark.parametrize("target,realised", [(0.1, 0.253), (0.3, 0.397), (0.5, 0.550), (0.7, 0.718), (0.9, 0.902)])
-def test_eq8_with_clipped_force_overshoots_as_physics_md_measured(target, realised):
-    """The paper's eq. 8 assumes an unclipped force: with clipping it realises the higher e of physics.md."""
+def test_eq8_with_clipped_force_overshoots_as_documented(target, realised):
+    """The paper's eq. 8 assumes an unclipped force: with clipping it realises the higher e of docs/physics.md §3."""
     alpha = restitution.eq8_alpha(target)
     assert K.restitutionOfDamping(alpha, 0.25) == pytest.approx(realised, abs=1.5e-3)
     assert restitution.restitution(alpha, 0.25) == pytest.approx(realised, abs=1.5e-3)
 
 
+def test_hertz_constant_is_the_beta_function_value():
+    """docs/physics.md §4: t_c = 2 (5/4)^(2/5) (2/5) B(2/5, 1/2) (m_r/Kn)^(2/5) v^(-1/5)."""
+    exact = 2 * (5 / 4) ** 0.4 * 0.4 * math.sqrt(math.pi) * math.gamma(0.4) / math.gamma(0.9)
+    assert analytic.HERTZ_TC == pytest.approx(exact, rel=1e-12)
+    assert K.hertzCollisionTime(2.0, 3.0, 0.7) == pytest.approx(analytic.collision_time(2.0, 3.0, 0.7), rel=1e-12)
+
+
+@pytest.mark.parametrize("Kn,mr,v", [(1.0, 1.0, 1.0), (1.2e5, 3.3e-7, 0.05), (1.2e5, 3.3e-7, 5.0), (1e9, 1e-3, 2.0)])
+def test_collision_time_against_scipy_integration(Kn, mr, v):
+    """Integrate the elastic Hertz collision m_r d'' = -Kn d^(3/2), d(0) = 0, d'(0) = v, until d returns to 0."""
+    from scipy.integrate import solve_ivp
+    ended = lambda t, s: s[0] if t > 0 else 1.0
+    ended.terminal, ended.direction = True, -1
+    T = (mr / Kn) ** 0.4 * v**-0.2
+    sol = solve_ivp(lambda t, s: [s[1], -Kn / mr * max(s[0], 0.0) ** 1.5], (0, 10 * T), [0.0, v], method="DOP853",
+                    events=ended, rtol=1e-13, atol=1e-25, first_step=1e-8 * T)
+    assert sol.t_events[0][0] == pytest.approx(analytic.collision_time(Kn, mr, v), rel=1e-10)
+
+
 def test_elastic_contact_duration_is_hertz_constant():
-    assert K.contactDurationOfDamping(0.0, 0.25) == pytest.approx(3.2145, rel=2e-3)
+    assert K.contactDurationOfDamping(0.0, 0.25) == pytest.approx(analytic.HERTZ_TC, rel=1e-9)
     assert K.restitutionOfDamping(0.0, 0.25) == pytest.approx(1.0, abs=1e-9)
 
 

@@ -25,7 +25,8 @@ double effectiveMass(double m1, double m2)
 	return m1 * m2 / (m1 + m2);
 }
 
-double hertzCollisionTime(double Kn, double mr, double v) { return 3.2145 * std::pow(mr / Kn, 0.4) * std::pow(v, -0.2); }
+// 2*(5/4)^(2/5)*(2/5)*B(2/5, 1/2) (docs/physics.md §4)
+double hertzCollisionTime(double Kn, double mr, double v) { return 3.2180654597190 * std::pow(mr / Kn, 0.4) * std::pow(v, -0.2); }
 
 namespace {
 	using State = std::array<double, 2>; // x, x'

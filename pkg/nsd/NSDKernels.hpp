@@ -2,7 +2,7 @@
 //   F = Kn*d^(3/2) + eta*d^xi*ddot  (d > 0, F clipped at 0: no attraction).
 // The YADE classes (Ip2_FrictMat_FrictMat_NSDPhys, Law2_ScGeom_NSDPhys_NSD) are thin adapters over
 // these functions, so the physics can be tested on its own (python module yade_nsd._kernels).
-// Formulas: shared/physics.md section 1.
+// Formulas: docs/physics.md §1 (Kn), §2 (force), §3 (restitution calibration), §4 (collision time).
 #pragma once
 #include <cmath>
 
@@ -62,10 +62,11 @@ double dampingForRestitution(double e, double xi);
 double etaOfDimensionless(double Pi, double xi, double Kn, double mr, double vRef);
 // Dimensional damping coefficient eta realising restitution e at impact speed vRef (vRef unused for xi = 1/4).
 double etaForRestitution(double e, double xi, double Kn, double mr, double vRef);
-// Dimensionless contact duration of the same ODE (elastic: 3.2145...), for checks of eq. 9.
+// Dimensionless contact duration of the same ODE (elastic: 3.21806546, docs/physics.md §4), for checks of eq. 9.
 double contactDurationOfDamping(double Pi, double xi);
 
-// Elastic Hertz collision time, eq. 9: t_c = 3.2145*(m_r/Kn)^(2/5)*v^(-1/5).
+// Elastic Hertz collision time, eq. 9 with its exact constant (docs/physics.md §4; eq. 9 prints 2.87 in
+// R_r, Y_r form, +0.06 %; the 3.2145 used before was -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
 double hertzCollisionTime(double Kn, double mr, double v);
 
 } // namespace nsd

@@ -1,9 +1,11 @@
-"""Closed-form formulas of shared/physics.md (sections 1-3). SI units throughout."""
+"""Closed-form formulas of docs/physics.md (§1 Kn, §4 collision time, §5 Rayleigh, §6 column). SI units throughout."""
 import math
 
 import numpy as np
 
-HERTZ_TC = 3.2145  # eq. 9 in the (m_r/Kn)^(2/5) v^(-1/5) form
+# eq. 9 in the (m_r/Kn)^(2/5) v^(-1/5) form, exact: 2 (5/4)^(2/5) (2/5) B(2/5, 1/2) (docs/physics.md §4;
+# eq. 9 prints 2.87 (m_r^2/(R_r Y_r^2 v))^(1/5), +0.06 %; the 3.2145 used before was -0.11 %)
+HERTZ_TC = 3.2180654597190
 
 
 def effective_modulus(E1, nu1, E2=None, nu2=None):
@@ -45,7 +47,7 @@ def sphere_mass(R, rho):
 
 
 def collision_time(Kn, mr, v):
-    """Elastic Hertz collision time, eq. 9: 3.2145 (m_r/Kn)^(2/5) v^(-1/5)."""
+    """Elastic Hertz collision time, eq. 9 (docs/physics.md §4): 3.2181 (m_r/Kn)^(2/5) v^(-1/5)."""
     return HERTZ_TC * (mr / Kn) ** 0.4 * v ** -0.2
 
 
@@ -55,7 +57,7 @@ def tangent_stiffness(Kn, d):
 
 
 def rayleigh_time(R, E, nu, rho):
-    """T_R = pi R / c_R (eq. 11) with Achenbach's c_R = (0.862+1.14 nu)/(1+nu) sqrt(G/rho).
+    """T_R = pi R / c_R (eq. 11, docs/physics.md §5) with Achenbach's c_R = (0.862+1.14 nu)/(1+nu) sqrt(G/rho).
 
     The paper's eq. 12 prints 0.114 nu: a typo (that form decreases with nu, against the paper's own
     0.955 c_T at nu = 0.5); 1.14 agrees with YADE's RayleighWaveTimeStep fit within 0.1 %."""
