@@ -22,9 +22,7 @@ def separated_column(yade, N, E, g=G):
 
 
 def depth_formula(N, E):
-    m = analytic.sphere_mass(R, RHO)
-    Kn = analytic.sphere_pair_kn(R, E, NU)
-    return math.sqrt(m / (1.5 * Kn ** (2 / 3) * (N * m * G) ** (1 / 3)))
+    return analytic.depth_time(N, R, E, NU, RHO, G)
 
 
 @pytest.mark.parametrize("N", [10, 300])

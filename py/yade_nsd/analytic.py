@@ -77,3 +77,18 @@ def static_column_overlaps(N, m, g, Kn, Kn_floor):
     k = np.full(N, float(Kn))
     k[-1] = Kn_floor
     return (i * m * g / k) ** (2.0 / 3.0)
+
+
+def depth_time(N, R, E, nu, rho, g):
+    """Gravity-depth criterion (Huang, Nydal & Yao 2014; physics.md sec. 3) of a 1-D column of N equal
+    spheres: sqrt(m / k_N) with k_N = 1.5 Kn^(2/3) (N m g)^(1/3), the tangent stiffness of the contact
+    that carries the weight of N spheres (sphere-sphere Kn)."""
+    m = sphere_mass(R, rho)
+    Kn = sphere_pair_kn(R, E, nu)
+    return math.sqrt(m / (1.5 * Kn ** (2.0 / 3.0) * (N * m * g) ** (1.0 / 3.0)))
+
+
+def depth_rayleigh_crossing(R, E, nu, rho, g):
+    """N*(E): the column depth at which depth_time equals rayleigh_time (depth_time / T_R ~ N^(-1/6),
+    so N* = N_ref (depth_time(N_ref) / T_R)^6 for any N_ref); beyond it the depth criterion governs."""
+    return (depth_time(1.0, R, E, nu, rho, g) / rayleigh_time(R, E, nu, rho)) ** 6

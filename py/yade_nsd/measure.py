@@ -36,6 +36,12 @@ def column_overlaps(ids):
     return out[::-1]
 
 
-def kinetic_energy():
-    """Translational kinetic energy of all bodies of O [J]."""
-    return sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
+def kinetic_energy(rotational=False):
+    """Translational kinetic energy of all bodies of O [J]; with rotational=True plus the rotational one
+    about the principal axes (State.inertia)."""
+    k = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
+    if rotational:
+        for b in O.bodies:
+            w, I = b.state.angVel, b.state.inertia
+            k += 0.5 * (I[0] * w[0] ** 2 + I[1] * w[1] ** 2 + I[2] * w[2] ** 2)
+    return k

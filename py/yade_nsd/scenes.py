@@ -36,6 +36,26 @@ def nsd_functors(en=1.0, xi=0.25, vRef=1.0):
     return Ip2_FrictMat_FrictMat_NSDPhys(en=en, xi=xi, vRef=vRef), Law2_ScGeom_NSDPhys_NSD()
 
 
+def hertz_mindlin_functors(en=1.0):
+    """Ip2 + Law2 pair of YADE's Hertz-Mindlin law with restitution en (Ip2_FrictMat_FrictMat_MindlinPhys(en=en),
+    its energy tracking on)."""
+    from yade.wrapper import Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin
+    validate.in_range("en", en, 0.0, 1.0, hi_open=False)
+    return Ip2_FrictMat_FrictMat_MindlinPhys(en=en), Law2_ScGeom_MindlinPhys_Mindlin(calcEnergy=True)
+
+
+LAWS = ("nsd", "hm")
+
+
+def law_functors(law, en=1.0, xi=0.25):
+    """(ip2, law2) of a law by name: 'nsd' (this project's NSD, with xi) or 'hm' (YADE's Hertz-Mindlin)."""
+    if law == "nsd":
+        return nsd_functors(en, xi)
+    if law == "hm":
+        return hertz_mindlin_functors(en)
+    raise ValueError(f"law must be one of {LAWS}, got {law!r}")
+
+
 def engines(ip2, law2, gravity=(0, 0, -9.81), damping=0.0):
     """The standard DEM loop for spheres and walls with the given physics/law functors."""
     return [
@@ -151,28 +171,32 @@ def column_2d(width, rows, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1
 
 
 def bed_3d(n, layers, radius=0.5e-3, material=None, en=0.5, xi=0.25, vRef=1.0, g=9.81, damping=0.0, dt=None,
-           law=None, wall_friction=0.0, seed=1, polydispersity=0.05):
+           law=None, wall_friction=0.0, seed=1, polydispersity=0.05, spacing=1.0):
     """Reset O and build a 3-D bed: `layers` square layers of n x n spheres, each layer over the hollows of
     the one below, in a box (floor and four side walls), radii radius*(1 - polydispersity*U(0,1)) with a
-    fixed seed so that the bed is slightly disordered. Returns the sphere ids."""
+    fixed seed so that the bed is slightly disordered. spacing > 1 spreads the lattice (pitch 2*radius*spacing)
+    so that the spheres fall into place: a pour. Returns the sphere ids."""
     import random
     n, layers = int(n), int(layers)
     if n < 1 or layers < 1:
         raise ValueError(f"n and layers must be >= 1, got {n}, {layers}")
     validate.positive("radius", radius)
+    validate.in_range("polydispersity", polydispersity, 0.0, 1.0, lo_open=False)
+    validate.in_range("spacing", spacing, 1.0, math.inf, lo_open=False)
     material = material or Material()
     mat, wmat = _setup(material, wall_friction, law, en, xi, vRef, g, damping)
     rnd = random.Random(seed)
+    p = 2 * radius * spacing  # horizontal pitch
     O.bodies.append(utils.wall(0, axis=2, sense=1, material=wmat))
-    _box_walls((0, 0, 0), (2 * radius * n + radius, 2 * radius * n + radius, 0), [0, 1], wmat)
+    _box_walls((0, 0, 0), (p * n + radius, p * n + radius, 0), [0, 1], wmat)
     ids = []
-    h = math.sqrt(2.0) * radius * 1.001  # square-layer stacking height, slightly loose
+    h = math.sqrt(2.0) * radius * spacing * 1.001  # square-layer stacking height, slightly loose
     for k in range(layers):
-        off = radius * (1 + (k % 2))
+        off = radius + 0.5 * p * (k % 2)
         for i in range(n):
             for j in range(n):
                 r = radius * (1 - polydispersity * rnd.random())
-                ids.append(O.bodies.append(utils.sphere((off + 2 * radius * i, off + 2 * radius * j, radius + k * h), r,
+                ids.append(O.bodies.append(utils.sphere((off + p * i, off + p * j, radius + k * h), r,
                                                         material=mat)))
     O.dt = dt if dt is not None else material.default_dt(radius * (1 - polydispersity))
     return ids

@@ -1,0 +1,502 @@
+"""The column benchmarks of issue 8: critical-step curves (1-D, 2-D), the policy comparison and the criteria
+map. Each benchmark is a function of small, explicit parameters returning rows (dicts with the fixed
+columns declared here), so that tests run reduced versions and scripts/benchmarks.py (the CLI) runs the
+--quick/--full grids of GRIDS, in one process or as yade-batch jobs.
+
+Common protocol (all SI): spheres of radius R = 0.5 mm, nu = 0.3, rho = 2500 kg/m^3, g = 9.81 m/s^2.
+* Measured limit: the scene at rest (a 1-D column at its analytic static overlaps; a 2-D column settled
+  under numerical damping, then brought to rest), kicked along its critical mode (verdict.Perturbation,
+  displacement amplitude 1e-3 of the smallest overlap), run at fixed steps; verdict.measured_limit
+  bisects to 1 % (GROWTH: instability is kinetic energy above 1e4 x the kick's within `steps`).
+* Policy comparison: from one initial state (spheres just touching, or a loose lattice for the 3-D pour)
+  the scene settles under each policy; rest = kinetic energy below REST_FRACTION of the potential
+  energy released, held (verdict.settle); stability by the energy balance. NewtonIntegrator's damping
+  SETTLE_DAMPING is on for everyone, so that the slow modes settle in a bounded number of steps.
+"""
+import math
+import os
+import time
+
+from . import analytic, policies, report, scenes, verdict
+
+R, NU, RHO, G = 0.5e-3, 0.3, 2500.0, 9.81
+SETTLE_DAMPING = 0.2    # NewtonIntegrator damping during the policy runs (Cundall's: it scales a force by
+#                         (1 +- D), which lowers a mode's limit by up to 1/sqrt(1 + D) = 0.913; the policy
+#                         comparison's limits are measured with it on)
+REST_FRACTION = 1e-3    # rest: kinetic energy below this fraction of the energy put in
+KICK = 1e-3             # perturbation: displacement amplitude / smallest overlap
+GROWTH_STEPS = 1000     # steps of a trial run: at 0.25 % above a limit with zeta <= 1, the kick's energy
+#                         grows by 1e4 within 650 steps (single-mode leapfrog, stability.leapfrog_amplification)
+
+CRITICAL_COLUMNS = ("law", "N", "E", "en", "dt_limit", "dt_unstable", "dt_exact", "dt_depth", "dt_rayleigh",
+                    "dt_gsts", "dt_depthstepper", "limit_over_exact", "depthstepper_over_limit", "trials", "wall_s")
+CRITICAL_2D_COLUMNS = CRITICAL_COLUMNS[:1] + ("layers", "width") + CRITICAL_COLUMNS[1:]
+POLICY_COLUMNS = ("scene", "law", "N", "en", "policy", "dt", "dt_limit", "limit_kind", "dt_over_limit", "steps_to_rest",
+                  "sim_time_to_rest", "wall_s", "verdict", "energy_drift", "overlap_error")
+CRITERIA_COLUMNS = ("E", "N", "dt_depth", "dt_rayleigh", "depth_over_rayleigh", "N_star")
+
+
+def material(E, friction=0.0):
+    return scenes.Material(E, NU, RHO, friction)
+
+
+def _at_rest():
+    from yade import O
+    for b in O.bodies:
+        b.state.vel = (0, 0, 0)
+        b.state.angVel = (0, 0, 0)
+
+
+def stepper_dt(policy, slot, steps=40):
+    """The step a stepper policy takes on the saved state `slot` (after `steps` updates, the scene at rest)."""
+    from yade import O
+    O.loadTmp(slot)
+    policies.parse(policy).install()
+    O.run(steps, True)
+    return O.dt
+
+
+def measure_limits(row, slot, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
+    """Fill the dt columns of a critical-step row from the current scene at rest, also saved in `slot`
+    (not reloaded here: a loaded scene's overlaps are NaN until a step has run)."""
+    from yade import utils
+    t0 = time.time()
+    row["dt_rayleigh"] = utils.RayleighWaveTimeStep()
+    p = verdict.Perturbation(rel=kick)
+    lo, hi, trials = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact, rel_tol=rel_tol)
+    row.update(dt_limit=lo, dt_unstable=hi, dt_exact=p.dt_exact, trials=trials, limit_over_exact=lo / p.dt_exact)
+    row["dt_gsts"] = stepper_dt("gsts", slot)
+    row["dt_depthstepper"] = stepper_dt("depth", slot)
+    row["depthstepper_over_limit"] = row["dt_depthstepper"] / lo
+    row["wall_s"] = time.time() - t0
+    return row
+
+
+def static_column(law, N, E, en, slot="bench.column", damping=0.0):
+    """A 1-D column at its analytic static overlaps, contacts created, at rest, saved in `slot`; its ids.
+    damping: NewtonIntegrator's."""
+    from yade import O
+    ids = scenes.column_1d(N, radius=R, material=material(E), en=en, law=scenes.law_functors(law, en), g=G, preloaded=True,
+                           damping=damping)
+    O.dt = 1e-9
+    O.step()
+    _at_rest()
+    O.saveTmp(slot)
+    return ids
+
+
+def critical_1d(law, N, E, en, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
+    """One row of critical_dt_1d.csv: the 1-D column of N spheres (Young's modulus E, restitution en)."""
+    row = dict(law=law, N=int(N), E=float(E), en=float(en), dt_depth=analytic.depth_time(N, R, E, NU, RHO, G))
+    static_column(law, N, E, en)
+    return measure_limits(row, "bench.column", steps, rel_tol, kick)
+
+
+def settle_damped(tol=1e-4, ke_tol=None, chunk=1000, max_steps=300_000, damping=0.5, final_damping=0.0):
+    """Bring the current scene to rest under a fixed step of 0.2 x utils.RayleighWaveTimeStep() and
+    NewtonIntegrator damping `damping` (final_damping after): utils.unbalancedForce() < tol, or with ke_tol
+    the kinetic energy below ke_tol x the work of gravity; at most max_steps (then a line says so);
+    velocities zeroed. Returns the steps taken."""
+    from yade import O, utils
+    newton = next(e for e in O.engines if type(e).__name__ == "NewtonIntegrator")
+    newton.damping = damping
+    policies.parse("rayleigh:0.2").install()
+    O.trackEnergy = True
+    n0 = O.iter
+    while O.iter - n0 < max_steps:
+        O.run(chunk, True)
+        if utils.unbalancedForce() < tol or (ke_tol is not None and verdict.kinetic_energy() < ke_tol * abs(O.energy["gravWork"])):
+            break
+    else:
+        print(f"settle_damped: not settled in {max_steps} steps (unbalancedForce {utils.unbalancedForce():.2e}); "
+              "taken as it is", flush=True)
+    O.trackEnergy = False
+    newton.damping = final_damping
+    _at_rest()
+    return O.iter - n0
+
+
+def settled_2d(law, layers, width, E, en, slot="bench.column2d"):
+    scenes.column_2d(width, layers, radius=R, material=material(E), en=en, g=G, law=scenes.law_functors(law, en))
+    settle_damped()
+    from yade import O
+    O.saveTmp(slot)
+
+
+def critical_2d(law, layers, width, E, en, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
+    """One row of critical_dt_2d.csv: the paper's 2-D hexagonal column of `layers` rows, `width` wide,
+    settled, then kicked. dt_depth is the 1-D formula with the load of the spheres above one sphere of
+    the bottom row (layers spheres: one column of the packing)."""
+    row = dict(law=law, layers=int(layers), width=int(width), E=float(E), en=float(en),
+               dt_depth=analytic.depth_time(layers, R, E, NU, RHO, G))
+    settled_2d(law, layers, width, E, en)
+    from yade import O
+    row["N"] = sum(1 for b in O.bodies if b.dynamic)
+    return measure_limits(row, "bench.column2d", steps, rel_tol, kick)
+
+
+# ---------------------------------------------------------------------------------------------------
+# policy comparison
+
+class SceneSpec:
+    """A scene of the policy comparison: name, law, en, builder arguments; build() resets O and builds the
+    initial state (NewtonIntegrator damping SETTLE_DAMPING); static_overlaps() the analytic settled
+    overlaps or None; bounds the box a body must stay in."""
+
+    def __init__(self, name, law, en, **kw):
+        self.name, self.law, self.en, self.kw = name, law, float(en), kw
+
+    @property
+    def N(self):
+        k = self.kw
+        if self.name == "column_1d":
+            return k["N"]
+        if self.name == "column_2d":
+            return k["layers"] * k["width"] - k["layers"] // 2
+        return k["n"] ** 2 * k["layers"]
+
+    def label(self):
+        k = self.kw
+        if self.name == "column_1d":
+            return f"1-D N={k['N']} {self.law} en={self.en:g}"
+        if self.name == "column_2d":
+            return f"2-D {k['layers']}x{k['width']} {self.law} en={self.en:g}"
+        return f"3-D pour {self.N} {self.law} en={self.en:g}"
+
+    def build(self, damping=SETTLE_DAMPING):
+        law = scenes.law_functors(self.law, self.en)
+        E = self.kw.get("E", 1e7)
+        k = self.kw
+        if self.name == "column_1d":
+            self.ids = scenes.column_1d(k["N"], radius=R, material=material(E), en=self.en, g=G, damping=damping, law=law)
+        elif self.name == "column_2d":
+            self.ids = scenes.column_2d(k["width"], k["layers"], radius=R, material=material(E), en=self.en, g=G,
+                                        damping=damping, law=law)
+        elif self.name == "pour_3d":
+            self.ids = scenes.bed_3d(k["n"], k["layers"], radius=R, material=material(E, k.get("friction", 0.5)), en=self.en,
+                                     g=G, damping=damping, law=law, polydispersity=k.get("polydispersity", 0.3),
+                                     spacing=k.get("spacing", 1.2), wall_friction=k.get("friction", 0.5))
+        else:
+            raise ValueError(f"scene must be column_1d, column_2d or pour_3d, got {self.name!r}")
+        return self.ids
+
+    def bounds(self):
+        from yade import O
+        lo = [min(O.bodies[i].state.pos[a] for i in self.ids) for a in range(3)]
+        hi = [max(O.bodies[i].state.pos[a] for i in self.ids) for a in range(3)]
+        size = max(hi[a] - lo[a] for a in range(3)) + 4 * R
+        return [x - size for x in lo], [x + size for x in hi]
+
+    def overlap_error(self):
+        """Max |overlap / analytic static overlap - 1| of a settled 1-D column; NaN for other scenes."""
+        if self.name != "column_1d":
+            return math.nan
+        from . import measure
+        E = self.kw.get("E", 1e7)
+        m = analytic.sphere_mass(R, RHO)
+        want = analytic.static_column_overlaps(len(self.ids), m, G, analytic.sphere_pair_kn(R, E, NU), analytic.floor_kn(R, E, NU))
+        try:
+            got = measure.column_overlaps(self.ids)
+        except (IndexError, RuntimeError, AttributeError):  # a contact is open: not settled
+            return math.nan
+        return max(abs(g / w - 1) for g, w in zip(got, want))
+
+    def limit(self, steps=GROWTH_STEPS, measured=True, cache=None):
+        """(dt_limit, kind) of the settled state, NewtonIntegrator damping SETTLE_DAMPING on: 'measured' (bisection on the kicked state at rest) or
+        'exact' (stability.scene_critical_dt of the state at rest). 1-D: from the analytic static column;
+        others: settled under numerical damping first. cache: dict of earlier critical-step rows."""
+        key = (self.name, self.law, self.en, tuple(sorted(self.kw.items())), measured)
+        if cache is not None and key in cache:
+            return cache[key]
+        from yade import O
+        from . import stability
+        E = self.kw.get("E", 1e7)
+        if self.name == "column_1d":
+            static_column(self.law, self.kw["N"], E, self.en, slot="bench.limit", damping=SETTLE_DAMPING)
+        else:
+            self.build(damping=0.5)
+            if self.name == "pour_3d":
+                settle_damped(tol=1e-3, ke_tol=1e-7, final_damping=SETTLE_DAMPING)
+            else:
+                settle_damped(tol=1e-4, final_damping=SETTLE_DAMPING)
+            O.saveTmp("bench.limit")
+        if measured:
+            p = verdict.Perturbation()
+            lo, hi, _ = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact)
+            out = (lo, "measured")
+        else:
+            out = (stability.scene_critical_dt(O), "exact")
+        if cache is not None:
+            cache[key] = out
+        return out
+
+
+def policy_run(spec, policy, dt_limit, limit_kind, max_steps=200_000, max_wall=math.inf, chunk=100):
+    """One row of policies.csv: `spec` settles from its initial state under `policy` (a name or Policy)."""
+    from yade import O
+    pol = policies.parse(policy)
+    spec.build()
+    bounds = spec.bounds()
+    pol.install(reference_dt=dt_limit)
+    res = verdict.settle(rest_fraction=REST_FRACTION, max_steps=max_steps, chunk=chunk, max_wall=max_wall, bounds=bounds)
+    overlap = spec.overlap_error() if math.isfinite(res.steps_to_rest) else math.nan
+    return dict(scene=spec.name, law=spec.law, N=spec.N, en=spec.en, policy=pol.name, dt=res.dt, dt_limit=dt_limit,
+                limit_kind=limit_kind, dt_over_limit=res.dt / dt_limit, steps_to_rest=res.steps_to_rest,
+                sim_time_to_rest=res.sim_time, wall_s=res.wall_s, verdict=res.verdict, energy_drift=res.max_drift,
+                overlap_error=overlap)
+
+
+# ---------------------------------------------------------------------------------------------------
+# criteria map (formulas only)
+
+def criteria_map(Es, Ns):
+    """Rows of criteria_map.csv: dt_depth / T_R over the (E, N) grid, with N*(E) where they are equal."""
+    rows = []
+    for E in Es:
+        T_R = analytic.rayleigh_time(R, E, NU, RHO)
+        n_star = analytic.depth_rayleigh_crossing(R, E, NU, RHO, G)
+        for N in Ns:
+            d = analytic.depth_time(N, R, E, NU, RHO, G)
+            rows.append(dict(E=float(E), N=float(N), dt_depth=d, dt_rayleigh=T_R, depth_over_rayleigh=d / T_R, N_star=n_star))
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------------
+# grids
+
+def _logspace_int(lo, hi, n):
+    return sorted({int(round(lo * (hi / lo) ** (i / (n - 1)))) for i in range(n)})
+
+
+GRIDS = {
+    "quick": dict(
+        critical_1d=[dict(law="nsd", N=N, E=E, en=0.5) for E in (1e6, 1e8) for N in (10, 100, 1000)],
+        critical_2d=[dict(law="nsd", layers=L, width=4, E=1e7, en=0.5) for L in (10, 30)],
+        policies=[dict(scene="column_1d", law="nsd", en=0.5, N=100),
+                  dict(scene="column_1d", law="hm", en=0.1, N=30),
+                  dict(scene="column_2d", law="nsd", en=0.5, layers=10, width=4),
+                  dict(scene="pour_3d", law="nsd", en=0.5, n=6, layers=6)],
+        policy_names=policies.STANDARD + ("fixed:0.95", "fixed:0.8"),
+        policy_max_steps=60_000,
+        criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 13)),
+    ),
+    "full": dict(
+        critical_1d=[dict(law=law, N=N, E=E, en=en) for law in ("nsd",) for E in (1e6, 1e7, 1e8)
+                     for en in (0.1, 0.5, 1.0) for N in _logspace_int(10, 10**4, 8)],
+        critical_2d=[dict(law="nsd", layers=L, width=w, E=1e7, en=0.5) for w in (4, 8) for L in (10, 30, 100, 200)],
+        policies=[dict(scene="column_1d", law=law, en=en, N=N) for law in ("nsd", "hm") for N in (100, 1000, 10**4)
+                  for en in (0.1, 0.5, 0.9)]
+        + [dict(scene="column_2d", law="nsd", en=0.5, layers=30, width=6),
+           dict(scene="pour_3d", law="nsd", en=0.5, n=12, layers=16),
+           dict(scene="pour_3d", law="hm", en=0.5, n=12, layers=16)],
+        policy_names=policies.STANDARD + policies.ORACLE,
+        policy_max_steps=400_000,
+        criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 25)),
+    ),
+    # for the test suite and smoke runs: one small case per benchmark (seconds each)
+    "tiny": dict(
+        critical_1d=[dict(law="nsd", N=10, E=1e7, en=0.5)],
+        critical_2d=[dict(law="nsd", layers=4, width=3, E=1e7, en=0.5)],
+        policies=[dict(scene="column_1d", law="hm", en=0.1, N=30)],
+        policy_names=("depth", "gsts", "rayleigh:0.2", "fixed:0.9"),
+        policy_max_steps=20_000,
+        criteria=dict(Es=(1e6, 1e8), Ns=(10, 100, 1000)),
+    ),
+}
+
+
+def spec_of(case):
+    """SceneSpec of a policies grid entry."""
+    kw = {k: v for k, v in case.items() if k not in ("scene", "law", "en")}
+    return SceneSpec(case["scene"], case["law"], case["en"], **kw)
+
+
+# ---------------------------------------------------------------------------------------------------
+# running the grids (one process, or one yade-batch job per case)
+
+CSV_NAMES = dict(critical_1d="critical_dt_1d.csv", critical_2d="critical_dt_2d.csv", policies="policies.csv",
+                 criteria="criteria_map.csv")
+COLUMNS = dict(critical_1d=CRITICAL_COLUMNS, critical_2d=CRITICAL_2D_COLUMNS, policies=POLICY_COLUMNS,
+               criteria=CRITERIA_COLUMNS)
+
+
+def cases(name, grid):
+    """The list of cases of benchmark `name` in grid 'quick' or 'full' (criteria: one case, the formulas)."""
+    if grid not in GRIDS:
+        raise ValueError(f"grid must be one of {sorted(GRIDS)}, got {grid!r}")
+    if name not in CSV_NAMES:
+        raise ValueError(f"benchmark must be one of {sorted(CSV_NAMES)}, got {name!r}")
+    return [GRIDS[grid]["criteria"]] if name == "criteria" else list(GRIDS[grid][name])
+
+
+def _weight(name, case):
+    if name == "critical_1d":
+        return 1 + case["N"] / 300
+    if name == "critical_2d":
+        return 1 + case["layers"] * case["width"] / 30
+    if name == "policies":
+        return spec_of(case).N / 30 + 5
+    return 0.01
+
+
+def run_case(name, case, grid, cache=None, progress=None):
+    """Rows of one case of benchmark `name`."""
+    if name == "critical_1d":
+        return [critical_1d(**case)]
+    if name == "critical_2d":
+        return [critical_2d(**case)]
+    if name == "criteria":
+        return criteria_map(case["Es"], case["Ns"])
+    spec = spec_of(case)
+    dt_limit, kind = spec.limit(measured=spec.name != "pour_3d", cache=cache)
+    rows = []
+    g = GRIDS[grid]
+    for pol in g["policy_names"]:
+        rows.append(policy_run(spec, pol, dt_limit, kind, max_steps=g["policy_max_steps"]))
+        r = rows[-1]
+        if progress:
+            print(f"    {pol:13s} dt/limit {r['dt_over_limit']:.3f}  steps to rest {r['steps_to_rest']}  {r['verdict']}"
+                  f"  drift {r['energy_drift']:+.3f}", flush=True)
+    return rows
+
+
+def run(name, grid, out, indices=None):
+    """Run benchmark `name` of `grid` (all cases, or those of `indices`) and write its CSV into `out`."""
+    todo = list(enumerate(cases(name, grid)))
+    if indices is not None:
+        todo = [todo[i] for i in indices]
+    prog = report.Progress(name, len(todo), [_weight(name, c) for _, c in todo])
+    rows, cache = [], {}
+    for i, case in todo:
+        prog.start(", ".join(f"{k}={v}" for k, v in case.items()) if name != "criteria" else "formulas")
+        rows += run_case(name, case, grid, cache, progress=prog)
+        prog.done()
+    report.write_csv(os.path.join(out, CSV_NAMES[name]), COLUMNS[name], rows)
+    print(f"[{name}] {len(rows)} rows -> {os.path.join(out, CSV_NAMES[name])} ({report.fmt_seconds(prog.elapsed())})", flush=True)
+    return rows
+
+
+def batch_jobs(names, grid, out):
+    """Job lines of a yade-batch table: one per case of each benchmark in `names`."""
+    jobs = []
+    for name in names:
+        for i, _ in enumerate(cases(name, grid)):
+            jobs.append(dict(description=f"{name}-{grid}-{i:03d}", bench=name, grid=grid, index=i, out=out))
+    return jobs
+
+
+# ---------------------------------------------------------------------------------------------------
+# summary
+
+def _read(out, name):
+    path = os.path.join(out, CSV_NAMES[name])
+    return report.read_csv(path)[1] if os.path.isfile(path) else None
+
+
+def _range(vals):
+    vals = [v for v in vals if isinstance(v, (int, float)) and math.isfinite(v)]
+    return (min(vals), max(vals)) if vals else (math.nan, math.nan)
+
+
+def findings_critical(rows):
+    """Sentences with numbers from critical-step rows."""
+    if not rows:
+        return []
+    out = []
+    lo, hi = _range([r["limit_over_exact"] for r in rows])
+    out.append(f"measured limit / exact linearised limit: {lo:.3f} to {hi:.3f} over {len(rows)} cases.")
+    lo, hi = _range([r["depthstepper_over_limit"] for r in rows])
+    out.append(f"DepthTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f}.")
+    lo, hi = _range([r["dt_gsts"] / r["dt_limit"] for r in rows])
+    out.append(f"GlobalStiffnessTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f} (it ignores the contacts' damping).")
+    for E in sorted({r["E"] for r in rows}):
+        sub = sorted((r for r in rows if r["E"] == E), key=lambda r: r["N"])
+        unsafe = [r for r in sub if r["dt_rayleigh"] > r["dt_limit"]]
+        if unsafe:
+            r = unsafe[0]
+            out.append(f"E={E:g} Pa: the Rayleigh time exceeds the measured limit from N={r['N']} on "
+                       f"(T_R / limit = {r['dt_rayleigh'] / r['dt_limit']:.2f} there; "
+                       f"{sub[-1]['dt_rayleigh'] / sub[-1]['dt_limit']:.2f} at N={sub[-1]['N']}).")
+        else:
+            out.append(f"E={E:g} Pa: the Rayleigh time stays below the measured limit up to N={sub[-1]['N']} "
+                       f"(T_R / limit at most {max(r['dt_rayleigh'] / r['dt_limit'] for r in sub):.2f}).")
+    return out
+
+
+def findings_policies(rows):
+    """Sentences with numbers from policies.csv rows."""
+    if not rows:
+        return []
+    out = []
+    scenes_ = []
+    for r in rows:
+        k = (r["scene"], r["law"], r["N"], r["en"])
+        if k not in scenes_:
+            scenes_.append(k)
+    for k in scenes_:
+        sub = {r["policy"]: r for r in rows if (r["scene"], r["law"], r["N"], r["en"]) == k}
+        blow = [p for p, r in sub.items() if r["verdict"] == "blowup"]
+        words = [f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"]
+        d = sub.get("depth")
+        if d and math.isfinite(d["steps_to_rest"]):
+            fixed = [r for p, r in sub.items() if p.startswith("fixed:") and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"])]
+            if fixed:
+                best = min(fixed, key=lambda r: r["steps_to_rest"])
+                words.append(f"DepthTimeStepper {d['steps_to_rest']:.0f} steps to rest = {d['steps_to_rest'] / best['steps_to_rest']:.2f} x "
+                             f"the fewest of a stable fixed step ({best['policy']})")
+            r2 = sub.get("rayleigh:0.2")
+            if r2 and r2["verdict"] == "stable" and math.isfinite(r2["steps_to_rest"]):
+                words.append(f"{r2['steps_to_rest'] / d['steps_to_rest']:.1f} x fewer steps than 0.2 T_R")
+            g = sub.get("gsts")
+            if g and g["verdict"] == "stable" and math.isfinite(g["steps_to_rest"]):
+                words.append(f"GSTS needs {g['steps_to_rest'] / d['steps_to_rest']:.2f} x DepthTimeStepper's steps")
+        elif d:
+            words.append(f"DepthTimeStepper: {d['verdict']}, not at rest within the budget" if d["verdict"] == "stable"
+                         else "DepthTimeStepper blew up")
+        out.append("; ".join(words) + ".")
+    return out
+
+
+def summarize(out, grid=None, wall=None, command=None):
+    """Plots and summary.md from the CSVs found in `out`."""
+    from . import plots
+    s = report.Summary("Column benchmarks (issue 8)")
+    head = []
+    if command:
+        head.append(f"Command: `scripts/yade-nsd -n -x {command}`")
+    if wall is not None:
+        head.append(f"wall time {report.fmt_seconds(wall)} on this machine ({os.cpu_count()} cores)")
+    head.append(f"Protocol: py/yade_nsd/benchmarks.py (R = {R} m, nu = {NU}, rho = {RHO} kg/m^3, g = {G} m/s^2; "
+                f"measured limits by growth of a kick of {KICK:g} x the smallest overlap over {GROWTH_STEPS} steps, "
+                f"bisection to 1 %; rest = kinetic energy < {REST_FRACTION:g} x the energy put in, held; "
+                f"NewtonIntegrator damping {SETTLE_DAMPING} in the policy runs).")
+    s.parts.append("; ".join(head) + "\n")
+    c1 = _read(out, "critical_1d")
+    if c1:
+        plots.critical_curves(c1, os.path.join(out, "critical_dt_1d.png"))
+        cols = ("law", "N", "E", "en", "dt_limit", "dt_exact", "dt_depth", "dt_rayleigh", "dt_gsts", "dt_depthstepper")
+        s.add("Critical step of the 1-D column", "Measured stability limit (points) beside the exact linearised limit, "
+              "the depth criterion, the Rayleigh time and the steps of GSTS and DepthTimeStepper; one panel per E. "
+              + " ".join(findings_critical(c1)), report.md_table(cols, c1), "critical_dt_1d.png")
+    c2 = _read(out, "critical_2d")
+    if c2:
+        plots.critical_curves(c2, os.path.join(out, "critical_dt_2d.png"), x="layers", title="2-D hex column")
+        cols = ("law", "layers", "width", "N", "E", "en", "dt_limit", "dt_exact", "dt_depth", "dt_rayleigh", "dt_gsts", "dt_depthstepper")
+        s.add("Critical step of the 2-D hexagonal column", "The same measurements over the number of layers. "
+              + " ".join(findings_critical(c2)), report.md_table(cols, c2), "critical_dt_2d.png")
+    pr = _read(out, "policies")
+    if pr:
+        plots.policy_steps(pr, os.path.join(out, "policies.png"))
+        cols = ("scene", "law", "N", "en", "policy", "dt_over_limit", "limit_kind", "steps_to_rest", "wall_s", "verdict",
+                "energy_drift", "overlap_error")
+        s.add("Policies compared", "Steps to rest from the same initial state per policy (x: blowup by the energy "
+              "balance). dt_over_limit is the step at the end of the run over the limit of the settled scene. "
+              + " ".join(findings_policies(pr)), report.md_table(cols, pr), "policies.png")
+    cm = _read(out, "criteria")
+    if cm:
+        plots.criteria_map(cm, c1 or [], os.path.join(out, "criteria_map.png"))
+        stars = sorted({(r["E"], r["N_star"]) for r in cm})
+        s.add("Criteria map", "dt_depth / T_R over (N, E) from the formulas; the depth criterion is the smaller beyond "
+              "N*(E) = " + ", ".join(f"{n:.0f} at E={E:g} Pa" for E, n in stars) + "; points: the measured limits of the 1-D curves.",
+              None, "criteria_map.png")
+    s.write(os.path.join(out, "summary.md"))

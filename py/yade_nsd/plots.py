@@ -1,0 +1,126 @@
+"""Plots of the benchmark suite (matplotlib, Agg backend, small PNGs). Each takes rows as written to the
+CSVs (report.read_csv) and a file name, so that a merged CSV is plotted the same way."""
+import math
+
+import numpy as np
+
+DPI = 90
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def critical_curves(rows, path, x="N", title="1-D column"):
+    """dt vs x (log-log), one panel per E: measured limit (points, one marker per en), exact linearised
+    limit, depth criterion with its N^(-1/6) law, Rayleigh time, GSTS's and DepthTimeStepper's steps."""
+    plt = _plt()
+    Es = sorted({r["E"] for r in rows})
+    fig, axes = plt.subplots(1, len(Es), figsize=(4.2 * len(Es), 3.6), squeeze=False)
+    markers = {0.1: "v", 0.5: "o", 1.0: "^"}
+    for ax, E in zip(axes[0], Es):
+        sub = sorted((r for r in rows if r["E"] == E), key=lambda r: r[x])
+        xs = sorted({r[x] for r in sub})
+        for en in sorted({r["en"] for r in sub}):
+            s = [r for r in sub if r["en"] == en]
+            ax.plot([r[x] for r in s], [r["dt_limit"] for r in s], markers.get(en, "s"), color="k", mfc="none",
+                    label=f"measured limit, en={en:g}")
+            ax.plot([r[x] for r in s], [r["dt_exact"] for r in s], "-", color="C0", lw=1, alpha=0.7,
+                    label="exact (linearised)" if en == sorted({r["en"] for r in sub})[0] else None)
+            ax.plot([r[x] for r in s], [r["dt_depthstepper"] for r in s], "--", color="C2", lw=1,
+                    label="DepthTimeStepper" if en == sorted({r["en"] for r in sub})[0] else None)
+            ax.plot([r[x] for r in s], [r["dt_gsts"] for r in s], ":", color="C3", lw=1.2,
+                    label="GSTS" if en == sorted({r["en"] for r in sub})[0] else None)
+        first = {v: next(r for r in sub if r[x] == v) for v in xs}
+        ax.plot(xs, [first[v]["dt_depth"] for v in xs], "-", color="C1", lw=2, alpha=0.6, label=r"depth $\sqrt{m/k_N}$")
+        if len(xs) > 1:
+            ref = first[xs[0]]["dt_depth"]
+            ax.plot(xs, [ref * (v / xs[0]) ** (-1 / 6) for v in xs], color="C1", lw=0.8, ls="-.", label=r"$\propto N^{-1/6}$")
+        ax.axhline(first[xs[0]]["dt_rayleigh"], color="C4", lw=1.2, label="Rayleigh $T_R$")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(x)
+        ax.set_ylabel("dt [s]")
+        ax.set_title(f"{title}, E={E:g} Pa", fontsize=9)
+        ax.grid(True, which="both", alpha=0.2)
+    axes[0][0].legend(fontsize=6, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def policy_steps(rows, path):
+    """Steps to rest per policy (bars) for each scene, blow-ups marked with an x at the bottom."""
+    plt = _plt()
+    scenes = []
+    for r in rows:
+        key = (r["scene"], r["law"], r["N"], r["en"])
+        if key not in scenes:
+            scenes.append(key)
+    pols = []
+    for r in rows:
+        if r["policy"] not in pols:
+            pols.append(r["policy"])
+    fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(pols) + 2), 3.8))
+    w = 0.8 / max(1, len(scenes))
+    for j, sc in enumerate(scenes):
+        for i, p in enumerate(pols):
+            r = next((r for r in rows if (r["scene"], r["law"], r["N"], r["en"]) == sc and r["policy"] == p), None)
+            if r is None:
+                continue
+            xpos = i + (j - (len(scenes) - 1) / 2) * w
+            if r["verdict"] == "blowup":
+                ax.plot(xpos, 1, "x", color="C3", ms=7, mew=2)
+            elif _finite(r["steps_to_rest"]):
+                ax.bar(xpos, r["steps_to_rest"], width=w, color=f"C{j % 10}",
+                       label=f"{sc[0]} {sc[1]} N={sc[2]} en={sc[3]:g}" if i == next(
+                           k for k, q in enumerate(pols) if any((s["scene"], s["law"], s["N"], s["en"]) == sc and s["policy"] == q
+                                                               and _finite(s["steps_to_rest"]) for s in rows)) else None)
+            else:
+                ax.plot(xpos, 1, "o", mfc="none", color=f"C{j % 10}", ms=5)
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(pols)))
+    ax.set_xticklabels(pols, rotation=45, ha="right", fontsize=7)
+    ax.set_ylabel("steps to rest")
+    ax.set_ylim(bottom=0.7)
+    ax.set_title("steps to rest per policy (x: blowup, o: not at rest within budget)", fontsize=9)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def criteria_map(map_rows, measured_rows, path):
+    """dt_depth / T_R over (N, E) from the formulas, the crossing line N*(E) (ratio 1), and the measured
+    limits of the 1-D curves as points (colour: measured limit / T_R)."""
+    plt = _plt()
+    Es = sorted({r["E"] for r in map_rows})
+    Ns = sorted({r["N"] for r in map_rows})
+    Z = np.array([[next(r["depth_over_rayleigh"] for r in map_rows if r["E"] == E and r["N"] == N) for N in Ns] for E in Es])
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    cs = ax.contourf(Ns, Es, Z, levels=np.linspace(0.3, 2.5, 12), cmap="viridis", extend="both")
+    fig.colorbar(cs, ax=ax, label=r"$dt_{depth}/T_R$")
+    Ed = np.logspace(math.log10(min(Es)), math.log10(max(Es)), 30)
+    nstar = [next(r["N_star"] for r in map_rows if r["E"] == Es[0]) * E / Es[0] for E in Ed]
+    ax.plot(nstar, Ed, "w--", lw=1.5, label=r"$N^*(E)$: $dt_{depth} = T_R$")
+    if measured_rows:
+        sc = ax.scatter([r["N"] for r in measured_rows], [r["E"] for r in measured_rows],
+                        c=[r["dt_limit"] / r["dt_rayleigh"] for r in measured_rows], cmap="viridis", vmin=0.3, vmax=2.5,
+                        edgecolors="r", s=30, label=r"measured limit (colour: $dt_{limit}/T_R$)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(min(Ns), max(Ns))
+    ax.set_xlabel("N (spheres above the bottom contact)")
+    ax.set_ylabel("E [Pa]")
+    ax.legend(fontsize=6, loc="upper left")
+    ax.set_title("criteria map: depth criterion vs Rayleigh", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)

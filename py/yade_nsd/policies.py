@@ -1,0 +1,198 @@
+"""Time-step policies: named objects that install themselves on the current YADE scene.
+
+A policy is what a user chooses to set O.dt: a time stepper engine (DepthTimeStepper, YADE's
+GlobalStiffnessTimeStepper) or a fixed step (a fraction of utils.RayleighWaveTimeStep, of
+utils.PWaveTimeStep, or of a given reference step). Names, as parse() reads them:
+
+    depth            DepthTimeStepper at its default safety     depth:S   ... at safety S (e.g. depth:0.8)
+    gsts             GlobalStiffnessTimeStepper, default safety  gsts:S    ... at timestepSafetyCoefficient S
+    rayleigh:F       F x utils.RayleighWaveTimeStep()            pwave:F   F x utils.PWaveTimeStep()
+    fixed:F          F x a reference step passed to install() (e.g. the measured stability limit)
+
+Steppers run at every step (timeStepUpdateInterval, default 1) and are placed by scenes.add_stepper.
+install() returns the policy's step just after installation (for a stepper: the step it takes at its
+first update, which needs a step of the scene: it is taken by the caller's run, so install() returns NaN).
+
+Used by the benchmark suite (issue 8) and meant for the stability matrix (issue 7) and the accuracy study
+(issue 9): policy.install(reference_dt=...) on a built scene, then run.
+"""
+import math
+
+from . import validate
+
+
+class Policy:
+    """Base class: a named way of setting O.dt. Subclasses define install()."""
+
+    kind = ""
+    needs_reference = False
+
+    def __init__(self, value=None):
+        self.value = value
+
+    @property
+    def name(self):
+        """The string parse() reads back."""
+        return self.kind if self.value is None else f"{self.kind}:{self.value:g}"
+
+    @property
+    def is_stepper(self):
+        """True if an engine sets the step during the run (the step may change)."""
+        return False
+
+    def install(self, reference_dt=None):
+        """Install on the current scene (yade.O); returns the fixed step set, or NaN for a stepper."""
+        raise NotImplementedError
+
+    def __repr__(self):
+        return f"policy({self.name!r})"
+
+    def __eq__(self, other):
+        return isinstance(other, Policy) and other.name == self.name
+
+    def __hash__(self):
+        return hash(self.name)
+
+
+class _Stepper(Policy):
+    interval = 1
+
+    @property
+    def is_stepper(self):
+        return True
+
+    def make(self):
+        raise NotImplementedError
+
+    def install(self, reference_dt=None):
+        from yade import O
+        from .scenes import add_stepper
+        self.engine = add_stepper(self.make())
+        return math.nan
+
+    def stepper(self):
+        """The installed engine (after install())."""
+        return self.engine
+
+
+class Depth(_Stepper):
+    """DepthTimeStepper (this project), updated at every step; value = safety (None: its default)."""
+    kind = "depth"
+
+    def __init__(self, value=None):
+        if value is not None:
+            validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
+        super().__init__(value)
+
+    def make(self):
+        from yade.wrapper import DepthTimeStepper
+        ts = DepthTimeStepper(timeStepUpdateInterval=self.interval)
+        if self.value is not None:
+            ts.safety = self.value
+        return ts
+
+
+class Gsts(_Stepper):
+    """YADE's GlobalStiffnessTimeStepper, updated at every step; value = timestepSafetyCoefficient
+    (None: its default, 0.8). defaultDt = utils.PWaveTimeStep() (before contacts), maxDt =
+    utils.RayleighWaveTimeStep(): uncapped, GSTS reads the near-zero stiffness of just-touching Hertz
+    contacts and takes a huge step (0.06 s, 8000 P-wave steps, at the second step of a 1-D column of 100
+    spheres), which throws the column apart."""
+    kind = "gsts"
+
+    def __init__(self, value=None):
+        if value is not None:
+            validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
+        super().__init__(value)
+
+    def make(self):
+        from yade import utils
+        from yade.wrapper import GlobalStiffnessTimeStepper
+        ts = GlobalStiffnessTimeStepper(timeStepUpdateInterval=self.interval, defaultDt=utils.PWaveTimeStep(),
+                                        maxDt=utils.RayleighWaveTimeStep())
+        if self.value is not None:
+            ts.timestepSafetyCoefficient = self.value
+        return ts
+
+
+class _Fixed(Policy):
+    def __init__(self, value):
+        validate.positive("factor", value)
+        super().__init__(float(value))
+
+    def base_dt(self, reference_dt):
+        raise NotImplementedError
+
+    def install(self, reference_dt=None):
+        from yade import O
+        dt = self.value * self.base_dt(reference_dt)
+        validate.positive(f"{self.name}: dt", dt)
+        O.dynDt = False
+        O.dt = dt
+        return dt
+
+
+class Rayleigh(_Fixed):
+    """O.dt = F x utils.RayleighWaveTimeStep() of the scene, fixed."""
+    kind = "rayleigh"
+
+    def base_dt(self, reference_dt):
+        from yade import utils
+        return utils.RayleighWaveTimeStep()
+
+
+class PWave(_Fixed):
+    """O.dt = F x utils.PWaveTimeStep() of the scene, fixed."""
+    kind = "pwave"
+
+    def base_dt(self, reference_dt):
+        from yade import utils
+        return utils.PWaveTimeStep()
+
+
+class Fixed(_Fixed):
+    """O.dt = F x reference_dt (given to install(), e.g. a measured stability limit), fixed."""
+    kind = "fixed"
+    needs_reference = True
+
+    def base_dt(self, reference_dt):
+        if reference_dt is None:
+            raise ValueError(f"{self.name}: reference_dt is needed (fixed:F is F x a given step)")
+        return validate.positive("reference_dt", reference_dt)
+
+
+KINDS = {c.kind: c for c in (Depth, Gsts, Rayleigh, PWave, Fixed)}
+
+
+def parse(name):
+    """Policy from its name ('depth', 'depth:0.8', 'gsts:0.5', 'rayleigh:0.2', 'pwave:0.3', 'fixed:0.9');
+    ValueError naming the policy for an unknown kind or a missing/bad value."""
+    if isinstance(name, Policy):
+        return name
+    kind, sep, value = str(name).strip().partition(":")
+    if kind not in KINDS:
+        raise ValueError(f"policy must be one of {sorted(KINDS)} (optionally :value), got {name!r}")
+    cls = KINDS[kind]
+    if not sep:
+        if issubclass(cls, _Fixed):
+            raise ValueError(f"policy {kind!r} needs a factor, e.g. {kind}:0.5")
+        return cls()
+    try:
+        v = float(value)
+    except ValueError:
+        raise ValueError(f"policy {name!r}: value must be a number, got {value!r}") from None
+    return cls(v)
+
+
+def parse_list(names):
+    """Policies from a comma-separated string or an iterable of names."""
+    if isinstance(names, str):
+        names = [n for n in names.split(",") if n.strip()]
+    return [parse(n) for n in names]
+
+
+# The comparison of issue 8, item 2
+STANDARD = ("depth", "depth:0.95", "depth:0.8", "gsts", "gsts:0.5", "rayleigh:1", "rayleigh:0.4", "rayleigh:0.2",
+            "pwave:1", "pwave:0.5", "pwave:0.3")
+# fixed fractions of the measured limit: the oracle ("fewest steps any stable fixed step needs")
+ORACLE = ("fixed:0.99", "fixed:0.9", "fixed:0.8")

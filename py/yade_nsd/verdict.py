@@ -1,0 +1,270 @@
+"""Stability verdicts by growth, and the measured stability limit (bisection on a fixed step).
+
+Two ways to judge a run, both by growth, never by a NaN/explosion threshold alone (a clipped Hertz
+column above its limit often does not explode: it 'boils', its top spheres bouncing at thousands of
+times the perturbation's speed, which is unstable too):
+
+* perturbation growth (Perturbation, growth, measured_limit): a scene at rest gets a tiny velocity
+  kick along the mode that goes unstable first (stability.critical_mode), then runs at a fixed step;
+  the run is unstable when the kinetic energy exceeds GROWTH_UNSTABLE x the kick's. Why 1e4: a stable
+  leapfrog mode at h omega = 2(1 - eps) started at x = 0 shows half-step velocities up to
+  1/cos(theta/2) times the kick's (cos theta = 1 - h^2 omega^2 / 2), i.e. a kinetic energy amplified by
+  1/(1 - h^2 omega^2/4) ~ 1/(2 eps): 1e4 is reached only within 5e-5 of the limit, far inside the 1 %
+  of the bisection, while an unstable mode grows without bound (by |lambda|^n, e.g. 1.2 per step at
+  1 % above an undamped limit) until the contacts clip.
+* energy balance (EnergyWatch, settle): YADE's energy tracker's total (kinetic + elastic + work of
+  gravity + dissipated) must not grow by more than ENERGY_DRIFT_UNSTABLE of the energy put in (here the
+  work of gravity, the potential energy released): an unstable step creates energy.
+
+Verdict strings: 'stable' or 'blowup'.
+"""
+import math
+import time
+
+import numpy as np
+
+GROWTH_UNSTABLE = 1e4
+ENERGY_DRIFT_UNSTABLE = 0.05
+STABLE, BLOWUP = "stable", "blowup"
+
+
+def _O():
+    from yade import O
+    return O
+
+
+def kinetic_energy():
+    """Kinetic energy of the scene, translational and rotational (measure.kinetic_energy) [J]."""
+    from .measure import kinetic_energy as ke
+    return ke(rotational=True)
+
+
+# ---------------------------------------------------------------------------------------------------
+# perturbation growth
+
+class Perturbation:
+    """A scene at rest, kicked along its critical mode, saved so that trials at several steps start from
+    the same state (O.saveTmp/O.loadTmp under `slot`).
+
+    rel: the kick's displacement amplitude (speed / omega of the mode) as a fraction of the smallest
+    contact overlap: 1e-3 (the default) keeps the contacts in their linear regime.
+    Attributes after construction: dt_exact (stability.scene_critical_dt of the state, the mode's limit),
+    omega (of the mode), speed (largest velocity component of the kick), k0 (kinetic energy put in)."""
+
+    def __init__(self, rel=1e-3, slot="verdict.kick"):
+        from . import stability
+        O = _O()
+        self.slot = slot
+        sm = stability.scene_matrices(O)
+        if sm.K.shape[0] == 0:
+            raise ValueError("the scene has no contacts: nothing to perturb")
+        self.dt_exact, x = stability.critical_mode(sm.M, sm.K, sm.C)
+        self.omega = math.sqrt(float(x @ (sm.K @ x)) / float(x @ (sm.M @ x)))
+        x = x / np.abs(x).max()
+        overlaps = [I.geom.penetrationDepth for I in O.interactions if I.isReal]
+        overlaps = [d for d in overlaps if math.isfinite(d) and d > 0]
+        if not overlaps:
+            raise ValueError("no contact with a finite overlap (a scene just loaded by O.load/O.loadTmp has NaN "
+                             "overlaps until a step has run)")
+        delta = min(overlaps)
+        self.speed = validate_rel(rel) * delta * self.omega
+        k_before = kinetic_energy()
+        comps = ("x", "y", "z", "rx", "ry", "rz")
+        for (body, comp), a in zip(sm.dofs, x):
+            st = O.bodies[body].state
+            k = comps.index(comp)
+            if k < 3:
+                v = st.vel
+                v[k] += self.speed * a
+                st.vel = v
+            else:
+                w = st.angVel
+                w[k - 3] += self.speed * a
+                st.angVel = w
+        self.k0 = kinetic_energy() - k_before
+        if not self.k0 > 0:
+            raise RuntimeError("the kick put no kinetic energy in")
+        O.saveTmp(self.slot)
+
+    def growth(self, dt, steps=2000, chunk=20, stop=GROWTH_UNSTABLE):
+        """Run from the kicked state at the fixed step dt; return max kinetic energy / k0 (inf on NaN).
+        Stops early once the ratio exceeds `stop`."""
+        O = _O()
+        O.loadTmp(self.slot)
+        O.dynDt = False
+        O.dt = dt
+        worst = 0.0
+        for _ in range(max(1, int(math.ceil(steps / chunk)))):
+            O.run(chunk, True)
+            k = kinetic_energy()
+            if not math.isfinite(k):
+                return math.inf
+            worst = max(worst, k / self.k0)
+            if worst > stop:
+                break
+        return worst
+
+    def is_stable(self, dt, steps=2000):
+        """Stable at dt: the kick's energy does not grow beyond GROWTH_UNSTABLE x."""
+        return self.growth(dt, steps) <= GROWTH_UNSTABLE
+
+
+def validate_rel(rel):
+    from . import validate
+    return validate.in_range("rel", rel, 0.0, 1.0)
+
+
+def measured_limit(is_stable, guess, rel_tol=0.01, bracket=1.05, expand=1.25, max_trials=40):
+    """Bisection for the largest stable fixed step: is_stable(dt) -> bool (a run at dt), guess: where to
+    look. The bracket [guess/bracket, guess*bracket] is verified by runs (widened by `expand` until its
+    lower end is stable and its upper end unstable), then halved geometrically until hi/lo <= 1 + rel_tol.
+    Returns (lo, hi, trials): lo the largest step found stable, hi the smallest found unstable."""
+    from . import validate
+    validate.positive("guess", guess)
+    validate.in_range("rel_tol", rel_tol, 0.0, 1.0)
+    trials = 0
+    lo, hi = guess / bracket, guess * bracket
+    while True:
+        trials += 1
+        if is_stable(lo):
+            break
+        hi, lo = lo, lo / expand
+        if trials > max_trials:
+            raise RuntimeError("no stable step found")
+    while True:
+        trials += 1
+        if trials > max_trials:
+            raise RuntimeError("no unstable step found")
+        if not is_stable(hi):
+            break
+        lo, hi = hi, hi * expand
+    while hi / lo > 1 + rel_tol:
+        mid = math.sqrt(lo * hi)
+        trials += 1
+        if is_stable(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi, trials
+
+
+# ---------------------------------------------------------------------------------------------------
+# energy balance and rest
+
+class EnergyWatch:
+    """Energy balance of a run with YADE's energy tracker (turned on here, O.energy cleared).
+
+    energy_in: the largest work of gravity seen so far (the potential energy released) plus the initial
+    kinetic energy; drift: (total - total at start) / energy_in; max_drift: its largest value over the
+    checks taken once energy_in is established (>= 1e-3 of its final value is not known in advance, so
+    checks start when energy_in exceeds the initial kinetic energy or any gravity work at all)."""
+
+    def __init__(self):
+        O = _O()
+        O.trackEnergy = True
+        O.energy.clear()
+        self.k_start = kinetic_energy()
+        self.total0 = None
+        self.energy_in = self.k_start
+        self.max_drift = 0.0
+        self.last_drift = 0.0
+
+    def kinetic(self):
+        O = _O()
+        try:
+            return float(O.energy["kinetic"])
+        except (KeyError, IndexError):
+            return kinetic_energy()
+
+    def check(self):
+        """Update and return the current drift."""
+        O = _O()
+        total = float(O.energy.total())
+        if self.total0 is None:  # the tracker's first step: the energies at the start
+            self.total0 = total
+        try:
+            work = abs(float(O.energy["gravWork"]))
+        except (KeyError, IndexError):
+            work = 0.0
+        self.energy_in = max(self.energy_in, work + self.k_start)
+        if not math.isfinite(total):
+            self.last_drift = math.inf
+        elif self.energy_in > 0:
+            self.last_drift = (total - self.total0) / self.energy_in
+        self.max_drift = max(self.max_drift, self.last_drift)
+        return self.last_drift
+
+
+class SettleResult:
+    """Outcome of settle(): verdict, steps_to_rest (NaN if not at rest within the budget), wall_s to rest,
+    sim_time to rest, dt at the end, max_drift of the energy balance, energy_in, steps run, escaped bodies."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    def __repr__(self):
+        return "SettleResult(" + ", ".join(f"{k}={v!r}" for k, v in self.__dict__.items()) + ")"
+
+
+def settle(rest_fraction=1e-3, max_steps=10**6, chunk=100, min_hold=0.0, hold_factor=0.5, max_wall=math.inf,
+           bounds=None, sustained=3):
+    """Run the current scene from its initial state until it is at rest, or the budget is spent, judging
+    stability by the energy balance.
+
+    Rest: kinetic energy below rest_fraction x the energy put in (EnergyWatch.energy_in), at every check
+    (each `chunk` steps) over a hold of max(min_hold, hold_factor x the time to rest) of simulated time,
+    so that the turning points of a slow oscillation are not taken for rest. steps_to_rest counts the
+    steps up to the start of the hold. Blow-up: the energy balance drifts up by more than
+    ENERGY_DRIFT_UNSTABLE of the energy put in at `sustained` consecutive checks or at the end (energy
+    created stays in the total, while the half-step kinetic energy's error of a stable run passes), a
+    NaN, or a body outside `bounds` ((lo, hi) corners).
+    max_wall: seconds of wall time at most (the run stops unrested). Returns a SettleResult."""
+    O = _O()
+    watch = EnergyWatch()
+    t_wall0 = time.time()
+    start_iter, start_time = O.iter, O.time
+    rest_iter = rest_time = rest_wall = None
+    verdict, escaped, over = STABLE, 0, 0
+    while O.iter - start_iter < max_steps:
+        O.run(chunk, True)
+        drift = watch.check()
+        k = watch.kinetic()
+        over = over + 1 if drift > ENERGY_DRIFT_UNSTABLE else 0
+        if not math.isfinite(k) or not math.isfinite(drift) or over >= sustained:
+            verdict = BLOWUP
+            break
+        if bounds is not None:
+            escaped = count_escaped(bounds)
+            if escaped:
+                verdict = BLOWUP
+                break
+        at_rest = k < rest_fraction * watch.energy_in and watch.energy_in > watch.k_start
+        if not at_rest:
+            rest_iter = None
+        elif rest_iter is None:
+            rest_iter, rest_time, rest_wall = O.iter, O.time, time.time() - t_wall0
+        elif O.time - rest_time >= max(min_hold, hold_factor * (rest_time - start_time)):
+            break
+        if time.time() - t_wall0 > max_wall:
+            break
+    if over:  # drifting up at the end
+        verdict = BLOWUP
+    rested = verdict == STABLE and rest_iter is not None and O.time - rest_time >= max(min_hold, hold_factor * (rest_time - start_time))
+    return SettleResult(verdict=verdict, steps_to_rest=(rest_iter - start_iter) if rested else math.nan,
+                        wall_s=rest_wall if rested else math.nan, sim_time=(rest_time - start_time) if rested else math.nan,
+                        dt=O.dt, max_drift=watch.max_drift, energy_in=watch.energy_in, steps=O.iter - start_iter,
+                        escaped=escaped, wall_total=time.time() - t_wall0)
+
+
+def count_escaped(bounds):
+    """Dynamic bodies whose position is outside the box bounds = ((x0, y0, z0), (x1, y1, z1)) or not finite."""
+    O = _O()
+    lo, hi = bounds
+    n = 0
+    for b in O.bodies:
+        if b is None or not b.dynamic:
+            continue
+        p = b.state.pos
+        if not all(math.isfinite(p[i]) and lo[i] <= p[i] <= hi[i] for i in range(3)):
+            n += 1
+    return n

@@ -1,0 +1,77 @@
+"""Column benchmarks (issue 8): critical-step curves of the 1-D and 2-D columns, every time-step policy
+compared on the same scenes, the criteria map; CSVs, PNGs and summary.md in --out.
+
+    scripts/yade-nsd -n -x scripts/benchmarks.py [--quick|--full] [--only NAME[,NAME]] --out DIR
+    scripts/yade-nsd -n -x scripts/benchmarks.py [--quick|--full] [--only ...] --table FILE --out DIR
+    scripts/yade-nsd-batch -j N FILE scripts/benchmarks.py        # one job per case, into DIR/jobs/*
+    scripts/yade-nsd -n -x scripts/benchmarks.py --merge DIR      # merge DIR/jobs/*, plots, summary
+
+NAME: critical_1d, critical_2d, policies, criteria. The logic lives in py/yade_nsd/benchmarks.py (cases,
+protocol), verdict.py (growth, bisection, energy balance), policies.py, report.py (CSV, tables,
+progress) and plots.py; this script only chooses and writes.
+"""
+import argparse
+import os
+import sys
+import time
+
+from yade_nsd import benchmarks as B
+from yade_nsd import report
+
+NAMES = ("critical_1d", "critical_2d", "policies", "criteria")
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="benchmarks.py", description=__doc__.splitlines()[0])
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_const", dest="grid", const="quick", help="the quick grids (default; ~3 min)")
+    g.add_argument("--full", action="store_const", dest="grid", const="full", help="the full grids of docs/results.md")
+    g.add_argument("--grid", choices=sorted(B.GRIDS), help="a grid by name ('tiny': one small case per benchmark, for tests)")
+    p.set_defaults(grid="quick")
+    p.add_argument("--only", default=",".join(NAMES), help=f"comma-separated subset of {', '.join(NAMES)}")
+    p.add_argument("--table", metavar="FILE", help="write a yade-batch job table (one job per case) instead of running")
+    p.add_argument("--merge", metavar="DIR", help="merge the job outputs DIR/jobs/* into DIR, then plot and summarise")
+    p.add_argument("--out", metavar="DIR", help="output directory")
+    a = p.parse_args(argv)
+    a.only = [n.strip() for n in a.only.split(",") if n.strip()]
+    bad = [n for n in a.only if n not in NAMES]
+    if bad:
+        p.error(f"--only: unknown {bad}; choose from {', '.join(NAMES)}")
+    if not a.merge and not a.out:
+        p.error("--out DIR is needed")
+    return a
+
+
+def main(argv):
+    job = report.job_parameters(dict(bench="", grid="quick", index=-1, out=""))
+    if job is not None:  # a yade-batch job: one case, into its own directory
+        out = os.path.join(job["out"], "jobs", f"{job['bench']}-{job['index']:03d}")
+        print(f"yade-batch job: {job['bench']} case {job['index']} of grid {job['grid']} -> {out}", flush=True)
+        B.run(job["bench"], job["grid"], out, indices=[job["index"]])
+        return
+    a = parse_args(argv)
+    if a.merge:
+        out = a.out or a.merge
+        jobs = os.path.join(a.merge, "jobs")
+        dirs = sorted(os.path.join(jobs, d) for d in os.listdir(jobs)) if os.path.isdir(jobs) else []
+        merged = report.merge_dirs(dirs, out, B.CSV_NAMES.values())
+        print(f"merged {len(dirs)} job directories: " + ", ".join(f"{k} ({v} rows)" for k, v in merged.items()), flush=True)
+        B.summarize(out, grid=None)
+        print(f"summary: {os.path.join(out, 'summary.md')}")
+        return
+    if a.table:
+        jobs = B.batch_jobs(a.only, a.grid, os.path.abspath(a.out))
+        report.write_table(a.table, jobs, ("description", "bench", "grid", "index", "out"))
+        print(f"{len(jobs)} jobs in {a.table}; run them with scripts/yade-nsd-batch -j N {a.table} {sys.argv[0]}, "
+              f"then scripts/yade-nsd -n -x {sys.argv[0]} --merge {a.out}")
+        return
+    t0 = time.time()
+    os.makedirs(a.out, exist_ok=True)
+    for name in a.only:
+        B.run(name, a.grid, a.out)
+    B.summarize(a.out, grid=a.grid, wall=time.time() - t0, command=" ".join(["scripts/benchmarks.py"] + argv))
+    print(f"done in {report.fmt_seconds(time.time() - t0)}; output in {os.path.abspath(a.out)} (summary.md)")
+
+
+main(sys.argv[1:])
+sys.stdout.flush()
