@@ -1,6 +1,7 @@
 #include "ContactCollector.hpp"
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
+#include <core/Cell.hpp>
 #include <core/Omega.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/dem/ScGeom.hpp>
@@ -27,14 +28,23 @@ unsigned ContactKinds::of(Table& t, const Serializable* s, int classIndex)
 	return k;
 }
 
-bool linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional)
+namespace {
+	bool finite3(const std::array<double, 3>& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+}
+
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why)
 {
 	const unsigned pk = kinds.ofPhys(I->phys.get());
 	const unsigned gk = kinds.ofGeom(I->geom.get());
-	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return false;
+	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return ContactStatus::SKIPPED;
 	const auto* phys = static_cast<const NormShearPhys*>(I->phys.get());
 	const auto* geom = static_cast<const GenericSpheresContact*>(I->geom.get());
-	if (!(phys->kn > 0)) return false;
+	auto        invalid = [&](const char* what) {
+                why = "interaction " + std::to_string(I->getId1()) + "-" + std::to_string(I->getId2()) + ": " + what + " is not finite";
+                return ContactStatus::INVALID;
+	};
+	if (std::isnan(phys->kn)) return invalid("kn");
+	if (!(phys->kn > 0)) return ContactStatus::SKIPPED; // not loaded
 	c.body1    = I->getId1();
 	c.body2    = I->getId2();
 	c.n        = { geom->normal[0], geom->normal[1], geom->normal[2] };
@@ -58,28 +68,43 @@ bool linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& k
 			if (frictional) c.cs = A * phys->kn;
 		}
 	}
-	const Real d = (gk & ContactKinds::SCGEOM) ? static_cast<const ScGeom*>(geom)->penetrationDepth : 0;
-	c.r1         = geom->refR1 - d / 2;
-	c.r2         = geom->refR2 - d / 2;
-	return true;
+	// Lever arms from the contact point, as the laws apply their torques: ScGeom.penetrationDepth is not
+	// saved (NaN after O.load until a step has run), and refR is 1e8 R for a flat (hertzian) wall.
+	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+	const Vector3r a1     = geom->contactPoint - (*scene->bodies)[c.body1]->state->pos;
+	const Vector3r a2     = geom->contactPoint - ((*scene->bodies)[c.body2]->state->pos + shift2);
+	c.a1                  = { a1[0], a1[1], a1[2] };
+	c.a2                  = { a2[0], a2[1], a2[2] };
+	if (!std::isfinite(c.kn)) return invalid("kn");
+	if (!std::isfinite(c.ks)) return invalid("ks");
+	if (!(std::isfinite(c.cn) && std::isfinite(c.cs))) return invalid("the damping coefficient");
+	if (!finite3(c.n)) return invalid("the normal");
+	if (!(finite3(c.a1) && finite3(c.a2))) return invalid("the lever arm (contact point or position)");
+	return ContactStatus::LOADED;
+}
+
+void ContactBatch::merge(const ContactBatch& o)
+{
+	friction = friction || o.friction;
+	if (o.invalid && !invalid) firstInvalid = o.firstInvalid;
+	invalid += o.invalid;
 }
 
 IntrCallback::FuncPtr ContactCollector::stepInit()
 {
-	// the stepper's next update at iteration u reads the loop of u-1 (stepper before InteractionLoop) or u;
-	// an inactive or removed stepper sets no next update, and nothing is collected
-	const long i = scene->iter;
-	if (i != nextUpdate - 1 && i != nextUpdate) return nullptr;
+	// only the loop the stepper asked for (an inactive or removed stepper asks for none)
+	if (scene->iter != collectAt) return nullptr;
 #ifdef YADE_OPENMP
 	const int threads = omp_get_max_threads();
 #else
 	const int threads = 1;
 #endif
 	perThread.resize(threads);
-	frictionPerThread.assign(threads, 0);
 	for (auto& v : perThread)
 		v.clear();
-	collectedIter = i;
+	batchPerThread.assign(threads, ContactBatch());
+	collectedIter = scene->iter;
+	fresh         = true;
 	return &ContactCollector::collect;
 }
 
@@ -93,25 +118,33 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 #endif
 	nsd::SpectralContact c;
 	bool                 frict;
-	if (!linearisedContact(I, me->scene, me->kinds, c, frict)) return;
-	me->perThread[t].push_back(c);
-	if (frict) me->frictionPerThread[t] = 1;
+	std::string          why;
+	ContactBatch&        b = me->batchPerThread[t];
+	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why)) {
+		case ContactStatus::SKIPPED: return;
+		case ContactStatus::INVALID:
+			if (!b.invalid++) b.firstInvalid = why;
+			return;
+		case ContactStatus::LOADED:
+			me->perThread[t].push_back(c);
+			b.friction = b.friction || frict;
+	}
 }
 
-bool ContactCollector::take(std::vector<nsd::SpectralContact>& out)
+ContactBatch ContactCollector::take(std::vector<nsd::SpectralContact>& out)
 {
-	bool friction = false;
-	collectedIter = -1; // consumed: never handed out twice
+	ContactBatch all;
+	fresh = false; // consumed: never handed out twice
+	for (const auto& b : batchPerThread)
+		all.merge(b);
 	if (perThread.size() == 1) { // one thread: hand the buffer over (the old one is reused next time)
 		out.swap(perThread[0]);
-		return frictionPerThread[0];
+		return all;
 	}
 	out.clear();
-	for (size_t t = 0; t < perThread.size(); ++t) {
-		out.insert(out.end(), perThread[t].begin(), perThread[t].end());
-		friction = friction || frictionPerThread[t];
-	}
-	return friction;
+	for (const auto& v : perThread)
+		out.insert(out.end(), v.begin(), v.end());
+	return all;
 }
 
 } // namespace yade

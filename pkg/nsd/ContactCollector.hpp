@@ -6,6 +6,7 @@
 #include "ContactSpectrum.hpp"
 #include <array>
 #include <atomic>
+#include <string>
 #include <core/Callbacks.hpp>
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
@@ -28,22 +29,37 @@ private:
 	static unsigned classify(const Serializable* s);
 };
 
-// Fill c from a real interaction; false if it is not a loaded NormShearPhys contact of spheres-like
-// geometry. frictional: whether its tangential spring is active.
-bool linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional);
+// Fill c from a real interaction. LOADED: a loaded NormShearPhys contact of spheres-like geometry
+// (frictional: whether its tangential spring is active); SKIPPED: not such a contact; INVALID: such a
+// contact whose data is not finite (why says which datum), so that no criterion can be computed from it.
+enum class ContactStatus { LOADED, SKIPPED, INVALID };
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why);
+
+// The contacts of one pass (the loop's or a scan), with what is needed to judge them.
+struct ContactBatch {
+	bool        friction = false; // any contact frictional
+	long        invalid  = 0;     // contacts with non-finite data
+	std::string firstInvalid;     // description of one of them
+	void        merge(const ContactBatch& o);
+};
 
 class ContactCollector : public IntrCallback {
 	static void collect(IntrCallback* self, Interaction* I);
 
 public:
-	ContactKinds                               kinds;
+	ContactKinds                                   kinds;
 	std::vector<std::vector<nsd::SpectralContact>> perThread;
-	std::vector<char>                          frictionPerThread;
-	long                                       collectedIter = -1; // iteration of the last loop collected
-	long                                       nextUpdate    = -1; // set by the stepper: collect only for it
-	FuncPtr                                    stepInit() override;
-	// Move the last collection into out; returns whether any contact was frictional.
-	bool take(std::vector<nsd::SpectralContact>& out);
+	std::vector<ContactBatch>                      batchPerThread;
+	// Explicit hand-over, independent of iteration arithmetic at iteration 0 or after O.resetTime():
+	// the stepper sets collectAt (-1: none); the loop of that iteration collects and marks the buffer
+	// fresh; the stepper takes it only if fresh and collected in the loop it expects, and every update
+	// marks it consumed, whichever source it used.
+	long     collectAt     = -1;
+	long     collectedIter = -1;
+	bool     fresh         = false;
+	FuncPtr  stepInit() override;
+	// Move the collection into out (consumed).
+	ContactBatch take(std::vector<nsd::SpectralContact>& out);
 	// clang-format off
 	YADE_CLASS_BASE_DOC(ContactCollector,IntrCallback,"Collects the linearised data of real contacts for :yref:`DepthTimeStepper` while :yref:`InteractionLoop` processes them (installed by the stepper into :yref:`InteractionLoop.callbacks`), so that the stepper need not scan all interactions.");
 	// clang-format on

@@ -20,7 +20,7 @@ namespace {
 	}
 
 	// w for direction e over the D dofs of each body: the relative displacement at the contact along e is
-	// e.(u1 + th1 x r1 n) - e.(u2 + th2 x (-r2 n)) = e.u1 + (r1 n x e).th1 - e.u2 + (r2 n x e).th2
+	// e.(u1 + th1 x a1) - e.(u2 + th2 x a2) = e.u1 + (a1 x e).th1 - e.u2 - (a2 x e).th2
 	template <int D> struct W {
 		double w1[D], w2[D];
 		W(const SpectralContact& k, const Vec& e)
@@ -30,10 +30,10 @@ namespace {
 				w2[a] = -e[a];
 			}
 			if constexpr (D == 6) {
-				const Vec ne = cross(k.n, e);
+				const Vec c1 = cross(k.a1, e), c2 = cross(k.a2, e);
 				for (int a = 0; a < 3; ++a) {
-					w1[3 + a] = k.r1 * ne[a];
-					w2[3 + a] = k.r2 * ne[a];
+					w1[3 + a] = c1[a];
+					w2[3 + a] = -c2[a];
 				}
 			}
 		}

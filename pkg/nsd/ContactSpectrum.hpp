@@ -15,7 +15,7 @@ struct SpectralContact {
 	std::array<double, 3> n;            // unit normal, from body 1 to body 2
 	double                kn, ks;       // tangent stiffnesses (ks used only with rotations)
 	double                cn, cs;       // linearised dashpot coefficients
-	double                r1, r2;       // lever arms from the centres to the contact point along n
+	std::array<double, 3> a1, a2;       // lever arms: contact point minus each body's centre
 };
 
 class ContactSpectrum {

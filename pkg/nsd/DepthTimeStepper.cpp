@@ -97,32 +97,64 @@ void DepthTimeStepper::installCollector()
 	}
 }
 
-bool DepthTimeStepper::gatherContacts()
+bool DepthTimeStepper::beforeCollectingLoop() const
+{
+	// read from the engine list, not inferred from iteration numbers
+	for (const auto& e : scene->engines) {
+		if (e.get() == this) return true;
+		if (const auto* loop = dynamic_cast<const InteractionLoop*>(e.get()))
+			for (const auto& cb : loop->callbacks)
+				if (cb == collector) return false;
+	}
+	return true;
+}
+
+ContactBatch DepthTimeStepper::gatherContacts()
 {
 	auto& rec = spectrum.contacts();
 	if (collect && !collector) installCollector();
-	if (collect && collector) {
-		// collect during the loop before the next update (isActivated's next multiple of the interval)
-		collector->nextUpdate = (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
-		// the collector saw the InteractionLoop of this step (stepper after it) or of the previous one
-		if (collector->collectedIter == scene->iter || collector->collectedIter == scene->iter - 1) {
+	if (collector) {
+		// the loop whose data this update may use: the previous step's if the stepper runs before it
+		const bool before   = beforeCollectingLoop();
+		const long expected = before ? scene->iter - 1 : scene->iter;
+		const bool usable   = collect && collector->fresh && collector->collectedIter == expected;
+		if (usable) {
 			contactSource = "loop";
 			return collector->take(rec);
 		}
-	} else if (collector)
-		collector->nextUpdate = -1; // switched off: collect nothing
+		collector->fresh = false; // whatever it holds is not for this update
+	}
 	contactSource = "scan";
 	rec.clear();
-	bool friction = false;
+	ContactBatch batch;
+	nsd::SpectralContact c;
+	bool                 frict;
+	std::string          why;
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		nsd::SpectralContact c;
-		bool                 frict;
-		if (!linearisedContact(I.get(), scene, kinds, c, frict)) continue;
-		friction = friction || frict;
-		rec.push_back(c);
+		switch (linearisedContact(I.get(), scene, kinds, c, frict, why)) {
+			case ContactStatus::SKIPPED: break;
+			case ContactStatus::INVALID:
+				if (!batch.invalid++) batch.firstInvalid = why;
+				break;
+			case ContactStatus::LOADED:
+				batch.friction = batch.friction || frict;
+				rec.push_back(c);
+		}
 	}
-	return friction;
+	return batch;
+}
+
+void DepthTimeStepper::armCollector()
+{
+	if (!collector) return;
+	if (!collect) {
+		collector->collectAt = -1; // switched off: collect nothing
+		return;
+	}
+	// the next update: isActivated's next multiple of the interval, or the next step while none has set dt
+	const long next         = computedOnce ? (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval : scene->iter + 1;
+	collector->collectAt    = beforeCollectingLoop() ? next - 1 : next;
 }
 
 void DepthTimeStepper::gatherBodies(bool rot)
@@ -177,8 +209,22 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = "";
 	newDt = NaN;
-	rotations = gatherContacts();
-	contacts  = int(spectrum.contacts().size());
+	const ContactBatch batch = gatherContacts();
+	rotations    = batch.friction;
+	contacts     = int(spectrum.contacts().size());
+	contactError = "";
+	if (batch.invalid) {
+		// no criterion can be computed from these contacts, and none may silently replace it: report, keep O.dt
+		contactError = std::to_string(batch.invalid) + " contact(s) with non-finite data, e.g. " + batch.firstInvalid;
+		LOG_ERROR(contactError << "; O.dt kept at " << scene->dt);
+	} else {
+		setStep();
+	}
+	armCollector();
+}
+
+void DepthTimeStepper::setStep()
+{
 	if (contacts > 0) {
 		gatherBodies(rotations);
 		contactCriterion();

@@ -14,14 +14,17 @@ class DepthTimeStepper : public TimeStepper {
 	ContactKinds                 kinds;     // for the scan
 	shared_ptr<ContactCollector> collector; // installed in InteractionLoop.callbacks when collect is on
 	void                         installCollector();
+	bool                         beforeCollectingLoop() const; // whether this stepper runs before the collector's loop
+	void                         armCollector();               // ask the collector for the next update's loop
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Real                 lastBoundRatio = NaN; // Gershgorin bound / spectral estimate of the last converged update
 	Vector3r             sceneGravity() const;
 	void                 rayleighAndDepth(const Vector3r& g);
-	bool                 gatherContacts(); // returns whether any contact is frictional
+	ContactBatch         gatherContacts();
 	void                 gatherBodies(bool rotations);
 	void                 contactCriterion();
+	void                 setStep(); // from the gathered contacts, or Rayleigh/depth before contacts exist
 
 public:
 	void computeTimeStep(Scene*) override;
@@ -55,6 +58,7 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction active)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
+		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
 		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth)."))
 	);
 	// clang-format on

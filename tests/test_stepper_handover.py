@@ -1,0 +1,115 @@
+"""DepthTimeStepper reads the current contacts in every situation: after O.load (no penetration depth yet),
+with the stepper before or after InteractionLoop, at iteration 0 and after O.resetTime(); a criterion that
+cannot be computed is reported, never silently replaced."""
+import math
+
+import pytest
+
+from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/run-tests)
+
+R = 0.5e-3
+
+
+def settled_bed(yade, friction=0.5):
+    from yade_nsd import scenes
+    scenes.bed_3d(4, 5, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.5)
+    for _ in range(300):
+        yade.O.run(1000, True)
+        if yade.utils.unbalancedForce() < 1e-3:
+            break
+    yade.O.engines[-1].damping = 0.0
+
+
+def contact_governed(ts):
+    return ts.governing.split("+")[0] in ("spectral", "gershgorin")
+
+
+def test_frictional_bed_after_load_keeps_the_contact_criterion(yade, tmp_path):
+    """After O.load, ScGeom.penetrationDepth is NaN until a step has run: the lever arms come from the
+    contact points, so the first update still sees the contacts and their rotations."""
+    from yade_nsd import scenes, stability
+    settled_bed(yade)
+    O = yade.O
+    scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    O.run(20, True)
+    assert contact_governed(O.engines[1]) and O.engines[1].rotations
+    f = str(tmp_path / "bed.yade")
+    O.save(f)
+    O.load(f)
+    assert any(math.isnan(I.geom.penetrationDepth) for I in O.interactions if I.isReal)  # the situation
+    ts = O.engines[1]
+    O.step()
+    assert ts.rotations and ts.contacts == sum(1 for I in O.interactions if I.isReal)
+    assert contact_governed(ts), ts.governing
+    assert ts.contactError == ""
+    assert O.dt <= stability.scene_critical_dt(O)
+
+
+def test_a_criterion_that_cannot_be_computed_is_reported_and_dt_kept(yade):
+    from yade_nsd import scenes
+    settled_bed(yade)
+    O = yade.O
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, collect=False))
+    O.run(5, True)
+    assert ts.contactError == ""
+    dt = O.dt
+    bad = next(I for I in O.interactions if I.isReal)
+    bad.phys.kn = float("nan")
+    O.step()  # the stepper, before InteractionLoop, scans the NaN
+    assert "kn" in ts.contactError and f"{bad.id1}-{bad.id2}" in ts.contactError
+    assert ts.governing == "" and O.dt == dt  # not replaced by Rayleigh or anything else
+    O.step()  # the law has recomputed kn: the report clears
+    assert ts.contactError == "" and contact_governed(ts)
+
+
+def column_with_stepper(yade, position, interval):
+    """A preloaded 1-D column whose contacts exist, with a stepper before (position 'before') or after
+    ('after') InteractionLoop."""
+    from yade_nsd import scenes
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    O = yade.O
+    O.dt = 1e-9
+    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval)
+    loop = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "InteractionLoop")
+    at = loop if position == "before" else loop + 1
+    O.engines = O.engines[:at] + [ts] + O.engines[at:]
+    O.dynDt = True
+    return ts
+
+
+@pytest.mark.parametrize("position", ["before", "after"])
+def test_first_updates_at_iteration_0_read_the_contacts(yade, position):
+    from yade_nsd import stability
+    O = yade.O
+    ts = column_with_stepper(yade, position, 1)
+    for _ in range(3):
+        seen = sum(1 for I in O.interactions if I.isReal)  # what a stepper before the loop finds
+        O.step()
+        real = seen if position == "before" else sum(1 for I in O.interactions if I.isReal)
+        if real:  # before the loop, iteration 0 has no interaction yet (the collider creates them)
+            assert ts.contacts == real and contact_governed(ts)
+            assert O.dt <= stability.scene_critical_dt(O)
+    assert ts.contactSource == "loop"
+
+
+@pytest.mark.parametrize("position", ["before", "after"])
+def test_update_after_reset_time_reads_the_current_contacts(yade, position):
+    """O.resetTime() in the middle of an update interval puts the next update at iteration 0; a buffer
+    collected (and handed over) before must not be taken for it. The contacts are made 100 times stiffer
+    in between, so a stale buffer gives a step 10 times above the exact limit."""
+    from yade_nsd import stability
+    O = yade.O
+    ts = column_with_stepper(yade, position, 5)
+    O.run(9, True)  # updates at iterations 0 (first), 5; iteration 9 is mid-interval
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= 100
+            I.phys.kn *= 100  # what the stepper before the loop reads; the law keeps it so
+    O.resetTime()
+    assert O.iter == 0
+    O.step()
+    assert ts.contacts == sum(1 for I in O.interactions if I.isReal)
+    assert contact_governed(ts)
+    assert O.dt <= stability.scene_critical_dt(O)
+    O.run(10, True)  # and the hand-over resumes
+    assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O)
