@@ -1,4 +1,5 @@
 #include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
+#include "InputErrorRaiser.hpp"
 #include "NSDKernels.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -24,6 +25,16 @@ namespace {
 			throw std::invalid_argument(o.str());
 		}
 	}
+	// tan(phi) < 0 would turn the shear force around, tan(pi/2) is infinite
+	bool validFrictionAngle(Real phi) { return phi >= 0 && phi < M_PI / 2; }
+	void requireFrictionAngle(Real phi, const std::string& where)
+	{
+		if (!validFrictionAngle(phi)) {
+			std::ostringstream o;
+			o << "Ip2_FrictMat_FrictMat_NSDPhys.frictAngle must be in [0, pi/2), got " << phi << where;
+			throw std::invalid_argument(o.str());
+		}
+	}
 }
 
 void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
@@ -34,6 +45,10 @@ void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
 	if (en) {
 		if (en->algo == "val") requireRestitution(en->val, "");
 		for (const Vector3r& m : en->matches) requireRestitution(m[2], " (in en.matches)");
+	}
+	if (frictAngle) {
+		if (frictAngle->algo == "val") requireFrictionAngle(frictAngle->val, "");
+		for (const Vector3r& m : frictAngle->matches) requireFrictionAngle(m[2], " (in frictAngle.matches)");
 	}
 }
 
@@ -51,15 +66,15 @@ void Ip2_FrictMat_FrictMat_NSDPhys::reportInputError(const std::string& what, co
 	const std::string msg = what + " (interaction " + std::to_string(I->getId1()) + "-" + std::to_string(I->getId2()) + ")";
 #ifdef YADE_OPENMP
 	// No exception may leave an OpenMP region, even one run by a single thread (GCC makes the region
-	// must-not-throw: std::terminate): keep the message, make the contact inert, stop the run.
+	// must-not-throw: std::terminate): keep the message, make the contact inert, raise it from the next step.
 	if (omp_get_level() > 0) {
 		std::lock_guard<std::mutex> lock(calibration->mutex);
 		if (inputError.empty()) {
 			inputError = msg;
-			LOG_ERROR(msg << "; the simulation stops after this step.");
+			LOG_ERROR(msg << "; raised at the start of the next step.");
+			InputErrorRaiser::schedule(scene, msg);
 		}
-		scene->stopAtIter = scene->iter + 1;
-		I->phys           = shared_ptr<NSDPhys>(new NSDPhys);
+		I->phys = shared_ptr<NSDPhys>(new NSDPhys);
 		return;
 	}
 #endif
@@ -78,6 +93,8 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 			return reportInputError("FrictMat.young must be > 0, got " + std::to_string(m->young) + who, I);
 		if (!(m->poisson > -1 && m->poisson < 0.5))
 			return reportInputError("FrictMat.poisson must be in (-1, 0.5), got " + std::to_string(m->poisson) + who, I);
+		if (!validFrictionAngle(m->frictionAngle))
+			return reportInputError("FrictMat.frictionAngle must be in [0, pi/2), got " + std::to_string(m->frictionAngle) + who, I);
 	}
 	if (!(geo->refR1 > 0 && geo->refR2 > 0))
 		return reportInputError("Sphere.radius must be > 0, got contact radii " + std::to_string(geo->refR1) + ", " + std::to_string(geo->refR2), I);
@@ -106,6 +123,7 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 		}
 	}
 	const Real phi = frictAngle ? (*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle) : math::min(m1->frictionAngle, m2->frictionAngle);
+	if (!validFrictionAngle(phi)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.frictAngle must be in [0, pi/2), got " + std::to_string(phi), I);
 	phys->tangensOfFrictionAngle = std::tan(phi);
 	if (phys->isFrictional()) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
 	I->phys = phys;

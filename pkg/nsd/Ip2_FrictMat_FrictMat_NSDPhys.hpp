@@ -29,12 +29,12 @@ public:
 * $\eta_n=\alpha\sqrt{m_rK_n}$ is calibrated so that the *realised* restitution of a binary collision, under the law's own no-attraction convention (the contact ends when the clipped force vanishes), equals :yref:`en<Ip2_FrictMat_FrictMat_NSDPhys.en>`. For $\xi=1/4$ it does not depend on the impact speed; for other $\xi$ it holds at :yref:`vRef<Ip2_FrictMat_FrictMat_NSDPhys.vRef>`.
 * Friction: $\tan\varphi$ from :yref:`frictAngle<Ip2_FrictMat_FrictMat_NSDPhys.frictAngle>` (minimum of the two materials by default); the Mindlin shear coefficient $8G_r\sqrt{R_r}$ is set only for a frictional pair.
 
-Bad input (young <= 0, poisson outside (-1, 0.5), radius <= 0, non-positive mass, en outside (0, 1], xi outside [0, 1], vRef <= 0) raises ValueError naming the attribute where an exception can reach Python (attribute assignment, :yref:`yade.utils.createInteraction`); inside InteractionLoop's OpenMP loop, which no exception may leave, the contact is created inert, the message is kept in :yref:`inputError<Ip2_FrictMat_FrictMat_NSDPhys.inputError>`, logged, and the simulation stops after the current step.)""",
+Bad input (young <= 0, poisson outside (-1, 0.5), friction angle outside [0, pi/2), radius <= 0, non-positive mass, en outside (0, 1], xi outside [0, 1], vRef <= 0) raises ValueError naming the attribute where an exception can reach Python (attribute assignment, :yref:`yade.utils.createInteraction`); inside InteractionLoop's OpenMP loop, which no exception may leave, the contact is created inert, the message is kept in :yref:`inputError<Ip2_FrictMat_FrictMat_NSDPhys.inputError>` and logged, and an :yref:`InputErrorRaiser` raises it at the start of the next step, before anything moves again: ``O.run(n, True)`` raises it as RuntimeError (YADE's re-raise of an engine's exception), ``O.step()`` as ValueError.)""",
 		((shared_ptr<MatchMaker>,en,,Attr::triggerPostLoad,"Normal restitution coefficient in (0, 1]: a number or a :yref:`MatchMaker`; ``None`` means 1 (no damping term)."))
 		((Real,xi,0.25,Attr::triggerPostLoad,"Damping exponent $\\xi$ in [0, 1]: 1/4 (Tsuji, restitution independent of speed), 1/2 (Kuwabara-Kono), or any value in between."))
 		((Real,vRef,1.0,Attr::triggerPostLoad,"Reference impact speed [m/s] at which the restitution equals en when $\\xi\\neq 1/4$ (unused for $\\xi=1/4$)."))
-		((shared_ptr<MatchMaker>,frictAngle,,,"Friction angle of the pair as a :yref:`MatchMaker`; ``None`` takes the minimum of the two materials' :yref:`FrictMat.frictionAngle`."))
-		((std::string,inputError,"",(Attr::readonly | Attr::noSave),"First input error met inside InteractionLoop (empty if none); the run stops after the step that met it."))
+		((shared_ptr<MatchMaker>,frictAngle,,Attr::triggerPostLoad,"Friction angle of the pair in [0, pi/2) as a :yref:`MatchMaker`; ``None`` takes the minimum of the two materials' :yref:`FrictMat.frictionAngle`."))
+		((std::string,inputError,"",(Attr::readonly | Attr::noSave),"First input error met inside InteractionLoop (empty if none); raised at the start of the next step."))
 	);
 	// clang-format on
 	DECLARE_LOGGER;

@@ -7,6 +7,43 @@ namespace yade {
 
 YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
 
+namespace {
+	const char* const energyName[]  = { "elastPotential", "viscDissip", "plastDissip" };
+	const bool        energyReset[] = { true, false, false };
+}
+
+int Law2_ScGeom_NSDPhys_NSD::registerEnergy(int which)
+{
+	EnergyTracker*              E = scene->energy.get();
+	std::lock_guard<std::mutex> lock(energySetup->mutex);
+	bool                        same = energySetup->tracker.load(std::memory_order_relaxed) == E;
+	for (int k = 0; k < N_ENERGIES && same; ++k) { // a cleared tracker keeps its address but not our entries
+		const int i = energySetup->ix[k].load(std::memory_order_relaxed);
+		same        = i < 0 || (E->names.count(energyName[k]) && E->names[energyName[k]] == i);
+	}
+	if (!same) {
+		energySetup->tracker.store(nullptr, std::memory_order_relaxed);
+		for (auto& i : energySetup->ix)
+			i.store(-1, std::memory_order_relaxed);
+	}
+	int i = energySetup->ix[which].load(std::memory_order_relaxed);
+	if (i < 0) {
+		E->findId(energyName[which], i, energyReset[which]);
+		energySetup->ix[which].store(i, std::memory_order_release);
+	}
+	energySetup->tracker.store(E, std::memory_order_release);
+	return i;
+}
+
+void Law2_ScGeom_NSDPhys_NSD::addEnergy(int which, Real value)
+{
+	EnergyTracker* E = scene->energy.get();
+	int            i = energySetup->ix[which].load(std::memory_order_acquire);
+	// fast path: registered for this tracker, still inside it (O.energy.clear() empties it)
+	if (!(i >= 0 && energySetup->tracker.load(std::memory_order_acquire) == E && size_t(i) < E->energies.size())) i = registerEnergy(which);
+	E->add(value, energyName[which], i, energyReset[which]);
+}
+
 bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	ScGeom*    geom = static_cast<ScGeom*>(ig.get());
@@ -29,9 +66,9 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	Vector3r force                = -phys->normalForce; // on body 1
 
 	if (scene->trackEnergy) {
-		scene->energy->add(nsd::elasticEnergy(d, phys->kno), "elastPotential", elastPotentialIx, /*reset*/ true);
+		addEnergy(ELAST, nsd::elasticEnergy(d, phys->kno));
 		// work of the dashpot force actually applied (after clipping) over this step
-		if (phys->etan != 0) scene->energy->add((f.total - f.elastic) * ddot * scene->dt, "viscDissip", viscDissipIx, false);
+		if (phys->etan != 0) addEnergy(VISC, (f.total - f.elastic) * ddot * scene->dt);
 	}
 	if (phys->isFrictional()) {
 		friction(geom, phys, sqrtD, f.total, force);
@@ -55,10 +92,10 @@ void Law2_ScGeom_NSDPhys_NSD::friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, 
 		const Real fs    = std::sqrt(fs2);
 		const Real ratio = maxFs / fs;
 		// slip: the spring's excess (fs - maxFs)/ks is plastic displacement working against maxFs
-		if (scene->trackEnergy && phys->ks > 0) scene->energy->add((fs - maxFs) * maxFs / phys->ks, "plastDissip", plastDissipIx, false);
+		if (scene->trackEnergy && phys->ks > 0) addEnergy(PLAST, (fs - maxFs) * maxFs / phys->ks);
 		Fs *= ratio;
 	}
-	if (scene->trackEnergy && phys->ks > 0) scene->energy->add(0.5 * Fs.squaredNorm() / phys->ks, "elastPotential", elastPotentialIx, true);
+	if (scene->trackEnergy && phys->ks > 0) addEnergy(ELAST, 0.5 * Fs.squaredNorm() / phys->ks);
 	force -= Fs;
 }
 
