@@ -151,6 +151,30 @@ def measured_limit(is_stable, guess, rel_tol=0.01, bracket=1.05, expand=1.25, ma
 # ---------------------------------------------------------------------------------------------------
 # energy balance and rest
 
+def _mindlin_laws():
+    O = _O()
+    for e in O.engines:
+        for f in getattr(getattr(e, "lawDispatcher", None), "functors", []):
+            if type(f).__name__ == "Law2_ScGeom_MindlinPhys_Mindlin":
+                yield f
+
+
+def energy_total():
+    """YADE's energy tracker's total, plus the terms YADE's Hertz-Mindlin law keeps to itself: that law
+    puts neither its elastic energy nor its dissipation into O.energy (with calcEnergy=True it keeps shear
+    energy and dissipations in its own accumulators, and computes the normal elastic energy on demand), so
+    without them the total of a Hertz-Mindlin scene is kinetic + gravity work alone, which is not conserved.
+    A Hertz-Mindlin law without calcEnergy cannot be balanced: ValueError naming the attribute."""
+    O = _O()
+    total = float(O.energy.total())
+    for law in _mindlin_laws():
+        if not law.calcEnergy:
+            raise ValueError("Law2_ScGeom_MindlinPhys_Mindlin.calcEnergy must be True for an energy balance")
+        total += (law.normElastEnergy() + float(law.shearEnergy) + float(law.frictionDissipation)
+                  + float(law.normDampDissip) + float(law.shearDampDissip))
+    return total
+
+
 class EnergyWatch:
     """Energy balance of a run with YADE's energy tracker (turned on here, O.energy cleared).
 
@@ -179,7 +203,7 @@ class EnergyWatch:
     def check(self):
         """Update and return the current drift."""
         O = _O()
-        total = float(O.energy.total())
+        total = energy_total()
         if self.total0 is None:  # the tracker's first step: the energies at the start
             self.total0 = total
         try:
