@@ -187,7 +187,9 @@ def _impact(law, quick):
     b = utils.sphere((s / 2, s / 2, top + Ri * 1.001), Ri, material=O.materials[0])
     b.state.vel = (0, 0, -10.0)
     O.bodies.append(b)
-    info.update(energy_in=0.5 * b.state.mass * 100.0, steps=3000, bounds=_box(s, info["height"]))
+    lo, hi = _box(s, info["height"])
+    # the impactor may rebound by up to v^2/(2g) = 5 m
+    info.update(energy_in=0.5 * b.state.mass * 100.0, steps=3000, bounds=(lo, (hi[0], hi[1], 8.0)))
     return info
 
 

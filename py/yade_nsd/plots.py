@@ -124,3 +124,36 @@ def criteria_map(map_rows, measured_rows, path):
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
+
+
+def stability_matrix(rows, path, policies=None):
+    """The stability matrix as a coloured table: a row per (case, law), a column per policy; green stable,
+    red blow-up; the text is the largest step over the exact limit where it was computable."""
+    plt = _plt()
+    pairs = []
+    for r in rows:
+        if (r["case"], r["law"]) not in pairs:
+            pairs.append((r["case"], r["law"]))
+    policies = list(policies or dict.fromkeys(r["policy"] for r in rows))
+    cell = {(r["case"], r["law"], r["policy"]): r for r in rows}
+    fig, ax = plt.subplots(figsize=(1.2 * len(policies) + 2.2, 0.32 * len(pairs) + 1.0))
+    for i, (c, l) in enumerate(pairs):
+        for j, p in enumerate(policies):
+            r = cell.get((c, l, p))
+            if r is None:
+                continue
+            color = "#8fd18f" if r["verdict"] == "stable" else "#f08080"
+            ax.add_patch(plt.Rectangle((j, i), 1, 1, color=color, ec="white"))
+            v = r["dt_over_limit"]
+            ax.text(j + 0.5, i + 0.5, f"{v:.2f}" if _finite(v) else r["verdict"][:6], ha="center", va="center", fontsize=7)
+    ax.set_xlim(0, len(policies))
+    ax.set_ylim(len(pairs), 0)
+    ax.set_xticks([j + 0.5 for j in range(len(policies))])
+    ax.set_xticklabels(policies, fontsize=7, rotation=30, ha="right")
+    ax.set_yticks([i + 0.5 for i in range(len(pairs))])
+    ax.set_yticklabels([f"{c} / {l}" for c, l in pairs], fontsize=7)
+    ax.set_title("stability matrix: green stable, red blow-up; numbers: largest dt / exact limit", fontsize=8)
+    ax.tick_params(length=0)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)

@@ -1,0 +1,168 @@
+"""The stability matrix (issue 7): every hard case (yade_nsd.hard_cases) x law x time-step policy, each run
+judged by growth, never by an explosion threshold alone.
+
+Protocol for one (case, law): the case is built once and saved (O.saveTmp); every policy starts from that
+state and runs for the same simulated time T = case steps x the step the settling left (a safe step);
+runs are capped at MAX_STEPS steps (a policy whose step is that small is stable in the time it covers).
+
+* Energy-tracked cases: YADE's energy tracker's total (kinetic + elastic + gravity work + dissipation)
+  must not grow by more than verdict.ENERGY_DRIFT_UNSTABLE (5 %) of the energy put in (the kick's or the
+  impactor's kinetic energy plus the work of gravity) above the model's own drift: the incremental
+  Mindlin-type shear spring (k_s ~ sqrt(delta)) is not conservative, so the same case run at a tiny
+  fixed step (FLOOR_FRACTION of the settling step) gives the floor, reported as drift_floor.
+* Cases whose boundaries do work the tracker does not count (a periodic cell compressed by its velocity
+  gradient, a moving facet plate): the largest kinetic energy must stay below KINETIC_GROWTH x the tiny
+  step's (an unstable step boils: its kinetic energy grows by orders of magnitude).
+* Any NaN, or a body leaving the case's box, is a blow-up.
+
+dt_over_limit: the largest step a policy took over the exact leapfrog limit of the linearised case at
+its start (yade_nsd.stability), where that is computable (spheres only, not too many dofs); NaN elsewhere.
+"""
+import math
+import time
+
+from . import hard_cases, policies, report, verdict
+
+COLUMNS = ("case", "law", "policy", "verdict", "dt_over_limit", "energy_drift", "drift_floor", "kinetic_growth",
+           "dt_first", "dt_min", "dt_max", "dt_exact", "steps", "sim_time", "wall_s", "escaped", "note")
+POLICIES = ("depth", "depth@10", "depth@100", "gsts", "pwave:0.3", "rayleigh:0.2")
+FLOOR_FRACTION = 0.2
+KINETIC_GROWTH = 10.0
+MAX_STEPS = 40000
+CHUNK = 50
+EXACT_MAX_BODIES = 1500
+
+
+def policy(name):
+    """A policy of yade_nsd.policies by name, with '@N' for a stepper's update interval ('depth@10')."""
+    base, _, interval = str(name).partition("@")
+    p = policies.parse(base)
+    if interval:
+        if not p.is_stepper:
+            raise ValueError(f"policy {name!r}: an update interval ('@N') applies to a time stepper only")
+        try:
+            p.interval = int(interval)
+        except ValueError:
+            raise ValueError(f"policy {name!r}: the interval after '@' must be a whole number") from None
+        if p.interval < 1:
+            raise ValueError(f"policy {name!r}: the interval must be >= 1")
+    return p
+
+
+def exact_limit(case):
+    """The exact leapfrog limit of the current (saved) state, or (NaN, why not)."""
+    from yade import O
+    from . import stability
+    if sum(1 for b in O.bodies if b.dynamic) > EXACT_MAX_BODIES:
+        return math.nan, "too many bodies for the exact limit"
+    try:
+        return float(stability.scene_critical_dt()), ""
+    except NotImplementedError as e:
+        return math.nan, f"exact limit not computable: {e}"
+    except ValueError as e:
+        return math.nan, f"exact limit not computable: {e}"
+
+
+def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0):
+    """Run one policy from the saved state for `duration` of simulated time; returns a row (without the
+    case, law and floor columns), the largest kinetic energy seen and whether it blew up.
+
+    dt_over_limit is the largest step over the exact limit of the start state, and, with exact_every = k
+    > 0, also over the exact limit of the current state every k checks (an impact stiffens the scene
+    after the start: the start's limit is not the one that matters then)."""
+    from yade import O
+    from .measure import kinetic_energy
+    O.loadTmp(slot)
+    bounds = info.get("bounds")
+    out_at_start = verdict.count_escaped(bounds) if bounds is not None else 0
+    worst = math.nan  # largest step over the current exact limit (checks with exact_every)
+    p = policy(name)
+    p.install(reference_dt=reference_dt)
+    watch = verdict.EnergyWatch()
+    t0 = time.time()
+    dts, kmax, escaped, blown, note = [], kinetic_energy(), 0, False, ""
+    # the tracker's terms exist after one step: that step's total is the baseline of the drift
+    O.run(1, True)
+    dts.append(O.dt)
+    watch.check()
+    checks = 0
+    while O.time < duration and O.iter < MAX_STEPS:
+        O.run(CHUNK, True)
+        dts.append(O.dt)
+        checks += 1
+        drift = watch.check()
+        k = kinetic_energy()
+        kmax = max(kmax, k) if math.isfinite(k) else math.inf
+        if not (math.isfinite(k) and math.isfinite(drift)):
+            blown, note = True, "NaN"
+            break
+        if bounds is not None:
+            escaped = verdict.count_escaped(bounds) - out_at_start
+            if escaped > 0:
+                blown, note = True, f"{escaped} bodies escaped"
+                break
+        if dt_exact > 0 and exact_every and checks % exact_every == 0:
+            now, _ = exact_limit(None)
+            if now > 0:
+                worst = O.dt / now if math.isnan(worst) else max(worst, O.dt / now)
+    row = {"policy": name, "dt_first": dts[0] if dts else math.nan, "dt_min": min(dts) if dts else math.nan,
+           "dt_max": max(dts) if dts else math.nan, "dt_exact": dt_exact,
+           "dt_over_limit": max(max(dts) / dt_exact, worst if worst > 0 else 0.0) if dts and dt_exact > 0 else math.nan,
+           "energy_drift": watch.max_drift, "steps": O.iter, "sim_time": O.time, "wall_s": time.time() - t0,
+           "escaped": escaped, "note": note}
+    if O.iter >= MAX_STEPS and O.time < duration:
+        row["note"] = (note + "; " if note else "") + f"capped at {MAX_STEPS} steps ({O.time / duration:.2f} of the time)"
+    return row, kmax, blown
+
+
+def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="matrix.case", exact_every=4):
+    """All rows of one (case, law): the floor run and every policy (steppers' steps checked against the
+    current exact limit every exact_every checks, see run_policy)."""
+    from yade import O
+    case = hard_cases.case(case_name)
+    info = case.build(law, quick)
+    settle_dt = O.dt
+    duration = info["steps"] * settle_dt
+    O.saveTmp(slot)
+    dt_exact, why = exact_limit(case)
+    floor_row, floor_kmax, _ = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot, settle_dt)
+    floor = floor_row["energy_drift"]
+    judge = info.get("judge", "energy")
+    rows = []
+    for name in names:
+        if progress:
+            progress.start(f"{case_name} / {law} / {name}")
+        p = policy(name)
+        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt,
+                                      exact_every if p.is_stepper and dt_exact > 0 else 0)
+        growth = kmax / floor_kmax if floor_kmax > 0 else math.nan
+        if judge == "energy":
+            unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
+        else:
+            unstable = not (growth < KINETIC_GROWTH)
+        row.update(case=case_name, law=law, drift_floor=floor, kinetic_growth=growth,
+                   verdict=verdict.BLOWUP if (blown or unstable) else verdict.STABLE)
+        if why and not row["note"]:
+            row["note"] = why
+        rows.append(row)
+        if progress:
+            progress.done()
+    return rows
+
+
+def grid(quick=True, cases=None, laws=("nsd", "hm"), names=POLICIES):
+    """The (case, law) pairs of the matrix."""
+    cases = cases or list(hard_cases.CASES)
+    return [(c, l) for c in cases for l in laws if l in hard_cases.case(c).laws]
+
+
+def run(out, quick=True, cases=None, laws=("nsd", "hm"), names=POLICIES):
+    """The whole matrix into out/stability_matrix.csv (+ PNG and summary.md by the script)."""
+    import os
+    pairs = grid(quick, cases, laws, names)
+    prog = report.Progress("stability matrix", len(pairs) * len(names))
+    rows = []
+    for c, l in pairs:
+        rows += run_case(c, l, names, quick, prog)
+        report.write_csv(os.path.join(out, "stability_matrix.csv"), COLUMNS, rows)  # kept up to date
+    return rows
