@@ -61,3 +61,30 @@ def test_bad_input_names_the_attribute(yade):
         accuracy.errors("sphere-wall", 0.5, 0)
     with pytest.raises(ValueError, match="phase"):
         accuracy.build("sphere-wall", 0.5, 1e-6, 1.5)
+
+
+def test_cli_quick_writes_its_outputs(tmp_path):
+    import csv
+    import math
+    import subprocess
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "accuracy.py"), "--quick",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = list(csv.DictReader(open(tmp_path / "collisions.csv")))
+    assert tuple(rows[0]) == accuracy.COLLISION_COLUMNS
+    assert all(math.isfinite(float(x[c])) for x in rows for c in ("steps_per_contact", "e_mean", "e_worst"))
+    steps = list(csv.DictReader(open(tmp_path / "steps_needed.csv")))
+    # each extra digit costs more steps: the steps needed grow as the tolerance falls
+    for en in {s["en"] for s in steps}:
+        n = [float(s["steps_needed"]) for s in sorted((s for s in steps if s["en"] == en), key=lambda s: -float(s["tolerance"]))]
+        assert n == sorted(n) and n[-1] > n[0]
+    assert (tmp_path / "collision_errors.png").exists() and "DepthTimeStepper" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.xfail(strict=True, reason="issue 9, item 2b: DepthTimeStepper's contact criterion uses the current "
+                   "small overlap's stiffness, not the collision's peak; an elastic collision realises e up to 1.04")
+def test_depth_stepper_collisions_do_not_create_energy(yade):
+    r = accuracy.depth_stepper_collision("sphere-sphere", 0.5, 1.0, 0.25, nphases=20)
+    assert r["e_worst"] <= 1.01

@@ -51,6 +51,11 @@ def peak_limit_dt(Kn, mr, v):
     return 2.0 / math.sqrt(1.5 * Kn * math.sqrt(peak_overlap(Kn, mr, v)) / mr)
 
 
+# t_c / (2/omega_max): steps per contact at the collision's peak-stiffness stability limit, the same for
+# every Hertz collision (both scale as (m_r^2/(Kn^2 v))^(1/5))
+STEPS_AT_PEAK_LIMIT = analytic.collision_time(1.0, 1.0, 1.0) / peak_limit_dt(1.0, 1.0, 1.0)
+
+
 def build(pair, v, dt, phase, en=0.5, xi=0.25, material=None, law=None):
     """Reset O and set up one collision of `pair` at approach speed v with the step dt and onset phase in
     [0, 1); the NSD law (vRef = v, so that the target restitution is en for every xi) unless law=(ip2, law2).
@@ -162,3 +167,84 @@ def steps_needed(tolerance, en=0.5, xi=0.25, nphases=20, n_lo=2.0, n_hi=2000.0, 
         else:
             lo = mid
     return hi, e_hi
+
+
+# --- the study (scripts/accuracy.py) ---------------------------------------------------------------------
+
+COLLISION_COLUMNS = ("pair", "en", "xi", "v", "policy", "steps_per_contact", "dt", "dt_over_peak_limit", "e_target",
+                     "e_mean", "e_worst", "e_err_mean", "e_err_worst", "tc_error", "phases")
+STEPS_COLUMNS = ("en", "xi", "tolerance", "steps_needed", "error_at_steps", "cost_vs_stability")
+
+GRIDS = {
+    "quick": dict(pairs=("sphere-sphere",), ens=(0.3, 0.9, 1.0), xis=(0.25,), vs=(0.5,),
+                  ns=(3, 5, 10, 20, 50, 100, 200), phases=20, tolerances=(0.1, 0.01, 0.001)),
+    "full": dict(pairs=PAIRS, ens=(0.1, 0.5, 0.9, 1.0), xis=(0.25, 0.5), vs=(0.01, 0.5, 10.0),
+                 ns=(2.5, 3, 4, 5, 7, 10, 15, 20, 30, 50, 70, 100, 150, 200, 300), phases=24,
+                 tolerances=(0.1, 0.03, 0.01, 0.003, 0.001)),
+}
+
+
+def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
+    """The same collision under DepthTimeStepper (interval 1, defaults): its steps per contact and the
+    realised restitution over nphases onset phases (the gap set for the first step it takes)."""
+    from yade import O
+    from yade.wrapper import DepthTimeStepper
+    from . import measure, scenes
+    material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    Kn, mr, _ = pair_properties(pair, material)
+    tc = analytic.collision_time(Kn, mr, v)
+    es, ns = [], []
+    for ph in phases(nphases, seed):
+        # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
+        ids = build(pair, v, 1e-9, 0.0, en, xi, material)
+        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+        O.step()
+        dt0 = O.dt
+        ids = build(pair, v, dt0, ph, en, xi, material)
+        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+        e, _ = measure.collision(ids, max_steps=10**7)
+        es.append(e)
+        ns.append(tc / O.dt)
+    es = np.array(es)
+    err = np.abs(es - en) / en
+    w = int(np.argmax(err))
+    return {"pair": pair, "en": en, "xi": xi, "v": v, "policy": "depth", "steps_per_contact": float(np.mean(ns)),
+            "dt": tc / float(np.mean(ns)), "dt_over_peak_limit": tc / float(np.mean(ns)) / peak_limit_dt(Kn, mr, v),
+            "e_target": en, "e_mean": float(es.mean()), "e_worst": float(es[w]), "e_err_mean": float(abs(es.mean() - en) / en),
+            "e_err_worst": float(err[w]), "tc_error": math.nan, "phases": nphases}
+
+
+def collision_rows(grid="quick", progress=None):
+    """The collision sweep of a grid: fixed steps n per contact, and DepthTimeStepper."""
+    g = GRIDS[grid]
+    cases = [(p, en, xi, v) for p in g["pairs"] for en in g["ens"] for xi in g["xis"] for v in g["vs"]]
+    rows = []
+    for p, en, xi, v in cases:
+        if progress:
+            progress.start(f"collisions {p} en={en:g} xi={xi:g} v={v:g}")
+        for n in g["ns"]:
+            r = errors(p, v, n, en=en, xi=xi, nphases=g["phases"])
+            r.update(pair=p, en=en, xi=xi, v=v, policy=f"fixed n={n:g}", phases=g["phases"])
+            rows.append(r)
+        rows.append(depth_stepper_collision(p, v, en, xi, g["phases"]))
+        if progress:
+            progress.done()
+    return rows
+
+
+def steps_rows(grid="quick", progress=None):
+    """Steps per contact needed for each tolerance (worst onset phase), and what that costs against the
+    collision's own stability limit (the peak-stiffness limit 2/omega_max, i.e. about 2 steps per contact)."""
+    g = GRIDS[grid]
+    rows = []
+    for en in g["ens"]:
+        for xi in g["xis"]:
+            if progress:
+                progress.start(f"steps needed en={en:g} xi={xi:g}")
+            for tol in g["tolerances"]:
+                n, err = steps_needed(tol, en=en, xi=xi, nphases=g["phases"])
+                rows.append({"en": en, "xi": xi, "tolerance": tol, "steps_needed": n, "error_at_steps": err,
+                             "cost_vs_stability": n / STEPS_AT_PEAK_LIMIT})
+            if progress:
+                progress.done()
+    return rows

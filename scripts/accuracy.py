@@ -1,0 +1,54 @@
+"""What accuracy costs in time (issue 9), binary collisions: the realised restitution against the steps per
+contact at every onset phase, the steps a tolerance needs, and what DepthTimeStepper's default realises.
+
+    scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR
+
+Writes collisions.csv, steps_needed.csv, collision_errors.png and summary.md. The logic is in
+py/yade_nsd/accuracy.py; this script only chooses and writes.
+"""
+import argparse
+import os
+import sys
+import time
+
+from yade_nsd import accuracy, plots, report
+
+
+def main(argv):
+    p = argparse.ArgumentParser(prog="accuracy.py", description=__doc__.splitlines()[0])
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--quick", dest="grid", action="store_const", const="quick")
+    g.add_argument("--full", dest="grid", action="store_const", const="full")
+    p.set_defaults(grid="quick")
+    p.add_argument("--out", required=True, metavar="DIR")
+    a = p.parse_args(argv)
+    os.makedirs(a.out, exist_ok=True)
+    t0 = time.time()
+    G = accuracy.GRIDS[a.grid]
+    ncases = len(G["pairs"]) * len(G["ens"]) * len(G["xis"]) * len(G["vs"]) + len(G["ens"]) * len(G["xis"])
+    prog = report.Progress("accuracy", ncases)
+    rows = accuracy.collision_rows(a.grid, prog)
+    report.write_csv(os.path.join(a.out, "collisions.csv"), accuracy.COLLISION_COLUMNS, rows)
+    steps = accuracy.steps_rows(a.grid, prog)
+    report.write_csv(os.path.join(a.out, "steps_needed.csv"), accuracy.STEPS_COLUMNS, steps)
+    plots.collision_errors(rows, os.path.join(a.out, "collision_errors.png"))
+    s = report.Summary("What accuracy costs: binary collisions")
+    wall = time.time() - t0
+    s.add("Command", f"`scripts/accuracy.py {' '.join(argv)}`: {report.fmt_seconds(wall)} on this machine.")
+    s.add("Restitution error against steps per contact",
+          "Worst (over the onset phases) and mean relative error of the realised restitution; damped contacts "
+          "converge at first order in 1/n (the dashpot sees the half-step velocity, the contact starts and "
+          "ends on step boundaries), elastic ones faster; stars: DepthTimeStepper's default step.",
+          image="collision_errors.png")
+    s.add("Steps per contact a tolerance needs", "Worst onset phase; cost_vs_stability: that many times the steps "
+          "of the collision's peak-stiffness stability limit (about 2 steps per contact).",
+          table=report.md_table(accuracy.STEPS_COLUMNS, steps))
+    depth = [r for r in rows if r["policy"] == "depth"]
+    s.add("DepthTimeStepper's default", "", table=report.md_table(
+        ("pair", "en", "xi", "v", "steps_per_contact", "e_mean", "e_worst", "e_err_worst"), depth))
+    s.write(os.path.join(a.out, "summary.md"))
+    print(f"done in {report.fmt_seconds(wall)}; output in {os.path.abspath(a.out)} (collisions.csv, steps_needed.csv, "
+          "collision_errors.png, summary.md)", flush=True)
+
+
+main(sys.argv[1:])
