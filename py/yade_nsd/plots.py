@@ -163,9 +163,10 @@ def collision_errors(rows, path):
     """Worst and mean relative restitution error against steps per contact (log-log), one line per en,
     DepthTimeStepper's collisions as stars."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    fig, ax = plt.subplots(figsize=(7.4, 4.0))
     fixed = [r for r in rows if r["policy"].startswith("fixed")]
     keys = sorted({(r["en"], r["xi"]) for r in fixed})
+    starred = False
     for i, (en, xi) in enumerate(keys):
         s = sorted((r for r in fixed if r["en"] == en and r["xi"] == xi and r["pair"] == fixed[0]["pair"]
                     and r["v"] == fixed[0]["v"]), key=lambda r: r["steps_per_contact"])
@@ -174,8 +175,9 @@ def collision_errors(rows, path):
         ax.plot(n, [max(r["e_err_mean"], 1e-8) for r in s], ":", color=f"C{i}", label="mean" if i == 0 else None)
         for r in rows:
             if r["policy"] == "depth" and r["en"] == en and r["xi"] == xi:
-                ax.plot([r["steps_per_contact"]], [max(r["e_err_worst"], 1e-8)], "*", ms=10, color=f"C{i}",
-                        label="DepthTimeStepper (default)" if i == 0 else None)
+                ax.plot([r["steps_per_contact"]], [max(r["e_err_worst"], 1e-8)], "*", ms=9, color=f"C{i}",
+                        label=None if starred else "DepthTimeStepper (default), worst phase")
+                starred = True
     ns = np.array([3, 300.0])
     ax.plot(ns, 1.0 / ns, "k--", lw=0.8, label=r"$1/n$")
     ax.plot(ns, 1.0 / ns**2, "k-.", lw=0.8, label=r"$1/n^2$")
@@ -187,7 +189,7 @@ def collision_errors(rows, path):
     ax.set_ylabel("|e - en| / en")
     ax.set_title("binary collisions: restitution error over 20+ onset phases", fontsize=9)
     ax.grid(True, which="both", alpha=0.2)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=5.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
