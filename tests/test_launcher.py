@@ -123,9 +123,11 @@ def test_batch_and_its_jobs_listen_on_nothing(tmp_path, script):
 def test_batch_remote_binds_loopback(tmp_path, script):
     found, out = run_and_inspect([str(ROOT / "scripts" / "yade-nsd-batch"), "--remote", "-j", "1",
                                   str(batch_table(tmp_path, script)), str(script)], tmp_path)
-    assert len(found) == 3, (found, out)  # the batch page, and the job's prompt and info server
+    assert len(found) == 2, (found, out)  # the batch page and the job's info server (a job has no prompt)
     assert all(addr in LOOPBACK for addr, _ in found), found
     assert "http://127.0.0.1:" in out
+    job_logs = [f.read_text() for f in tmp_path.glob("*.log")]
+    assert job_logs and not any("auth cookie" in t for t in job_logs)  # no secret in a job's log
 
 
 def test_launcher_refuses_an_unexpected_launcher_file(tmp_path):
@@ -136,3 +138,56 @@ def test_launcher_refuses_an_unexpected_launcher_file(tmp_path):
     r = subprocess.run(["/usr/bin/python3", "-m", "yade_nsd.launcher", "yade", str(fake)], env=env,
                        capture_output=True, text=True)
     assert r.returncode != 0 and "refusing to run it" in r.stderr and "would run" not in r.stdout
+
+
+RELOGIN_SCRIPT = """
+import socket, time, yade.runtime
+srv = yade.runtime.yade_nsd_prompt
+port = srv.server_address[1]
+
+def talk(sock, line=None, wait=1.0):
+    if line is not None:
+        sock.sendall(line.encode() + b"\\n")
+    time.sleep(wait)
+    sock.settimeout(0.5)
+    out = b""
+    try:
+        while True:
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            out += chunk
+    except socket.timeout:
+        pass
+    return out.decode(errors="replace")
+
+a = socket.socket(); a.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1); a.bind(("127.0.0.1", 0))
+mine = a.getsockname()[1]
+a.connect(("127.0.0.1", port))
+first = talk(a)
+banner = talk(a, srv.cookie)
+ran = talk(a, "print(6 * 7)")
+a.sendall(b"exit\\n"); time.sleep(1.0); a.close(); time.sleep(0.5)
+print("FIRST", "Enter auth cookie" in first, "RAN", "42" in ran, "FORGOTTEN", srv.authenticated == [])
+b = socket.socket(); b.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+try:
+    b.bind(("127.0.0.1", mine)); reused = True
+except OSError:
+    b = socket.socket(); reused = False
+b.connect(("127.0.0.1", port))
+again = talk(b) + talk(b, "print(6 * 7)", wait=1.5)
+print("REUSED", reused, "RAN_WITHOUT_SECRET", "42" in again)
+b.close()
+"""
+
+
+def test_remote_prompt_asks_for_the_secret_on_every_connection(tmp_path):
+    """YADE's own handler remembers authenticated (address, port) pairs for ever: a new connection from
+    a reused source port would get a shell without the secret. Ours forgets a login when it ends."""
+    f = tmp_path / "relogin.py"
+    f.write_text(RELOGIN_SCRIPT)
+    r = subprocess.run([str(ROOT / "scripts" / "yade-nsd"), "--remote", "-n", "-x", str(f)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    out = r.stdout
+    assert "FIRST True RAN True FORGOTTEN True" in out, out + r.stderr
+    assert "REUSED True RAN_WITHOUT_SECRET False" in out, out + r.stderr

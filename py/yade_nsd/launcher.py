@@ -9,8 +9,9 @@ This runner executes the unmodified launcher file of the cached YADE with those 
 
 * by default nothing listens on any port;
 * with ``--remote`` (or ``YADE_NSD_REMOTE=1``, which batch jobs inherit) the same servers run, bound to
-  127.0.0.1 only, the prompt behind a 32-byte random secret (``secrets``), so that the batch page can
-  still follow its jobs.
+  127.0.0.1 only, the prompt behind a 32-byte random secret (``secrets``) asked on every connection, so
+  that the batch page can still follow its jobs (batch jobs serve only the info server: no prompt, no
+  secret in their logs).
 
 Used by ``scripts/yade-nsd`` and ``scripts/yade-nsd-batch``; run as
 ``python3 -m yade_nsd.launcher {yade|batch} LAUNCHER [--remote] ARGS...`` (``--remote`` first).. Imports nothing of YADE before
@@ -59,13 +60,30 @@ def serve_loopback():
     from xmlrpc.server import SimpleXMLRPCServer
     import yade.remote
     import yade.runtime
-    prompt, pport = _bind_first_free(
-        lambda p: socketserver.ThreadingTCPServer((LOOPBACK, p), yade.remote.PythonConsoleSocketEmulator), 9000, 9999)
-    prompt.cookie = secrets.token_urlsafe(32)
-    prompt.authenticated = []
-    yade.runtime.cookie = prompt.cookie
-    yade.remote._runInBackground(prompt.serve_forever)
-    sys.stderr.write("TCP python prompt on %s:%d, auth cookie `%s'\n" % (LOOPBACK, pport, prompt.cookie))
+    class PromptAskingEveryTime(yade.remote.PythonConsoleSocketEmulator):
+        """YADE's prompt handler, but a connection's login ends with it: YADE's keeps every authenticated
+        (address, port) for ever, so a later connection from a reused source port would skip the secret."""
+
+        def _forget(self):
+            self.server.authenticated = [a for a in self.server.authenticated if a != self.client_address]
+
+        def setup(self):
+            self._forget()
+            super().setup()
+
+        def finish(self):
+            self._forget()
+            super().finish()
+
+    if os.environ.get("YADE_BATCH") is None:  # a batch job needs only the info server, not a shell
+        prompt, pport = _bind_first_free(lambda p: socketserver.ThreadingTCPServer((LOOPBACK, p), PromptAskingEveryTime),
+                                         9000, 9999)
+        prompt.cookie = secrets.token_urlsafe(32)
+        prompt.authenticated = []
+        yade.runtime.cookie = prompt.cookie
+        yade.runtime.yade_nsd_prompt = prompt  # for tests
+        yade.remote._runInBackground(prompt.serve_forever)
+        sys.stderr.write("TCP python prompt on %s:%d, auth cookie `%s'\n" % (LOOPBACK, pport, prompt.cookie))
     info, iport = _bind_first_free(
         lambda p: SimpleXMLRPCServer((LOOPBACK, p), logRequests=False, allow_none=True), 21000, 21999)
     info.register_instance(yade.remote.InfoProvider())
