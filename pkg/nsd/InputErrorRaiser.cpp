@@ -1,7 +1,9 @@
 #include "InputErrorRaiser.hpp"
 #include <core/Scene.hpp>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace yade {
 
@@ -31,6 +33,10 @@ void InputErrorRaiser::action()
 	for (const auto& e : scene->engines)
 		if (e.get() != this) rest.push_back(e);
 	scene->_nextEngines = rest;
+	// YADE's O.wait() (py/wrapper/yadeWrapper.cpp) returns without re-raising when the run has already
+	// stopped by the time it is entered: a run that throws within its first steps would then return
+	// normally from O.run(n, True). Give the caller the time to enter its 40 ms polling loop first.
+	std::this_thread::sleep_for(std::chrono::milliseconds(200));
 	throw std::invalid_argument(message);
 }
 
