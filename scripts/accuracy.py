@@ -3,7 +3,7 @@ contact at every onset phase, the steps a tolerance needs, and what DepthTimeSte
 
     scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR
 
-Writes collisions.csv, steps_needed.csv, collision_errors.png and summary.md. The logic is in
+Writes collisions.csv, steps_needed.csv, convergence_order.csv, collision_errors.png and summary.md. The logic is in
 py/yade_nsd/accuracy.py; this script only chooses and writes.
 """
 import argparse
@@ -31,6 +31,8 @@ def main(argv):
     report.write_csv(os.path.join(a.out, "collisions.csv"), accuracy.COLLISION_COLUMNS, rows)
     steps = accuracy.steps_rows(a.grid, prog)
     report.write_csv(os.path.join(a.out, "steps_needed.csv"), accuracy.STEPS_COLUMNS, steps)
+    orders = accuracy.order_rows(rows)
+    report.write_csv(os.path.join(a.out, "convergence_order.csv"), accuracy.ORDER_COLUMNS, orders)
     plots.collision_errors(rows, os.path.join(a.out, "collision_errors.png"))
     s = report.Summary("What accuracy costs: binary collisions")
     wall = time.time() - t0
@@ -40,11 +42,14 @@ def main(argv):
           "converge at first order in 1/n (the dashpot sees the half-step velocity, the contact starts and "
           "ends on step boundaries), elastic ones faster; stars: DepthTimeStepper's default step.",
           image="collision_errors.png")
+    s.add("Observed order of convergence", "Fit of log error against log n over n >= 10 (worst phase, and the mean "
+          "absolute error over the phases).", table=report.md_table(accuracy.ORDER_COLUMNS, orders))
     s.add("Steps per contact a tolerance needs", "Worst onset phase; cost_vs_stability: that many times the steps "
-          "of the collision's peak-stiffness stability limit (about 2 steps per contact).",
+          "of the collision's peak-stiffness stability limit (about 2 steps per contact); inf: more than 2000.",
           table=report.md_table(accuracy.STEPS_COLUMNS, steps))
     depth = [r for r in rows if r["policy"] == "depth"]
-    s.add("DepthTimeStepper's default", "", table=report.md_table(
+    s.add("DepthTimeStepper's default", "steps_per_contact: the steps the contact lasted (mean over the phases).",
+          table=report.md_table(
         ("pair", "en", "xi", "v", "steps_per_contact", "e_mean", "e_worst", "e_err_worst"), depth))
     s.write(os.path.join(a.out, "summary.md"))
     print(f"done in {report.fmt_seconds(wall)}; output in {os.path.abspath(a.out)} (collisions.csv, steps_needed.csv, "

@@ -83,7 +83,7 @@ def test_cli_quick_writes_its_outputs(tmp_path):
     assert (tmp_path / "collision_errors.png").exists() and "DepthTimeStepper" in (tmp_path / "summary.md").read_text()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9, item 2b: DepthTimeStepper's contact criterion uses the current "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="issue 9, item 2b: DepthTimeStepper's contact criterion uses the current "
                    "small overlap's stiffness, not the collision's peak; an elastic collision realises e up to 1.04")
 def test_depth_stepper_collisions_do_not_create_energy(yade):
     r = accuracy.depth_stepper_collision("sphere-sphere", 0.5, 1.0, 0.25, nphases=20)

@@ -204,25 +204,35 @@ def test_seeding_fills_the_cache_and_a_second_run_reuses_it(sandbox):
 
 
 def test_a_setup_killed_half_way_leaves_no_cache_that_looks_complete(sandbox):
+    """Killed after the cache directory got its contents but before the key file: the next run takes it
+    for incomplete, removes it and fills it again; what the killed run unpacked elsewhere goes too."""
     sandbox.install(deps())
     tarball, prefix = fake_prebuilt(sandbox)
-    slow_xz(sandbox, 30)
+    (sandbox.bin / "xz").symlink_to(shutil.which("xz"))
+    real_mv = shutil.which("mv")
+    # an mv that, once it has moved the unpacked copy into place, hangs: the kill comes right there
+    (sandbox.bin / "mv").unlink()
+    (sandbox.bin / "mv").write_text(f'#!/bin/sh\n{real_mv} "$@" || exit $?\n'
+                                    f'case "$2" in "{prefix}") touch "$STATE/moved"; sleep 60 ;; esac\n')
+    (sandbox.bin / "mv").chmod(0o755)
     p = subprocess.Popen([str(SETUP_YADE), "--seed-from", str(tarball)], env=sandbox.env(), start_new_session=True,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 30
-    while not list(sandbox.cache.glob(".seed.*")) and time.time() < deadline:
+    deadline = time.time() + 60
+    while not (sandbox.state / "moved").exists():
+        assert p.poll() is None and time.time() < deadline, p.communicate()
         time.sleep(0.1)
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    assert not (prefix / ".yade-nsd-key").exists()
-    # a half-filled cache directory (as a killed build leaves it) is not taken for a complete one
-    (prefix / "src").mkdir(parents=True)
-    (sandbox.bin / "xz").unlink()
-    (sandbox.bin / "xz").symlink_to(shutil.which("xz"))
+    assert (prefix / "bin" / "marker").exists() and not (prefix / ".yade-nsd-key").exists()
+    leftover = sandbox.cache / ".seed.leftover"
+    leftover.mkdir()
+    (sandbox.bin / "mv").unlink()
+    (sandbox.bin / "mv").symlink_to(real_mv)
     r = sandbox.run("--seed-from", tarball)
     assert r.returncode == 0, r.stderr
     assert f"removing incomplete or stale cache {prefix}" in r.stderr
     assert (prefix / ".yade-nsd-key").exists() and (prefix / "bin" / "marker").exists()
+    assert not leftover.exists()
 
 
 def test_two_setups_at_once_fill_the_cache_once(sandbox):

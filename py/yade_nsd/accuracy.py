@@ -111,8 +111,8 @@ def collide(pair, v, dt, phase, en=0.5, xi=0.25, material=None, law=None, steppe
 def errors(pair, v, n, en=0.5, xi=0.25, nphases=20, material=None, seed=1):
     """Restitution and duration errors of a collision resolved with n steps per (elastic) contact time,
     over nphases onset phases. Returns a dict: dt, steps_per_contact, dt_over_peak_limit, e_target,
-    e_mean, e_worst (the realised e farthest from the target), e_err_mean, e_err_worst (relative,
-    absolute value), tc_error (relative error of the mean duration against eq. 9, elastic only)."""
+    e_mean, e_worst (the realised e farthest from the target), e_err_mean (mean over the phases of
+    |e - en|/en), e_err_worst (its largest value), tc_error (relative error of the mean duration against eq. 9, elastic only)."""
     from . import scenes
     validate.positive("n", n)
     material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
@@ -129,7 +129,7 @@ def errors(pair, v, n, en=0.5, xi=0.25, nphases=20, material=None, seed=1):
     worst = int(np.argmax(err))
     return {
         "dt": dt, "steps_per_contact": n, "dt_over_peak_limit": dt / peak_limit_dt(Kn, mr, v), "e_target": en,
-        "e_mean": float(es.mean()), "e_worst": float(es[worst]), "e_err_mean": float(abs(es.mean() - en) / en),
+        "e_mean": float(es.mean()), "e_worst": float(es[worst]), "e_err_mean": float(err.mean()),
         "e_err_worst": float(err[worst]),
         "tc_error": float(np.mean(tcs) / tc - 1) if en == 1.0 else math.nan,
     }
@@ -148,14 +148,15 @@ def convergence_order(ns, errs):
 def steps_needed(tolerance, en=0.5, xi=0.25, nphases=20, n_lo=2.0, n_hi=2000.0, rel=0.02, pair="sphere-wall", seed=1):
     """Smallest steps per contact n at which the worst relative restitution error over nphases onset
     phases is <= tolerance, by bisection in log n to a relative width rel (the error is taken to fall
-    with n, as measured: errors() at growing n). Returns (n, error at n); n_hi if even that is not enough."""
+    with n, as measured: errors() at growing n). Returns (n, error at n); (inf, error at n_hi) if even n_hi
+    steps are not enough."""
     validate.positive("tolerance", tolerance)
 
     def err(n):
         return errors(pair, 0.5, n, en=en, xi=xi, nphases=nphases, seed=seed)["e_err_worst"]
     e_hi = err(n_hi)
     if e_hi > tolerance:
-        return n_hi, e_hi
+        return math.inf, e_hi  # not reached within n_hi steps per contact
     lo, hi = n_lo, n_hi
     if err(lo) <= tolerance:
         return lo, err(lo)
@@ -173,26 +174,27 @@ def steps_needed(tolerance, en=0.5, xi=0.25, nphases=20, n_lo=2.0, n_hi=2000.0, 
 
 COLLISION_COLUMNS = ("pair", "en", "xi", "v", "policy", "steps_per_contact", "dt", "dt_over_peak_limit", "e_target",
                      "e_mean", "e_worst", "e_err_mean", "e_err_worst", "tc_error", "phases")
-STEPS_COLUMNS = ("en", "xi", "tolerance", "steps_needed", "error_at_steps", "cost_vs_stability")
+STEPS_COLUMNS = ("en", "xi", "tolerance", "steps_needed", "error_at_steps", "cost_vs_stability")  # inf: > 2000
+ORDER_COLUMNS = ("pair", "en", "xi", "v", "order_worst", "order_mean", "n_from")
 
 GRIDS = {
     "quick": dict(pairs=("sphere-sphere",), ens=(0.3, 0.9, 1.0), xis=(0.25,), vs=(0.5,),
                   ns=(3, 5, 10, 20, 50, 100, 200), phases=20, tolerances=(0.1, 0.01, 0.001)),
     "full": dict(pairs=PAIRS, ens=(0.1, 0.5, 0.9, 1.0), xis=(0.25, 0.5), vs=(0.01, 0.5, 10.0),
-                 ns=(2.5, 3, 4, 5, 7, 10, 15, 20, 30, 50, 70, 100, 150, 200, 300), phases=24,
+                 ns=(2.0, 2.2, 2.5, 3, 4, 5, 7, 10, 15, 20, 30, 50, 70, 100, 150, 200, 300), phases=24,
                  tolerances=(0.1, 0.03, 0.01, 0.003, 0.001)),
 }
 
 
 def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
-    """The same collision under DepthTimeStepper (interval 1, defaults): its steps per contact and the
-    realised restitution over nphases onset phases (the gap set for the first step it takes)."""
+    """The same collision under DepthTimeStepper (interval 1, defaults): the steps its contact lasted
+    (mean over the phases) and the realised restitution over nphases onset phases (the gap set for the
+    first step it takes)."""
     from yade import O
     from yade.wrapper import DepthTimeStepper
     from . import measure, scenes
     material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
     Kn, mr, _ = pair_properties(pair, material)
-    tc = analytic.collision_time(Kn, mr, v)
     es, ns = [], []
     for ph in phases(nphases, seed):
         # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
@@ -202,15 +204,15 @@ def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
         dt0 = O.dt
         ids = build(pair, v, dt0, ph, en, xi, material)
         scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
-        e, _ = measure.collision(ids, max_steps=10**7)
+        e, _, steps = measure.collision(ids, max_steps=10**7, count_steps=True)
         es.append(e)
-        ns.append(tc / O.dt)
+        ns.append(steps)  # the steps the contact lasted (the step varies: counted, not t_c/dt)
     es = np.array(es)
     err = np.abs(es - en) / en
     w = int(np.argmax(err))
     return {"pair": pair, "en": en, "xi": xi, "v": v, "policy": "depth", "steps_per_contact": float(np.mean(ns)),
-            "dt": tc / float(np.mean(ns)), "dt_over_peak_limit": tc / float(np.mean(ns)) / peak_limit_dt(Kn, mr, v),
-            "e_target": en, "e_mean": float(es.mean()), "e_worst": float(es[w]), "e_err_mean": float(abs(es.mean() - en) / en),
+            "dt": O.dt, "dt_over_peak_limit": O.dt / peak_limit_dt(Kn, mr, v),
+            "e_target": en, "e_mean": float(es.mean()), "e_worst": float(es[w]), "e_err_mean": float(err.mean()),
             "e_err_worst": float(err[w]), "tc_error": math.nan, "phases": nphases}
 
 
@@ -248,3 +250,18 @@ def steps_rows(grid="quick", progress=None):
             if progress:
                 progress.done()
     return rows
+
+
+def order_rows(rows, n_from=10.0):
+    """Observed order of convergence of the fixed-step sweep (fit of log error against log n, n >= n_from)
+    per (pair, en, xi, v): the worst-phase error and the mean absolute error over the phases."""
+    out = []
+    keys = sorted({(r["pair"], r["en"], r["xi"], r["v"]) for r in rows if r["policy"].startswith("fixed")})
+    for k in keys:
+        s = [r for r in rows if r["policy"].startswith("fixed") and (r["pair"], r["en"], r["xi"], r["v"]) == k
+             and r["steps_per_contact"] >= n_from]
+        ns = [r["steps_per_contact"] for r in s]
+        out.append({"pair": k[0], "en": k[1], "xi": k[2], "v": k[3], "n_from": n_from,
+                    "order_worst": convergence_order(ns, [r["e_err_worst"] for r in s])[0],
+                    "order_mean": convergence_order(ns, [r["e_err_mean"] for r in s])[0]})
+    return out

@@ -239,7 +239,7 @@ def _clumps(law, quick):
 
 def _periodic(law, quick):
     """A periodic cell of spheres under isotropic compression by the cell's velocity gradient (no
-    gravity): contacts form and stiffen while the cell shrinks (strain rate 1/s)."""
+    gravity): contacts form and stiffen while the cell shrinks (strain rate 30/s)."""
     from yade import O, pack
     from yade.minieigenHP import Matrix3
     n = 300 if quick else 2000
@@ -255,7 +255,9 @@ def _periodic(law, quick):
     sp.makeCloud((0, 0, 0), (side, side, side), rMean=R, rRelFuzz=0.2, num=n, periodic=True, seed=1)
     sp.toSimulation(material=pmat)
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
-    rate = 1.0
+    # from solid fraction 0.3 the cell jams (~0.6, half the volume) at about 2/3 of the run and is then
+    # compressed further: contacts form and stiffen while the policy runs
+    rate = 30.0
     O.cell.velGrad = Matrix3(-rate, 0, 0, 0, -rate, 0, 0, 0, -rate)
     O.dt = 0.1 * _rayleigh(DEFAULT, 0.8 * R)
     # the work of the cell on the spheres is not in YADE's energy tracker: judged by kinetic-energy growth

@@ -78,6 +78,11 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0
     worst = math.nan  # largest step over the current exact limit (checks with exact_every)
     p = policy(name)
     p.install(reference_dt=reference_dt)
+    # the largest step of every step, not only at the checks (a stepper may raise it for a few steps)
+    import builtins
+    from yade.wrapper import PyRunner
+    builtins._yade_nsd_matrix_dt = [0.0]
+    O.engines = O.engines + [PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[0] = max(_yade_nsd_matrix_dt[0], O.dt)")]
     watch = verdict.EnergyWatch()
     t0 = time.time()
     dts, kmax, escaped, blown, note = [], kinetic_energy(), 0, False, ""
@@ -106,8 +111,9 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0
             if now > 0:
                 worst = O.dt / now if math.isnan(worst) else max(worst, O.dt / now)
     row = {"policy": name, "dt_first": dts[0] if dts else math.nan, "dt_min": min(dts) if dts else math.nan,
-           "dt_max": max(dts) if dts else math.nan, "dt_exact": dt_exact,
-           "dt_over_limit": max(max(dts) / dt_exact, worst if worst > 0 else 0.0) if dts and dt_exact > 0 else math.nan,
+           "dt_max": max(max(dts), builtins._yade_nsd_matrix_dt[0]) if dts else math.nan, "dt_exact": dt_exact,
+           "dt_over_limit": max(max(max(dts), builtins._yade_nsd_matrix_dt[0]) / dt_exact, worst if worst > 0 else 0.0)
+           if dts and dt_exact > 0 else math.nan,
            "energy_drift": watch.max_drift, "steps": O.iter, "sim_time": O.time, "wall_s": time.time() - t0,
            "escaped": escaped, "note": note}
     if O.iter >= MAX_STEPS and O.time < duration:
@@ -125,8 +131,16 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     duration = info["steps"] * settle_dt
     O.saveTmp(slot)
     dt_exact, why = exact_limit(case)
-    floor_row, floor_kmax, _ = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot, settle_dt)
+    floor_row, floor_kmax, floor_blown = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot, settle_dt)
     floor = floor_row["energy_drift"]
+    # the reference run must itself be sound: its drift widens the threshold only up to the threshold
+    floor_note = ""
+    if floor_blown or not floor <= verdict.ENERGY_DRIFT_UNSTABLE:
+        floor_note = f"reference run at {FLOOR_FRACTION:g} x the settling step unsound (drift {floor:.3g}" + \
+                     (f", {floor_row['note']}" if floor_row["note"] else "") + "): no allowance for the model's drift"
+        floor = 0.0
+    if not floor_kmax > 0:
+        raise RuntimeError(f"case {case_name!r}: the reference run has no kinetic energy to compare growth with")
     judge = info.get("judge", "energy")
     rows = []
     for name in names:
@@ -142,8 +156,7 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
             unstable = not (growth < KINETIC_GROWTH)
         row.update(case=case_name, law=law, drift_floor=floor, kinetic_growth=growth,
                    verdict=verdict.BLOWUP if (blown or unstable) else verdict.STABLE)
-        if why and not row["note"]:
-            row["note"] = why
+        row["note"] = "; ".join(n for n in (row["note"], floor_note, why) if n)
         rows.append(row)
         if progress:
             progress.done()

@@ -2,18 +2,20 @@
 from yade import O
 
 
-def collision(ids, max_steps=10**6):
+def collision(ids, max_steps=10**6, count_steps=False):
     """Run a binary collision set up by scenes.binary_collision until the contact ends.
 
     Returns (realised restitution, contact duration): relative normal speed after / before, and the
-    time during which the interaction existed."""
+    time during which the interaction existed; with count_steps=True also the number of steps it existed."""
     a, b = (O.bodies[i].state for i in ids)
     n = (b.pos - a.pos).normalized()
     v0 = (a.vel - b.vel).dot(n)
     t_start = t_end = None
+    steps = 0
     for _ in range(max_steps):
         O.step()
         touching = O.interactions.has(*ids) and O.interactions[ids[0], ids[1]].isReal
+        steps += bool(touching)
         if touching and t_start is None:
             t_start = O.time - O.dt
         if t_start is not None and not touching:
@@ -21,7 +23,8 @@ def collision(ids, max_steps=10**6):
             break
     else:
         raise RuntimeError("collision did not end within max_steps")
-    return -(a.vel - b.vel).dot(n) / v0, t_end - t_start
+    e = -(a.vel - b.vel).dot(n) / v0
+    return (e, t_end - t_start, steps) if count_steps else (e, t_end - t_start)
 
 
 def column_overlaps(ids):
@@ -37,11 +40,13 @@ def column_overlaps(ids):
 
 
 def kinetic_energy(rotational=False):
-    """Translational kinetic energy of all bodies of O [J]; with rotational=True plus the rotational one
-    about the principal axes (State.inertia)."""
-    k = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies)
+    """Translational kinetic energy of the bodies of O [J] (a clump counts once, its members not: they
+    move with it); with rotational=True plus the rotational one, 1/2 w.I.w with w in the body's principal
+    frame (State.inertia is diagonal there; for a clump the frame is not the global one)."""
+    bodies = [b for b in O.bodies if b is not None and not b.isClumpMember]
+    k = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in bodies)
     if rotational:
-        for b in O.bodies:
-            w, I = b.state.angVel, b.state.inertia
+        for b in bodies:
+            w, I = b.state.ori.conjugate() * b.state.angVel, b.state.inertia
             k += 0.5 * (I[0] * w[0] ** 2 + I[1] * w[1] ** 2 + I[2] * w[2] ** 2)
     return k
