@@ -21,8 +21,8 @@ from . import analytic, policies, report, scenes, verdict
 
 R, NU, RHO, G = 0.5e-3, 0.3, 2500.0, 9.81
 SETTLE_DAMPING = 0.2    # NewtonIntegrator damping during the policy runs (Cundall's: it scales a force by
-#                         (1 +- D), which lowers a mode's limit by up to 1/sqrt(1 + D) = 0.913; the policy
-#                         comparison's limits are measured with it on)
+#                         (1 +- D), which can lower a mode's limit by up to 1/sqrt(1 + D) = 0.913; the
+#                         limits of the policy comparison are measured without it)
 REST_FRACTION = 1e-3    # rest: kinetic energy below this fraction of the energy put in
 KICK = 1e-3             # perturbation: displacement amplitude / smallest overlap
 GROWTH_STEPS = 1000     # steps of a trial run: at 0.25 % above a limit with zeta <= 1, the kick's energy
@@ -48,10 +48,11 @@ def _at_rest():
 
 
 def stepper_dt(policy, slot, steps=40):
-    """The step a stepper policy takes on the saved state `slot` (after `steps` updates, the scene at rest)."""
+    """The step a stepper policy (a Policy) takes on the saved state `slot` (after `steps` updates, the scene
+    at rest)."""
     from yade import O
     O.loadTmp(slot)
-    policies.parse(policy).install()
+    policy.install()
     O.run(steps, True)
     return O.dt
 
@@ -65,8 +66,8 @@ def measure_limits(row, slot, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
     p = verdict.Perturbation(rel=kick)
     lo, hi, trials = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact, rel_tol=rel_tol)
     row.update(dt_limit=lo, dt_unstable=hi, dt_exact=p.dt_exact, trials=trials, limit_over_exact=lo / p.dt_exact)
-    row["dt_gsts"] = stepper_dt("gsts", slot)
-    row["dt_depthstepper"] = stepper_dt("depth", slot)
+    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
+    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
     row["depthstepper_over_limit"] = row["dt_depthstepper"] / lo
     row["wall_s"] = time.time() - t0
     return row
@@ -202,7 +203,9 @@ class SceneSpec:
         return max(abs(g / w - 1) for g, w in zip(got, want))
 
     def limit(self, steps=GROWTH_STEPS, measured=True, cache=None):
-        """(dt_limit, kind) of the settled state, NewtonIntegrator damping SETTLE_DAMPING on: 'measured' (bisection on the kicked state at rest) or
+        """(dt_limit, kind) of the settled state, without NewtonIntegrator damping (Cundall's damping is
+        nonlinear, sign(f.v): measured on a state at rest it gives erratic limits, 0.84 to 1.0 of this one
+        on the same column): 'measured' (bisection on the kicked state at rest) or
         'exact' (stability.scene_critical_dt of the state at rest). 1-D: from the analytic static column;
         others: settled under numerical damping first. cache: dict of earlier critical-step rows."""
         key = (self.name, self.law, self.en, tuple(sorted(self.kw.items())), measured)
@@ -212,13 +215,13 @@ class SceneSpec:
         from . import stability
         E = self.kw.get("E", 1e7)
         if self.name == "column_1d":
-            static_column(self.law, self.kw["N"], E, self.en, slot="bench.limit", damping=SETTLE_DAMPING)
+            static_column(self.law, self.kw["N"], E, self.en, slot="bench.limit")
         else:
             self.build(damping=0.5)
             if self.name == "pour_3d":
-                settle_damped(tol=1e-3, ke_tol=1e-7, final_damping=SETTLE_DAMPING)
+                settle_damped(tol=1e-3, ke_tol=1e-7)
             else:
-                settle_damped(tol=1e-4, final_damping=SETTLE_DAMPING)
+                settle_damped(tol=1e-4)
             O.saveTmp("bench.limit")
         if measured:
             p = verdict.Perturbation()
@@ -272,12 +275,12 @@ GRIDS = {
     "quick": dict(
         critical_1d=[dict(law="nsd", N=N, E=E, en=0.5) for E in (1e6, 1e8) for N in (10, 100, 1000)],
         critical_2d=[dict(law="nsd", layers=L, width=4, E=1e7, en=0.5) for L in (10, 30)],
-        policies=[dict(scene="column_1d", law="nsd", en=0.5, N=100),
+        policies=[dict(scene="column_1d", law="nsd", en=0.5, N=50),
                   dict(scene="column_1d", law="hm", en=0.1, N=30),
                   dict(scene="column_2d", law="nsd", en=0.5, layers=10, width=4),
-                  dict(scene="pour_3d", law="nsd", en=0.5, n=6, layers=6)],
+                  dict(scene="pour_3d", law="nsd", en=0.5, n=5, layers=4)],
         policy_names=policies.STANDARD + ("fixed:0.95", "fixed:0.8"),
-        policy_max_steps=60_000,
+        policy_max_steps=25_000,
         criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 13)),
     ),
     "full": dict(

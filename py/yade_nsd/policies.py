@@ -97,19 +97,22 @@ class Gsts(_Stepper):
     (None: its default, 0.8). defaultDt = utils.PWaveTimeStep() (before contacts), maxDt =
     utils.RayleighWaveTimeStep(): uncapped, GSTS reads the near-zero stiffness of just-touching Hertz
     contacts and takes a huge step (0.06 s, 8000 P-wave steps, at the second step of a 1-D column of 100
-    spheres), which throws the column apart."""
+    spheres), which throws the column apart. cap=False leaves maxDt at GSTS's default (for its own step on
+    a scene at rest)."""
     kind = "gsts"
 
-    def __init__(self, value=None):
+    def __init__(self, value=None, cap=True):
         if value is not None:
             validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
         super().__init__(value)
+        self.cap = cap
 
     def make(self):
         from yade import utils
         from yade.wrapper import GlobalStiffnessTimeStepper
-        ts = GlobalStiffnessTimeStepper(timeStepUpdateInterval=self.interval, defaultDt=utils.PWaveTimeStep(),
-                                        maxDt=utils.RayleighWaveTimeStep())
+        ts = GlobalStiffnessTimeStepper(timeStepUpdateInterval=self.interval, defaultDt=utils.PWaveTimeStep())
+        if self.cap:
+            ts.maxDt = utils.RayleighWaveTimeStep()
         if self.value is not None:
             ts.timestepSafetyCoefficient = self.value
         return ts

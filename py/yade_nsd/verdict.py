@@ -114,16 +114,17 @@ def validate_rel(rel):
     return validate.in_range("rel", rel, 0.0, 1.0)
 
 
-def measured_limit(is_stable, guess, rel_tol=0.01, bracket=1.05, expand=1.25, max_trials=40):
+def measured_limit(is_stable, guess, rel_tol=0.01, bracket=(0.93, 1.04), expand=1.25, max_trials=40):
     """Bisection for the largest stable fixed step: is_stable(dt) -> bool (a run at dt), guess: where to
-    look. The bracket [guess/bracket, guess*bracket] is verified by runs (widened by `expand` until its
-    lower end is stable and its upper end unstable), then halved geometrically until hi/lo <= 1 + rel_tol.
+    look. The bracket [guess*bracket[0], guess*bracket[1]] (asymmetric, so that no trial falls on the guess
+    itself) is verified by runs (widened by `expand` until its lower end is stable and its upper end
+    unstable), then halved geometrically until hi/lo <= 1 + rel_tol.
     Returns (lo, hi, trials): lo the largest step found stable, hi the smallest found unstable."""
     from . import validate
     validate.positive("guess", guess)
     validate.in_range("rel_tol", rel_tol, 0.0, 1.0)
     trials = 0
-    lo, hi = guess / bracket, guess * bracket
+    lo, hi = guess * bracket[0], guess * bracket[1]
     while True:
         trials += 1
         if is_stable(lo):

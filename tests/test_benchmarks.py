@@ -1,0 +1,178 @@
+"""The benchmark layer of issue 8 (py/yade_nsd: policies, verdict, report, benchmarks, plots) on reduced
+cases: measured limits against the exact linearised limit, verdicts on both sides, CSV columns, the
+yade-batch table path. The --quick/--full grids themselves are run by scripts/benchmarks.py, not here."""
+import math
+import os
+import subprocess
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+# --- policies -------------------------------------------------------------------------------------
+
+def test_policy_names_round_trip(yade):
+    from yade_nsd import policies
+    for name in policies.STANDARD + policies.ORACLE:
+        assert policies.parse(name).name == name
+    assert policies.parse("depth:0.8").value == 0.8
+
+
+@pytest.mark.parametrize("name,word", [("warp", "policy"), ("rayleigh", "factor"), ("pwave:x", "value"),
+                                       ("fixed:-1", "factor"), ("depth:1.5", "safety"), ("gsts:0", "safety")])
+def test_bad_policy_names_raise_naming_the_attribute(yade, name, word):
+    from yade_nsd import policies
+    with pytest.raises(ValueError, match=word):
+        policies.parse(name)
+
+
+def test_fixed_policy_needs_its_reference(yade):
+    from yade_nsd import benchmarks, policies
+    benchmarks.static_column("nsd", 5, 1e7, 0.5)
+    with pytest.raises(ValueError, match="reference_dt"):
+        policies.parse("fixed:0.5").install()
+    assert policies.parse("fixed:0.5").install(reference_dt=2e-5) == pytest.approx(1e-5)
+    assert yade.O.dt == pytest.approx(1e-5) and not yade.O.dynDt
+    assert policies.parse("pwave:0.5").install() == pytest.approx(0.5 * yade.utils.PWaveTimeStep())
+
+
+# --- measured limit ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("law,N,E,en", [("nsd", 10, 1e7, 0.5), ("nsd", 30, 1e6, 0.1), ("hm", 30, 1e8, 0.1), ("nsd", 20, 1e7, 1.0)])
+def test_measured_limit_agrees_with_exact_in_the_linear_regime(yade, law, N, E, en):
+    """A tiny kick (1e-3 of the smallest overlap): the bisection between runs that stay bounded and runs
+    that grow brackets the exact linearised limit within 5 %; the upper end was seen to grow (failing
+    side), and DepthTimeStepper's step on the same state is below the measured limit."""
+    from yade_nsd import benchmarks
+    row = benchmarks.critical_1d(law, N, E, en, steps=800)
+    assert 0.95 <= row["dt_limit"] / row["dt_exact"] <= 1.05
+    assert row["dt_limit"] < row["dt_unstable"] <= 1.011 * row["dt_limit"]
+    assert row["dt_depthstepper"] < row["dt_limit"]
+    for c in benchmarks.CRITICAL_COLUMNS:
+        assert c in row and (isinstance(row[c], str) or math.isfinite(row[c])), c
+
+
+def test_growth_verdict_on_both_sides_of_the_limit(yade):
+    from yade_nsd import benchmarks, verdict
+    benchmarks.static_column("nsd", 20, 1e7, 0.5)
+    p = verdict.Perturbation()
+    assert p.growth(0.97 * p.dt_exact, 800) < 1.0            # bounded (damped): below the kick's energy
+    assert p.growth(1.03 * p.dt_exact, 800) > verdict.GROWTH_UNSTABLE
+
+
+def test_a_boiling_column_is_unstable_without_exploding(yade):
+    """Above the limit a large kick makes the contacts clip: the column 'boils' (bounded, no NaN), which
+    the growth verdict calls unstable while the positions stay finite."""
+    from yade_nsd import benchmarks, verdict
+    benchmarks.static_column("nsd", 20, 1e7, 0.5)
+    p = verdict.Perturbation(rel=0.5)
+    g = p.growth(1.3 * p.dt_exact, 1500, stop=math.inf)
+    assert math.isfinite(g) and g > verdict.GROWTH_UNSTABLE
+    assert all(math.isfinite(b.state.pos[2]) for b in yade.O.bodies)
+
+
+# --- policy comparison ------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def hm_column_rows():
+    """The en = 0.1 Hertz-Mindlin column of 30 spheres settling under four policies."""
+    import yade
+    from yade_nsd import benchmarks
+    spec = benchmarks.spec_of(dict(scene="column_1d", law="hm", en=0.1, N=30))
+    dt_limit, kind = spec.limit()
+    rows = {p: benchmarks.policy_run(spec, p, dt_limit, kind, max_steps=20_000)
+            for p in ("depth", "gsts", "rayleigh:0.2", "fixed:0.8", "fixed:1.2")}
+    yade.O.reset()
+    return rows
+
+
+def test_gsts_blows_up_the_damped_hertz_mindlin_column(yade, hm_column_rows):
+    assert hm_column_rows["gsts"]["verdict"] == "blowup"
+    assert hm_column_rows["fixed:1.2"]["verdict"] == "blowup"  # the failing side of the measured limit
+
+
+def test_depth_stepper_settles_the_damped_column(yade, hm_column_rows):
+    r = hm_column_rows["depth"]
+    assert r["verdict"] == "stable" and r["dt_over_limit"] <= 1.0
+    # at rest, with the analytic static overlaps (the Hertz column of physics.md sec. 2)
+    assert math.isfinite(r["steps_to_rest"]) and r["overlap_error"] < 0.05
+    # fewer steps than the usual safe fraction of Rayleigh, in proportion to the steps
+    slow = hm_column_rows["rayleigh:0.2"]
+    assert slow["verdict"] == "stable" and slow["steps_to_rest"] > r["steps_to_rest"]
+
+
+def test_policy_rows_have_their_columns(yade, hm_column_rows):
+    from yade_nsd import benchmarks
+    for r in hm_column_rows.values():
+        assert tuple(r) == benchmarks.POLICY_COLUMNS
+        assert r["verdict"] in ("stable", "blowup")
+        assert math.isfinite(r["dt_over_limit"]) and math.isfinite(r["energy_drift"])
+
+
+# --- report, CSV and the yade-batch path ------------------------------------------------------------
+
+def test_csv_round_trip_and_fixed_columns(tmp_path):
+    from yade_nsd import report
+    p = str(tmp_path / "a.csv")
+    report.write_csv(p, ("a", "b"), [dict(a=1, b=0.1), dict(a=2, b=math.nan)])
+    cols, rows = report.read_csv(p)
+    assert cols == ["a", "b"] and rows[0] == dict(a=1, b=0.1) and math.isnan(rows[1]["b"])
+    with pytest.raises(ValueError, match="missing"):
+        report.write_csv(p, ("a", "b"), [dict(a=1)])
+
+
+def test_table_is_read_back_by_yade(yade, tmp_path):
+    from yade_nsd import report
+    t = str(tmp_path / "jobs.table")
+    report.write_table(t, [dict(description="x-0", bench="policies", grid="tiny", index=0, out=str(tmp_path))],
+                       ("description", "bench", "grid", "index", "out"))
+    yade.utils.readParamsFromTable(tableFileLine=t + ":2", noTableOk=False, bench="", grid="", index=-1, out="")
+    from yade.params import table
+    assert (table.bench, table.grid, table.index, table.out) == ("policies", "tiny", 0, str(tmp_path))
+
+
+def finite_csv(path, columns):
+    from yade_nsd import report
+    cols, rows = report.read_csv(path)
+    assert tuple(cols) == tuple(columns)
+    assert rows
+    for r in rows:
+        for c in cols:
+            v = r[c]
+            assert isinstance(v, str) or math.isfinite(v) or c in ("steps_to_rest", "sim_time_to_rest", "wall_s", "overlap_error"), (c, r)
+    return rows
+
+
+def test_batch_table_path_and_merge(tmp_path):
+    """scripts/benchmarks.py --table writes a 2-job table; yade-batch runs it with 2 jobs; --merge gathers
+    the jobs' CSVs into one directory with plots and summary.md."""
+    from yade_nsd import benchmarks
+    script = os.path.join(ROOT, "scripts", "benchmarks.py")
+    out = tmp_path / "out"
+    table = tmp_path / "bench.table"
+    run = lambda *cmd: subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    r = run(os.path.join(ROOT, "scripts", "yade-nsd"), "-n", "-x", script, "--grid", "tiny",
+            "--only", "critical_1d,policies", "--table", str(table), "--out", str(out))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert len(table.read_text().splitlines()) == 3  # header + 2 jobs
+    r = run(os.path.join(ROOT, "scripts", "yade-nsd-batch"), "-j", "2", str(table), script)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert len(list((out / "jobs").iterdir())) == 2, r.stdout
+    r = run(os.path.join(ROOT, "scripts", "yade-nsd"), "-n", "-x", script, "--merge", str(out))
+    assert r.returncode == 0, r.stdout + r.stderr
+    finite_csv(out / "critical_dt_1d.csv", benchmarks.CRITICAL_COLUMNS)
+    rows = finite_csv(out / "policies.csv", benchmarks.POLICY_COLUMNS)
+    assert {r["policy"]: r["verdict"] for r in rows}["depth"] == "stable"
+    assert (out / "summary.md").exists() and (out / "policies.png").exists() and (out / "critical_dt_1d.png").exists()
+
+
+def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
+    from yade_nsd import benchmarks
+    rows = benchmarks.criteria_map([1e7], [10, 100, 1000, 10000])
+    n_star = rows[0]["N_star"]
+    row = benchmarks.criteria_map([1e7], [n_star])[0]
+    assert row["depth_over_rayleigh"] == pytest.approx(1.0, rel=1e-9)
+    # physics.md sec. 3: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6)
+    for r in rows:
+        assert r["depth_over_rayleigh"] == pytest.approx(0.30 * (1e7 / (2500 * 9.81 * 0.5e-3 * r["N"])) ** (1 / 6), rel=0.02)
