@@ -110,6 +110,23 @@ def test_policy_rows_have_their_columns(yade, hm_column_rows):
         assert math.isfinite(r["dt_over_limit"]) and math.isfinite(r["energy_drift"])
 
 
+@pytest.mark.xfail(strict=True, reason="DepthTimeStepper defect (pkg/, not fixed here): in a column settling from "
+                   "just-touching spheres the spectral estimate misses the stiff modes of the contacts being loaded, "
+                   "and maxGrowth raises dt to up to 2 x the exact limit within 60 steps (issue 7, item 4)")
+def test_depth_stepper_stays_below_the_exact_limit_while_a_column_settles(yade):
+    """NSD column of 100 spheres, en = 0.5, no numerical damping, settling from rest under DepthTimeStepper:
+    at every step of the first 60 the step must not exceed the exact limit of the linearised scene."""
+    from yade_nsd import benchmarks, policies, stability
+    spec = benchmarks.spec_of(dict(scene="column_1d", law="nsd", en=0.5, N=100))
+    spec.build(damping=0.0)
+    policies.parse("depth").install()
+    worst = 0.0
+    for _ in range(60):
+        yade.O.step()
+        worst = max(worst, yade.O.dt / stability.scene_critical_dt(yade.O))
+    assert worst <= 1.0, worst
+
+
 # --- report, CSV and the yade-batch path ------------------------------------------------------------
 
 def test_csv_round_trip_and_fixed_columns(tmp_path):
@@ -156,7 +173,7 @@ def test_batch_table_path_and_merge(tmp_path):
             "--only", "critical_1d,policies", "--table", str(table), "--out", str(out))
     assert r.returncode == 0, r.stdout + r.stderr
     assert len(table.read_text().splitlines()) == 3  # header + 2 jobs
-    r = run(os.path.join(ROOT, "scripts", "yade-nsd-batch"), "-j", "2", str(table), script)
+    r = run(os.path.join(ROOT, "scripts", "yade-nsd-batch"), "-j", "2", "--log", str(tmp_path / "@.log"), str(table), script)
     assert r.returncode == 0, r.stdout + r.stderr
     assert len(list((out / "jobs").iterdir())) == 2, r.stdout
     r = run(os.path.join(ROOT, "scripts", "yade-nsd"), "-n", "-x", script, "--merge", str(out))

@@ -280,20 +280,22 @@ GRIDS = {
                   dict(scene="column_2d", law="nsd", en=0.5, layers=10, width=4),
                   dict(scene="pour_3d", law="nsd", en=0.5, n=5, layers=4)],
         policy_names=policies.STANDARD + ("fixed:0.95", "fixed:0.8"),
-        policy_max_steps=25_000,
+        policy_max_steps=15_000,
         criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 13)),
     ),
+    # what docs/results.md reports: the 1-D grid; 1-D policy columns up to N = 1000 (at N = 1e4 a
+    # column needs > 1e6 steps to rest under the slow policies: hours per policy on 2 cores)
     "full": dict(
-        critical_1d=[dict(law=law, N=N, E=E, en=en) for law in ("nsd",) for E in (1e6, 1e7, 1e8)
+        critical_1d=[dict(law="nsd", N=N, E=E, en=en) for E in (1e6, 1e7, 1e8)
                      for en in (0.1, 0.5, 1.0) for N in _logspace_int(10, 10**4, 8)],
-        critical_2d=[dict(law="nsd", layers=L, width=w, E=1e7, en=0.5) for w in (4, 8) for L in (10, 30, 100, 200)],
-        policies=[dict(scene="column_1d", law=law, en=en, N=N) for law in ("nsd", "hm") for N in (100, 1000, 10**4)
-                  for en in (0.1, 0.5, 0.9)]
+        critical_2d=[dict(law="nsd", layers=L, width=w, E=1e7, en=0.5) for w in (4, 8) for L in (10, 30, 100)],
+        policies=[dict(scene="column_1d", law=law, en=en, N=100) for law in ("nsd", "hm") for en in (0.1, 0.5, 0.9)]
         + [dict(scene="column_2d", law="nsd", en=0.5, layers=30, width=6),
-           dict(scene="pour_3d", law="nsd", en=0.5, n=12, layers=16),
-           dict(scene="pour_3d", law="hm", en=0.5, n=12, layers=16)],
+           dict(scene="pour_3d", law="nsd", en=0.5, n=8, layers=8),
+           dict(scene="pour_3d", law="hm", en=0.5, n=8, layers=8)]
+        + [dict(scene="column_1d", law=law, en=en, N=1000) for law in ("nsd", "hm") for en in (0.1, 0.5, 0.9)],
         policy_names=policies.STANDARD + policies.ORACLE,
-        policy_max_steps=400_000,
+        policy_max_steps=150_000,
         criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 25)),
     ),
     # for the test suite and smoke runs: one small case per benchmark (seconds each)
