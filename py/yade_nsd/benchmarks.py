@@ -408,23 +408,31 @@ def findings_critical(rows):
     if not rows:
         return []
     out = []
+    inside = sum(1 for r in rows if r["dt_limit"] <= r["dt_exact"] <= r["dt_unstable"])
     lo, hi = _range([r["limit_over_exact"] for r in rows])
-    out.append(f"measured limit / exact linearised limit: {lo:.3f} to {hi:.3f} over {len(rows)} cases.")
+    out.append(f"The exact linearised limit lies inside the measured bracket [largest stable, smallest unstable step] "
+               f"in {inside} of {len(rows)} cases (measured limit / exact {lo:.4f} to {hi:.4f}; the bisection's trial "
+               f"steps are fixed multiples of the exact one, hence the repeated ratio).")
     lo, hi = _range([r["depthstepper_over_limit"] for r in rows])
     out.append(f"DepthTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f}.")
-    lo, hi = _range([r["dt_gsts"] / r["dt_limit"] for r in rows])
-    out.append(f"GlobalStiffnessTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f} (it ignores the contacts' damping).")
+    g = [r["dt_gsts"] / r["dt_limit"] for r in rows]
+    lo, hi = _range(g)
+    over = [r for r in rows if r["dt_gsts"] > r["dt_unstable"]]
+    ens = ", ".join(sorted({format(r["en"], "g") for r in over}))
+    out.append(f"GlobalStiffnessTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f}; above the smallest unstable "
+               f"step in {len(over)} of {len(rows)} cases" + (f" (en = {ens})" if over else "") + ": it ignores the contacts' damping.")
     for E in sorted({r["E"] for r in rows}):
-        sub = sorted((r for r in rows if r["E"] == E), key=lambda r: r["N"])
-        unsafe = [r for r in sub if r["dt_rayleigh"] > r["dt_limit"]]
-        if unsafe:
-            r = unsafe[0]
-            out.append(f"E={E:g} Pa: the Rayleigh time exceeds the measured limit from N={r['N']} on "
-                       f"(T_R / limit = {r['dt_rayleigh'] / r['dt_limit']:.2f} there; "
-                       f"{sub[-1]['dt_rayleigh'] / sub[-1]['dt_limit']:.2f} at N={sub[-1]['N']}).")
-        else:
-            out.append(f"E={E:g} Pa: the Rayleigh time stays below the measured limit up to N={sub[-1]['N']} "
-                       f"(T_R / limit at most {max(r['dt_rayleigh'] / r['dt_limit'] for r in sub):.2f}).")
+        for en in sorted({r["en"] for r in rows if r["E"] == E}):
+            sub = sorted((r for r in rows if r["E"] == E and r["en"] == en), key=lambda r: r["N"])
+            unsafe = [r for r in sub if r["dt_rayleigh"] > r["dt_limit"]]
+            tag = f"E={E:g} Pa, en={en:g}"
+            if unsafe:
+                r = unsafe[0]
+                out.append(f"{tag}: T_R exceeds the measured limit from N={r['N']} on (T_R / limit {r['dt_rayleigh'] / r['dt_limit']:.2f}"
+                           f" there, {sub[-1]['dt_rayleigh'] / sub[-1]['dt_limit']:.2f} at N={sub[-1]['N']}).")
+            else:
+                out.append(f"{tag}: T_R stays below the measured limit up to N={sub[-1]['N']} "
+                           f"(T_R / limit at most {max(r['dt_rayleigh'] / r['dt_limit'] for r in sub):.2f}).")
     return out
 
 
