@@ -40,9 +40,10 @@ def critical_curves(rows, path, x="N", title="1-D column"):
                     label="GSTS" if en == sorted({r["en"] for r in sub})[0] else None)
         first = {v: next(r for r in sub if r[x] == v) for v in xs}
         ax.plot(xs, [first[v]["dt_depth"] for v in xs], "-", color="C1", lw=2, alpha=0.6, label=r"depth $\sqrt{m/k_N}$")
-        if len(xs) > 1:
-            ref = first[xs[0]]["dt_depth"]
-            ax.plot(xs, [ref * (v / xs[0]) ** (-1 / 6) for v in xs], color="C1", lw=0.8, ls="-.", label=r"$\propto N^{-1/6}$")
+        if len(xs) > 1:  # the N^(-1/6) law through the measured limit of the largest en at the smallest x
+            top = max((r for r in sub if r[x] == xs[0]), key=lambda r: r["en"])
+            ax.plot(xs, [1.08 * top["dt_limit"] * (v / xs[0]) ** (-1 / 6) for v in xs], color="k", lw=0.8, ls="-.",
+                    label=r"$\propto N^{-1/6}$ (x1.08)")
         ax.axhline(first[xs[0]]["dt_rayleigh"], color="C4", lw=1.2, label="Rayleigh $T_R$")
         ax.set_xscale("log")
         ax.set_yscale("log")
