@@ -61,6 +61,26 @@ def test_growth_verdict_on_both_sides_of_the_limit(yade):
     assert p.growth(1.03 * p.dt_exact, 800) > verdict.GROWTH_UNSTABLE
 
 
+def test_kick_outgrows_the_residual_motion_of_a_settled_scene(yade):
+    """A scene not exactly at rest (here a random motion of ~10 x the default kick's energy): the kick is
+    enlarged above the residual motion, so that the verdict still separates the two sides of the limit.
+    (A residual so large that the enlarged kick clips the contacts defeats the verdict: the clipped column
+    saturates at a few hundred times the kick's energy, below GROWTH_UNSTABLE.)"""
+    import random
+    from yade_nsd import benchmarks, verdict
+    benchmarks.static_column("nsd", 20, 1e7, 0.5)
+    quiet = verdict.Perturbation()
+    benchmarks.static_column("nsd", 20, 1e7, 0.5)
+    rnd = random.Random(3)
+    for b in yade.O.bodies:
+        if b.dynamic:
+            b.state.vel = (0, 0, rnd.gauss(0, 3 * quiet.speed))
+    p = verdict.Perturbation()
+    assert p.k0 >= 50 * p.k_residual > 0 and p.speed > quiet.speed
+    assert p.growth(0.97 * p.dt_exact, 800) < 10
+    assert p.growth(1.03 * p.dt_exact, 800) > verdict.GROWTH_UNSTABLE
+
+
 def test_a_boiling_column_is_unstable_without_exploding(yade):
     """Above the limit a large kick makes the contacts clip: the column 'boils' (bounded, no NaN), which
     the growth verdict calls unstable while the positions stay finite."""

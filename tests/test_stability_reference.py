@@ -71,6 +71,16 @@ def test_uniform_chain_undamped_limit_is_analytic(N):
     assert dt == pytest.approx(2 / omega.max(), rel=1e-9)
 
 
+def test_undamped_sparse_chain_of_10000_takes_the_undamped_bound():
+    """C = 0 through ARPACK (the 1-D benchmark's en = 1, N = 1e4 case): the limit is the undamped bound
+    2/omega_max itself, not a root search in the empty bracket lo = hi (brentq failed there when
+    ARPACK's rounding put f(hi) above 0)."""
+    N, m = 10**4, 1.3e-6
+    k = 200.0 * np.sqrt(np.arange(1, N + 1) / N)  # depth-like stiffening, as in a settled column
+    M = stability.column_matrices(N, m, k, sparse=True)
+    assert stability.critical_dt(M, method="sparse") == stability.undamped_critical_dt(M, method="sparse")
+
+
 def test_sparse_path_agrees_with_dense_at_N1000():
     N, m = 1000, 1.3e-6
     rng = np.random.default_rng(7)

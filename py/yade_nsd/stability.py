@@ -258,8 +258,8 @@ def critical_dt(M, K=None, C=None, method="auto", full_output=False):
         return lam(h) - 4.0
 
     f_hi = f(hi)
-    if f_hi <= 0:  # the top mode is undamped: the undamped bound is attained
-        dt = hi
+    if f_hi <= 0 or gam <= 0:  # the top mode is undamped: the undamped bound is attained (with C = 0 the
+        dt = hi                # bracket is empty, lo = hi, and f(hi) may exceed 0 by ARPACK's rounding)
     else:
         f_lo = f(lo)
         if f_lo >= 0:

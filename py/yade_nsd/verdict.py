@@ -48,10 +48,14 @@ class Perturbation:
 
     rel: the kick's displacement amplitude (speed / omega of the mode) as a fraction of the smallest
     contact overlap: 1e-3 (the default) keeps the contacts in their linear regime.
-    Attributes after construction: dt_exact (stability.scene_critical_dt of the state, the mode's limit),
-    omega (of the mode), speed (largest velocity component of the kick), k0 (kinetic energy put in)."""
+    A scene settled numerically is not exactly in equilibrium: its residual motion (the kinetic energy
+    after `probe` steps at half the exact limit without a kick, k_residual) must stay far below the
+    kick's, so the kick is enlarged, if needed, to k0 >= 100 k_residual (an analytic static column needs
+    no enlargement). Attributes after construction: dt_exact (stability.scene_critical_dt of the state, the
+    mode's limit), omega (of the mode), speed (largest velocity component of the kick), k0 (kinetic energy
+    put in), k_residual."""
 
-    def __init__(self, rel=1e-3, slot="verdict.kick"):
+    def __init__(self, rel=1e-3, slot="verdict.kick", probe=200):
         from . import stability
         O = _O()
         self.slot = slot
@@ -68,6 +72,16 @@ class Perturbation:
                              "overlaps until a step has run)")
         delta = min(overlaps)
         self.speed = validate_rel(rel) * delta * self.omega
+        O.saveTmp(slot + ".unkicked")
+        dt0 = O.dt
+        O.dt = 0.5 * self.dt_exact
+        O.run(probe, True)
+        self.k_residual = kinetic_energy()
+        O.loadTmp(slot + ".unkicked")
+        O.dt = dt0
+        k_kick = 0.5 * float(x @ (sm.M @ x)) * self.speed ** 2
+        if k_kick < 100 * self.k_residual:
+            self.speed *= math.sqrt(100 * self.k_residual / k_kick)
         k_before = kinetic_energy()
         comps = ("x", "y", "z", "rx", "ry", "rz")
         for (body, comp), a in zip(sm.dofs, x):
