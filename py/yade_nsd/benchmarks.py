@@ -21,8 +21,8 @@ from . import analytic, policies, report, scenes, verdict
 
 R, NU, RHO, G = 0.5e-3, 0.3, 2500.0, 9.81
 SETTLE_DAMPING = 0.2    # NewtonIntegrator damping during the policy runs (Cundall's: it scales a force by
-#                         (1 +- D), which lowers a mode's limit by up to 1/sqrt(1 + D) = 0.913; the policy
-#                         comparison's limits are measured with it on)
+#                         (1 +- D), which can lower a mode's limit by up to 1/sqrt(1 + D) = 0.913; the
+#                         limits of the policy comparison are measured without it)
 REST_FRACTION = 1e-3    # rest: kinetic energy below this fraction of the energy put in
 KICK = 1e-3             # perturbation: displacement amplitude / smallest overlap
 GROWTH_STEPS = 1000     # steps of a trial run: at 0.25 % above a limit with zeta <= 1, the kick's energy
@@ -48,10 +48,11 @@ def _at_rest():
 
 
 def stepper_dt(policy, slot, steps=40):
-    """The step a stepper policy takes on the saved state `slot` (after `steps` updates, the scene at rest)."""
+    """The step a stepper policy (a Policy) takes on the saved state `slot` (after `steps` updates, the scene
+    at rest)."""
     from yade import O
     O.loadTmp(slot)
-    policies.parse(policy).install()
+    policy.install()
     O.run(steps, True)
     return O.dt
 
@@ -65,8 +66,8 @@ def measure_limits(row, slot, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
     p = verdict.Perturbation(rel=kick)
     lo, hi, trials = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact, rel_tol=rel_tol)
     row.update(dt_limit=lo, dt_unstable=hi, dt_exact=p.dt_exact, trials=trials, limit_over_exact=lo / p.dt_exact)
-    row["dt_gsts"] = stepper_dt("gsts", slot)
-    row["dt_depthstepper"] = stepper_dt("depth", slot)
+    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
+    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
     row["depthstepper_over_limit"] = row["dt_depthstepper"] / lo
     row["wall_s"] = time.time() - t0
     return row
@@ -202,7 +203,9 @@ class SceneSpec:
         return max(abs(g / w - 1) for g, w in zip(got, want))
 
     def limit(self, steps=GROWTH_STEPS, measured=True, cache=None):
-        """(dt_limit, kind) of the settled state, NewtonIntegrator damping SETTLE_DAMPING on: 'measured' (bisection on the kicked state at rest) or
+        """(dt_limit, kind) of the settled state, without NewtonIntegrator damping (Cundall's damping is
+        nonlinear, sign(f.v): measured on a state at rest it gives erratic limits, 0.84 to 1.0 of this one
+        on the same column): 'measured' (bisection on the kicked state at rest) or
         'exact' (stability.scene_critical_dt of the state at rest). 1-D: from the analytic static column;
         others: settled under numerical damping first. cache: dict of earlier critical-step rows."""
         key = (self.name, self.law, self.en, tuple(sorted(self.kw.items())), measured)
@@ -212,13 +215,13 @@ class SceneSpec:
         from . import stability
         E = self.kw.get("E", 1e7)
         if self.name == "column_1d":
-            static_column(self.law, self.kw["N"], E, self.en, slot="bench.limit", damping=SETTLE_DAMPING)
+            static_column(self.law, self.kw["N"], E, self.en, slot="bench.limit")
         else:
             self.build(damping=0.5)
             if self.name == "pour_3d":
-                settle_damped(tol=1e-3, ke_tol=1e-7, final_damping=SETTLE_DAMPING)
+                settle_damped(tol=1e-3, ke_tol=1e-7)
             else:
-                settle_damped(tol=1e-4, final_damping=SETTLE_DAMPING)
+                settle_damped(tol=1e-4)
             O.saveTmp("bench.limit")
         if measured:
             p = verdict.Perturbation()
@@ -272,25 +275,27 @@ GRIDS = {
     "quick": dict(
         critical_1d=[dict(law="nsd", N=N, E=E, en=0.5) for E in (1e6, 1e8) for N in (10, 100, 1000)],
         critical_2d=[dict(law="nsd", layers=L, width=4, E=1e7, en=0.5) for L in (10, 30)],
-        policies=[dict(scene="column_1d", law="nsd", en=0.5, N=100),
+        policies=[dict(scene="column_1d", law="nsd", en=0.5, N=50),
                   dict(scene="column_1d", law="hm", en=0.1, N=30),
                   dict(scene="column_2d", law="nsd", en=0.5, layers=10, width=4),
-                  dict(scene="pour_3d", law="nsd", en=0.5, n=6, layers=6)],
+                  dict(scene="pour_3d", law="nsd", en=0.5, n=5, layers=4)],
         policy_names=policies.STANDARD + ("fixed:0.95", "fixed:0.8"),
-        policy_max_steps=60_000,
+        policy_max_steps=15_000,
         criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 13)),
     ),
+    # what docs/results.md reports: the issue's 1-D grid; 1-D policy columns up to N = 1000 (at N = 1e4 a
+    # column needs > 1e6 steps to rest under the slow policies: hours per policy on 2 cores)
     "full": dict(
-        critical_1d=[dict(law=law, N=N, E=E, en=en) for law in ("nsd",) for E in (1e6, 1e7, 1e8)
+        critical_1d=[dict(law="nsd", N=N, E=E, en=en) for E in (1e6, 1e7, 1e8)
                      for en in (0.1, 0.5, 1.0) for N in _logspace_int(10, 10**4, 8)],
-        critical_2d=[dict(law="nsd", layers=L, width=w, E=1e7, en=0.5) for w in (4, 8) for L in (10, 30, 100, 200)],
-        policies=[dict(scene="column_1d", law=law, en=en, N=N) for law in ("nsd", "hm") for N in (100, 1000, 10**4)
-                  for en in (0.1, 0.5, 0.9)]
+        critical_2d=[dict(law="nsd", layers=L, width=w, E=1e7, en=0.5) for w in (4, 8) for L in (10, 30, 100)],
+        policies=[dict(scene="column_1d", law=law, en=en, N=100) for law in ("nsd", "hm") for en in (0.1, 0.5, 0.9)]
         + [dict(scene="column_2d", law="nsd", en=0.5, layers=30, width=6),
-           dict(scene="pour_3d", law="nsd", en=0.5, n=12, layers=16),
-           dict(scene="pour_3d", law="hm", en=0.5, n=12, layers=16)],
+           dict(scene="pour_3d", law="nsd", en=0.5, n=8, layers=8),
+           dict(scene="pour_3d", law="hm", en=0.5, n=8, layers=8)]
+        + [dict(scene="column_1d", law=law, en=en, N=1000) for law in ("nsd", "hm") for en in (0.1, 0.5, 0.9)],
         policy_names=policies.STANDARD + policies.ORACLE,
-        policy_max_steps=400_000,
+        policy_max_steps=150_000,
         criteria=dict(Es=(1e6, 1e7, 1e8), Ns=_logspace_int(10, 10**4, 25)),
     ),
     # for the test suite and smoke runs: one small case per benchmark (seconds each)
@@ -403,23 +408,31 @@ def findings_critical(rows):
     if not rows:
         return []
     out = []
+    inside = sum(1 for r in rows if r["dt_limit"] <= r["dt_exact"] <= r["dt_unstable"])
     lo, hi = _range([r["limit_over_exact"] for r in rows])
-    out.append(f"measured limit / exact linearised limit: {lo:.3f} to {hi:.3f} over {len(rows)} cases.")
+    out.append(f"The exact linearised limit lies inside the measured bracket [largest stable, smallest unstable step] "
+               f"in {inside} of {len(rows)} cases (measured limit / exact {lo:.4f} to {hi:.4f}; the bisection's trial "
+               f"steps are fixed multiples of the exact one, hence the repeated ratio).")
     lo, hi = _range([r["depthstepper_over_limit"] for r in rows])
     out.append(f"DepthTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f}.")
-    lo, hi = _range([r["dt_gsts"] / r["dt_limit"] for r in rows])
-    out.append(f"GlobalStiffnessTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f} (it ignores the contacts' damping).")
+    g = [r["dt_gsts"] / r["dt_limit"] for r in rows]
+    lo, hi = _range(g)
+    over = [r for r in rows if r["dt_gsts"] > r["dt_unstable"]]
+    ens = ", ".join(sorted({format(r["en"], "g") for r in over}))
+    out.append(f"GlobalStiffnessTimeStepper's step / measured limit: {lo:.3f} to {hi:.3f}; above the smallest unstable "
+               f"step in {len(over)} of {len(rows)} cases" + (f" (en = {ens})" if over else "") + ": it ignores the contacts' damping.")
     for E in sorted({r["E"] for r in rows}):
-        sub = sorted((r for r in rows if r["E"] == E), key=lambda r: r["N"])
-        unsafe = [r for r in sub if r["dt_rayleigh"] > r["dt_limit"]]
-        if unsafe:
-            r = unsafe[0]
-            out.append(f"E={E:g} Pa: the Rayleigh time exceeds the measured limit from N={r['N']} on "
-                       f"(T_R / limit = {r['dt_rayleigh'] / r['dt_limit']:.2f} there; "
-                       f"{sub[-1]['dt_rayleigh'] / sub[-1]['dt_limit']:.2f} at N={sub[-1]['N']}).")
-        else:
-            out.append(f"E={E:g} Pa: the Rayleigh time stays below the measured limit up to N={sub[-1]['N']} "
-                       f"(T_R / limit at most {max(r['dt_rayleigh'] / r['dt_limit'] for r in sub):.2f}).")
+        for en in sorted({r["en"] for r in rows if r["E"] == E}):
+            sub = sorted((r for r in rows if r["E"] == E and r["en"] == en), key=lambda r: r["N"])
+            unsafe = [r for r in sub if r["dt_rayleigh"] > r["dt_limit"]]
+            tag = f"E={E:g} Pa, en={en:g}"
+            if unsafe:
+                r = unsafe[0]
+                out.append(f"{tag}: T_R exceeds the measured limit from N={r['N']} on (T_R / limit {r['dt_rayleigh'] / r['dt_limit']:.2f}"
+                           f" there, {sub[-1]['dt_rayleigh'] / sub[-1]['dt_limit']:.2f} at N={sub[-1]['N']}).")
+            else:
+                out.append(f"{tag}: T_R stays below the measured limit up to N={sub[-1]['N']} "
+                           f"(T_R / limit at most {max(r['dt_rayleigh'] / r['dt_limit'] for r in sub):.2f}).")
     return out
 
 
