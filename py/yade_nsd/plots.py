@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-DPI = 90
+DPI = 72
 
 
 def _plt():
