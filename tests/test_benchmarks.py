@@ -17,10 +17,20 @@ def test_policy_names_round_trip(yade):
     for name in policies.STANDARD + policies.ORACLE:
         assert policies.parse(name).name == name
     assert policies.parse("depth:0.8").value == 0.8
+    assert policies.parse("depth:0.95@100").interval == 100 and policies.parse("depth@100").name == "depth@100"
+
+
+def test_stepper_policy_installs_with_its_interval(yade):
+    from yade_nsd import benchmarks, policies
+    benchmarks.static_column("nsd", 5, 1e7, 0.5)
+    pol = policies.parse("depth:0.95@10")
+    pol.install()
+    assert pol.engine.timeStepUpdateInterval == 10 and pol.engine.safety == 0.95 and yade.O.dynDt
 
 
 @pytest.mark.parametrize("name,word", [("warp", "policy"), ("rayleigh", "factor"), ("pwave:x", "value"),
-                                       ("fixed:-1", "factor"), ("depth:1.5", "safety"), ("gsts:0", "safety")])
+                                       ("fixed:-1", "factor"), ("depth:1.5", "safety"), ("gsts:0", "safety"),
+                                       ("depth@0", "interval"), ("rayleigh:0.2@10", "interval")])
 def test_bad_policy_names_raise_naming_the_attribute(yade, name, word):
     from yade_nsd import policies
     with pytest.raises(ValueError, match=word):

@@ -8,6 +8,8 @@ utils.PWaveTimeStep, or of a given reference step). Names, as parse() reads them
     gsts             GlobalStiffnessTimeStepper, default safety  gsts:S    ... at timestepSafetyCoefficient S
     rayleigh:F       F x utils.RayleighWaveTimeStep()            pwave:F   F x utils.PWaveTimeStep()
     fixed:F          F x a reference step passed to install() (e.g. the measured stability limit)
+    ...@K            a stepper updated every K steps (timeStepUpdateInterval=K, default 1): depth@10,
+                     depth:0.95@100, gsts@10 (for the stability matrix of issue 7)
 
 Steppers run at every step (timeStepUpdateInterval, default 1) and are placed by scenes.add_stepper.
 install() returns the policy's step just after installation (for a stepper: the step it takes at its
@@ -55,7 +57,15 @@ class Policy:
 
 
 class _Stepper(Policy):
-    interval = 1
+    def __init__(self, value=None, interval=1):
+        interval = int(validate.positive("interval", interval))
+        super().__init__(value)
+        self.interval = interval
+
+    @property
+    def name(self):
+        base = Policy.name.fget(self)
+        return base if self.interval == 1 else f"{base}@{self.interval}"
 
     @property
     def is_stepper(self):
@@ -65,7 +75,6 @@ class _Stepper(Policy):
         raise NotImplementedError
 
     def install(self, reference_dt=None):
-        from yade import O
         from .scenes import add_stepper
         self.engine = add_stepper(self.make())
         return math.nan
@@ -79,10 +88,10 @@ class Depth(_Stepper):
     """DepthTimeStepper (this project), updated at every step; value = safety (None: its default)."""
     kind = "depth"
 
-    def __init__(self, value=None):
+    def __init__(self, value=None, interval=1):
         if value is not None:
             validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
-        super().__init__(value)
+        super().__init__(value, interval)
 
     def make(self):
         from yade.wrapper import DepthTimeStepper
@@ -101,10 +110,10 @@ class Gsts(_Stepper):
     a scene at rest)."""
     kind = "gsts"
 
-    def __init__(self, value=None, cap=True):
+    def __init__(self, value=None, interval=1, cap=True):
         if value is not None:
             validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
-        super().__init__(value)
+        super().__init__(value, interval)
         self.cap = cap
 
     def make(self):
@@ -168,23 +177,32 @@ KINDS = {c.kind: c for c in (Depth, Gsts, Rayleigh, PWave, Fixed)}
 
 
 def parse(name):
-    """Policy from its name ('depth', 'depth:0.8', 'gsts:0.5', 'rayleigh:0.2', 'pwave:0.3', 'fixed:0.9');
-    ValueError naming the policy for an unknown kind or a missing/bad value."""
+    """Policy from its name ('depth', 'depth:0.8', 'gsts:0.5', 'rayleigh:0.2', 'pwave:0.3', 'fixed:0.9',
+    'depth@10', 'depth:0.95@100'); ValueError naming the policy for an unknown kind or a missing/bad value."""
     if isinstance(name, Policy):
         return name
-    kind, sep, value = str(name).strip().partition(":")
+    spec, at, interval = str(name).strip().partition("@")
+    kind, sep, value = spec.partition(":")
+    kw = {}
+    if at:
+        if kind not in ("depth", "gsts"):
+            raise ValueError(f"policy {name!r}: an update interval (@K) applies to the steppers depth and gsts only")
+        try:
+            kw["interval"] = int(interval)
+        except ValueError:
+            raise ValueError(f"policy {name!r}: interval must be an integer, got {interval!r}") from None
     if kind not in KINDS:
         raise ValueError(f"policy must be one of {sorted(KINDS)} (optionally :value), got {name!r}")
     cls = KINDS[kind]
     if not sep:
         if issubclass(cls, _Fixed):
             raise ValueError(f"policy {kind!r} needs a factor, e.g. {kind}:0.5")
-        return cls()
+        return cls(**kw)
     try:
         v = float(value)
     except ValueError:
         raise ValueError(f"policy {name!r}: value must be a number, got {value!r}") from None
-    return cls(v)
+    return cls(v, **kw)
 
 
 def parse_list(names):
