@@ -102,6 +102,23 @@ def test_a_boiling_column_is_unstable_without_exploding(yade):
     assert all(math.isfinite(b.state.pos[2]) for b in yade.O.bodies)
 
 
+def test_energy_balance_counts_hertz_mindlin_terms(yade):
+    """YADE's Hertz-Mindlin law keeps its energies to itself: with them added, the balance of an undamped
+    column settling at a small fixed step is closed to 1 %, and the elastic energy is a large part of it."""
+    from yade_nsd import benchmarks, policies, verdict
+    spec = benchmarks.spec_of(dict(scene="column_1d", law="hm", en=1.0, N=30))
+    spec.build(damping=0.0)
+    policies.parse("rayleigh:0.2").install()
+    watch = verdict.EnergyWatch()
+    worst = 0.0
+    for _ in range(30):
+        yade.O.run(100, True)
+        worst = max(worst, abs(watch.check()))
+    assert watch.energy_in > 0 and worst < 0.01
+    law = watch._mindlin_laws()[0]
+    assert law.normElastEnergy() > 0.1 * watch.energy_in
+
+
 # --- policy comparison ------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")

@@ -169,6 +169,11 @@ def measured_limit(is_stable, guess, rel_tol=0.01, bracket=(0.93, 1.04), expand=
 class EnergyWatch:
     """Energy balance of a run with YADE's energy tracker (turned on here, O.energy cleared).
 
+    YADE's Hertz-Mindlin law (Law2_ScGeom_MindlinPhys_Mindlin) does not report to the tracker: with its
+    calcEnergy on (scenes.hertz_mindlin_functors) its own terms are added to the total, normElastEnergy()
+    + shearEnergy + normDampDissip + shearDampDissip + frictionDissipation (their sum with the tracker's
+    total is conserved to 1e-3 of the energies in an undamped column; without them the total would miss
+    the elastic energy and never grow).
     energy_in: the largest work of gravity seen so far (the potential energy released) plus the initial
     kinetic energy; drift: (total - total at start) / energy_in; max_drift: its largest value over the
     checks taken once energy_in is established (>= 1e-3 of its final value is not known in advance, so
@@ -184,6 +189,24 @@ class EnergyWatch:
         self.max_drift = 0.0
         self.last_drift = 0.0
 
+    @staticmethod
+    def _mindlin_laws():
+        O = _O()
+        out = []
+        for e in O.engines:
+            if type(e).__name__ == "InteractionLoop":
+                out += [f for f in e.lawDispatcher.functors
+                        if type(f).__name__ == "Law2_ScGeom_MindlinPhys_Mindlin" and f.calcEnergy]
+        return out
+
+    def total(self):
+        """The tracker's total plus the terms of laws that do not report to it."""
+        O = _O()
+        t = float(O.energy.total())
+        for f in self._mindlin_laws():
+            t += f.normElastEnergy() + f.shearEnergy + f.normDampDissip + f.shearDampDissip + f.frictionDissipation
+        return t
+
     def kinetic(self):
         O = _O()
         try:
@@ -194,7 +217,7 @@ class EnergyWatch:
     def check(self):
         """Update and return the current drift."""
         O = _O()
-        total = float(O.energy.total())
+        total = self.total()
         if self.total0 is None:  # the tracker's first step: the energies at the start
             self.total0 = total
         try:
