@@ -17,10 +17,20 @@ def test_policy_names_round_trip(yade):
     for name in policies.STANDARD + policies.ORACLE:
         assert policies.parse(name).name == name
     assert policies.parse("depth:0.8").value == 0.8
+    assert policies.parse("depth:0.95@100").interval == 100 and policies.parse("depth@100").name == "depth@100"
+
+
+def test_stepper_policy_installs_with_its_interval(yade):
+    from yade_nsd import benchmarks, policies
+    benchmarks.static_column("nsd", 5, 1e7, 0.5)
+    pol = policies.parse("depth:0.95@10")
+    pol.install()
+    assert pol.engine.timeStepUpdateInterval == 10 and pol.engine.safety == 0.95 and yade.O.dynDt
 
 
 @pytest.mark.parametrize("name,word", [("warp", "policy"), ("rayleigh", "factor"), ("pwave:x", "value"),
-                                       ("fixed:-1", "factor"), ("depth:1.5", "safety"), ("gsts:0", "safety")])
+                                       ("fixed:-1", "factor"), ("depth:1.5", "safety"), ("gsts:0", "safety"),
+                                       ("depth@0", "interval"), ("rayleigh:0.2@10", "interval")])
 def test_bad_policy_names_raise_naming_the_attribute(yade, name, word):
     from yade_nsd import policies
     with pytest.raises(ValueError, match=word):
@@ -90,6 +100,23 @@ def test_a_boiling_column_is_unstable_without_exploding(yade):
     g = p.growth(1.3 * p.dt_exact, 1500, stop=math.inf)
     assert math.isfinite(g) and g > verdict.GROWTH_UNSTABLE
     assert all(math.isfinite(b.state.pos[2]) for b in yade.O.bodies)
+
+
+def test_energy_balance_counts_hertz_mindlin_terms(yade):
+    """YADE's Hertz-Mindlin law keeps its energies to itself: with them added, the balance of an undamped
+    column settling at a small fixed step is closed to 1 %, and the elastic energy is a large part of it."""
+    from yade_nsd import benchmarks, policies, verdict
+    spec = benchmarks.spec_of(dict(scene="column_1d", law="hm", en=1.0, N=30))
+    spec.build(damping=0.0)
+    policies.parse("rayleigh:0.2").install()
+    watch = verdict.EnergyWatch()
+    worst = 0.0
+    for _ in range(30):
+        yade.O.run(100, True)
+        worst = max(worst, abs(watch.check()))
+    assert watch.energy_in > 0 and worst < 0.01
+    law = watch._mindlin_laws()[0]
+    assert law.normElastEnergy() > 0.1 * watch.energy_in
 
 
 # --- policy comparison ------------------------------------------------------------------------------

@@ -34,19 +34,8 @@ EXACT_MAX_BODIES = 1500
 
 
 def policy(name):
-    """A policy of yade_nsd.policies by name, with '@N' for a stepper's update interval ('depth@10')."""
-    base, _, interval = str(name).partition("@")
-    p = policies.parse(base)
-    if interval:
-        if not p.is_stepper:
-            raise ValueError(f"policy {name!r}: an update interval ('@N') applies to a time stepper only")
-        try:
-            p.interval = int(interval)
-        except ValueError:
-            raise ValueError(f"policy {name!r}: the interval after '@' must be a whole number") from None
-        if p.interval < 1:
-            raise ValueError(f"policy {name!r}: the interval must be >= 1")
-    return p
+    """A policy of yade_nsd.policies by name ('@N': a stepper's update interval, e.g. 'depth@10')."""
+    return policies.parse(name)
 
 
 def exact_limit(case):

@@ -193,6 +193,11 @@ def energy_total():
 class EnergyWatch:
     """Energy balance of a run with YADE's energy tracker (turned on here, O.energy cleared).
 
+    YADE's Hertz-Mindlin law (Law2_ScGeom_MindlinPhys_Mindlin) does not report to the tracker: with its
+    calcEnergy on (scenes.hertz_mindlin_functors) its own terms are added to the total (energy_total), normElastEnergy()
+    + shearEnergy + normDampDissip + shearDampDissip + frictionDissipation (their sum with the tracker's
+    total is conserved to 1e-3 of the energies in an undamped column; without them the total would miss
+    the elastic energy and never grow).
     energy_in: the largest work of gravity seen so far (the potential energy released) plus the initial
     kinetic energy; drift: (total - total at start) / energy_in; max_drift: its largest value over the
     checks taken once energy_in is established (>= 1e-3 of its final value is not known in advance, so
