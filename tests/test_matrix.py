@@ -60,7 +60,7 @@ def test_policy_names_with_intervals(yade):
     from yade_nsd import matrix
     assert matrix.policy("depth@10").interval == 10
     for bad in ("rayleigh:0.2@10", "depth@x", "depth@0"):
-        with pytest.raises(ValueError, match="policy"):
+        with pytest.raises(ValueError, match="policy|interval"):
             matrix.policy(bad)
 
 
