@@ -144,3 +144,28 @@ def test_impact_on_a_settled_bed_stays_below_exact_limit(yade):
         if touching or k % 10 == 0:
             assert O.dt <= stability.scene_critical_dt(O), k
     assert hit
+
+
+@pytest.mark.parametrize("sweeps", [20, 2000])  # the default, and converged to the stiffest mode
+def test_damping_mix_column_below_exact_limit(yade, sweeps):
+    """en per material pair (MatchMaker): the stiff bottom of a column is nearly undamped (en = 0.99), its
+    softer top strongly damped (en = 0.05). A softer, more damped mode sets the limit, which the damping ratio
+    of the stiffest mode alone misses; the exact damped criterion does not."""
+    from yade.wrapper import MatchMaker
+    from yade_nsd import scenes, stability
+    N = 100
+    ids = scenes.column_1d(N, radius=R, material=scenes.Material(1e7, NU, RHO), preloaded=True)
+    O = yade.O
+    top = O.materials.append(scenes.Material(1e7, NU, RHO).frictmat("top"))
+    for i in ids[N // 2:]:
+        O.bodies[i].material = O.materials[top]
+    O.engines[2].physDispatcher.functors[0].en = MatchMaker(matches=[(0, 0, 0.99), (top, top, 0.05), (0, top, 0.5)])
+    O.dt = 1e-9
+    O.step()
+    ts = add_stepper(yade, maxSweeps=sweeps, tolerance=1e-3 if sweeps == 20 else 1e-9)
+    for _ in range(40):
+        O.step()
+    exact = stability.scene_critical_dt(O)
+    undamped_top = stability.undamped_critical_dt(stability.scene_matrices(O)[:3])
+    assert exact < 0.8 * undamped_top  # the situation: damping, not the stiffest mode, sets the limit
+    assert 0.85 <= O.dt / exact <= 1.0, (ts.governing, O.dt / exact)

@@ -103,27 +103,42 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 	}
 }
 
-ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol)
+namespace {
+	// root h > 0 of a h^2 + 2 c h = 4, written without cancellation (a > 0 or c > 0)
+	double dampedRoot(double a, double c) { return 4. / (c + std::sqrt(c * c + 4. * a)); }
+}
+
+ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
 {
 	const size_t n = s.size();
-	if (v.size() != n) { // cold start: a fixed, sign-varying vector (contains every mode generically)
+	Estimate     est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, v.size() != n };
+	if (est.coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
 			v[i] = std::sin(1.0 + 2.3999632 * double(i));
 	}
-	Estimate est { 0., 0., 0., 0., 0, false };
-	double   nv = 0.;
+	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
+	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
+	double nv = 0.;
+	for (size_t i = 0; i < n; ++i)
+		nv += v[i] * v[i];
+	const double floor = 1e-2 * std::sqrt(nv / double(std::max<size_t>(n, 1)));
+	nv                 = 0.;
 	for (size_t i = 0; i < n; ++i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
+		else if (std::fabs(v[i]) < floor)
+			v[i] = floor * std::sin(1.0 + 2.3999632 * double(i)) >= 0. ? floor : -floor;
 		nv += v[i] * v[i];
 	}
 	nv = std::sqrt(nv);
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
+	std::vector<double>& y = yB;
+	y.resize(n);
 	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
 	// update only: a new stiff, localised mode (an impact) hardly shows in the first sweep's quotient.
-	double lambda = -1.;
+	double hPrev = -1.;
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
 		if (dofs == 6) sweepT<6>(v, first);
@@ -132,28 +147,52 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		if (first) {
 			est.gershgorin  = rowK.empty() ? 0. : *std::max_element(rowK.begin(), rowK.end());
 			est.gershgorinC = rowC.empty() ? 0. : *std::max_element(rowC.begin(), rowC.end());
+			est.dtBound     = 0.;
+			for (size_t i = 0; i < n; ++i)
+				if (rowK[i] > 0. || rowC[i] > 0.) {
+					const double h = dampedRoot(rowK[i], rowC[i]);
+					if (!(est.dtBound > 0.) || h < est.dtBound) est.dtBound = h;
+				}
 		}
-		double q = 0., d = 0., nw = 0.;
+		double a = 0., c = 0.;
 		for (size_t i = 0; i < n; ++i) {
-			q += v[i] * yK[i];
-			d += v[i] * yC[i];
-			nw += yK[i] * yK[i];
+			a += v[i] * yK[i];
+			c += v[i] * yC[i];
 		}
-		est.sweeps   = k + 1;
-		est.lambda   = q;
-		est.dampingC = d;
-		nw           = std::sqrt(nw);
-		if (nw == 0.) break;
+		a              = std::max(a, 0.);
+		c              = std::max(c, 0.);
+		est.sweeps     = k + 1;
+		est.lambda     = a;
+		est.dampingC   = c;
+		if (!(a > 0. || c > 0.)) break; // nothing stiff along v
+		const double h = dampedRoot(a, c);
+		double       ny = 0.;
+		for (size_t i = 0; i < n; ++i) {
+			y[i] = h * h * yK[i] + 2. * h * yC[i];
+			ny += y[i] * y[i];
+		}
+		est.dt       = h;
+		est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
+		ny           = std::sqrt(ny);
 		for (size_t i = 0; i < n; ++i)
-			v[i] = yK[i] / nw;
-		const bool done = lambda > 0. && std::fabs(q - lambda) <= tol * q;
-		lambda          = q;
-		if (done) {
-			est.converged = true;
-			break;
+			v[i] = y[i] / ny;
+		if (first && seedAbove > 0. && est.gershgorin > seedAbove * a) {
+			const size_t top = size_t(std::max_element(rowK.begin(), rowK.end()) - rowK.begin());
+			v[top] += v[top] >= 0. ? 1. : -1.; // |v| = 1: the row gets the vector's weight, sign kept
+			double nn = 0.;
+			for (double x : v)
+				nn += x * x;
+			for (double& x : v)
+				x /= std::sqrt(nn);
+			est.seeded = true;
+			hPrev      = -1.; // the estimate so far is of another vector
+			continue;
 		}
+		const bool done = hPrev > 0. && std::fabs(h - hPrev) <= tol * h && est.residual <= residualTol;
+		hPrev           = h;
+		est.converged   = done;
+		if (done && !allSweeps) break;
 	}
-	est.lambda = std::max(est.lambda, 0.);
 	return est;
 }
 

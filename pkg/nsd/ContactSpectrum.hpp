@@ -28,23 +28,37 @@ public:
 	std::vector<double>&          scale() { return s; }
 	std::vector<SpectralContact>& contacts() { return c; }
 
+	// The leapfrog's exact limit is the dt at which lambda_max(dt^2 K~ + 2 dt C~) = 4 (K~, C~ the mass-scaled
+	// stiffness and dashpot matrices; yade_nsd.stability), for any mix of damping. The iteration works on
+	// B(h) = h^2 K~ + 2h C~ with h updated each sweep from the Rayleigh quotients a = v.K~v, c = v.C~v
+	// (a h^2 + 2 c h = 4): at its fixed point v is the top eigenvector of B(h) and h the limit. The quotient
+	// bounds lambda_max(B) from below, so h approaches the limit from above: it is an estimate, not a bound.
 	struct Estimate {
-		double lambda;     // Rayleigh quotient of the last sweep (a lower bound of the largest eigenvalue)
-		double dampingC;   // v^T C~ v of the same unit vector: 2*zeta*omega of that mode
-		double gershgorin; // upper bound of the largest eigenvalue of K~
+		double lambda;      // a = v.K~v of the last vector (a lower bound of the largest eigenvalue of K~)
+		double dampingC;    // c = v.C~v of the same unit vector
+		double dt;          // the damped limit estimate h (0 if nothing is stiff)
+		double residual;    // |B(h) v - 4 v| / 4 of the last sweep
+		double gershgorin;  // upper bound of the largest eigenvalue of K~ (max row sum)
 		double gershgorinC; // the same for C~
-		int    sweeps;     // sweeps used
-		bool   converged;  // relative change of lambda between the last two sweeps below tol
+		double dtBound;     // certified lower bound of the damped limit: the smallest per-row root of
+		                    // h^2 rowK_i + 2h rowC_i = 4 (Gershgorin on B(h))
+		int    sweeps;      // sweeps used
+		bool   converged;   // relative change of h between the last two sweeps below tol and residual below residualTol
+		bool   seeded;      // the vector was seeded at the stiffest Gershgorin row (see powerIteration)
+		bool   coldStart;   // no vector of this size was kept: started from a fixed one
 	};
-	// Power iteration from the vector kept from the previous call (when the size matches), at least 2 and at
-	// most maxSweeps sweeps.
-	Estimate powerIteration(int maxSweeps, double tol);
+	// Iteration from the vector kept from the previous call (when the size matches), at least 2 and at most
+	// maxSweeps sweeps (all of them if allSweeps). If seedAbove > 0 and the first sweep's ratio of the
+	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
+	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
+	// vector with the vector's own weight and the iteration goes on from there.
+	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
 
 private:
 	int                          dofs = 3;
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;
-	std::vector<double>          v, yK, yC, rowK, rowC; // v: eigenvector estimate, kept between calls
+	std::vector<double>          v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
 	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
 	template <int D> void sweepT(const std::vector<double>& x, bool rows);
 };

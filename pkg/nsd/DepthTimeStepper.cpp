@@ -21,7 +21,9 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(safety > 0 && safety <= 1)) bad("safety", "in (0, 1]", safety);
 	if (!(maxGrowth >= 1)) bad("maxGrowth", ">= 1", maxGrowth);
 	if (maxSweeps < 1) bad("maxSweeps", ">= 1", maxSweeps);
+	if (recoverySweeps < 1) bad("recoverySweeps", ">= 1", recoverySweeps);
 	if (!(tolerance > 0 && tolerance < 1)) bad("tolerance", "in (0, 1)", tolerance);
+	if (!(residualTolerance > 0)) bad("residualTolerance", "> 0", residualTolerance);
 	if (timeStepUpdateInterval < 1) bad("timeStepUpdateInterval", ">= 1", timeStepUpdateInterval);
 }
 
@@ -175,30 +177,40 @@ void DepthTimeStepper::gatherBodies(bool rot)
 
 void DepthTimeStepper::contactCriterion()
 {
-	const auto est = spectrum.powerIteration(maxSweeps, tolerance);
+	// A new stiff, localised mode (an impact) may hardly show in the warm-started iteration, but it shows
+	// in the Gershgorin bound, which sees every row: a jump of their ratio seeds the iteration at the
+	// stiffest row, and the estimate stays distrusted (the bound governs) until it has converged on the new
+	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
+	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
+	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt, distrusting);
 	if (!(est.gershgorin > 0)) return;
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
 	converged    = est.converged;
 	if (est.lambda > 0) dtSpectral = 2 / std::sqrt(est.lambda);
-	// A new stiff, localised mode (an impact) may hardly show in the warm-started iteration, but it
-	// shows in the Gershgorin bound, which sees every row: distrust the estimate when their ratio jumps.
 	const Real ratio = est.lambda > 0 ? est.gershgorin / est.lambda : Mathr::MAX_REAL;
-	if (converged && std::isfinite(lastBoundRatio) && ratio > 1.1 * lastBoundRatio) converged = false;
-	lastBoundRatio = converged ? ratio : NaN;
-	Real dt;
-	if (converged) {
-		zeta      = est.dampingC / (2 * std::sqrt(est.lambda)); // v^T C~ v = 2 zeta omega of the mode found
-		dt        = dtSpectral;
-		governing = "spectral";
-	} else { // not converged: the guaranteed bound, with the bounds' damping ratio
-		zeta      = est.gershgorinC / (2 * std::sqrt(est.gershgorin));
-		dt        = dtGershgorin;
-		governing = "gershgorin";
+	// a cold start (bodies added or removed) is a new spectrum too, unless it is the first one
+	const bool jumped = est.seeded || (est.coldStart && jumpAt > 0) || (jumpAt > 0 && ratio > jumpAt && !distrusting);
+	if (jumped) {
+		distrusting     = true;
+		sweepsSinceJump = 0;
 	}
-	if (zeta > 0) {
-		dampingFactor = nsd::leapfrogDampingFactor(zeta);
-		dt *= dampingFactor;
+	if (distrusting) {
+		sweepsSinceJump += est.sweeps;
+		// an estimate is confirmed by a later update, never by the one that saw the jump
+		if (!jumped && converged && (ratio <= jumpAt || sweepsSinceJump >= recoverySweeps)) distrusting = false;
+		else
+			converged = false; // not (yet) on the new spectrum
+	}
+	if (converged) trustedRatio = ratio; // follows slow changes of the bed, not jumps
+	residual = est.residual;
+	// the damped limit itself (any mix of damping), or its certified lower bound; the factor is reported
+	const Real dt       = converged ? est.dt : est.dtBound;
+	const Real undamped = converged ? dtSpectral : dtGershgorin;
+	governing           = converged ? "spectral" : "gershgorin";
+	if (dt < (1 - 1e-12) * undamped) {
+		dampingFactor = dt / undamped;
+		zeta          = (1 - dampingFactor * dampingFactor) / (2 * dampingFactor); // f = sqrt(1+z^2) - z
 		governing += "+damping";
 	}
 	newDt = dt;
@@ -207,7 +219,7 @@ void DepthTimeStepper::contactCriterion()
 void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
-	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = "";
+	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
 	newDt = NaN;
 	const ContactBatch batch = gatherContacts();
 	rotations    = batch.friction;

@@ -18,7 +18,8 @@ class DepthTimeStepper : public TimeStepper {
 	void                         armCollector();               // ask the collector for the next update's loop
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
-	Real                 lastBoundRatio = NaN; // Gershgorin bound / spectral estimate of the last converged update
+	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
+	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
 	Vector3r             sceneGravity() const;
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         gatherContacts();
@@ -34,16 +35,18 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS(DepthTimeStepper,TimeStepper,R"""(Time stepper for dense Hertzian granular beds under gravity: sets :yref:`O.dt<Omega.dt>` to :yref:`safety<DepthTimeStepper.safety>` times the smallest of the criteria the scene calls for, each computed only when it applies, and records which one governed.
 
 * **before contacts exist** — ``rayleigh``: $\pi R/c_R$ over all spheres (eq. 11-12 of [Huang2014]_), and ``depth`` (only with gravity, from :yref:`NewtonIntegrator.gravity` and any :yref:`GravityEngine`): the tangent stiffness $1.5K_n^{2/3}W^{1/3}$ of a contact carrying the overburden $W$ per particle at the bottom of the bed (total weight / number of spheres within one radius of the deepest one; $N m g$ for a 1-D column), $\Delta t=\sqrt{m/k}$.
-* **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs and rotations enter only when a contact has friction.
-* **damping** — when the contacts are damped (:yref:`NSDPhys.cn`, Hertz-Mindlin's ``betan``/``betas``), the step is multiplied by the leapfrog factor $\sqrt{1+\zeta^2}-\zeta$ with $\zeta$ the damping ratio of the highest mode.
+* **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>` and not :yref:`distrusting<DepthTimeStepper.distrusting>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs and rotations enter only when a contact has friction; lever arms go from the centres to the contact points. Contacts with non-finite data are reported in :yref:`contactError<DepthTimeStepper.contactError>`, never replaced by another criterion.
+* **damping** — when the contacts are damped (:yref:`NSDPhys.cn`, Hertz-Mindlin's ``betan``/``betas``/``beta``), the iteration solves the leapfrog's exact damped criterion $\lambda_{max}(M^{-1/2}(\Delta t^2K+2\Delta tC)M^{-1/2})=4$ directly, for any mix of damping (per material pair, $\xi$, ``beta``), and the Gershgorin bound takes the smallest root of that criterion over the rows.
 
 The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update.
 
 Default safety 0.9, from measurements against the exact stability limit of the linearised leapfrog (yade_nsd.stability): the damped spectral estimate lies within +0.5 % of that limit on 1-D columns (N = 10-1000, en = 0.1-0.9, E = 1e6-1e8 Pa), the 2-D hexagonal column and 3-D beds with and without friction, so the step is 0.900-0.904 of the limit; at 1.05 of the limit those columns blow up within a few hundred steps.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
-		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; at least 2 are made, convergence being judged between sweeps of the same update)."))
-		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
+		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; at least 2 are made, convergence being judged between sweeps of the same update; all of them while :yref:`distrusting<DepthTimeStepper.distrusting>`)."))
+		((int,recoverySweeps,200,Attr::triggerPostLoad,"After a jump of the ratio of the Gershgorin bound to the spectral estimate (a new stiff mode), the number of power-iteration sweeps (>= 1, accumulated over updates) after which a converged estimate is trusted again even if the ratio has not come back within 10 % of its value before the jump."))
+		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the step estimate between two sweeps below which the iteration may have converged."))
+		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"... and relative residual $|Bv-4v|/4$ of the iterated vector (> 0) below which it has converged: a small change alone is no proof in clustered or localised spectra."))
 		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
@@ -51,10 +54,12 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((Real,depthLoad,NaN,(Attr::readonly|Attr::noSave),"Overburden W per bottom particle used by the depth criterion [N]."))
 		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Undamped contact criterion from the Gershgorin bound (NaN if not computed)."))
 		((Real,dtSpectral,NaN,(Attr::readonly|Attr::noSave),"Undamped contact criterion from the power-iteration estimate (NaN if not computed)."))
-		((Real,zeta,0,(Attr::readonly|Attr::noSave),"Damping ratio of the highest mode used for the damping factor."))
-		((Real,dampingFactor,1,(Attr::readonly|Attr::noSave),"Leapfrog damping factor applied (1: no damping)."))
+		((Real,zeta,0,(Attr::readonly|Attr::noSave),"Equivalent damping ratio of the damping factor $f=\\sqrt{1+\\zeta^2}-\\zeta$."))
+		((Real,dampingFactor,1,(Attr::readonly|Attr::noSave),"Damped criterion over the undamped one of the same kind (spectral or Gershgorin; 1: no damping)."))
+		((Real,residual,NaN,(Attr::readonly|Attr::noSave),"Relative residual of the iterated vector in the last update (NaN if none)."))
 		((int,sweeps,0,(Attr::readonly|Attr::noSave),"Power-iteration sweeps used in the last update."))
-		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update."))
+		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update (and is trusted: false while :yref:`distrusting<DepthTimeStepper.distrusting>`)."))
+		((bool,distrusting,false,(Attr::readonly|Attr::noSave),"Whether the spectral estimate is distrusted since the ratio of the Gershgorin bound to it jumped by more than 10 % (a new stiff, localised mode, e.g. an impact): the vector was seeded at the stiffest Gershgorin row and the bound governs until the estimate has converged on the new spectrum."))
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction active)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
