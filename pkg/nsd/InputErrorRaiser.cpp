@@ -33,9 +33,8 @@ void InputErrorRaiser::action()
 	for (const auto& e : scene->engines)
 		if (e.get() != this) rest.push_back(e);
 	scene->_nextEngines = rest;
-	// YADE's O.wait() (py/wrapper/yadeWrapper.cpp) returns without re-raising when the run has already
-	// stopped by the time it is entered: a run that throws within its first steps would then return
-	// normally from O.run(n, True). Give the caller the time to enter its 40 ms polling loop first.
+	// O.run(n, True) re-raises only if it is already waiting when the run stops (pyOmega::wait returns at once
+	// if nothing runs): a run that meets bad input in its first step could end before it waits
 	std::this_thread::sleep_for(std::chrono::milliseconds(200));
 	throw std::invalid_argument(message);
 }
