@@ -115,7 +115,7 @@ def test_energy_balance_counts_hertz_mindlin_terms(yade):
         yade.O.run(100, True)
         worst = max(worst, abs(watch.check()))
     assert watch.energy_in > 0 and worst < 0.01
-    law = watch._mindlin_laws()[0]
+    law = next(verdict._mindlin_laws())
     assert law.normElastEnergy() > 0.1 * watch.energy_in
 
 
@@ -157,9 +157,6 @@ def test_policy_rows_have_their_columns(yade, hm_column_rows):
         assert math.isfinite(r["dt_over_limit"]) and math.isfinite(r["energy_drift"])
 
 
-@pytest.mark.xfail(strict=True, reason="DepthTimeStepper defect (pkg/, not fixed here): in a column settling from "
-                   "just-touching spheres the spectral estimate misses the stiff modes of the contacts being loaded, "
-                   "and maxGrowth raises dt to up to 2 x the exact limit within 60 steps (issue 7, item 4)")
 def test_depth_stepper_stays_below_the_exact_limit_while_a_column_settles(yade):
     """NSD column of 100 spheres, en = 0.5, no numerical damping, settling from rest under DepthTimeStepper:
     at every step of the first 60 the step must not exceed the exact limit of the linearised scene."""
