@@ -66,6 +66,7 @@ add_library(yade_nsd SHARED
   pkg/nsd/Law2_ScGeom_NSDPhys_NSD.cpp
   pkg/nsd/ContactCollector.cpp
   pkg/nsd/DepthTimeStepper.cpp
+  pkg/nsd/CollisionOnset.cpp
   pkg/nsd/InputErrorRaiser.cpp)
 target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
 target_compile_options(yade_nsd PRIVATE ${YADE_DEFINITIONS} -Wall -fopenmp)

@@ -83,8 +83,8 @@ def test_cli_quick_writes_its_outputs(tmp_path):
     assert (tmp_path / "collision_errors.png").exists() and "DepthTimeStepper" in (tmp_path / "summary.md").read_text()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9, item 2b: DepthTimeStepper's contact criterion uses the current "
-                   "small overlap's stiffness, not the collision's peak; an elastic collision realises e up to 1.04")
 def test_depth_stepper_collisions_do_not_create_energy(yade):
+    """issue 9, item 2b (was a strict xfail: e up to 1.04 when loading contacts were linearised at their current
+    small overlap and a collision started at the step chosen before it existed)."""
     r = accuracy.depth_stepper_collision("sphere-sphere", 0.5, 1.0, 0.25, nphases=20)
     assert r["e_worst"] <= 1.01

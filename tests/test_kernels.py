@@ -70,3 +70,46 @@ def test_eta_scaling_for_xi_half():
 def test_bad_calibration_input_raises(args):
     with pytest.raises(ValueError):
         K.dampingForRestitution(*args)
+
+
+# --- a contact still loading (pkg/nsd/LoadingContact.hpp, issue 9 item 2b) ---------------------------------
+
+@pytest.mark.parametrize("d,u", [(1e-7, 0.5), (1e-5, 0.01), (3e-6, 2.0), (1e-9, 10.0)])
+def test_peak_overlap_of_a_loading_contact_against_scipy(d, u):
+    """A Hertz contact at overlap d closing at u reaches the overlap where the elastic ODE m_r d'' = -Kn d^(3/2)
+    stops it; its kinetic share and equivalent impact speed follow from the same energy."""
+    from scipy.integrate import solve_ivp
+    Kn, mr = 1.2e5, 3.3e-7
+    kt = 1.5 * Kn * math.sqrt(d)
+    dd, dmax, share, v, stiff, impact = K.loadingContact(kt, Kn, mr, u)
+    assert dd == pytest.approx(d, rel=1e-12)
+    stop = lambda t, s: s[1]
+    stop.terminal, stop.direction = True, -1
+    T = 10 * (mr / Kn) ** 0.4 * u**-0.2
+    sol = solve_ivp(lambda t, s: [s[1], -Kn / mr * s[0] ** 1.5], (0, T), [d, u], events=stop, method="DOP853", rtol=1e-12, atol=1e-20)
+    assert dmax == pytest.approx(sol.y_events[0][0][0], rel=1e-7)
+    assert stiff == pytest.approx(math.sqrt(dmax / d), rel=1e-12)
+    kin = 0.5 * mr * u * u
+    assert share == pytest.approx(kin / (kin + 0.4 * Kn * d**2.5), rel=1e-12)
+    assert v == pytest.approx(math.sqrt(u * u + 0.8 * Kn * d**2.5 / mr), rel=1e-12)
+    assert impact == (share > 0.5)
+
+
+def test_an_opening_or_standing_contact_is_not_stiffened():
+    Kn, mr, d = 1.2e5, 3.3e-7, 1e-6
+    kt = 1.5 * Kn * math.sqrt(d)
+    for u in (-0.3, 0.0):
+        dd, dmax, share, v, stiff, impact = K.loadingContact(kt, Kn, mr, u)
+        assert dmax == dd and stiff == 1.0
+    # a rebound is an impact phase as well when most of its energy is kinetic; a static load is not
+    assert K.loadingContact(1.5 * Kn * math.sqrt(1e-9), Kn, mr, -0.5)[5]
+    assert not K.loadingContact(kt, Kn, mr, 0.0)[5]
+
+
+def test_pairs_about_to_collide():
+    assert K.mayCollideWithin(1e-6, 1.0, 1e-6)       # closes within the horizon
+    assert K.mayCollideWithin(1.9e-6, 1.0, 1e-6)     # within twice that
+    assert not K.mayCollideWithin(2.1e-6, 1.0, 1e-6)
+    assert K.mayCollideWithin(-1e-7, 1.0, 1e-6)      # already overlapping, not yet a contact
+    assert not K.mayCollideWithin(1e-9, -1.0, 1e-6)  # moving apart
+    assert not K.mayCollideWithin(1e-9, 0.0, 1e-6)

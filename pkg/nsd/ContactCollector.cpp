@@ -1,4 +1,5 @@
 #include "ContactCollector.hpp"
+#include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
 #include <core/Cell.hpp>
@@ -32,8 +33,16 @@ namespace {
 	bool finite3(const std::array<double, 3>& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 }
 
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why)
+Real dofMass(const Body* b, const Scene* scene)
 {
+	if (b->isClumpMember()) b = (*scene->bodies)[b->clumpId].get();
+	return b->isDynamic() ? b->state->mass : 0;
+}
+
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why,
+                                ContactImpact& impact)
+{
+	impact = ContactImpact();
 	const unsigned pk = kinds.ofPhys(I->phys.get());
 	const unsigned gk = kinds.ofGeom(I->geom.get());
 	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return ContactStatus::SKIPPED;
@@ -52,29 +61,61 @@ ContactStatus linearisedContact(const Interaction* I, const Scene* scene, Contac
 	c.ks = c.cn = c.cs = 0;
 	frictional = phys->ks > 0 && (!(pk & ContactKinds::FRICT) || static_cast<const FrictPhys*>(phys)->tangensOfFrictionAngle > 0);
 	if (frictional) c.ks = phys->ks;
-	if (pk & ContactKinds::NSD) c.cn = static_cast<const NSDPhys*>(phys)->cn;
-	else if (pk & ContactKinds::MINDLIN) {
-		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k)
-		const auto* mp = static_cast<const MindlinPhys*>(phys);
-		const Body* b1 = (*scene->bodies)[c.body1].get();
-		const Body* b2 = (*scene->bodies)[c.body2].get();
-		const Real  m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
-		if (mp->betan != 0 || mp->betas != 0) {
-			c.cn = 2 * mp->betan * std::sqrt(m * phys->kn);
-			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * phys->ks);
-		} else if (mp->beta != 0) { // velocity-dependent restitution (Mueller 2011): c = A kn for both
-			const Real A = 2 * mp->beta * std::pow(mp->kno / m, -0.4) / 3;
-			c.cn         = A * phys->kn;
-			if (frictional) c.cs = A * phys->kn;
-		}
-	}
+	const Body* b1 = (*scene->bodies)[c.body1].get();
+	const Body* b2 = (*scene->bodies)[c.body2].get();
 	// Lever arms from the contact point, as the laws apply their torques: ScGeom.penetrationDepth is not
 	// saved (NaN after O.load until a step has run), and refR is 1e8 R for a flat (hertzian) wall.
 	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
-	const Vector3r a1     = geom->contactPoint - (*scene->bodies)[c.body1]->state->pos;
-	const Vector3r a2     = geom->contactPoint - ((*scene->bodies)[c.body2]->state->pos + shift2);
+	const Vector3r a1     = geom->contactPoint - b1->state->pos;
+	const Vector3r a2     = geom->contactPoint - (b2->state->pos + shift2);
 	c.a1                  = { a1[0], a1[1], a1[2] };
 	c.a2                  = { a2[0], a2[1], a2[2] };
+	// A Hertz contact that is closing is linearised at the overlap it will reach (issue 9, 2b): its current
+	// small overlap's stiffness is far above the collision's own limit. Opening contacts as they are.
+	Real dMax = NaN; // overlap the dashpot is evaluated at (NaN: the current one, as the law stored it)
+	Real Kn   = 0;
+	if (pk & ContactKinds::NSD) Kn = static_cast<const NSDPhys*>(phys)->kno;
+	else if (pk & ContactKinds::MINDLIN) Kn = static_cast<const MindlinPhys*>(phys)->kno;
+	if (Kn > 0) {
+		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
+		if (m1 > 0 || m2 > 0) { // two immovable bodies have no collision
+			const Real mr = nsd::effectiveMass(m1, m2);
+			// relative velocity at the contact point (body 2 minus body 1); the normal points from 1 to 2
+			Vector3r vRel = b2->state->vel + b2->state->angVel.cross(a2) - b1->state->vel - b1->state->angVel.cross(a1);
+			if (scene->isPeriodic) vRel += scene->cell->intrShiftVel(I->cellDist);
+			const Real u = -vRel.dot(geom->normal);
+			if (!std::isfinite(u)) return invalid("the relative velocity");
+			const nsd::LoadingContact lc = nsd::loadingContact(phys->kn, Kn, mr, u);
+			if (lc.dMax > lc.d) {
+				const Real f = lc.stiffening();
+				c.kn *= f;
+				c.ks *= f; // the Mindlin shear spring k_s ~ sqrt(d) stiffens with it
+				dMax = lc.dMax;
+			}
+			if (nsd::inImpactPhase(lc)) {
+				impact.tc  = nsd::hertzCollisionTime(Kn, mr, lc.v);
+				impact.v   = lc.v;
+				impact.id1 = c.body1;
+				impact.id2 = c.body2;
+			}
+		}
+	}
+	if (pk & ContactKinds::NSD) {
+		const auto* np = static_cast<const NSDPhys*>(phys);
+		c.cn           = std::isnan(dMax) || np->etan == 0 ? np->cn : np->etan * nsd::overlapPower(dMax, std::sqrt(dMax), np->xi);
+	} else if (pk & ContactKinds::MINDLIN) {
+		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above
+		const auto* mp = static_cast<const MindlinPhys*>(phys);
+		const Real  m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
+		if (mp->betan != 0 || mp->betas != 0) {
+			c.cn = 2 * mp->betan * std::sqrt(m * c.kn);
+			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * c.ks);
+		} else if (mp->beta != 0) { // velocity-dependent restitution (Mueller 2011): c = A kn for both
+			const Real A = 2 * mp->beta * std::pow(mp->kno / m, -0.4) / 3;
+			c.cn         = A * c.kn;
+			if (frictional) c.cs = A * c.kn;
+		}
+	}
 	if (!std::isfinite(c.kn)) return invalid("kn");
 	if (!std::isfinite(c.ks)) return invalid("ks");
 	if (!(std::isfinite(c.cn) && std::isfinite(c.cs))) return invalid("the damping coefficient");
@@ -88,6 +129,7 @@ void ContactBatch::merge(const ContactBatch& o)
 	friction = friction || o.friction;
 	if (o.invalid && !invalid) firstInvalid = o.firstInvalid;
 	invalid += o.invalid;
+	impacts.insert(impacts.end(), o.impacts.begin(), o.impacts.end());
 }
 
 IntrCallback::FuncPtr ContactCollector::stepInit()
@@ -119,8 +161,9 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	nsd::SpectralContact c;
 	bool                 frict;
 	std::string          why;
+	ContactImpact        impact;
 	ContactBatch&        b = me->batchPerThread[t];
-	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why)) {
+	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact)) {
 		case ContactStatus::SKIPPED: return;
 		case ContactStatus::INVALID:
 			if (!b.invalid++) b.firstInvalid = why;
@@ -128,6 +171,7 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 		case ContactStatus::LOADED:
 			me->perThread[t].push_back(c);
 			b.friction = b.friction || frict;
+			if (impact.found()) b.impacts.push_back(impact);
 	}
 }
 

@@ -6,6 +6,7 @@
 #include "ContactSpectrum.hpp"
 #include <array>
 #include <atomic>
+#include <limits>
 #include <string>
 #include <core/Callbacks.hpp>
 #include <core/Interaction.hpp>
@@ -29,18 +30,34 @@ private:
 	static unsigned classify(const Serializable* s);
 };
 
+// A contact in the impact phase of a collision (LoadingContact.hpp): its collision time t_c at the
+// equivalent impact speed v, and its bodies; tc = +inf when the contact is not in an impact phase.
+struct ContactImpact {
+	double tc = std::numeric_limits<double>::infinity(), v = 0;
+	long   id1 = -1, id2 = -1;
+	bool found() const { return tc < std::numeric_limits<double>::infinity(); }
+};
+
+// Mass of the dofs a body moves with (a clump member's are its clump's); 0: immovable.
+Real dofMass(const Body* b, const Scene* scene);
+
 // Fill c from a real interaction. LOADED: a loaded NormShearPhys contact of spheres-like geometry
 // (frictional: whether its tangential spring is active); SKIPPED: not such a contact; INVALID: such a
 // contact whose data is not finite (why says which datum), so that no criterion can be computed from it.
+// Hertz contacts (NSDPhys, MindlinPhys) that are closing are linearised at the overlap they will reach
+// (peak stiffness and its dashpot, LoadingContact.hpp); impact is filled when the contact is in the impact
+// phase of a collision.
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why);
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why,
+                                ContactImpact& impact);
 
 // The contacts of one pass (the loop's or a scan), with what is needed to judge them.
 struct ContactBatch {
-	bool        friction = false; // any contact frictional
-	long        invalid  = 0;     // contacts with non-finite data
-	std::string firstInvalid;     // description of one of them
-	void        merge(const ContactBatch& o);
+	bool          friction = false; // any contact frictional
+	long          invalid  = 0;     // contacts with non-finite data
+	std::string   firstInvalid;     // description of one of them
+	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)
+	void          merge(const ContactBatch& o);
 };
 
 class ContactCollector : public IntrCallback {

@@ -1,4 +1,5 @@
 #include "DepthTimeStepper.hpp"
+#include "CollisionOnset.hpp"
 #include "NSDKernels.hpp"
 #include "TimeStepCriteria.hpp"
 #include <core/Scene.hpp>
@@ -22,6 +23,7 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(maxGrowth >= 1)) bad("maxGrowth", ">= 1", maxGrowth);
 	if (maxSweeps < 1) bad("maxSweeps", ">= 1", maxSweeps);
 	if (!(tolerance > 0 && tolerance < 1)) bad("tolerance", "in (0, 1)", tolerance);
+	if (!(nCollision == 0 || nCollision >= 1)) bad("nCollision", ">= 1 (or 0: off)", nCollision);
 	if (timeStepUpdateInterval < 1) bad("timeStepUpdateInterval", ">= 1", timeStepUpdateInterval);
 }
 
@@ -130,15 +132,17 @@ ContactBatch DepthTimeStepper::gatherContacts()
 	nsd::SpectralContact c;
 	bool                 frict;
 	std::string          why;
+	ContactImpact        imp;
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		switch (linearisedContact(I.get(), scene, kinds, c, frict, why)) {
+		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp)) {
 			case ContactStatus::SKIPPED: break;
 			case ContactStatus::INVALID:
 				if (!batch.invalid++) batch.firstInvalid = why;
 				break;
 			case ContactStatus::LOADED:
 				batch.friction = batch.friction || frict;
+				if (imp.found()) batch.impacts.push_back(imp);
 				rec.push_back(c);
 		}
 	}
@@ -208,8 +212,10 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = "";
+	dtCollision = collisionSpeed = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
 	newDt = NaN;
 	const ContactBatch batch = gatherContacts();
+	impacts                  = batch.impacts;
 	rotations    = batch.friction;
 	contacts     = int(spectrum.contacts().size());
 	contactError = "";
@@ -244,9 +250,39 @@ void DepthTimeStepper::setStep()
 		dt = maxGrowth * previousDt;
 		governing += "+growth";
 	}
+	dt           = collisionCriterion(dt, safety * newDt);
 	scene->dt    = dt;
 	previousDt   = dt;
 	computedOnce = true;
+}
+
+Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
+{
+	if (!(nCollision > 0)) {
+		hold.clear();
+		return dt;
+	}
+	// (a) contacts in an impact phase, held for their collision's duration (CollisionHold: through the peak,
+	// where the kinetic share is small, and the rebound); (b) pairs about to collide (collisionOnset)
+	for (const auto& c : impacts)
+		if (c.tc / nCollision < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, scene->time);
+	CollisionOnset on = hold.current(scene, nCollision);
+	on.source         = on.dt < std::numeric_limits<Real>::infinity() ? "contact" : "";
+	// while a collision in progress is resolved with fewer than 1.5 nCollision steps the step does not grow:
+	// a leapfrog whose step changes during a contact does not conserve its energy (5 % per update over a
+	// 6-step collision gave e = 1.02). Finer-resolved ones let it grow up to 1/1.5 of their collision step
+	// (a scene with collisions always in progress must not keep the smallest step it ever took).
+	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
+	const CollisionOnset near = collisionOnset(scene, nCollision, dt, timeStepUpdateInterval * dt);
+	if (near.dt < on.dt) on = near;
+	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
+	dtCollision     = on.dt;
+	collisionSpeed  = on.v;
+	collisionPair   = Vector2i(int(on.id1), int(on.id2));
+	collisionSource = on.source;
+	if (!(on.dt < dt)) return dt;
+	governing = "collision";
+	return on.dt;
 }
 
 } // namespace yade

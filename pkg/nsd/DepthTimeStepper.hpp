@@ -3,6 +3,7 @@
 // contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog
 // damping factor when the contacts are damped. docs/physics.md §5-§9.
 #pragma once
+#include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
 #include <core/TimeStepper.hpp>
@@ -25,6 +26,9 @@ class DepthTimeStepper : public TimeStepper {
 	void                 gatherBodies(bool rotations);
 	void                 contactCriterion();
 	void                 setStep(); // from the gathered contacts, or Rayleigh/depth before contacts exist
+	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
+	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
+	Real                 collisionCriterion(Real dt, Real dtFree); // dt lowered to dtCollision where a collision needs it
 
 public:
 	void computeTimeStep(Scene*) override;
@@ -37,13 +41,17 @@ public:
 * **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs and rotations enter only when a contact has friction.
 * **damping** — when the contacts are damped (:yref:`NSDPhys.cn`, Hertz-Mindlin's ``betan``/``betas``), the step is multiplied by the leapfrog factor $\sqrt{1+\zeta^2}-\zeta$ with $\zeta$ the damping ratio of the highest mode.
 
-The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update.
+* **loading contacts** — a Hertz contact (:yref:`NSDPhys`, ``MindlinPhys``) that is closing at speed $u$ (normal relative velocity at the contact point) is linearised at the overlap it will reach, $\delta_{max}=(\delta^{5/2}+5m_ru^2/(4K_n))^{2/5}$ (its tangent stiffnesses times $\sqrt{\delta_{max}/\delta}$, its dashpot at $\delta_{max}$), not at its current small overlap: the step is stable for the collision's peak stiffness.
+* **collisions** (``collision``, :yref:`nCollision<DepthTimeStepper.nCollision>` > 0) — $\Delta t\le t_c(v)/n_{collision}$ with $t_c$ the Hertz collision time (eq. 9) of (a) every contact in the impact phase of a collision (more than half of its energy $m_ru^2/2+\frac25K_n\delta^{5/2}$ kinetic, approaching or rebounding; $v$ its equivalent impact speed), held for 1.25 $t_c$ from then while it stays a contact (through the peak, where little of its energy is kinetic; a damped collision lasts less than $t_c$), the step not growing while a held collision is resolved with fewer than $1.5\,n_{collision}$ steps (a leapfrog whose step changes during a contact does not conserve its energy) and (b) every pair about to collide: the collider's potential interactions of spheres and walls whose gap $g$ closes at a speed $u$ with $g<2u\,T$ ($T$: the time until the next update), and the spheres whose collider bound stops covering their motion within $T$ (their partner is not known yet: the worst one of the scene). A collision must not start or end at a coarse step: the onset overlap, anywhere in $(0,u\Delta t]$, creates energy. Computed only when some collision could bind; a settled bed is unaffected.
+
+The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update (the collision criterion lowers it after that cap, without :yref:`safety<DepthTimeStepper.safety>`: it is an accuracy criterion).
 
 Default safety 0.9, from measurements against the exact stability limit of the linearised leapfrog (yade_nsd.stability): the damped spectral estimate lies within +0.5 % of that limit on 1-D columns (N = 10-1000, en = 0.1-0.9, E = 1e6-1e8 Pa), the 2-D hexagonal column and 3-D beds with and without friction, so the step is 0.900-0.904 of the limit; at 1.05 of the limit those columns blow up within a few hundred steps.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; at least 2 are made, convergence being judged between sweeps of the same update)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the eigenvalue estimate below which the power iteration has converged."))
+		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion, $\\Delta t\\le t_c/n_{collision}$ (>= 1; 0: off). 7 keeps the realised restitution of an elastic binary collision within 1 % at every onset phase: worst e over 20 phases at a fixed step (yade_nsd.accuracy) 1.16 at 2.5 steps per contact, 1.07 at 3, 1.03 at 4, 1.017 at 5, 1.0102 at 6 (1.0113 under this stepper), 0.9934 at 7, 1.0047 at 8, 1.0025 at 10; for en = 0.1 (xi = 1/4) 0.48 at 6, 0.19 at 7, 0.056 at 8."))
 		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
@@ -57,9 +65,13 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update."))
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction active)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
+		((Real,dtCollision,NaN,(Attr::readonly|Attr::noSave),"Collision criterion of the last update, $t_c(v)/n_{collision}$ of the shortest collision found (NaN if not computed or none found)."))
+		((Real,collisionSpeed,NaN,(Attr::readonly|Attr::noSave),"Speed $v$ of the collision that gave dtCollision [m/s]: a contact's equivalent impact speed, or a pair's approach speed."))
+		((Vector2i,collisionPair,Vector2i(-1,-1),(Attr::readonly|Attr::noSave),"Ids of the bodies of that collision (second -1: the partner of an 'unseen' sphere is not known)."))
+		((std::string,collisionSource,"",(Attr::readonly|Attr::noSave),"What gave dtCollision: 'contact' (a real contact in its impact phase), 'pair' (a potential interaction closing fast) or 'unseen' (a sphere whose collider bound lapses before the next update, against the worst partner of the scene)."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
-		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth)."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it."))
 	);
 	// clang-format on
 	DECLARE_LOGGER;

@@ -1,4 +1,5 @@
 // Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
+#include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <boost/python.hpp>
 #include <stdexcept>
@@ -9,6 +10,12 @@ static py::tuple normalForce(double d, double ddot, double Kn, double eta, doubl
 {
 	const nsd::NormalForce f = nsd::normalForce(d, ddot, Kn, eta, xi);
 	return py::make_tuple(f.total, f.elastic, f.kt, f.c);
+}
+
+static py::tuple loadingContact(double kt, double Kn, double mr, double u)
+{
+	const nsd::LoadingContact c = nsd::loadingContact(kt, Kn, mr, u);
+	return py::make_tuple(c.d, c.dMax, c.share, c.v, c.stiffening(), nsd::inImpactPhase(c));
 }
 
 static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
@@ -26,5 +33,8 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("dampingForRestitution", nsd::dampingForRestitution, (py::arg("e"), "xi"), "dimensionless damping Pi realising restitution e");
 	py::def("contactDurationOfDamping", nsd::contactDurationOfDamping, (py::arg("Pi"), "xi"), "dimensionless contact duration");
 	py::def("etaForRestitution", nsd::etaForRestitution, (py::arg("e"), "xi", "Kn", "mr", "vRef"), "eta realising e at impact speed vRef");
+	py::def("loadingContact", loadingContact, (py::arg("kt"), "Kn", "mr", "u"),
+	        "(overlap, peak overlap, kinetic share, equivalent impact speed, peak/current stiffness, in impact phase) of a Hertz contact of tangent stiffness kt closing at u");
+	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

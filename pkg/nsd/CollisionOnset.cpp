@@ -1,0 +1,178 @@
+#include "CollisionOnset.hpp"
+#include "ContactCollector.hpp"
+#include "LoadingContact.hpp"
+#include "NSDKernels.hpp"
+#include <core/Cell.hpp>
+#include <core/InteractionLoop.hpp>
+#include <pkg/common/ElastMat.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <pkg/common/Wall.hpp>
+
+namespace yade {
+
+namespace {
+	const Real INF = std::numeric_limits<Real>::infinity();
+
+	// whether the scene's contacts are Hertzian (NSD or Hertz-Mindlin physics functors): t_c is theirs
+	bool hertzianScene(const Scene* scene)
+	{
+		for (const auto& e : scene->engines) {
+			const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
+			if (!loop || e->dead) continue;
+			for (const auto& f : loop->physDispatcher->functors) {
+				const std::string n = f->getClassName();
+				if (n.find("NSDPhys") != std::string::npos || n.find("MindlinPhys") != std::string::npos) return true;
+			}
+		}
+		return false;
+	}
+
+	// E/(1-nu^2), the modulus one side contributes to Y_r
+	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
+}
+
+CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandidate, Real horizon)
+{
+	CollisionOnset out;
+	if (!(nCollision > 0 && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
+	// bounds of every pair's t_c: lightest dynamic mass, stiffest material, largest radius, two largest speeds;
+	// the two lightest masses and largest radii too, for the worst partner of an 'unseen' sphere (not itself)
+	Real mMin = INF, mMin2 = INF, eMax = 0, rMax = 0, rMax2 = 0, s1 = 0, s2 = 0;
+	long fastest = -1, lightest = -1, largest = -1;
+	bool walls = false;
+	auto top2  = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
+                if (larger ? x > first : x < first) {
+                        second  = first;
+                        first   = x;
+                        firstId = id;
+                } else if (larger ? x > second : x < second)
+                        second = x;
+	};
+	for (const auto& b : *scene->bodies) {
+		if (!b || b->isClump()) continue;
+		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
+		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
+		const bool  wal = dynamic_cast<const Wall*>(b->shape.get());
+		if (!mat || !(sph || wal)) continue;
+		eMax  = math::max(eMax, planeModulus(mat));
+		walls = walls || wal;
+		if (sph) top2(sph->radius, b->id, rMax, rMax2, largest, true);
+		const Real m = dofMass(b.get(), scene);
+		if (m > 0) top2(m, b->id, mMin, mMin2, lightest, false);
+		top2(b->state->vel.norm(), b->id, s1, s2, fastest, true);
+	}
+	if (!(mMin < INF && eMax > 0 && rMax > 0 && s1 > 0)) return out;
+	// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
+	const Real tcLow = nsd::hertzCollisionTime(nsd::hertzCoefficient(eMax / 2, rMax), mMin / 2, s1 + s2);
+	if (!(tcLow / nCollision < dtCandidate)) return out; // no collision can bind: nothing scanned
+	auto keep = [&](Real tc, Real v, long a, long b, const char* src) {
+		++out.pairs;
+		const Real dt = tc / nCollision;
+		if (dt < out.dt || (dt == out.dt && (a < out.id1 || (a == out.id1 && b < out.id2)))) {
+			out.dt     = dt;
+			out.v      = v;
+			out.id1    = a;
+			out.id2    = b;
+			out.source = src;
+		}
+	};
+	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->isDynamic() || b->isClump()) continue;
+		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
+		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
+		if (!sph || !mat) continue;
+		const Real s = b->state->vel.norm();
+		if (!(s > 0)) continue;
+		const Bound* bd    = b->bound.get();
+		const Real   moved = bd ? (b->state->pos - bd->refPos).norm() : NaN;
+		if (bd && std::isfinite(moved) && moved + 2 * s * horizon < bd->sweepLength) continue; // still covered
+		// the worst partner among the others: fastest (head on), lightest (an immovable one: m_r = m), largest
+		// radius (a wall: R_r = R), stiffest material
+		const Real u  = s + (b->id == fastest ? s2 : s1);
+		const Real mp = b->id == lightest ? mMin2 : mMin;
+		const Real rp = walls ? INF : (b->id == largest ? rMax2 : rMax);
+		const Real Rr = std::isfinite(rp) ? nsd::effectiveRadius(sph->radius, rp) : sph->radius;
+		if (!(Rr > 0)) continue; // no other sphere nor wall: nothing to collide with
+		const Real Yr = 1 / (1 / planeModulus(mat) + 1 / eMax);
+		keep(nsd::hertzCollisionTime(nsd::hertzCoefficient(Yr, Rr), nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0), u), u, b->id, -1,
+		     "unseen");
+	}
+	// the collider's potential pairs that close fast
+	for (const auto& I : *scene->interactions) {
+		if (I->isReal()) continue;
+		const Body* b1 = (*scene->bodies)[I->getId1()].get();
+		const Body* b2 = (*scene->bodies)[I->getId2()].get();
+		if (!b1 || !b2) continue;
+		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
+		if (!(m1 > 0 || m2 > 0)) continue;
+		const auto* e1 = dynamic_cast<const ElastMat*>(b1->material.get());
+		const auto* e2 = dynamic_cast<const ElastMat*>(b2->material.get());
+		if (!e1 || !e2) continue;
+		const auto* sp1 = dynamic_cast<const Sphere*>(b1->shape.get());
+		const auto* sp2 = dynamic_cast<const Sphere*>(b2->shape.get());
+		Real        gap, u, Rr;
+		if (sp1 && sp2) {
+			Vector3r d  = b2->state->pos - b1->state->pos;
+			Vector3r dv = b2->state->vel - b1->state->vel;
+			if (scene->isPeriodic) {
+				d += scene->cell->hSize * I->cellDist.cast<Real>();
+				dv += scene->cell->intrShiftVel(I->cellDist);
+			}
+			const Real dist = d.norm();
+			if (!(dist > 0)) continue;
+			gap = dist - sp1->radius - sp2->radius;
+			u   = -dv.dot(d) / dist;
+			Rr  = nsd::effectiveRadius(sp1->radius, sp2->radius);
+		} else {
+			const Body*   w  = sp1 ? b2 : b1;
+			const Body*   s  = sp1 ? b1 : b2;
+			const Sphere* ss = sp1 ? sp1 : sp2;
+			const auto*   wl = dynamic_cast<const Wall*>(w->shape.get());
+			if (!ss || !wl) continue; // facets, boxes...: not covered
+			const int  a    = wl->axis;
+			const Real side = s->state->pos[a] - w->state->pos[a];
+			gap             = std::abs(side) - ss->radius;
+			u               = -(s->state->vel[a] - w->state->vel[a]) * (side >= 0 ? 1 : -1);
+			Rr              = ss->radius;
+		}
+		if (!nsd::mayCollideWithin(gap, u, horizon)) continue;
+		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(e1->young, e1->poisson, e2->young, e2->poisson), Rr);
+		keep(nsd::hertzCollisionTime(Kn, nsd::effectiveMass(m1, m2), u), u, I->getId1(), I->getId2(), "pair");
+	}
+	return out;
+}
+
+void CollisionHold::add(long id1, long id2, Real tc, Real v, Real now)
+{
+	auto it = held.find({ id1, id2 });
+	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, now };
+	else if (tc < it->second.tc) { // keep when it started
+		it->second.tc = tc;
+		it->second.v  = v;
+	}
+}
+
+CollisionOnset CollisionHold::current(const Scene* scene, Real nCollision)
+{
+	CollisionOnset out;
+	for (auto it = held.begin(); it != held.end();) {
+		const auto I = scene->interactions->find(Body::id_t(it->first.first), Body::id_t(it->first.second));
+		const Entry& e = it->second;
+		if (!I || !I->isReal() || scene->time > e.since + HOLD * e.tc || scene->time < e.since) { // < : after O.resetTime()
+			it = held.erase(it);
+			continue;
+		}
+		++out.pairs;
+		if (e.tc / nCollision < out.dt) { // map order: ties go to the smaller pair, whatever the threads did
+			out.dt  = e.tc / nCollision;
+			out.v   = e.v;
+			out.id1 = it->first.first;
+			out.id2 = it->first.second;
+		}
+		++it;
+	}
+	return out;
+}
+
+} // namespace yade
