@@ -129,9 +129,8 @@ def test_same_impact_above_the_exact_limit_gains_energy(yade):
     assert growth > 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 7, defect 4): under the stepper the energy total still grows "
-                   "by a little more than 5 % of the impact's energy, though every step is below the exact linearised "
-                   "limit; at a fixed 0.25 x the limit it does not grow")
 def test_heavy_fast_impact_energy_total_does_not_grow(yade):
+    """Was a strict xfail (+5.3 % of the impact energy with every step below the linear limit): the energy
+    came from contacts created at a coarse step; the collision criterion (nCollision) resolves them."""
     _, growth = impact_run(yade)
     assert growth <= 0.05
