@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-from yade_nsd import hard_cases, matrix, plots, report
+from yade_nsd import hard_cases, matrix, plots, policies, report
 
 
 def parse_args(argv):
@@ -33,7 +33,7 @@ def parse_args(argv):
             p.error(f"--cases: unknown case {c!r}; choose from {', '.join(hard_cases.CASES)}")
     for q in a.policies:
         try:
-            matrix.policy(q)
+            policies.parse(q)
         except ValueError as e:
             p.error(f"--policies: {e}")
     return a

@@ -46,7 +46,7 @@ def test_energy_balance_closes_at_a_small_step(yade, bed, law):
 def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
     from yade_nsd import matrix, verdict
     info = bed("nsd")
-    dt_exact, why = matrix.exact_limit(None)
+    dt_exact, why = matrix.exact_limit()
     assert dt_exact > 0, why
     duration = 2000 * dt_exact
     below, _, blown_below = matrix.run_policy(info, "fixed:0.9", duration, dt_exact, "t.matrix", dt_exact)
@@ -57,11 +57,11 @@ def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
 
 
 def test_policy_names_with_intervals(yade):
-    from yade_nsd import matrix
-    assert matrix.policy("depth@10").interval == 10
+    from yade_nsd import policies
+    assert policies.parse("depth@10").interval == 10
     for bad in ("rayleigh:0.2@10", "depth@x", "depth@0"):
         with pytest.raises(ValueError, match="policy|interval"):
-            matrix.policy(bad)
+            policies.parse(bad)
 
 
 def test_cli_writes_csv_png_summary(tmp_path):

@@ -23,7 +23,7 @@ Cases (CASES):
 import math
 import random
 
-from . import analytic, scenes, validate
+from . import analytic, scenes
 
 GLASS = dict(young=6e10, poisson=0.23, density=2500.0)
 STEEL = dict(young=2e11, poisson=0.3, density=7800.0)
@@ -32,10 +32,10 @@ DEFAULT = dict(young=1e7, poisson=0.3, density=2500.0)
 
 
 class Case:
-    """A hard case: name, the laws it applies to, and build(law, size) -> None (builds O)."""
+    """A hard case: name, the laws it applies to, and build(law, quick) -> info (builds O)."""
 
-    def __init__(self, name, builder, laws=("nsd", "hm"), note=""):
-        self.name, self.builder, self.laws, self.note = name, builder, tuple(laws), note
+    def __init__(self, name, builder, laws=("nsd", "hm")):
+        self.name, self.builder, self.laws = name, builder, tuple(laws)
 
     def build(self, law, quick=True):
         if law not in self.laws:
@@ -54,12 +54,8 @@ def _material(props, friction=0.5):
 
 
 def _functors(law, en, xi=0.25):
-    if law == "nsd":
-        return scenes.nsd_functors(en, xi)
-    if law == "hm":
-        from yade.wrapper import Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin
-        return Ip2_FrictMat_FrictMat_MindlinPhys(en=en, es=en), Law2_ScGeom_MindlinPhys_Mindlin(calcEnergy=True)
-    raise ValueError(f"law must be 'nsd' or 'hm', got {law!r}")
+    """The law's functors (scenes.law_functors); Hertz-Mindlin with the tangential restitution es = en."""
+    return scenes.law_functors(law, en=en, xi=xi, es=en)
 
 
 def settle(max_steps, damping=0.4, rest=1e-4, chunk=200):
@@ -73,7 +69,7 @@ def settle(max_steps, damping=0.4, rest=1e-4, chunk=200):
     newton = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator"][0]
     newton.damping = damping
     engines = list(O.engines)
-    stepper = scenes.add_stepper(DepthTimeStepper(safety=0.5, timeStepUpdateInterval=10))
+    scenes.add_stepper(DepthTimeStepper(safety=0.5, timeStepUpdateInterval=10))
     kmax = 0.0
     for _ in range(max(1, max_steps // chunk)):
         O.run(chunk, True)
@@ -95,13 +91,14 @@ def settle(max_steps, damping=0.4, rest=1e-4, chunk=200):
 
 
 def kick(speed, seed=3):
-    """Random velocities of the given magnitude (each component uniform in [-speed, speed]) on the dynamic
-    spheres: a small perturbation of a bed at rest. Returns the kinetic energy put in."""
+    """Random velocities of the given magnitude (each component uniform in [-speed, speed]) on the free
+    dynamic bodies (spheres and clumps, not clump members, which move with their clump): a small
+    perturbation of a bed at rest. Returns the kinetic energy put in."""
     from yade import O
     from .measure import kinetic_energy
     rnd = random.Random(seed)
     for b in O.bodies:
-        if b.dynamic and not b.isClump:
+        if b.dynamic and not b.isClumpMember:
             b.state.vel = tuple(speed * (2 * rnd.random() - 1) for _ in range(3))
     return kinetic_energy()
 
@@ -117,7 +114,7 @@ def _poured_bed(law, quick, props, en=0.5, xi=0.25, n=None, fuzz=0.05, R=0.5e-3,
     from yade import O, pack, utils
     if fuzz <= 0.1:
         side_n, layers = (5, 5) if quick else (11, 12)
-        ids = scenes.bed_3d(side_n, layers, radius=R, material=_material(props, friction), law=_functors(law, en, xi),
+        scenes.bed_3d(side_n, layers, radius=R, material=_material(props, friction), law=_functors(law, en, xi),
                             wall_friction=friction, polydispersity=fuzz)
         if settled:
             settle(60000 if quick else 200000)
@@ -128,7 +125,6 @@ def _poured_bed(law, quick, props, en=0.5, xi=0.25, n=None, fuzz=0.05, R=0.5e-3,
     ip2, law2 = _functors(law, en, xi)
     O.reset()
     pmat = O.materials.append(mat.frictmat("particles"))
-    rmin = R * (1 - fuzz)
     # a cloud of solid fraction 0.2, 2.5 x as high as wide (the mean sphere volume grows with fuzz)
     side = R * (n * 4 / 3 * math.pi * (1 + fuzz**2) / (0.2 * 2.5)) ** (1 / 3)
     sp = pack.SpherePack()
@@ -150,7 +146,7 @@ def _box(side, height):
 
 def _column_deep(law, quick):
     N = 1000 if quick else 10000
-    ids = scenes.column_1d(N, material=_material(DEFAULT, 0.0), en=0.5, law=_functors(law, 0.5), preloaded=True)
+    scenes.column_1d(N, material=_material(DEFAULT, 0.0), en=0.5, law=_functors(law, 0.5), preloaded=True)
     k = kick(1e-5)
     return {"energy_in": k, "steps": 3000, "bounds": ((-1, -1, -1e-3), (1, 1, 2 * N * 1e-3))}
 
@@ -205,7 +201,7 @@ def _clumps(law, quick):
     side = 12 * R * math.ceil(math.sqrt(n / 6.0)) / 2
     per_layer = max(1, int(side / (4 * R))) ** 2
     layers = math.ceil(n / per_layer)
-    walls = scenes._box_walls((0, 0, 0), (side, side, 0), [0, 1], pmat)
+    scenes._box_walls((0, 0, 0), (side, side, 0), [0, 1], pmat)
     O.bodies.append(utils.wall(0, axis=2, sense=1, material=pmat))
     rnd = random.Random(2)
     k = 0
@@ -229,12 +225,7 @@ def _clumps(law, quick):
                 k += 1
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -9.81))
     settle(60000 if quick else 200000)
-    from .measure import kinetic_energy
-    rnd = random.Random(3)
-    for b in O.bodies:
-        if b.isClump:
-            b.state.vel = tuple(1e-3 * (2 * rnd.random() - 1) for _ in range(3))
-    return {"energy_in": kinetic_energy(), "steps": 2000, "bounds": _box(side, 4.5 * R * layers), "side": side}
+    return {"energy_in": kick(1e-3), "steps": 2000, "bounds": _box(side, 4.5 * R * layers), "side": side}
 
 
 def _periodic(law, quick):
@@ -267,9 +258,6 @@ def _periodic(law, quick):
 def _facets(law, quick):
     """Spheres settled on a plate of two facets, which then moves up at 0.05 m/s."""
     from yade import O, utils
-    from yade.wrapper import (Bo1_Facet_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, Ig2_Facet_Sphere_ScGeom,
-                              Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
-                              NewtonIntegrator)
     info = _poured_bed(law, quick, DEFAULT, settled=False)
     s = info["side"]
     pmat = O.materials[0]
@@ -280,10 +268,7 @@ def _facets(law, quick):
     plate = O.bodies.append([utils.facet(((0, 0, z), (s, 0, z), (s, s, z)), material=pmat, fixed=True),
                              utils.facet(((0, 0, z), (s, s, z), (0, s, z)), material=pmat, fixed=True)])
     ip2, law2 = _functors(law, 0.5)
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Facet_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(hertzian=True),
-                                  Ig2_Facet_Sphere_ScGeom()], [ip2], [law2]),
-                 NewtonIntegrator(gravity=(0, 0, -9.81), label="newton")]
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -9.81), facets=True)
     settle(60000 if quick else 200000)
     for i in plate:
         O.bodies[i].state.vel = (0, 0, 0.05)

@@ -15,9 +15,11 @@ runs are capped at MAX_STEPS steps (a policy whose step is that small is stable 
   step's (an unstable step boils: its kinetic energy grows by orders of magnitude).
 * Any NaN, or a body leaving the case's box, is a blow-up.
 
-dt_over_limit: the largest step a policy took over the exact leapfrog limit of the linearised case at
-its start (yade_nsd.stability), where that is computable (spheres only, not too many dofs); NaN elsewhere.
+dt_over_limit: the largest step a policy took (at any step) over the exact leapfrog limit of the
+linearised case at its start (yade_nsd.stability), and for steppers also over the limit of the current
+state every few checks, where that is computable (spheres only, not too many dofs); NaN elsewhere.
 """
+import builtins
 import math
 import time
 
@@ -33,12 +35,7 @@ CHUNK = 50
 EXACT_MAX_BODIES = 1500
 
 
-def policy(name):
-    """A policy of yade_nsd.policies by name ('@N': a stepper's update interval, e.g. 'depth@10')."""
-    return policies.parse(name)
-
-
-def exact_limit(case):
+def exact_limit():
     """The exact leapfrog limit of the current (saved) state, or (NaN, why not)."""
     from yade import O
     from . import stability
@@ -64,25 +61,23 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0
     O.loadTmp(slot)
     bounds = info.get("bounds")
     out_at_start = verdict.count_escaped(bounds) if bounds is not None else 0
-    worst = math.nan  # largest step over the current exact limit (checks with exact_every)
-    p = policy(name)
-    p.install(reference_dt=reference_dt)
-    # the largest step of every step, not only at the checks (a stepper may raise it for a few steps)
-    import builtins
+    worst = 0.0  # largest step over the current exact limit (checks with exact_every)
+    policies.parse(name).install(reference_dt=reference_dt)
+    # the smallest and largest step of every step, not only at the checks (a stepper may raise it for a few)
     from yade.wrapper import PyRunner
-    builtins._yade_nsd_matrix_dt = [0.0]
-    O.engines = O.engines + [PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[0] = max(_yade_nsd_matrix_dt[0], O.dt)")]
+    builtins._yade_nsd_matrix_dt = [math.inf, 0.0]
+    O.engines = O.engines + [PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[:] = "
+                                      "[min(_yade_nsd_matrix_dt[0], O.dt), max(_yade_nsd_matrix_dt[1], O.dt)]")]
     watch = verdict.EnergyWatch()
     t0 = time.time()
-    dts, kmax, escaped, blown, note = [], kinetic_energy(), 0, False, ""
+    kmax, escaped, blown, note = kinetic_energy(), 0, False, ""
     # the tracker's terms exist after one step: that step's total is the baseline of the drift
     O.run(1, True)
-    dts.append(O.dt)
+    dt_first = O.dt
     watch.check()
     checks = 0
     while O.time < duration and O.iter < MAX_STEPS:
         O.run(CHUNK, True)
-        dts.append(O.dt)
         checks += 1
         drift = watch.check()
         k = kinetic_energy()
@@ -96,13 +91,12 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0
                 blown, note = True, f"{escaped} bodies escaped"
                 break
         if dt_exact > 0 and exact_every and checks % exact_every == 0:
-            now, _ = exact_limit(None)
+            now, _ = exact_limit()
             if now > 0:
-                worst = O.dt / now if math.isnan(worst) else max(worst, O.dt / now)
-    row = {"policy": name, "dt_first": dts[0] if dts else math.nan, "dt_min": min(dts) if dts else math.nan,
-           "dt_max": max(max(dts), builtins._yade_nsd_matrix_dt[0]) if dts else math.nan, "dt_exact": dt_exact,
-           "dt_over_limit": max(max(max(dts), builtins._yade_nsd_matrix_dt[0]) / dt_exact, worst if worst > 0 else 0.0)
-           if dts and dt_exact > 0 else math.nan,
+                worst = max(worst, O.dt / now)
+    dt_min, dt_max = builtins._yade_nsd_matrix_dt
+    row = {"policy": name, "dt_first": dt_first, "dt_min": dt_min, "dt_max": dt_max, "dt_exact": dt_exact,
+           "dt_over_limit": max(dt_max / dt_exact, worst) if dt_exact > 0 else math.nan,
            "energy_drift": watch.max_drift, "steps": O.iter, "sim_time": O.time, "wall_s": time.time() - t0,
            "escaped": escaped, "note": note}
     if O.iter >= MAX_STEPS and O.time < duration:
@@ -119,7 +113,7 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     settle_dt = O.dt
     duration = info["steps"] * settle_dt
     O.saveTmp(slot)
-    dt_exact, why = exact_limit(case)
+    dt_exact, why = exact_limit()
     floor_row, floor_kmax, floor_blown = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot, settle_dt)
     floor = floor_row["energy_drift"]
     # the reference run must itself be sound: its drift widens the threshold only up to the threshold
@@ -135,10 +129,9 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     for name in names:
         if progress:
             progress.start(f"{case_name} / {law} / {name}")
-        p = policy(name)
         row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt,
-                                      exact_every if p.is_stepper and dt_exact > 0 else 0)
-        growth = kmax / floor_kmax if floor_kmax > 0 else math.nan
+                                      exact_every if policies.parse(name).is_stepper and dt_exact > 0 else 0)
+        growth = kmax / floor_kmax
         if judge == "energy":
             unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
         else:
@@ -152,7 +145,7 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     return rows
 
 
-def grid(quick=True, cases=None, laws=("nsd", "hm"), names=POLICIES):
+def grid(cases=None, laws=("nsd", "hm")):
     """The (case, law) pairs of the matrix."""
     cases = cases or list(hard_cases.CASES)
     return [(c, l) for c in cases for l in laws if l in hard_cases.case(c).laws]
@@ -161,7 +154,7 @@ def grid(quick=True, cases=None, laws=("nsd", "hm"), names=POLICIES):
 def run(out, quick=True, cases=None, laws=("nsd", "hm"), names=POLICIES):
     """The whole matrix into out/stability_matrix.csv (+ PNG and summary.md by the script)."""
     import os
-    pairs = grid(quick, cases, laws, names)
+    pairs = grid(cases, laws)
     prog = report.Progress("stability matrix", len(pairs) * len(names))
     rows = []
     for c, l in pairs:

@@ -36,32 +36,38 @@ def nsd_functors(en=1.0, xi=0.25, vRef=1.0):
     return Ip2_FrictMat_FrictMat_NSDPhys(en=en, xi=xi, vRef=vRef), Law2_ScGeom_NSDPhys_NSD()
 
 
-def hertz_mindlin_functors(en=1.0):
+def hertz_mindlin_functors(en=1.0, es=None):
     """Ip2 + Law2 pair of YADE's Hertz-Mindlin law with restitution en (Ip2_FrictMat_FrictMat_MindlinPhys(en=en),
-    its energy tracking on)."""
+    and the tangential es when given), its energy tracking on."""
     from yade.wrapper import Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin
     validate.in_range("en", en, 0.0, 1.0, hi_open=False)
-    return Ip2_FrictMat_FrictMat_MindlinPhys(en=en), Law2_ScGeom_MindlinPhys_Mindlin(calcEnergy=True)
+    ip2 = Ip2_FrictMat_FrictMat_MindlinPhys(en=en) if es is None else Ip2_FrictMat_FrictMat_MindlinPhys(en=en, es=es)
+    return ip2, Law2_ScGeom_MindlinPhys_Mindlin(calcEnergy=True)
 
 
 LAWS = ("nsd", "hm")
 
 
-def law_functors(law, en=1.0, xi=0.25):
-    """(ip2, law2) of a law by name: 'nsd' (this project's NSD, with xi) or 'hm' (YADE's Hertz-Mindlin)."""
+def law_functors(law, en=1.0, xi=0.25, es=None):
+    """(ip2, law2) of a law by name: 'nsd' (this project's NSD, with xi) or 'hm' (YADE's Hertz-Mindlin, with
+    es if given)."""
     if law == "nsd":
         return nsd_functors(en, xi)
     if law == "hm":
-        return hertz_mindlin_functors(en)
+        return hertz_mindlin_functors(en, es)
     raise ValueError(f"law must be one of {LAWS}, got {law!r}")
 
 
-def engines(ip2, law2, gravity=(0, 0, -9.81), damping=0.0):
-    """The standard DEM loop for spheres and walls with the given physics/law functors."""
+def engines(ip2, law2, gravity=(0, 0, -9.81), damping=0.0, facets=False):
+    """The standard DEM loop for spheres and walls (and facets, with facets=True) with the given physics/law
+    functors."""
+    from yade.wrapper import Bo1_Facet_Aabb, Ig2_Facet_Sphere_ScGeom
+    bounds = [Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()] + ([Bo1_Facet_Aabb()] if facets else [])
+    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(hertzian=True)] + ([Ig2_Facet_Sphere_ScGeom()] if facets else [])
     return [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()]),
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(hertzian=True)], [ip2], [law2]),
+        InsertionSortCollider(bounds),
+        InteractionLoop(geoms, [ip2], [law2]),
         NewtonIntegrator(gravity=gravity, damping=damping, label="newton"),
     ]
 
