@@ -108,6 +108,16 @@ def collide(pair, v, dt, phase, en=0.5, xi=0.25, material=None, law=None, steppe
     return e, tc, O.dt
 
 
+def restitution_stats(es, en):
+    """Realised restitutions es over the onset phases against the target en: e_mean, e_worst (the one
+    farthest from en), e_err_mean (mean of |e - en|/en) and e_err_worst (its largest value)."""
+    es = np.asarray(es, float)
+    err = np.abs(es - en) / en
+    worst = int(np.argmax(err))
+    return {"e_mean": float(es.mean()), "e_worst": float(es[worst]), "e_err_mean": float(err.mean()),
+            "e_err_worst": float(err[worst])}
+
+
 def errors(pair, v, n, en=0.5, xi=0.25, nphases=20, material=None, seed=1):
     """Restitution and duration errors of a collision resolved with n steps per (elastic) contact time,
     over nphases onset phases. Returns a dict: dt, steps_per_contact, dt_over_peak_limit, e_target,
@@ -124,13 +134,9 @@ def errors(pair, v, n, en=0.5, xi=0.25, nphases=20, material=None, seed=1):
         e, t, _ = collide(pair, v, dt, ph, en, xi, material)
         es.append(e)
         tcs.append(t)
-    es = np.array(es)
-    err = np.abs(es - en) / en
-    worst = int(np.argmax(err))
     return {
         "dt": dt, "steps_per_contact": n, "dt_over_peak_limit": dt / peak_limit_dt(Kn, mr, v), "e_target": en,
-        "e_mean": float(es.mean()), "e_worst": float(es[worst]), "e_err_mean": float(err.mean()),
-        "e_err_worst": float(err[worst]),
+        **restitution_stats(es, en),
         "tc_error": float(np.mean(tcs) / tc - 1) if en == 1.0 else math.nan,
     }
 
@@ -195,25 +201,21 @@ def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
     from . import measure, scenes
     material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
     Kn, mr, _ = pair_properties(pair, material)
+    # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
+    build(pair, v, 1e-9, 0.0, en, xi, material)
+    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+    O.step()
+    dt0 = O.dt
     es, ns = [], []
     for ph in phases(nphases, seed):
-        # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
-        ids = build(pair, v, 1e-9, 0.0, en, xi, material)
-        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
-        O.step()
-        dt0 = O.dt
         ids = build(pair, v, dt0, ph, en, xi, material)
         scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
         e, _, steps = measure.collision(ids, max_steps=10**7, count_steps=True)
         es.append(e)
         ns.append(steps)  # the steps the contact lasted (the step varies: counted, not t_c/dt)
-    es = np.array(es)
-    err = np.abs(es - en) / en
-    w = int(np.argmax(err))
     return {"pair": pair, "en": en, "xi": xi, "v": v, "policy": "depth", "steps_per_contact": float(np.mean(ns)),
-            "dt": O.dt, "dt_over_peak_limit": O.dt / peak_limit_dt(Kn, mr, v),
-            "e_target": en, "e_mean": float(es.mean()), "e_worst": float(es[w]), "e_err_mean": float(err.mean()),
-            "e_err_worst": float(err[w]), "tc_error": math.nan, "phases": nphases}
+            "dt": O.dt, "dt_over_peak_limit": O.dt / peak_limit_dt(Kn, mr, v), "e_target": en,
+            **restitution_stats(es, en), "tc_error": math.nan, "phases": nphases}
 
 
 def collision_rows(grid="quick", progress=None):
