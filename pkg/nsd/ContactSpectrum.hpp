@@ -6,6 +6,7 @@
 // scenes) a 3-dof pass of the normal direction alone is used.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace nsd {
@@ -47,6 +48,10 @@ public:
 		bool   seeded;      // the vector was seeded at the stiffest Gershgorin row (see powerIteration)
 		bool   coldStart;   // no vector of this size was kept: started from a fixed one
 	};
+	// The contacts are first put in the order of their bodies (body1, then body2; O(contacts + bodies)), so
+	// that every sum - a row of K~x, of the Gershgorin bound - adds the same terms in the same order whatever
+	// order they were gathered in (threads of InteractionLoop, history of the interaction container): the
+	// estimate is a function of the set of contacts, to the last bit.
 	// Iteration from the vector kept from the previous call (when the size matches), at least 2 and at most
 	// maxSweeps sweeps (all of them if allSweeps). If seedAbove > 0 and the first sweep's ratio of the
 	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
@@ -59,6 +64,9 @@ private:
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;
 	std::vector<double>          v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
+	std::vector<SpectralContact> ordered;                    // scratch of orderContacts
+	std::vector<std::size_t>     bucket;                     // scratch of orderContacts
+	void                         orderContacts();
 	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
 	template <int D> void sweepT(const std::vector<double>& x, bool rows);
 };
