@@ -175,19 +175,16 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	}
 }
 
-ContactBatch ContactCollector::take(std::vector<nsd::SpectralContact>& out)
+ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact>>& out)
 {
 	ContactBatch all;
 	fresh = false; // consumed: never handed out twice
 	for (const auto& b : batchPerThread)
 		all.merge(b);
-	if (perThread.size() == 1) { // one thread: hand the buffer over (the old one is reused next time)
-		out.swap(perThread[0]);
-		return all;
-	}
-	out.clear();
-	for (const auto& v : perThread)
-		out.insert(out.end(), v.begin(), v.end());
+	// the buffers as they are (the spectrum orders the contacts); out's old ones are reused next time
+	out.resize(perThread.size());
+	for (size_t t = 0; t < perThread.size(); ++t)
+		out[t].swap(perThread[t]);
 	return all;
 }
 

@@ -75,8 +75,8 @@ public:
 	long     collectedIter = -1;
 	bool     fresh         = false;
 	FuncPtr  stepInit() override;
-	// Move the collection into out (consumed).
-	ContactBatch take(std::vector<nsd::SpectralContact>& out);
+	// Move the collection into out, one part per thread, in the scheduling's order (consumed).
+	ContactBatch take(std::vector<std::vector<nsd::SpectralContact>>& out);
 	// clang-format off
 	YADE_CLASS_BASE_DOC(ContactCollector,IntrCallback,"Collects the linearised data of real contacts for :yref:`DepthTimeStepper` while :yref:`InteractionLoop` processes them (installed by the stepper into :yref:`InteractionLoop.callbacks`), so that the stepper need not scan all interactions.");
 	// clang-format on

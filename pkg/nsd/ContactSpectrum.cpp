@@ -108,24 +108,32 @@ namespace {
 	double dampedRoot(double a, double c) { return 4. / (c + std::sqrt(c * c + 4. * a)); }
 }
 
+std::size_t ContactSpectrum::contactCount() const
+{
+	std::size_t n = 0;
+	for (const auto& p : parts)
+		n += p.size();
+	return n;
+}
+
 void ContactSpectrum::orderContacts()
 {
 	auto before = [](const SpectralContact& a, const SpectralContact& b) { return a.body1 < b.body1 || (a.body1 == b.body1 && a.body2 < b.body2); };
-	if (std::is_sorted(c.begin(), c.end(), before)) return;
 	// counting sort by body1 (stable), then by body2 within each body1 by insertion (a few contacts each)
 	const size_t nb = s.size() / size_t(dofs);
 	bucket.assign(nb + 1, 0);
-	for (const SpectralContact& k : c)
-		++bucket[size_t(k.body1) + 1];
+	for (const auto& p : parts)
+		for (const SpectralContact& k : p)
+			++bucket[size_t(k.body1) + 1];
 	for (size_t i = 0; i < nb; ++i)
 		bucket[i + 1] += bucket[i];
-	ordered.resize(c.size());
-	for (const SpectralContact& k : c)
-		ordered[bucket[size_t(k.body1)]++] = k;
-	for (size_t i = 1; i < ordered.size(); ++i)
-		for (size_t j = i; j > 0 && before(ordered[j], ordered[j - 1]); --j)
-			std::swap(ordered[j], ordered[j - 1]);
-	c.swap(ordered);
+	c.resize(bucket[nb]);
+	for (const auto& p : parts)
+		for (const SpectralContact& k : p)
+			c[bucket[size_t(k.body1)]++] = k;
+	for (size_t i = 1; i < c.size(); ++i)
+		for (size_t j = i; j > 0 && before(c[j], c[j - 1]); --j)
+			std::swap(c[j], c[j - 1]);
 }
 
 ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)

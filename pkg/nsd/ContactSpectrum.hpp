@@ -23,11 +23,15 @@ class ContactSpectrum {
 public:
 	// Size the body arrays for nBodies bodies with dofsPerBody = 3 (translations) or 6 (and rotations),
 	// all zero; then fill scale()[body*dofs + c] = 1/sqrt(mass or inertia), leaving 0 for blocked dofs and
-	// immovable bodies. contacts() is filled separately.
-	void                          reset(int nBodies, int dofsPerBody);
-	int                           dofsPerBody() const { return dofs; }
-	std::vector<double>&          scale() { return s; }
-	std::vector<SpectralContact>& contacts() { return c; }
+	// immovable bodies. The contacts are filled separately, into contactParts().
+	void                 reset(int nBodies, int dofsPerBody);
+	int                  dofsPerBody() const { return dofs; }
+	std::vector<double>& scale() { return s; }
+	// The contacts, in any number of parts and any order (e.g. one part per thread that collected them,
+	// swapped in without a copy); powerIteration gathers them into contacts() in a fixed order.
+	std::vector<std::vector<SpectralContact>>& contactParts() { return parts; }
+	std::size_t                                contactCount() const;
+	const std::vector<SpectralContact>&        contacts() const { return c; } // as the last powerIteration ordered them
 
 	// The leapfrog's exact limit is the dt at which lambda_max(dt^2 K~ + 2 dt C~) = 4 (K~, C~ the mass-scaled
 	// stiffness and dashpot matrices; yade_nsd.stability), for any mix of damping. The iteration works on
@@ -48,10 +52,10 @@ public:
 		bool   seeded;      // the vector was seeded at the stiffest Gershgorin row (see powerIteration)
 		bool   coldStart;   // no vector of this size was kept: started from a fixed one
 	};
-	// The contacts are first put in the order of their bodies (body1, then body2; O(contacts + bodies)), so
-	// that every sum - a row of K~x, of the Gershgorin bound - adds the same terms in the same order whatever
-	// order they were gathered in (threads of InteractionLoop, history of the interaction container): the
-	// estimate is a function of the set of contacts, to the last bit.
+	// The contacts are first gathered from their parts in the order of their bodies (body1, then body2;
+	// O(contacts + bodies)), so that every sum - a row of K~x, of the Gershgorin bound - adds the same terms
+	// in the same order however they were split and ordered (threads of InteractionLoop, history of the
+	// interaction container): the estimate is a function of the set of contacts, to the last bit.
 	// Iteration from the vector kept from the previous call (when the size matches), at least 2 and at most
 	// maxSweeps sweeps (all of them if allSweeps). If seedAbove > 0 and the first sweep's ratio of the
 	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
@@ -62,11 +66,11 @@ public:
 private:
 	int                          dofs = 3;
 	std::vector<double>          s;
-	std::vector<SpectralContact> c;
-	std::vector<double>          v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
-	std::vector<SpectralContact> ordered;                    // scratch of orderContacts
-	std::vector<std::size_t>     bucket;                     // scratch of orderContacts
-	void                         orderContacts();
+	std::vector<std::vector<SpectralContact>> parts;
+	std::vector<SpectralContact>              c;                         // parts, ordered
+	std::vector<double>                       v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
+	std::vector<std::size_t>                  bucket;                    // scratch of orderContacts
+	void                                      orderContacts();
 	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
 	template <int D> void sweepT(const std::vector<double>& x, bool rows);
 };

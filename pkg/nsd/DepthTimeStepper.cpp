@@ -115,7 +115,7 @@ bool DepthTimeStepper::beforeCollectingLoop() const
 
 ContactBatch DepthTimeStepper::gatherContacts()
 {
-	auto& rec = spectrum.contacts();
+	auto& parts = spectrum.contactParts();
 	if (collect && !collector) installCollector();
 	if (collector) {
 		// the loop whose data this update may use: the previous step's if the stepper runs before it
@@ -124,11 +124,13 @@ ContactBatch DepthTimeStepper::gatherContacts()
 		const bool usable   = collect && collector->fresh && collector->collectedIter == expected;
 		if (usable) {
 			contactSource = "loop";
-			return collector->take(rec);
+			return collector->take(parts);
 		}
 		collector->fresh = false; // whatever it holds is not for this update
 	}
 	contactSource = "scan";
+	parts.resize(1);
+	auto& rec = parts[0];
 	rec.clear();
 	ContactBatch batch;
 	nsd::SpectralContact c;
@@ -229,7 +231,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	const ContactBatch batch = gatherContacts();
 	impacts                  = batch.impacts;
 	rotations    = batch.friction;
-	contacts     = int(spectrum.contacts().size());
+	contacts     = int(spectrum.contactCount());
 	contactError = "";
 	if (batch.invalid) {
 		// no criterion can be computed from these contacts, and none may silently replace it: report, keep O.dt
