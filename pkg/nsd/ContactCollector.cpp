@@ -33,13 +33,17 @@ namespace {
 	bool finite3(const std::array<double, 3>& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 }
 
-Real dofMass(const Body* b, const Scene* scene)
-{
-	if (b->isClumpMember()) b = (*scene->bodies)[b->clumpId].get();
-	return b->isDynamic() ? b->state->mass : 0;
+namespace {
+	// Whether a force along n at lever arm a has a torque that can turn body b (a sphere's contact
+	// point lies on the normal through its centre, up to rounding: no rotational dofs needed for it).
+	bool turns(const Body* b, const Vector3r& a, const Vector3r& n)
+	{
+		return b->isDynamic() && (b->state->blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ
+		        && a.cross(n).squaredNorm() > 1e-12 * a.squaredNorm();
+	}
 }
 
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why,
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
                                 ContactImpact& impact)
 {
 	impact = ContactImpact();
@@ -54,22 +58,27 @@ ContactStatus linearisedContact(const Interaction* I, const Scene* scene, Contac
 	};
 	if (std::isnan(phys->kn)) return invalid("kn");
 	if (!(phys->kn > 0)) return ContactStatus::SKIPPED; // not loaded
-	c.body1    = I->getId1();
-	c.body2    = I->getId2();
-	c.n        = { geom->normal[0], geom->normal[1], geom->normal[2] };
-	c.kn       = phys->kn;
+	// the contact acts on the dofs its bodies move with: a clump member's are its clump's
+	const Body* own1 = (*scene->bodies)[I->getId1()].get();
+	const Body* own2 = (*scene->bodies)[I->getId2()].get();
+	const Body* b1   = dofBody(own1, scene);
+	const Body* b2   = dofBody(own2, scene);
+	c.body1          = b1->id;
+	c.body2          = b2->id;
+	c.n              = { geom->normal[0], geom->normal[1], geom->normal[2] };
+	c.kn             = phys->kn;
 	c.ks = c.cn = c.cs = 0;
-	frictional = phys->ks > 0 && (!(pk & ContactKinds::FRICT) || static_cast<const FrictPhys*>(phys)->tangensOfFrictionAngle > 0);
+	const bool frictional = phys->ks > 0 && (!(pk & ContactKinds::FRICT) || static_cast<const FrictPhys*>(phys)->tangensOfFrictionAngle > 0);
 	if (frictional) c.ks = phys->ks;
-	const Body* b1 = (*scene->bodies)[c.body1].get();
-	const Body* b2 = (*scene->bodies)[c.body2].get();
-	// Lever arms from the contact point, as the laws apply their torques: ScGeom.penetrationDepth is not
-	// saved (NaN after O.load until a step has run), and refR is 1e8 R for a flat (hertzian) wall.
+	// Lever arms from the contact point to the centres of those bodies, as the laws apply their torques
+	// and NewtonIntegrator passes a member's force to its clump: ScGeom.penetrationDepth is not saved (NaN
+	// after O.load until a step has run), and refR is 1e8 R for a flat (hertzian) wall.
 	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
 	const Vector3r a1     = geom->contactPoint - b1->state->pos;
 	const Vector3r a2     = geom->contactPoint - (b2->state->pos + shift2);
 	c.a1                  = { a1[0], a1[1], a1[2] };
 	c.a2                  = { a2[0], a2[1], a2[2] };
+	rotational            = frictional || turns(b1, a1, geom->normal) || turns(b2, a2, geom->normal);
 	// A Hertz contact that is closing is linearised at the overlap it will reach (issue 9, 2b): its current
 	// small overlap's stiffness is far above the collision's own limit. Opening contacts as they are.
 	Real dMax = NaN; // overlap the dashpot is evaluated at (NaN: the current one, as the law stored it)
@@ -104,9 +113,10 @@ ContactStatus linearisedContact(const Interaction* I, const Scene* scene, Contac
 		const auto* np = static_cast<const NSDPhys*>(phys);
 		c.cn           = std::isnan(dMax) || np->etan == 0 ? np->cn : np->etan * nsd::overlapPower(dMax, std::sqrt(dMax), np->xi);
 	} else if (pk & ContactKinds::MINDLIN) {
-		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above
+		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above,
+		// with mbar from the interaction's own bodies as that law takes it (a clump member's own mass)
 		const auto* mp = static_cast<const MindlinPhys*>(phys);
-		const Real  m  = nsd::effectiveMass(b1->isDynamic() ? b1->state->mass : 0, b2->isDynamic() ? b2->state->mass : 0);
+		const Real  m  = nsd::effectiveMass(own1->isDynamic() ? own1->state->mass : 0, own2->isDynamic() ? own2->state->mass : 0);
 		if (mp->betan != 0 || mp->betas != 0) {
 			c.cn = 2 * mp->betan * std::sqrt(m * c.kn);
 			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * c.ks);

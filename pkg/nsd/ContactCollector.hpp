@@ -3,6 +3,7 @@
 // virtual interactions - by an IntrCallback that InteractionLoop calls for every real interaction it
 // has just processed (per-thread buffers, so it is safe inside the OpenMP loop).
 #pragma once
+#include "BodyDofs.hpp"
 #include "ContactSpectrum.hpp"
 #include <array>
 #include <atomic>
@@ -38,22 +39,21 @@ struct ContactImpact {
 	bool found() const { return tc < std::numeric_limits<double>::infinity(); }
 };
 
-// Mass of the dofs a body moves with (a clump member's are its clump's); 0: immovable.
-Real dofMass(const Body* b, const Scene* scene);
-
 // Fill c from a real interaction. LOADED: a loaded NormShearPhys contact of spheres-like geometry
-// (frictional: whether its tangential spring is active); SKIPPED: not such a contact; INVALID: such a
+// (rotational: whether it needs rotational dofs - its tangential spring is active, or its normal force
+// acts off the centre of a moving body: a clump member, a box, a facet); c's bodies are the ones that
+// carry the dofs (dofBody) and its lever arms go from their centres; SKIPPED: not such a contact; INVALID: such a
 // contact whose data is not finite (why says which datum), so that no criterion can be computed from it.
 // Hertz contacts (NSDPhys, MindlinPhys) that are closing are linearised at the overlap they will reach
 // (peak stiffness and its dashpot, LoadingContact.hpp); impact is filled when the contact is in the impact
 // phase of a collision.
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& frictional, std::string& why,
+ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
                                 ContactImpact& impact);
 
 // The contacts of one pass (the loop's or a scan), with what is needed to judge them.
 struct ContactBatch {
-	bool          friction = false; // any contact frictional
+	bool          friction = false; // any contact needs rotational dofs (friction, or an off-centre normal force)
 	long          invalid  = 0;     // contacts with non-finite data
 	std::string   firstInvalid;     // description of one of them
 	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)

@@ -21,16 +21,22 @@ namespace {
 
 	// w for direction e over the D dofs of each body: the relative displacement at the contact along e is
 	// e.(u1 + th1 x a1) - e.(u2 + th2 x a2) = e.u1 + (a1 x e).th1 - e.u2 - (a2 x e).th2
+	// (with R1, R2 = R^T of a body's principal frame, its rotational entries R^T (a x e): ContactSpectrum::setFrame)
+	inline Vec rotated(const double* Rt, const Vec& x)
+	{
+		if (!Rt) return x;
+		return { Rt[0] * x[0] + Rt[1] * x[1] + Rt[2] * x[2], Rt[3] * x[0] + Rt[4] * x[1] + Rt[5] * x[2], Rt[6] * x[0] + Rt[7] * x[1] + Rt[8] * x[2] };
+	}
 	template <int D> struct W {
 		double w1[D], w2[D];
-		W(const SpectralContact& k, const Vec& e)
+		W(const SpectralContact& k, const Vec& e, const double* R1, const double* R2)
 		{
 			for (int a = 0; a < 3; ++a) {
 				w1[a] = e[a];
 				w2[a] = -e[a];
 			}
 			if constexpr (D == 6) {
-				const Vec c1 = cross(k.a1, e), c2 = cross(k.a2, e);
+				const Vec c1 = rotated(R1, cross(k.a1, e)), c2 = rotated(R2, cross(k.a2, e));
 				for (int a = 0; a < 3; ++a) {
 					w1[3 + a] = c1[a];
 					w2[3 + a] = -c2[a];
@@ -44,6 +50,15 @@ void ContactSpectrum::reset(int nBodies, int dofsPerBody)
 {
 	dofs = dofsPerBody;
 	s.assign(size_t(nBodies) * dofs, 0.);
+	frameOf.clear();
+	frames.clear();
+}
+
+void ContactSpectrum::setFrame(int body, const std::array<double, 9>& Rt)
+{
+	if (frameOf.empty()) frameOf.assign(s.size() / size_t(dofs), -1);
+	frameOf[size_t(body)] = int(frames.size());
+	frames.push_back(Rt);
 }
 
 template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool rows)
@@ -60,6 +75,12 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 		const double* s2 = &s[size_t(k.body2) * D];
 		const double* x1 = &x[size_t(k.body1) * D];
 		const double* x2 = &x[size_t(k.body2) * D];
+		const double* R1 = nullptr;
+		const double* R2 = nullptr;
+		if (D == 6 && !frameOf.empty()) {
+			if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
+			if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
+		}
 		// S w for one direction, projected on x, scattered back with stiffness and damping coefficients
 		auto add = [&](const W<D>& w, double kk, double cc) {
 			double sw1[D], sw2[D], p = 0., q = 0.;
@@ -92,13 +113,13 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 				}
 			}
 		};
-		add(W<D>(k, k.n), k.kn, k.cn);
+		add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
 		if constexpr (D == 6) {
 			if (k.ks == 0. && k.cs == 0.) continue;
 			Vec t1, t2;
 			tangents(k.n, t1, t2);
-			add(W<D>(k, t1), k.ks, k.cs);
-			add(W<D>(k, t2), k.ks, k.cs);
+			add(W<D>(k, t1, R1, R2), k.ks, k.cs);
+			add(W<D>(k, t2, R1, R2), k.ks, k.cs);
 		}
 	}
 }

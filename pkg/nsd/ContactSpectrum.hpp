@@ -3,7 +3,7 @@
 // Matrix-free: each contact contributes k*w*w^T per direction, with w the map from the two bodies'
 // generalised displacements to the relative displacement at the contact along that direction. One fused
 // pass over the contacts gives K~x, C~x and the Gershgorin row sums; without rotations (frictionless
-// scenes) a 3-dof pass of the normal direction alone is used.
+// scenes of spheres) a 3-dof pass of the normal direction alone is used.
 #pragma once
 #include <array>
 #include <vector>
@@ -24,6 +24,11 @@ public:
 	// all zero; then fill scale()[body*dofs + c] = 1/sqrt(mass or inertia), leaving 0 for blocked dofs and
 	// immovable bodies. contacts() is filled separately.
 	void                          reset(int nBodies, int dofsPerBody);
+	// A body whose rotational dofs are rotations about its own principal axes (its inertia is principal
+	// there, and its integrator uses the full R diag(I) R^T): Rt = R^T row-major, mapping a global rotation
+	// to those axes, so that a contact's coupling (a x e).theta becomes (R^T (a x e)).theta' and scale()
+	// holds 1/sqrt(I_i) of the principal inertias. Bodies without a frame (spheres) use the global axes.
+	void                          setFrame(int body, const std::array<double, 9>& Rt);
 	int                           dofsPerBody() const { return dofs; }
 	std::vector<double>&          scale() { return s; }
 	std::vector<SpectralContact>& contacts() { return c; }
@@ -58,6 +63,8 @@ private:
 	int                          dofs = 3;
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;
+	std::vector<int>                   frameOf; // per body: index into frames, -1 none (empty: no body has one)
+	std::vector<std::array<double, 9>> frames;
 	std::vector<double>          v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
 	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
 	template <int D> void sweepT(const std::vector<double>& x, bool rows);

@@ -168,13 +168,29 @@ void DepthTimeStepper::gatherBodies(bool rot)
 	const int dofs = rot ? 6 : 3;
 	spectrum.reset(int(scene->bodies->size()), dofs);
 	std::vector<double>& s = spectrum.scale();
+	// NewtonIntegrator's rotational mass: R diag(I) R^T (I principal in the body's frame R = ori) for an
+	// aspherical body under its exact aspherical integrator with no rotation blocked, else diag(I) in the
+	// global axes (its spherical integrator divides the torque by inertia component-wise).
+	bool exactAspherical = false;
+	for (const auto& e : scene->engines)
+		if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get()))
+			if (!n->dead) exactAspherical = exactAspherical || n->exactAsphericalRot;
 	for (const auto& b : *scene->bodies) {
-		if (!b || !b->isDynamic() || !(b->state->mass > 0)) continue; // immovable: its dofs stay 0
+		// immovable bodies and clump members (their clump carries their dofs) keep 0
+		if (!b || b->isClumpMember() || !b->isDynamic()) continue;
 		const unsigned blocked = b->state->blockedDOFs;
 		double*        sb      = &s[size_t(b->id) * dofs];
 		for (int a = 0; a < 3; ++a) {
-			if (!(blocked & (State::DOF_X << a))) sb[a] = 1 / std::sqrt(b->state->mass);
+			if (!(blocked & (State::DOF_X << a)) && b->state->mass > 0) sb[a] = 1 / std::sqrt(b->state->mass);
 			if (rot && !(blocked & (State::DOF_RX << a)) && b->state->inertia[a] > 0) sb[3 + a] = 1 / std::sqrt(b->state->inertia[a]);
+		}
+		if (rot && exactAspherical && b->isAspherical() && !(blocked & State::DOF_RXRYRZ)) {
+			const Matrix3r         R = b->state->ori.toRotationMatrix();
+			std::array<double, 9> Rt;
+			for (int i = 0; i < 3; ++i)
+				for (int j = 0; j < 3; ++j)
+					Rt[size_t(3 * i + j)] = R(j, i);
+			spectrum.setFrame(int(b->id), Rt);
 		}
 	}
 }

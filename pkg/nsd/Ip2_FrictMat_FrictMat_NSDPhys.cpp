@@ -1,4 +1,5 @@
 #include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
+#include "BodyDofs.hpp"
 #include "InputErrorRaiser.hpp"
 #include "NSDKernels.hpp"
 #include <core/Omega.hpp>
@@ -98,13 +99,14 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	}
 	if (!(geo->refR1 > 0 && geo->refR2 > 0))
 		return reportInputError("Sphere.radius must be > 0, got contact radii " + std::to_string(geo->refR1) + ", " + std::to_string(geo->refR2), I);
-	const Body* bodies[2] = { Body::byId(I->getId1(), scene).get(), Body::byId(I->getId2(), scene).get() };
-	Real        mass[2];
+	Real mass[2];
 	for (int k = 0; k < 2; ++k) {
-		// an immovable partner (wall, fixed body) enters m_r as infinite mass
-		mass[k] = bodies[k]->isDynamic() ? bodies[k]->state->mass : 0;
-		if (bodies[k]->isDynamic() && !(mass[k] > 0))
-			return reportInputError("State.mass of body " + std::to_string(bodies[k]->id) + " must be > 0, got " + std::to_string(mass[k]), I);
+		// the mass the contact moves (a member's clump's); an immovable partner (wall, fixed body, blocked
+		// translations) enters m_r as infinite mass
+		const Body* b = dofBody(Body::byId(k ? I->getId2() : I->getId1(), scene).get(), scene);
+		mass[k]       = dofMass(b, scene);
+		if (translates(b) && !(mass[k] > 0))
+			return reportInputError("State.mass of body " + std::to_string(b->id) + " must be > 0, got " + std::to_string(b->state->mass), I);
 	}
 
 	shared_ptr<NSDPhys> phys(new NSDPhys);

@@ -2,12 +2,14 @@
 #include "NSDKernels.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
 
 namespace yade {
 
 YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
 
 namespace {
+	bool              isSphere(const Body* b) { return b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
 	const char* const energyName[]  = { "elastPotential", "viscDissip", "plastDissip" };
 	const bool        energyReset[] = { true, false, false };
 }
@@ -52,10 +54,18 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	if (d <= 0) return false;
 
 	const Body::id_t id1 = I->getId1(), id2 = I->getId2();
-	const State*     s1 = Body::byId(id1, scene)->state.get();
-	const State*     s2 = Body::byId(id2, scene)->state.get();
-	// approach rate; spins do not enter the normal component of the relative velocity
+	const Body*      b1 = Body::byId(id1, scene).get();
+	const Body*      b2 = Body::byId(id2, scene).get();
+	const State*     s1 = b1->state.get();
+	const State*     s2 = b2->state.get();
+	// A sphere's contact point lies on the normal through its centre: its spin does not enter the normal
+	// relative velocity and its normal force has no torque. Any other body (a box, a facet, moving) is
+	// pushed at the contact point, and its spin moves that point along the normal.
+	const bool     centred = isSphere(b1) && isSphere(b2);
+	const Vector3r shift2  = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+	// approach rate at the contact point
 	Vector3r dv = s1->vel - s2->vel;
+	if (!centred) dv += s1->angVel.cross(geom->contactPoint - s1->se3.position) - s2->angVel.cross(geom->contactPoint - s2->se3.position - shift2);
 	if (scene->isPeriodic) dv -= scene->cell->intrShiftVel(I->cellDist);
 	const Real              ddot  = geom->normal.dot(dv);
 	const Real              sqrtD = std::sqrt(d);
@@ -70,9 +80,8 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		// work of the dashpot force actually applied (after clipping) over this step
 		if (phys->etan != 0) addEnergy(VISC, (f.total - f.elastic) * ddot * scene->dt);
 	}
-	if (phys->isFrictional()) {
-		friction(geom, phys, sqrtD, f.total, force);
-		Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+	if (phys->isFrictional()) friction(geom, phys, sqrtD, f.total, force);
+	if (phys->isFrictional() || !centred) {
 		applyForceAtContactPoint(force, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
 	} else {
 		scene->forces.addForce(id1, force);

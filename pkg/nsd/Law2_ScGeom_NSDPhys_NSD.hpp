@@ -31,7 +31,7 @@ public:
 
 $F_n=\max\left(0,\ K_n\delta^{3/2}+\eta_n\delta^\xi\dot\delta\right)$, $\dot\delta>0$ approaching; the contact is removed when $\delta\le 0$.
 
-Friction (only if the pair's friction angle is non-zero): incremental shear force with the Mindlin tangent stiffness $k_s=k_{so}\sqrt\delta$, capped by Coulomb's $|F_s|\le F_n\tan\varphi$; torques from the contact point. Without friction only the central normal force is applied (no torque for spheres).
+Friction (only if the pair's friction angle is non-zero): incremental shear force with the Mindlin tangent stiffness $k_s=k_{so}\sqrt\delta$, capped by Coulomb's $|F_s|\le F_n\tan\varphi$; torques from the contact point. Without friction between two spheres only the central normal force is applied (its torque is zero); a contact with any other body (a box, a facet: its contact point is off the normal through the centre) applies the force at the contact point, torques included, and its approach rate is the normal relative velocity at the contact point (spins included). A clump member's force reaches its clump through NewtonIntegrator, with the torque of its lever arm to the clump's centre.
 
 The law keeps :yref:`NormShearPhys.kn` $=1.5K_n\sqrt\delta$ and :yref:`NormShearPhys.ks` $=k_{so}\sqrt\delta$, and :yref:`NSDPhys.cn` $=\eta_n\delta^\xi$, for time steppers. With :yref:`Omega.trackEnergy` it reports (indices into the tracker set up once per tracker, by one thread) ``elastPotential`` ($\frac25K_n\delta^{5/2}$ plus the shear spring), ``viscDissip`` (work of the dashpot) and ``plastDissip`` (Coulomb slip).)""");
 	// clang-format on

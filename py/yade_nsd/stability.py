@@ -452,40 +452,76 @@ def scene_matrices(O=None, friction=None):
       current *tangent* stiffnesses (NSD and Hertz-Mindlin do; a linear law's kn is its stiffness);
     - damping cn n n^T (+ cs (I - n n^T) with friction): NSDPhys.cn = eta delta^xi, any phys's cn/cs
       attributes, or for MindlinPhys the law's own formulas (2 betan sqrt(m_bar kn), ...);
-    - masses body.state.mass and, with friction, inertias body.state.inertia.
+    - masses body.state.mass and, with rotations, inertias body.state.inertia.
     Non-dynamic bodies are fixed (their dofs are not unknowns), blocked dofs (State.blockedDOFs) are
     removed, and dofs that no contact touches are dropped.
 
     friction: None = per contact, active when tan(friction angle) > 0 and ks > 0; True = every contact
-    with ks > 0; False = normal springs only. Rotational dofs enter only when some contact is frictional:
-    the contact displacement is then (x2 + theta2 x r2) - (x1 + theta1 x r1) with lever arms
-    r = contactPoint - body position (what the law uses for torques; ~R n for spheres), giving a
-    symmetric B^T D B per contact. Not modelled: geometric stiffness of the normal force (rotation of n,
-    relative size F_n/(kn R)), sliding contacts (a sticking spring is assumed: conservative), the
-    O(delta/R) lever-arm difference of ScGeom's avoidGranularRatcheting kinematics, NewtonIntegrator's
-    (non-linear, Cundall) damping, and non-spherical inertia (inertia is taken diagonal in global axes).
-    Clump members raise NotImplementedError."""
+    with ks > 0; False = normal springs only. Rotational dofs enter when some contact is frictional or
+    a normal force acts off the centre of a body that can turn (a clump, a box, a facet): the contact
+    displacement is then (x2 + theta2 x r2) - (x1 + theta1 x r1) with lever arms r = contactPoint - body
+    position (what the laws use for torques; ~R n for spheres), giving a symmetric B^T D B per contact.
+
+    Bodies are the ones that carry the dofs, as NewtonIntegrator moves them: a clump member's contact acts
+    on its clump (its mass and inertia, r from the clump's centre); members have no dofs of their own.
+    Rotational mass: NewtonIntegrator's exact aspherical integrator (exactAsphericalRot, an aspherical body
+    with no rotation blocked) uses R diag(I) R^T with I = State.inertia principal in the body's frame R =
+    State.ori: such a body's rotational dofs are rotations about its principal axes (the rows of dofs name
+    them rx, ry, rz), B's block [r]_x R; every other body has diag(I) in global axes, as the spherical
+    integrator divides torques by inertia component-wise.
+
+    Not modelled: geometric stiffness of the normal force (rotation of n, relative size F_n/(kn R)),
+    sliding contacts (a sticking spring is assumed: conservative), the O(delta/R) lever-arm difference of
+    ScGeom's avoidGranularRatcheting kinematics, the gyroscopic terms of spinning aspherical bodies and
+    NewtonIntegrator's (non-linear, Cundall) damping."""
     if O is None:
         from yade import O
+    newtons = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator" and not e.dead]
+    exact_aspherical = any(e.exactAsphericalRot for e in newtons)
+
+    def carrier(body):
+        """The body whose state carries body's dofs (its clump for a clump member)."""
+        return O.bodies[body.clumpId] if body.isClumpMember else body
+
+    def turns(body, r, n):
+        """Whether a force along n at lever arm r turns body (not for a sphere: r is along n)."""
+        free_rot = any(f not in body.state.blockedDOFs for f in "XYZ")
+        return body.dynamic and free_rot and np.linalg.norm(np.cross(r, n)) > 1e-6 * np.linalg.norm(r)
+
+    def lever_arms(I):
+        cp = np.array(I.geom.contactPoint, dtype=float)
+        shift = np.zeros(3)
+        if O.periodic:
+            shift = np.array(O.cell.hSize, dtype=float) @ np.array(I.cellDist, dtype=float)
+        d1, d2 = carrier(O.bodies[I.id1]), carrier(O.bodies[I.id2])
+        return d1, d2, cp - np.array(d1.state.pos, dtype=float), cp - (np.array(d2.state.pos, dtype=float) + shift)
+
     contacts = []
-    any_friction = False
+    with_rot = False
     for I in O.interactions:
         if not I.isReal or not hasattr(I.phys, "kn"):
             continue
         phys = I.phys
         frict = bool(friction) if friction is not None else _is_frictional(phys)
         frict = frict and getattr(phys, "ks", 0.0) > 0
-        any_friction |= frict
-        contacts.append((I, frict))
-    with_rot = any_friction
+        d1, d2, r1, r2 = lever_arms(I)
+        n = np.array(I.geom.normal, dtype=float)
+        with_rot |= frict or turns(d1, r1, n) or turns(d2, r2, n)
+        contacts.append((I, frict, d1, d2, r1, r2))
 
     index = {}
     masses = []
 
+    def frame(body):
+        """R (global = R principal) if body's rotations are about its principal axes, else None."""
+        blocked = body.state.blockedDOFs
+        if not (exact_aspherical and body.aspherical and not any(f in blocked for f in "XYZ")):
+            return None
+        Rm = body.state.ori.toRotationMatrix()
+        return np.array([[Rm[i, j] for j in range(3)] for i in range(3)], dtype=float)
+
     def dof_columns(body):
         """[(matrix index, component)] of the free dofs of body (none if it is fixed)."""
-        if body.isClumpMember or body.isClump:
-            raise NotImplementedError(f"body {body.id}: clumps are not supported by scene_matrices")
         if not body.dynamic:
             return []
         blocked = body.state.blockedDOFs
@@ -502,24 +538,22 @@ def scene_matrices(O=None, friction=None):
         return out
 
     rows, cols, kv, cv = [], [], [], []
-    for I, frict in contacts:
+    for I, frict, b1, b2, r1, r2 in contacts:
         phys, geom = I.phys, I.geom
-        b1, b2 = O.bodies[I.id1], O.bodies[I.id2]
         n = np.array(geom.normal, dtype=float)
         nn = np.outer(n, n)
         P = np.eye(3) - nn
         kn = float(phys.kn)
-        cn, cs = _damping(phys, b1, b2)
+        cn, cs = _damping(phys, O.bodies[I.id1], O.bodies[I.id2])
         D_k = kn * nn + (float(phys.ks) * P if frict else 0.0)
         D_c = cn * nn + (cs * P if frict else 0.0)
         # B (3 x 12) maps (x1, theta1, x2, theta2) to the relative contact displacement
-        cp = np.array(geom.contactPoint, dtype=float)
-        shift = np.zeros(3)
-        if O.periodic:
-            shift = np.array(O.cell.hSize, dtype=float) @ np.array(I.cellDist, dtype=float)
-        r1 = cp - np.array(b1.state.pos, dtype=float)
-        r2 = cp - (np.array(b2.state.pos, dtype=float) + shift)
-        blocks = [-np.eye(3), _skew(r1), np.eye(3), -_skew(r2)]
+        rot1, rot2 = _skew(r1), -_skew(r2)
+        if with_rot:
+            F1, F2 = frame(b1), frame(b2)
+            rot1 = rot1 if F1 is None else rot1 @ F1
+            rot2 = rot2 if F2 is None else rot2 @ F2
+        blocks = [-np.eye(3), rot1, np.eye(3), rot2]
         idx, Bcols = [], []
         for body, off in ((b1, 0), (b2, 2)):
             for i, comp in dof_columns(body):

@@ -1,0 +1,26 @@
+// The degrees of freedom a body moves with, in one place for Ip2's calibration, the contact collector,
+// the collision criterion and DepthTimeStepper: NewtonIntegrator integrates a clump only and moves its
+// members with it (Clump::moveMembers), and a member's force f acts on the clump as f and
+// (member pos - clump pos) x f (Clump::addForceTorqueFromMembers); every other body moves by itself.
+#pragma once
+#include <core/Body.hpp>
+#include <core/Scene.hpp>
+#include <core/State.hpp>
+
+namespace yade {
+
+// The body whose State carries the dofs b moves with (its clump for a clump member).
+inline const Body* dofBody(const Body* b, const Scene* scene) { return b->isClumpMember() ? (*scene->bodies)[b->clumpId].get() : b; }
+
+// Whether NewtonIntegrator translates the dofs body d carries (d = dofBody(...)): dynamic, and not all three
+// translations blocked; otherwise d is immovable along any normal, as a wall.
+inline bool translates(const Body* d) { return d->isDynamic() && (d->state->blockedDOFs & State::DOF_XYZ) != State::DOF_XYZ; }
+
+// Translational mass of the dofs b moves with as a collision partner (Ip2's m_r, collision times); 0: immovable.
+inline Real dofMass(const Body* b, const Scene* scene)
+{
+	b = dofBody(b, scene);
+	return translates(b) ? b->state->mass : 0;
+}
+
+} // namespace yade
