@@ -45,6 +45,10 @@ def clump_bed(yade, nx=3, layers=2, en=0.5):
         kmax = max(kmax, kin)
         if kin < 1e-7 * kmax:
             break
+    # the last rattling dies out at half the exact limit (far above the Rayleigh-based step in this soft bed)
+    from yade_nsd import stability
+    O.dt = 0.5 * stability.scene_critical_dt(O)
+    O.run(4000, True)
     O.engines[-1].damping = 0.0
     for b in O.bodies:
         if b.dynamic:
@@ -53,13 +57,16 @@ def clump_bed(yade, nx=3, layers=2, en=0.5):
     return [b.id for b in O.bodies if b.isClump]
 
 
+_BUILT = []
+
+
 @pytest.fixture
 def bed(yade):
-    """The settled clump bed (built once per module, restored from memory)."""
-    if not hasattr(bed, "saved"):
+    """The settled clump bed (built once per session, restored from memory: O.reset keeps O.saveTmp's)."""
+    if not _BUILT:
         clump_bed(yade)
         yade.O.saveTmp("clump_bed")
-        bed.saved = True
+        _BUILT.append(True)
     yade.O.loadTmp("clump_bed")
     return [b.id for b in yade.O.bodies if b.isClump]
 
@@ -94,7 +101,7 @@ def test_stepper_limit_equals_exact_limit_of_clump_bed(bed, yade):
     assert O.dt / ts.safety == pytest.approx(exact, rel=0.01)
 
 
-def run_kicked(yade, dt, steps, speed=1e-5):
+def run_kicked(yade, dt, steps, speed=1e-9):
     """Kick the clumps (random velocities), run at a fixed dt, return (kinetic energy put in, largest seen)."""
     O = yade.O
     O.dynDt = False
@@ -121,13 +128,15 @@ def scenes_kick(yade, speed):
 
 def test_clump_bed_stable_below_exact_limit_and_grows_above(bed, yade):
     """The exact limit is the leapfrog's: 3 % below it a kicked clump bed stays bounded for 3000 steps,
-    3 % above it the kick grows by orders of magnitude within 500 steps."""
+    3 % above it the kick grows by many orders of magnitude within 500 steps (until the oscillation opens the
+    least loaded contact of the unstable mode, overlap ~1e-7 m, whose nonlinearity then bounds it: hence a
+    kick far smaller than that)."""
     exact = exact_limit(yade)
     k0, worst = run_kicked(yade, 0.97 * exact, 3000)
     assert worst < 3 * k0
     yade.O.loadTmp("clump_bed")
     k0, worst = run_kicked(yade, 1.03 * exact, 500)
-    assert worst > 1e3 * k0
+    assert worst > 1e6 * k0
 
 
 def drop_on_wall(yade, members, v=0.1, en=0.5):
@@ -157,7 +166,7 @@ def drop_on_wall(yade, members, v=0.1, en=0.5):
 def test_clump_hitting_a_wall_realises_en(yade):
     """A dumbbell falling along its axis hits the wall with one member: a 1-dof collision of the clump's
     mass (the normal through its centre). Ip2 calibrates eta with that mass, so the clump rebounds with en;
-    the member's mass (half of it) would give e = 0.59 instead of 0.5."""
+    the member's mass (half of it) would give e = 0.60 instead of 0.5 (yade_nsd.restitution, Pi/sqrt(2))."""
     e, bid = drop_on_wall(yade, [((0, 0, 1.01 * R), R), ((0, 0, 2.21 * R), R)])
     assert yade.O.bodies[bid].isClump
     assert e == pytest.approx(0.5, rel=0.01)
@@ -173,7 +182,7 @@ def test_single_sphere_on_wall_realises_en(yade):
 def test_body_with_blocked_translations_is_a_wall(yade):
     """A sphere hits a dynamic sphere whose three translations are blocked: NewtonIntegrator never moves it,
     so the pair collides as with a wall (m_r = the free sphere's mass) and the free one rebounds with en
-    (m_r = m/2 would give e = 0.59)."""
+    (m_r = m/2 would give e = 0.60)."""
     O, utils = yade.O, yade.utils
     mat = O.materials.append(scenes.Material(1e7, 0.3, 2500.0).frictmat())
     fixed = utils.sphere((0, 0, 0), R, material=mat)

@@ -71,7 +71,7 @@ def test_off_centre_contact_torque(yade, kind):
 def test_spin_of_a_box_enters_the_approach_rate(yade):
     """A box spinning under a sphere moves the contact point along the normal: the dashpot sees the normal
     relative velocity at the contact point, vel + angVel x (cp - pos) of each body."""
-    from yade_nsd import _nsd_kernels as k
+    import _nsd_kernels as k
     spin = np.array([0, -200.0, 0])
     body, ball, I = off_centre_hit(yade, "box", spin=tuple(spin))
     assert I.id1 == body.id  # the normal points from the box to the sphere
