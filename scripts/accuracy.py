@@ -2,9 +2,12 @@
 contact at every onset phase, the steps a tolerance needs, and what DepthTimeStepper's default realises.
 
     scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR
+    scripts/yade-nsd -n -x scripts/accuracy.py --fit --out DIR [--header pkg/nsd/CollisionErrorModelTable.hpp]
 
-Writes collisions.csv, steps_needed.csv, convergence_order.csv, collision_errors.png and summary.md. The logic is in
-py/yade_nsd/accuracy.py; this script only chooses and writes.
+Writes collisions.csv, steps_needed.csv, convergence_order.csv, collision_errors.png and summary.md. With --fit:
+the error model of DepthTimeStepper.collisionTolerance instead, error_model_sweep.csv (its data),
+error_model.csv (the monotone table), error_model_tail.csv (the tail orders and their residuals) and, with
+--header, the C++ table. The logic is in py/yade_nsd/accuracy.py; this script only chooses and writes.
 """
 import argparse
 import os
@@ -19,11 +22,15 @@ def main(argv):
     g = p.add_mutually_exclusive_group()
     g.add_argument("--quick", dest="grid", action="store_const", const="quick")
     g.add_argument("--full", dest="grid", action="store_const", const="full")
+    g.add_argument("--fit", dest="grid", action="store_const", const="fit")
     p.set_defaults(grid="quick")
     p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--header", metavar="FILE", help="with --fit: write the C++ table there")
     a = p.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
+    if a.grid == "fit":
+        return fit(a, t0)
     G = accuracy.GRIDS[a.grid]
     ncases = len(G["pairs"]) * len(G["ens"]) * len(G["xis"]) * len(G["vs"]) + len(G["ens"]) * len(G["xis"])
     prog = report.Progress("accuracy", ncases)
@@ -54,6 +61,19 @@ def main(argv):
     s.write(os.path.join(a.out, "summary.md"))
     print(f"done in {report.fmt_seconds(wall)}; output in {os.path.abspath(a.out)} (collisions.csv, steps_needed.csv, "
           "collision_errors.png, summary.md)", flush=True)
+
+
+def fit(a, t0):
+    prog = report.Progress("fit", len(accuracy.FIT_ENS) * len(accuracy.FIT_XIS))
+    rows = accuracy.fit_sweep_rows(progress=prog)
+    report.write_csv(os.path.join(a.out, "error_model_sweep.csv"), accuracy.FIT_COLUMNS, rows)
+    table, tails = accuracy.fit_error_model(rows)
+    report.write_csv(os.path.join(a.out, "error_model.csv"), accuracy.MODEL_COLUMNS, table)
+    report.write_csv(os.path.join(a.out, "error_model_tail.csv"), accuracy.TAIL_COLUMNS, tails)
+    if a.header:
+        with open(a.header, "w") as f:
+            f.write(accuracy.error_model_header(table, tails))
+    print(f"done in {report.fmt_seconds(time.time() - t0)}; output in {os.path.abspath(a.out)}", flush=True)
 
 
 main(sys.argv[1:])

@@ -48,11 +48,11 @@ def _settled_bed(yade):
     yade.O.saveTmp("t.settled")
 
 
-def _dt_sequence(yade, nCollision, steps=300):
+def _dt_sequence(yade, nCollision, steps=300, **attrs):
     from yade.wrapper import DepthTimeStepper
     from yade_nsd import scenes
     yade.O.loadTmp("t.settled")
-    s = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, nCollision=nCollision))
+    s = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, nCollision=nCollision, **attrs))
     dts = []
     for _ in range(steps):
         yade.O.step()

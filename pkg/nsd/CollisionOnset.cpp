@@ -1,10 +1,13 @@
 #include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
+#include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
+#include "NSDPhys.hpp"
 #include <core/Cell.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/ElastMat.hpp>
+#include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
 
@@ -31,10 +34,80 @@ namespace {
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
 }
 
-CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandidate, Real horizon)
+void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_)
+{
+	nCollision = nCollision_;
+	tolerance  = tolerance_;
+	e          = NaN;
+	ip2        = nullptr;
+	if (!(tolerance > 0)) return;
+	for (const auto& eng : scene->engines) {
+		const auto* loop = dynamic_cast<const InteractionLoop*>(eng.get());
+		if (!loop || eng->dead) continue;
+		for (const auto& f : loop->physDispatcher->functors)
+			if (dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(f.get()) || dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(f.get())) {
+				ip2 = f.get();
+				return;
+			}
+	}
+}
+
+Real CollisionSteps::fromModel(Real e_, Real xi)
+{
+	e = e_;
+	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(tolerance, e_, xi)));
+}
+
+Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
+{
+	if (!(tolerance > 0)) return nCollision;
+	const IPhys* p = I ? I->phys.get() : nullptr;
+	if (const auto* np = dynamic_cast<const NSDPhys*>(p))
+		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi);
+	if (const auto* mp = dynamic_cast<const MindlinPhys*>(p)) {
+		// its dashpots as ContactCollector reads them: c = 2 betan sqrt(m_r 1.5 Kn sqrt(d)), i.e. Pi = 2 sqrt(1.5)
+		// betan at xi = 1/4; or Mueller's c = (2/3) beta (Kn/m_r)^-0.4 kn, i.e. Pi = beta v^(1/5) at xi = 1/2
+		if (mp->betan != 0) return fromModel(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
+		if (mp->beta != 0) return fromModel(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
+	}
+	return fromModel(1, 0.25);
+}
+
+Real CollisionSteps::ofPair(const Material* m1, const Material* m2, Real v)
+{
+	if (!(tolerance > 0)) return nCollision;
+	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(ip2)) {
+		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
+		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
+		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi);
+		const Real Pi = memo.damping(en, f->xi) * std::pow(v / f->vRef, (4 * f->xi - 1) / 5);
+		return fromModel(memo.restitution(Pi, f->xi), f->xi);
+	}
+	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(ip2)) {
+		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
+		if (f->en) return fromModel((*f->en)(m1->id, m2->id), f->vn ? 0.5 : 0.25);
+		if (f->betan) return fromModel(memo.restitution(2 * std::sqrt(1.5) * (*f->betan)(m1->id, m2->id), 0.25), 0.25);
+	}
+	return fromModel(1, 0.25);
+}
+
+Real CollisionSteps::upper(const Scene* scene, Real vMax)
+{
+	if (!(tolerance > 0)) return nCollision;
+	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
+	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(ip2))
+		if (f->xi < 0.25) return std::numeric_limits<Real>::infinity();
+	Real n = nCollision;
+	for (const auto& m1 : scene->materials)
+		for (const auto& m2 : scene->materials)
+			if (m1 && m2 && m1->id <= m2->id) n = math::max(n, ofPair(m1.get(), m2.get(), vMax));
+	return n;
+}
+
+CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon)
 {
 	CollisionOnset out;
-	if (!(nCollision > 0 && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
+	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
 	// bounds of every pair's t_c: lightest dynamic mass, stiffest material, largest radius, two largest speeds;
 	// the two lightest masses and largest radii too, for the worst partner of an 'unseen' sphere (not itself)
 	Real mMin = INF, mMin2 = INF, eMax = 0, rMax = 0, rMax2 = 0, s1 = 0, s2 = 0;
@@ -64,13 +137,15 @@ CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandid
 	if (!(mMin < INF && eMax > 0 && rMax > 0 && s1 > 0)) return out;
 	// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
 	const Real tcLow = nsd::hertzCollisionTime(nsd::hertzCoefficient(eMax / 2, rMax), mMin / 2, s1 + s2);
-	if (!(tcLow / nCollision < dtCandidate)) return out; // no collision can bind: nothing scanned
-	auto keep = [&](Real tc, Real v, long a, long b, const char* src) {
+	if (!(tcLow / steps.upper(scene, s1 + s2) < dtCandidate)) return out; // no collision can bind: nothing scanned
+	auto keep = [&](Real tc, Real n, Real v, long a, long b, const char* src) {
 		++out.pairs;
-		const Real dt = tc / nCollision;
+		const Real dt = tc / n;
 		if (dt < out.dt || (dt == out.dt && (a < out.id1 || (a == out.id1 && b < out.id2)))) {
 			out.dt     = dt;
 			out.v      = v;
+			out.n      = n;
+			out.e      = steps.e;
 			out.id1    = a;
 			out.id2    = b;
 			out.source = src;
@@ -95,7 +170,19 @@ CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandid
 		const Real Rr = std::isfinite(rp) ? nsd::effectiveRadius(sph->radius, rp) : sph->radius;
 		if (!(Rr > 0)) continue; // no other sphere nor wall: nothing to collide with
 		const Real Yr = 1 / (1 / planeModulus(mat) + 1 / eMax);
-		keep(nsd::hertzCollisionTime(nsd::hertzCoefficient(Yr, Rr), nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0), u), u, b->id, -1,
+		// and the most damped material partner (the most steps)
+		Real n = steps.nCollision, e = NaN;
+		if (steps.tolerance > 0)
+			for (const auto& m2 : scene->materials)
+				if (m2) {
+					const Real k = steps.ofPair(mat, m2.get(), u);
+					if (k >= n) {
+						n = k;
+						e = steps.e;
+					}
+				}
+		steps.e = e;
+		keep(nsd::hertzCollisionTime(nsd::hertzCoefficient(Yr, Rr), nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0), u), n, u, b->id, -1,
 		     "unseen");
 	}
 	// the collider's potential pairs that close fast
@@ -138,22 +225,25 @@ CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandid
 		}
 		if (!nsd::mayCollideWithin(gap, u, horizon)) continue;
 		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(e1->young, e1->poisson, e2->young, e2->poisson), Rr);
-		keep(nsd::hertzCollisionTime(Kn, nsd::effectiveMass(m1, m2), u), u, I->getId1(), I->getId2(), "pair");
+		const Real n  = steps.ofPair(e1, e2, u);
+		keep(nsd::hertzCollisionTime(Kn, nsd::effectiveMass(m1, m2), u), n, u, I->getId1(), I->getId2(), "pair");
 	}
 	return out;
 }
 
-void CollisionHold::add(long id1, long id2, Real tc, Real v, Real now)
+void CollisionHold::add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now)
 {
 	auto it = held.find({ id1, id2 });
-	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, now };
-	else if (tc < it->second.tc) { // keep when it started
+	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, n, e, now };
+	else if (tc / n < it->second.tc / it->second.n) { // keep when it started
 		it->second.tc = tc;
 		it->second.v  = v;
+		it->second.n  = n;
+		it->second.e  = e;
 	}
 }
 
-CollisionOnset CollisionHold::current(const Scene* scene, Real nCollision)
+CollisionOnset CollisionHold::current(const Scene* scene)
 {
 	CollisionOnset out;
 	for (auto it = held.begin(); it != held.end();) {
@@ -164,9 +254,11 @@ CollisionOnset CollisionHold::current(const Scene* scene, Real nCollision)
 			continue;
 		}
 		++out.pairs;
-		if (e.tc / nCollision < out.dt) { // map order: ties go to the smaller pair, whatever the threads did
-			out.dt  = e.tc / nCollision;
+		if (e.tc / e.n < out.dt) { // map order: ties go to the smaller pair, whatever the threads did
+			out.dt  = e.tc / e.n;
 			out.v   = e.v;
+			out.n   = e.n;
+			out.e   = e.e;
 			out.id1 = it->first.first;
 			out.id2 = it->first.second;
 		}

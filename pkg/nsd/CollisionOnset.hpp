@@ -15,37 +15,65 @@
 // Nothing is scanned unless some collision could bind: a lower bound of every pair's t_c (lightest mass,
 // stiffest material, largest radius, the two largest speeds) is checked against the candidate step first.
 #pragma once
+#include "CollisionErrorModel.hpp"
 #include <core/Scene.hpp>
 #include <map>
 #include <string>
 
 namespace yade {
 
+class Material;
+class IPhysFunctor;
+
+// Steps per collision time a collision needs: nCollision, or more where collisionTolerance asks for them,
+// n(tolerance, e, xi) of the error model (CollisionErrorModel.hpp) from the pair's own restitution e at its
+// speed and damping exponent xi - a contact's from its physics (NSDPhys: eta_n, xi; MindlinPhys: betan or
+// beta), a pair not in contact yet from the scene's Ip2 functor and the two materials. The larger wins.
+class CollisionSteps {
+	const IPhysFunctor*  ip2 = nullptr; // the scene's Ip2_FrictMat_FrictMat_NSDPhys or _MindlinPhys
+	nsd::RestitutionMemo memo;          // kept between updates: e per bin of dimensionless damping
+	Real                 fromModel(Real e, Real xi);
+
+public:
+	Real nCollision = 0, tolerance = 0;
+	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
+	void configure(const Scene* scene, Real nCollision_, Real tolerance_);
+	bool on() const { return nCollision > 0 || tolerance > 0; }
+	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
+	Real ofContact(const Interaction* I, Real mr, Real v);
+	// a pair of these materials approaching at v (no physics yet)
+	Real ofPair(const Material* m1, const Material* m2, Real v);
+	// an upper bound of ofPair over the scene's materials at speeds up to vMax (inf: none known)
+	Real upper(const Scene* scene, Real vMax);
+};
+
 struct CollisionOnset {
-	Real        dt = std::numeric_limits<Real>::infinity(); // smallest t_c/nCollision found (inf: none)
+	Real        dt = std::numeric_limits<Real>::infinity(); // smallest t_c/n found (inf: none)
 	Real        v  = NaN;                                   // the approach speed that set it
+	Real        n  = NaN;                                   // its steps per collision time
+	Real        e  = NaN;                                   // the restitution n was chosen for (NaN: tolerance off)
 	long        id1 = -1, id2 = -1;                         // its pair (id2 = -1 for an unseen partner)
 	std::string source;                                     // "pair" or "unseen"
 	int         pairs = 0;                                  // pairs and spheres that entered the criterion
 };
 
 // dtCandidate: the step the other criteria give; horizon: the simulated time until the next update.
-CollisionOnset collisionOnset(const Scene* scene, Real nCollision, Real dtCandidate, Real horizon);
+CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon);
 
-// Collisions in progress: a contact found in an impact phase keeps its collision's step t_c(v)/nCollision
+// Collisions in progress: a contact found in an impact phase keeps its collision's step t_c(v)/n
 // while it stays a real contact, for at most HOLD x t_c from then (the collision's duration with a margin;
 // a contact that comes to rest on a bed is released after that and judged by the other criteria again).
 class CollisionHold {
 	struct Entry {
-		Real tc, v, since;
+		Real tc, v, n, e, since;
 	};
 	std::map<std::pair<long, long>, Entry> held;
 
 public:
 	static constexpr Real HOLD = 1.25;
-	void                  add(long id1, long id2, Real tc, Real v, Real now);
-	// the shortest held collision still in progress (drops the finished ones)
-	CollisionOnset current(const Scene* scene, Real nCollision);
+	void                  add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now);
+	// the shortest held collision step still in progress (drops the finished ones)
+	CollisionOnset current(const Scene* scene);
 	void           clear() { held.clear(); }
 };
 

@@ -26,6 +26,8 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(tolerance > 0 && tolerance < 1)) bad("tolerance", "in (0, 1)", tolerance);
 	if (!(residualTolerance > 0)) bad("residualTolerance", "> 0", residualTolerance);
 	if (!(nCollision == 0 || nCollision >= 1)) bad("nCollision", ">= 1 (or 0: off)", nCollision);
+	if (!(collisionTolerance == 0 || (collisionTolerance > 0 && collisionTolerance < 1)))
+		bad("collisionTolerance", "in (0, 1) (or 0: off)", collisionTolerance);
 	if (timeStepUpdateInterval < 1) bad("timeStepUpdateInterval", ">= 1", timeStepUpdateInterval);
 }
 
@@ -224,7 +226,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
-	dtCollision = collisionSpeed = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
+	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
 	newDt = NaN;
 	const ContactBatch batch = gatherContacts();
 	impacts                  = batch.impacts;
@@ -270,28 +272,37 @@ void DepthTimeStepper::setStep()
 
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
-	if (!(nCollision > 0)) {
+	steps.configure(scene, nCollision, collisionTolerance);
+	if (!steps.on()) {
 		hold.clear();
 		return dt;
 	}
 	// (a) contacts in an impact phase, held for their collision's duration (CollisionHold: through the peak,
-	// where the kinetic share is small, and the rebound); (b) pairs about to collide (collisionOnset)
-	for (const auto& c : impacts)
-		if (c.tc / nCollision < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, scene->time);
-	CollisionOnset on = hold.current(scene, nCollision);
+	// where the kinetic share is small, and the rebound); (b) pairs about to collide (collisionOnset). Each
+	// with its own steps per collision time (CollisionSteps: the error model reads the pair's damping).
+	for (const auto& c : impacts) {
+		const Body* b1 = (*scene->bodies)[c.id1].get();
+		const Body* b2 = (*scene->bodies)[c.id2].get();
+		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
+		const Real  n  = steps.ofContact(scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)).get(), mr, c.v);
+		if (c.tc / n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time);
+	}
+	CollisionOnset on = hold.current(scene);
 	on.source         = on.dt < std::numeric_limits<Real>::infinity() ? "contact" : "";
-	// while a collision in progress is resolved with fewer than 1.5 nCollision steps the step does not grow:
+	// while a collision in progress is resolved with fewer than 1.5 n steps the step does not grow:
 	// a leapfrog whose step changes during a contact does not conserve its energy (5 % per update over a
 	// 6-step collision gave e = 1.02). Finer-resolved ones let it grow up to 1/1.5 of their collision step
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
-	const CollisionOnset near = collisionOnset(scene, nCollision, dt, timeStepUpdateInterval * dt);
+	const CollisionOnset near = collisionOnset(scene, steps, dt, timeStepUpdateInterval * dt);
 	if (near.dt < on.dt) on = near;
 	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
-	dtCollision     = on.dt;
-	collisionSpeed  = on.v;
-	collisionPair   = Vector2i(int(on.id1), int(on.id2));
-	collisionSource = on.source;
+	dtCollision          = on.dt;
+	collisionSpeed       = on.v;
+	collisionSteps       = on.n;
+	collisionRestitution = on.e;
+	collisionPair        = Vector2i(int(on.id1), int(on.id2));
+	collisionSource      = on.source;
 	if (!(on.dt < dt)) return dt;
 	governing = "collision";
 	return on.dt;

@@ -1,4 +1,5 @@
 // Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
+#include "CollisionErrorModel.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <boost/python.hpp>
@@ -36,5 +37,7 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("loadingContact", loadingContact, (py::arg("kt"), "Kn", "mr", "u"),
 	        "(overlap, peak overlap, kinetic share, equivalent impact speed, peak/current stiffness, in impact phase) of a Hertz contact of tangent stiffness kt closing at u");
 	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
+	py::def("collisionStepsForTolerance", nsd::collisionStepsForTolerance, (py::arg("tol"), "en", "xi"),
+	        "steps per collision time at which the worst-phase restitution error of a binary Hertz collision is <= tol (error model, docs/accuracy.md)");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

@@ -192,10 +192,11 @@ GRIDS = {
 }
 
 
-def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
-    """The same collision under DepthTimeStepper (interval 1, defaults): the steps its contact lasted
-    (mean over the phases) and the realised restitution over nphases onset phases (the gap set for the
-    first step it takes)."""
+def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None, **attrs):
+    """The same collision under DepthTimeStepper (interval 1, defaults but for attrs, e.g.
+    collisionTolerance=0.01): the steps its contact lasted (mean over the phases), the realised restitution
+    over nphases onset phases (the gap set for the first step it takes), and dt_contact_min, the smallest
+    mean step of a contact (its duration over its steps) against tc, the elastic collision time."""
     from yade import O
     from yade.wrapper import DepthTimeStepper
     from . import measure, scenes
@@ -203,19 +204,21 @@ def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None):
     Kn, mr, _ = pair_properties(pair, material)
     # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
     build(pair, v, 1e-9, 0.0, en, xi, material)
-    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **attrs))
     O.step()
     dt0 = O.dt
-    es, ns = [], []
+    es, ns, dts = [], [], []
     for ph in phases(nphases, seed):
         ids = build(pair, v, dt0, ph, en, xi, material)
-        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
-        e, _, steps = measure.collision(ids, max_steps=10**7, count_steps=True)
+        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **attrs))
+        e, t, steps = measure.collision(ids, max_steps=10**7, count_steps=True)
         es.append(e)
         ns.append(steps)  # the steps the contact lasted (the step varies: counted, not t_c/dt)
+        dts.append(t / steps)
     return {"pair": pair, "en": en, "xi": xi, "v": v, "policy": "depth", "steps_per_contact": float(np.mean(ns)),
             "dt": O.dt, "dt_over_peak_limit": O.dt / peak_limit_dt(Kn, mr, v), "e_target": en,
-            **restitution_stats(es, en), "tc_error": math.nan, "phases": nphases}
+            **restitution_stats(es, en), "tc_error": math.nan, "phases": nphases,
+            "dt_contact_min": float(min(dts)), "tc": analytic.collision_time(Kn, mr, v)}
 
 
 def collision_rows(grid="quick", progress=None):
@@ -230,7 +233,8 @@ def collision_rows(grid="quick", progress=None):
             r = errors(p, v, n, en=en, xi=xi, nphases=g["phases"])
             r.update(pair=p, en=en, xi=xi, v=v, policy=f"fixed n={n:g}", phases=g["phases"])
             rows.append(r)
-        rows.append(depth_stepper_collision(p, v, en, xi, g["phases"]))
+        r = depth_stepper_collision(p, v, en, xi, g["phases"])
+        rows.append({k: r[k] for k in COLLISION_COLUMNS})
         if progress:
             progress.done()
     return rows
@@ -267,3 +271,191 @@ def order_rows(rows, n_from=10.0):
                     "order_worst": convergence_order(ns, [r["e_err_worst"] for r in s])[0],
                     "order_mean": convergence_order(ns, [r["e_err_mean"] for r in s])[0]})
     return out
+
+
+# --- the error model of DepthTimeStepper.collisionTolerance (pkg/nsd/CollisionErrorModel.hpp) ------------
+
+# The fit's nodes: worst-phase error against n, sphere-wall at 0.5 m/s (finding 1: the errors depend on n,
+# en, xi and the phase only). en = 0.3, 0.7 and xi = 3/8 are left out on purpose: the model is checked there
+# against fresh measurements (tests/test_collision_tolerance.py).
+FIT_ENS = (0.05, 0.1, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 0.95, 1.0)
+FIT_XIS = (0.25, 0.5)
+FIT_NS = (3, 4, 5, 7, 10, 14, 20, 28, 40, 56, 80, 113, 160, 226, 320, 450, 640, 900)
+FIT_PHASES = 24
+FIT_SMALLEST_ERROR = 1e-4  # a node's sweep stops below this error (smaller tolerances: its tail law)
+TAIL_POINTS = 4  # the order beyond the largest measured n: fitted over the last points of the node
+FIT_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "e_err_mean")
+MODEL_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "envelope")
+TAIL_COLUMNS = ("en", "xi", "tail_order", "tail_points", "rms_log10_residual", "max_log10_residual")
+
+
+def fit_sweep_rows(ens=FIT_ENS, xis=FIT_XIS, ns=FIT_NS, nphases=FIT_PHASES, progress=None):
+    """The error model's data: worst and mean relative restitution error over nphases onset phases for each
+    (en, xi) node and steps per contact n (sphere-wall, 0.5 m/s), up to the first n whose error is below
+    FIT_SMALLEST_ERROR (at least TAIL_POINTS points below it are kept for the tail)."""
+    rows = []
+    for en in ens:
+        for xi in xis:
+            if progress:
+                progress.start(f"fit sweep en={en:g} xi={xi:g}")
+            below = 0
+            for n in ns:
+                r = errors("sphere-wall", 0.5, n, en=en, xi=xi, nphases=nphases)
+                rows.append({"en": en, "xi": xi, "steps_per_contact": n, "e_err_worst": r["e_err_worst"],
+                             "e_err_mean": r["e_err_mean"]})
+                below += r["e_err_worst"] < FIT_SMALLEST_ERROR
+                if below >= 2:
+                    break
+            if progress:
+                progress.done()
+    return rows
+
+
+def fit_error_model(rows, tail_points=TAIL_POINTS):
+    """The error model from fit_sweep_rows: per (en, xi) node, the worst-phase error against n made
+    monotone (envelope: at each n the largest error measured at that n or more steps, so that interpolating
+    it in log-log between the measured n, which are close, never promises fewer steps than a measured point
+    needs), and beyond the largest n a power law err ~ n^-p with the order p fitted over the last
+    tail_points points. Returns (table rows, tail rows); tail residuals are log10(measured / fitted)."""
+    table, tails = [], []
+    grid = sorted({r["steps_per_contact"] for r in rows})
+    for en, xi in sorted({(r["en"], r["xi"]) for r in rows}):
+        pts = sorted((r["steps_per_contact"], r["e_err_worst"]) for r in rows if (r["en"], r["xi"]) == (en, xi))
+        ns = np.array([p[0] for p in pts], float)
+        es = np.array([p[1] for p in pts], float)
+        env = np.maximum.accumulate(es[::-1])[::-1]
+        p, C = convergence_order(ns[-tail_points:], es[-tail_points:])
+        table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": float(e), "envelope": float(v)}
+                  for n, e, v in zip(ns, es, env)]
+        # the grid's larger n (the sweep stopped below FIT_SMALLEST_ERROR): the tail law, not measured
+        table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": math.nan,
+                   "envelope": float(env[-1] * (n / ns[-1]) ** -p)} for n in grid if n > ns[-1]]
+        res = np.log10(es[-tail_points:] / (C * ns[-tail_points:] ** -p))
+        tails.append({"en": en, "xi": xi, "tail_order": p, "tail_points": tail_points,
+                      "rms_log10_residual": float(np.sqrt(np.mean(res ** 2))),
+                      "max_log10_residual": float(np.abs(res).max())})
+    return table, tails
+
+
+def error_model_header(table, tails):
+    """The C++ table pkg/nsd/CollisionErrorModelTable.hpp from fit_error_model (generated: the header is
+    the model's one home, Python reads it through the kernel bindings, yade_nsd._nsd_kernels)."""
+    ens = sorted({m["en"] for m in table})
+    xis = sorted({m["xi"] for m in table})
+    ns = sorted({m["steps_per_contact"] for m in table})
+    env = {(m["en"], m["xi"], m["steps_per_contact"]): m["envelope"] for m in table}
+    tail = {(t["en"], t["xi"]): t["tail_order"] for t in tails}
+    lines = ["// Generated by scripts/accuracy.py --fit (yade_nsd.accuracy.error_model_header): do not edit.",
+             "// Worst-phase relative restitution error of a binary Hertz collision resolved with N[k] steps per",
+             "// collision time, made monotone in N (envelope), per node (EN, XI); beyond the last N it falls as",
+             "// N^-TAIL. Data docs/data/error_model_sweep.csv, table and residuals docs/data/error_model*.csv.",
+             "#pragma once", "", "namespace nsd { namespace errormodel {",
+             f"constexpr int    NEN = {len(ens)}, NXI = {len(xis)}, NN = {len(ns)};",
+             "constexpr double EN[NEN] = { " + ", ".join(f"{e:g}" for e in ens) + " };",
+             "constexpr double XI[NXI] = { " + ", ".join(f"{x:g}" for x in xis) + " };",
+             "constexpr double N[NN]   = { " + ", ".join(f"{n:g}" for n in ns) + " };",
+             "// ERR[xi][en][n]",
+             "constexpr double ERR[NXI][NEN][NN] = {"]
+    for x in xis:
+        lines.append("\t{")
+        for e in ens:
+            lines.append("\t\t{ " + ", ".join(f"{env[(e, x, n)]:.4g}" for n in ns) + " },")
+        lines.append("\t},")
+    lines.append("};")
+    lines.append("constexpr double TAIL[NXI][NEN] = { " + ", ".join(
+        "{ " + ", ".join(f"{tail[(e, x)]:.4g}" for e in ens) + " }" for x in xis) + " };")
+    lines += ["}} // namespace nsd::errormodel", ""]
+    return "\n".join(lines)
+
+
+# --- the cost of collisionTolerance: a small granular gas (scripts/bench_collision_tolerance.py) -----------
+
+def granular_gas(n=64, en=0.5, xi=0.25, speed=0.5, fraction=0.1, R=1e-3, seed=1):
+    """A frictionless gas of n spheres of radius R in a box of walls at solid fraction `fraction`, no
+    gravity, random velocities of magnitude up to `speed` (E = 5e7 Pa as the binary collisions)."""
+    import random
+    from yade import O, pack, utils
+    from . import scenes
+    material = scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    O.reset()
+    mat = O.materials.append(material.frictmat("particles"))
+    side = (n * 4 / 3 * math.pi * R ** 3 / fraction) ** (1 / 3)
+    sp = pack.SpherePack()
+    sp.makeCloud((0, 0, 0), (side, side, side), rMean=R, rRelFuzz=0, num=n, seed=seed)
+    for axis in range(3):
+        O.bodies.append([utils.wall(0, axis=axis, sense=1, material=mat), utils.wall(side, axis=axis, sense=-1, material=mat)])
+    sp.toSimulation(material=mat)
+    rnd = random.Random(seed)
+    for b in O.bodies:
+        if b.isDynamic:
+            d = [rnd.gauss(0, 1) for _ in range(3)]
+            s = speed * rnd.random() / math.sqrt(sum(x * x for x in d))
+            b.state.vel = [s * x for x in d]
+    ip2, law2 = scenes.nsd_functors(en, xi, vRef=speed)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
+    O.dt = material.default_dt(R)
+    return {"side": side, "R": R, "material": material}
+
+
+class CollisionRecorder:
+    """Realised restitution of the binary collisions of a scene, read after every step (call()): a contact's
+    normal approach speed before it started (the previous step's velocities, free flight) and after it
+    ended, -u_out/u_in; collisions during which either body touched a third one are left out."""
+
+    def __init__(self):
+        from yade import O
+        self.prev = {b.id: b.state.vel for b in O.bodies}
+        self.open = {}  # (id1, id2) -> [u_in, disturbed]
+        self.es = []
+
+    @staticmethod
+    def _approach(i1, i2, normal, vel):
+        return -(vel[i2] - vel[i1]).dot(normal)
+
+    def __call__(self):
+        from yade import O
+        vel = {b.id: b.state.vel for b in O.bodies}
+        real, touching = {}, {}
+        for I in O.interactions:
+            if I.isReal:
+                real[(I.id1, I.id2)] = I.geom.normal
+                for i in (I.id1, I.id2):
+                    touching[i] = touching.get(i, 0) + 1
+        for k, nrm in real.items():
+            if k not in self.open:
+                self.open[k] = [self._approach(k[0], k[1], nrm, self.prev), False, nrm]
+            else:
+                self.open[k][2] = nrm
+            if touching[k[0]] > 1 and O.bodies[k[0]].isDynamic or touching[k[1]] > 1 and O.bodies[k[1]].isDynamic:
+                self.open[k][1] = True
+        for k in [k for k in self.open if k not in real]:
+            u_in, disturbed, nrm = self.open.pop(k)
+            if not disturbed and u_in > 0:
+                self.es.append(-self._approach(k[0], k[1], nrm, vel) / u_in)
+        self.prev = vel
+
+
+def gas_run(duration, dt=None, record=False, **stepper_attrs):
+    """Run the current gas for `duration` simulated seconds at the fixed step dt, or under DepthTimeStepper
+    (interval 1, stepper_attrs) when dt is None. Returns the wall time, the steps, and with record=True the
+    realised restitutions of its binary collisions (CollisionRecorder: slower, so not for timing)."""
+    import time
+    from yade import O
+    from yade.wrapper import DepthTimeStepper
+    from . import scenes
+    if dt is None:
+        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **stepper_attrs))
+    else:
+        O.dt = dt
+    rec = CollisionRecorder() if record else None
+    t_end = O.time + duration
+    steps, t0 = 0, time.time()
+    while O.time < t_end:
+        if rec is None:
+            O.run(100, True)
+            steps += 100
+        else:
+            O.step()
+            rec()
+            steps += 1
+    return {"wall": time.time() - t0, "steps": steps, "es": rec.es if rec else None}
