@@ -4,7 +4,7 @@ and without the tolerance.
 
     scripts/yade-nsd -n -x scripts/bench_collision_tolerance.py [--duration T] [--out DIR]
 
-The gas: yade_nsd.accuracy.granular_gas (64 spheres, en = 0.5, speeds up to 0.5 m/s, walls). Each policy is
+The gas: yade_nsd.accuracy.granular_gas (32 spheres on a line, en = 0.5, speeds up to 0.5 m/s, walls). Each policy is
 run twice on the same gas: once with the collision recorder (the realised e of every binary collision), once
 for the wall time alone. Prints and writes DIR/tolerance_cost.csv.
 """
@@ -34,7 +34,7 @@ def gas_case(label, duration, dt=None, **attrs):
 
 def main(argv):
     p = argparse.ArgumentParser(prog="bench_collision_tolerance.py", description=__doc__.splitlines()[0])
-    p.add_argument("--duration", type=float, default=0.02, help="simulated seconds per run")
+    p.add_argument("--duration", type=float, default=0.1, help="simulated seconds per run")
     p.add_argument("--out", default="out/tolerance")
     a = p.parse_args(argv)
     t0 = time.time()
@@ -43,10 +43,10 @@ def main(argv):
     Kn = analytic.hertz_kn(analytic.effective_modulus(m.young, m.poisson), g["R"] / 2)
     mr = analytic.sphere_mass(g["R"], m.density) / 2
     tc = analytic.collision_time(Kn, mr, 1.0)  # t_c of a sphere-sphere collision at 1 m/s (2 x the top speed)
-    rows = [gas_case("tolerance 0.01", a.duration, collisionTolerance=0.01),
-            gas_case("default (nCollision 7)", a.duration)]
-    for n in (20, 30, 40, 50, 60, 80):
-        rows.append(gas_case(f"fixed t_c(1 m/s)/{n}", a.duration, dt=tc / n))
+    rows = []
+    for label, dt, attrs in ([("tolerance 0.01", None, {"collisionTolerance": 0.01}), ("default (nCollision 7)", None, {})]
+                             + [(f"fixed t_c(1 m/s)/{n}", tc / n, {}) for n in (40, 50, 60, 80, 100)]):
+        rows.append(gas_case(label, a.duration, dt=dt, **attrs))
         print(rows[-1], flush=True)
     ok = [r for r in rows if r["case"].startswith("fixed") and r["e_err_worst"] <= 0.01]
     best = max(ok, key=lambda r: r["dt"]) if ok else None

@@ -34,8 +34,9 @@ namespace {
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
 }
 
-void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_)
+void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_)
 {
+	gravity    = gravity_;
 	nCollision = nCollision_;
 	tolerance  = tolerance_;
 	e          = NaN;
@@ -58,13 +59,22 @@ Real CollisionSteps::fromModel(Real e_, Real xi)
 	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(tolerance, e_, xi)));
 }
 
+bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
+{
+	return gravity > 0 && v * v < 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2));
+}
+
 Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 {
+	e = NaN;
 	if (!(tolerance > 0)) return nCollision;
 	const IPhys* p = I ? I->phys.get() : nullptr;
-	if (const auto* np = dynamic_cast<const NSDPhys*>(p))
+	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
+		if (loadFluctuation(np->kno, mr, v)) return nCollision;
 		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi);
+	}
 	if (const auto* mp = dynamic_cast<const MindlinPhys*>(p)) {
+		if (loadFluctuation(mp->kno, mr, v)) return nCollision;
 		// its dashpots as ContactCollector reads them: c = 2 betan sqrt(m_r 1.5 Kn sqrt(d)), i.e. Pi = 2 sqrt(1.5)
 		// betan at xi = 1/4; or Mueller's c = (2/3) beta (Kn/m_r)^-0.4 kn, i.e. Pi = beta v^(1/5) at xi = 1/2
 		if (mp->betan != 0) return fromModel(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
@@ -73,9 +83,10 @@ Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 	return fromModel(1, 0.25);
 }
 
-Real CollisionSteps::ofPair(const Material* m1, const Material* m2, Real v)
+Real CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v)
 {
-	if (!(tolerance > 0)) return nCollision;
+	e = NaN;
+	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return nCollision;
 	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(ip2)) {
 		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
 		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
@@ -100,7 +111,7 @@ Real CollisionSteps::upper(const Scene* scene, Real vMax)
 	Real n = nCollision;
 	for (const auto& m1 : scene->materials)
 		for (const auto& m2 : scene->materials)
-			if (m1 && m2 && m1->id <= m2->id) n = math::max(n, ofPair(m1.get(), m2.get(), vMax));
+			if (m1 && m2 && m1->id <= m2->id) n = math::max(n, ofPair(m1.get(), m2.get(), INF, 0, vMax)); // no floor: a bound
 	return n;
 }
 
@@ -170,20 +181,21 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		const Real Rr = std::isfinite(rp) ? nsd::effectiveRadius(sph->radius, rp) : sph->radius;
 		if (!(Rr > 0)) continue; // no other sphere nor wall: nothing to collide with
 		const Real Yr = 1 / (1 / planeModulus(mat) + 1 / eMax);
+		const Real Kn = nsd::hertzCoefficient(Yr, Rr);
+		const Real mr = nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0);
 		// and the most damped material partner (the most steps)
 		Real n = steps.nCollision, e = NaN;
 		if (steps.tolerance > 0)
 			for (const auto& m2 : scene->materials)
 				if (m2) {
-					const Real k = steps.ofPair(mat, m2.get(), u);
+					const Real k = steps.ofPair(mat, m2.get(), Kn, mr, u);
 					if (k >= n) {
 						n = k;
 						e = steps.e;
 					}
 				}
 		steps.e = e;
-		keep(nsd::hertzCollisionTime(nsd::hertzCoefficient(Yr, Rr), nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0), u), n, u, b->id, -1,
-		     "unseen");
+		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, b->id, -1, "unseen");
 	}
 	// the collider's potential pairs that close fast
 	for (const auto& I : *scene->interactions) {
@@ -225,8 +237,9 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		}
 		if (!nsd::mayCollideWithin(gap, u, horizon)) continue;
 		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(e1->young, e1->poisson, e2->young, e2->poisson), Rr);
-		const Real n  = steps.ofPair(e1, e2, u);
-		keep(nsd::hertzCollisionTime(Kn, nsd::effectiveMass(m1, m2), u), n, u, I->getId1(), I->getId2(), "pair");
+		const Real mr = nsd::effectiveMass(m1, m2);
+		const Real n  = steps.ofPair(e1, e2, Kn, mr, u);
+		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, I->getId1(), I->getId2(), "pair");
 	}
 	return out;
 }

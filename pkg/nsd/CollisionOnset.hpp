@@ -29,20 +29,25 @@ class IPhysFunctor;
 // n(tolerance, e, xi) of the error model (CollisionErrorModel.hpp) from the pair's own restitution e at its
 // speed and damping exponent xi - a contact's from its physics (NSDPhys: eta_n, xi; MindlinPhys: betan or
 // beta), a pair not in contact yet from the scene's Ip2 functor and the two materials. The larger wins.
+// Under gravity, a collision slower than a fall over its static overlap under its own weight, v^2 < 2 g d_w
+// with d_w = (m_r g/Kn)^(2/3), is a load fluctuation of a bed, not a binary collision: its restitution
+// does not matter (its energy is below m_r g d_w) and it keeps nCollision (a settled bed is unaffected).
 class CollisionSteps {
 	const IPhysFunctor*  ip2 = nullptr; // the scene's Ip2_FrictMat_FrictMat_NSDPhys or _MindlinPhys
 	nsd::RestitutionMemo memo;          // kept between updates: e per bin of dimensionless damping
+	Real                 gravity = 0;    // |g| of the scene
 	Real                 fromModel(Real e, Real xi);
+	bool                 loadFluctuation(Real Kn, Real mr, Real v) const;
 
 public:
 	Real nCollision = 0, tolerance = 0;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
-	void configure(const Scene* scene, Real nCollision_, Real tolerance_);
+	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Real ofContact(const Interaction* I, Real mr, Real v);
-	// a pair of these materials approaching at v (no physics yet)
-	Real ofPair(const Material* m1, const Material* m2, Real v);
+	// a pair of these materials (Hertz coefficient Kn, effective mass mr) approaching at v (no physics yet)
+	Real ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v);
 	// an upper bound of ofPair over the scene's materials at speeds up to vMax (inf: none known)
 	Real upper(const Scene* scene, Real vMax);
 };

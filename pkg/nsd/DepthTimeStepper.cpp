@@ -272,7 +272,7 @@ void DepthTimeStepper::setStep()
 
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
-	steps.configure(scene, nCollision, collisionTolerance);
+	steps.configure(scene, nCollision, collisionTolerance, collisionTolerance > 0 ? Real(sceneGravity().norm()) : 0);
 	if (!steps.on()) {
 		hold.clear();
 		return dt;

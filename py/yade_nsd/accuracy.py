@@ -370,31 +370,35 @@ def error_model_header(table, tails):
 
 # --- the cost of collisionTolerance: a small granular gas (scripts/bench_collision_tolerance.py) -----------
 
-def granular_gas(n=64, en=0.5, xi=0.25, speed=0.5, fraction=0.1, R=1e-3, seed=1):
-    """A frictionless gas of n spheres of radius R in a box of walls at solid fraction `fraction`, no
-    gravity, random velocities of magnitude up to `speed` (E = 5e7 Pa as the binary collisions)."""
+def granular_gas(n=32, en=0.5, xi=0.25, speed=0.5, fraction=0.2, R=1e-3, seed=1):
+    """A gas of n spheres of radius R on a line along x between two walls, at linear fraction `fraction`
+    (2Rn over the length), no gravity, random velocities along the line of magnitude up to `speed`
+    (E = 5e7 Pa as the binary collisions). On a line every collision is head on, so that its realised
+    restitution is the law's en: in 3-D the normal of an oblique collision turns while it lasts, which
+    changes the normal rebound speed by far more than 1 % for grazing ones whatever the step."""
     import random
-    from yade import O, pack, utils
+    from yade import O, utils
     from . import scenes
     material = scenes.Material(young=5e7, poisson=0.3, density=2500.0)
     O.reset()
     mat = O.materials.append(material.frictmat("particles"))
-    side = (n * 4 / 3 * math.pi * R ** 3 / fraction) ** (1 / 3)
-    sp = pack.SpherePack()
-    sp.makeCloud((0, 0, 0), (side, side, side), rMean=R, rRelFuzz=0, num=n, seed=seed)
-    for axis in range(3):
-        O.bodies.append([utils.wall(0, axis=axis, sense=1, material=mat), utils.wall(side, axis=axis, sense=-1, material=mat)])
-    sp.toSimulation(material=mat)
+    length = 2 * R * n / fraction
     rnd = random.Random(seed)
-    for b in O.bodies:
-        if b.isDynamic:
-            d = [rnd.gauss(0, 1) for _ in range(3)]
-            s = speed * rnd.random() / math.sqrt(sum(x * x for x in d))
-            b.state.vel = [s * x for x in d]
+    gaps = [rnd.random() for _ in range(n + 1)]
+    scale = (length - 2 * R * n) / sum(gaps)
+    O.bodies.append([utils.wall(0, axis=0, sense=1, material=mat), utils.wall(length, axis=0, sense=-1, material=mat)])
+    x = 0.0
+    for k in range(n):
+        x += gaps[k] * scale + R
+        b = utils.sphere((x, 0, 0), R, material=mat)
+        b.state.vel = (speed * (2 * rnd.random() - 1), 0, 0)
+        b.state.blockedDOFs = "yzXYZ"  # stays on the line
+        O.bodies.append(b)
+        x += R
     ip2, law2 = scenes.nsd_functors(en, xi, vRef=speed)
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
     O.dt = material.default_dt(R)
-    return {"side": side, "R": R, "material": material}
+    return {"length": length, "R": R, "material": material}
 
 
 class CollisionRecorder:
@@ -426,7 +430,7 @@ class CollisionRecorder:
                 self.open[k] = [self._approach(k[0], k[1], nrm, self.prev), False, nrm]
             else:
                 self.open[k][2] = nrm
-            if touching[k[0]] > 1 and O.bodies[k[0]].isDynamic or touching[k[1]] > 1 and O.bodies[k[1]].isDynamic:
+            if touching[k[0]] > 1 and O.bodies[k[0]].dynamic or touching[k[1]] > 1 and O.bodies[k[1]].dynamic:
                 self.open[k][1] = True
         for k in [k for k in self.open if k not in real]:
             u_in, disturbed, nrm = self.open.pop(k)
