@@ -44,8 +44,9 @@ def main(argv):
     mr = analytic.sphere_mass(g["R"], m.density) / 2
     tc = analytic.collision_time(Kn, mr, 1.0)  # t_c of a sphere-sphere collision at 1 m/s (2 x the top speed)
     rows = []
-    for label, dt, attrs in ([("tolerance 0.01", None, {"collisionTolerance": 0.01}), ("default (nCollision 7)", None, {})]
-                             + [(f"fixed t_c(1 m/s)/{n}", tc / n, {}) for n in (40, 50, 60, 80, 100)]):
+    for label, dt, attrs in ([("tolerance 0.01", None, {"collisionTolerance": 0.01}),
+                              ("tolerance 0.005", None, {"collisionTolerance": 0.005}), ("default (nCollision 7)", None, {})]
+                             + [(f"fixed t_c(1 m/s)/{n}", tc / n, {}) for n in (20, 25, 30, 35, 40)]):
         rows.append(gas_case(label, a.duration, dt=dt, **attrs))
         print(rows[-1], flush=True)
     ok = [r for r in rows if r["case"].startswith("fixed") and r["e_err_worst"] <= 0.01]

@@ -408,17 +408,22 @@ class CollisionRecorder:
 
     def __init__(self):
         from yade import O
-        self.prev = {b.id: b.state.vel for b in O.bodies}
+        self.prev = self._velocities(O)
         self.open = {}  # (id1, id2) -> [u_in, disturbed]
         self.es = []
 
     @staticmethod
+    def _velocities(O):
+        # copied: State.vel is a live view, it would follow the body into the contact
+        return {b.id: tuple(b.state.vel) for b in O.bodies}
+
+    @staticmethod
     def _approach(i1, i2, normal, vel):
-        return -(vel[i2] - vel[i1]).dot(normal)
+        return -sum((vel[i2][j] - vel[i1][j]) * normal[j] for j in range(3))
 
     def __call__(self):
         from yade import O
-        vel = {b.id: b.state.vel for b in O.bodies}
+        vel = self._velocities(O)
         real, touching = {}, {}
         for I in O.interactions:
             if I.isReal:
