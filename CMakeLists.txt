@@ -23,29 +23,48 @@ endif()
 if(NOT EXISTS "${_flags}")
   message(FATAL_ERROR "no flags.make of YADE's pkg_dem target under ${YADE_BUILD_INFO}")
 endif()
-file(STRINGS "${_flags}" _lines REGEX "^CXX_(DEFINES|FLAGS) = ")
+# Its include directories too: an optional feature brings its own (YADE_MPI: core/Scene.hpp includes <mpi.h>,
+# and mpi4py's). YADE's own source and build trees are not taken (the sources are YADE_SRC; the build tree
+# is gone after the install): only directories outside them that exist here.
+file(STRINGS "${_flags}" _lines REGEX "^CXX_(DEFINES|FLAGS|INCLUDES) = ")
 set(YADE_DEFINITIONS "")
+set(YADE_INCLUDE_DIRS "")
+get_filename_component(_yade_src_real "${YADE_SRC}" REALPATH)
 foreach(_line IN LISTS _lines)
   string(REGEX REPLACE "^CXX_[A-Z]+ = " "" _line "${_line}")
   separate_arguments(_tokens UNIX_COMMAND "${_line}")
   foreach(_t IN LISTS _tokens)
     if(_t MATCHES "^-D" AND NOT _t MATCHES "_EXPORTS$")
       list(APPEND YADE_DEFINITIONS "${_t}")
+    elseif(_t MATCHES "^-I(.+)$")
+      set(_dir "${CMAKE_MATCH_1}")
+      if(IS_DIRECTORY "${_dir}" AND NOT EXISTS "${_dir}/core/Scene.hpp" AND NOT EXISTS "${_dir}/CMakeCache.txt")
+        list(APPEND YADE_INCLUDE_DIRS "${_dir}")
+      endif()
     endif()
   endforeach()
 endforeach()
+list(REMOVE_DUPLICATES YADE_INCLUDE_DIRS)
 foreach(_required -DYADE_REAL_BIT=64 -DYADE_OPENMP -DEIGEN_DONT_ALIGN)
   if(NOT _required IN_LIST YADE_DEFINITIONS)
     message(FATAL_ERROR "${_flags} lacks ${_required}: not the YADE build this project is pinned to")
   endif()
 endforeach()
 message(STATUS "YADE compile definitions (from ${_flags}): ${YADE_DEFINITIONS}")
+message(STATUS "YADE include directories (from ${_flags}): ${YADE_INCLUDE_DIRS}")
 
 find_package(Python3 3.11 EXACT REQUIRED COMPONENTS Interpreter Development NumPy)
 # the Boost libraries YADE itself links (its headers instantiate serialization and logging)
 find_package(Boost REQUIRED COMPONENTS python311 serialization log log_setup thread filesystem iostreams regex system date_time chrono atomic)
 find_package(OpenMP REQUIRED)
 find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATH_SUFFIXES eigen3 REQUIRED)
+# A YADE built with MPI: the plugin calls MPI itself (DepthTimeStepper.parallelMode) and must link it.
+set(YADE_HAS_MPI OFF)
+if("-DYADE_MPI" IN_LIST YADE_DEFINITIONS)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(YADE_HAS_MPI ON)
+endif()
+message(STATUS "YADE with MPI: ${YADE_HAS_MPI}")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_EXTENSIONS ON) # gnu++17, as YADE
@@ -67,12 +86,16 @@ add_library(yade_nsd SHARED
   pkg/nsd/ContactCollector.cpp
   pkg/nsd/DepthTimeStepper.cpp
   pkg/nsd/CollisionOnset.cpp
-  pkg/nsd/InputErrorRaiser.cpp)
-target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+  pkg/nsd/InputErrorRaiser.cpp
+  pkg/nsd/SubdomainDistribution.cpp)
+target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YADE_INCLUDE_DIRS})
 target_compile_options(yade_nsd PRIVATE ${YADE_DEFINITIONS} -Wall -fopenmp)
 target_link_directories(yade_nsd PRIVATE ${YADE_LIBDIR})
 target_link_libraries(yade_nsd PRIVATE nsd_kernels yade pkg_common pkg_dem Boost::python311 Boost::serialization Boost::log Boost::log_setup
   Boost::thread Boost::filesystem Boost::iostreams Boost::regex Boost::system Python3::Python OpenMP::OpenMP_CXX)
+if(YADE_HAS_MPI)
+  target_link_libraries(yade_nsd PRIVATE MPI::MPI_CXX)
+endif()
 set_target_properties(yade_nsd PROPERTIES BUILD_RPATH "${YADE_LIBDIR}" INSTALL_RPATH "${YADE_LIBDIR}")
 target_link_options(yade_nsd PRIVATE -Wl,--no-undefined)
 

@@ -14,6 +14,14 @@ YADE_SOURCE_SUITE=trixie
 YADE_CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DDISABLE_ALL=ON -DENABLE_OPENMP=ON -DENABLE_LOGGER=ON -DENABLE_MULTI_REAL_HP=OFF -DENABLE_USEFUL_ERRORS=OFF -DPYTHON_VERSION=3.11 -DPYTHON_EXECUTABLE=/usr/bin/python3"
 YADE_SPEED_OPTIONS="-DCMAKE_UNITY_BUILD=ON -DDISABLE_SAVE_TEMPS=ON"
 YADE_EXTRA_CMAKE_OPTIONS=${YADE_NSD_EXTRA_CMAKE_OPTIONS:-}
+# The MPI variant (yade.mpy): YADE_NSD_MPI=1 selects a second cached YADE built with -DENABLE_MPI=ON (its own
+# cache directory and key, like any extra option) and a second plugin build (build-mpi/) in the checkout.
+YADE_NSD_MPI=${YADE_NSD_MPI:-0}
+case "$YADE_NSD_MPI" in
+    0) ;;
+    1) YADE_EXTRA_CMAKE_OPTIONS="-DENABLE_MPI=ON${YADE_EXTRA_CMAKE_OPTIONS:+ $YADE_EXTRA_CMAKE_OPTIONS}" ;;
+    *) printf '[yade-nsd] error: YADE_NSD_MPI must be 0 or 1, got "%s"\n' "$YADE_NSD_MPI" >&2; exit 1 ;;
+esac
 
 YADE_NSD_CACHE=${YADE_NSD_CACHE:-$HOME/.cache/yade-nsd}
 yade_cache_key() { printf 'yade %s sha256 %s options %s %s\n' "$YADE_VERSION" "$YADE_SHA256" "$YADE_CMAKE_OPTIONS" "$YADE_EXTRA_CMAKE_OPTIONS"; }
@@ -46,6 +54,7 @@ fi
 YADE_LIBDIR_REL=lib/x86_64-linux-gnu/yade-$YADE_VERSION
 
 # The plugin build and its shadow YADE prefix live in the checkout (ignored by git).
+if [ "$YADE_NSD_MPI" = 1 ]; then YADE_NSD_BUILD=${YADE_NSD_BUILD:-$YADE_NSD_ROOT/build-mpi}; fi
 YADE_NSD_BUILD=${YADE_NSD_BUILD:-$YADE_NSD_ROOT/build}
 YADE_NSD_SHADOW=$YADE_NSD_BUILD/prefix
 

@@ -1,6 +1,7 @@
 #include "ContactSpectrum.hpp"
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace nsd {
 
@@ -111,7 +112,14 @@ namespace {
 ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
 {
 	const size_t n = s.size();
-	Estimate     est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, v.size() != n };
+	own.clear();
+	if (dist) {
+		own.resize(n);
+		for (size_t i = 0; i < n; ++i)
+			own[i] = dist->owns(int(i / size_t(dofs)));
+	}
+	// a cold start anywhere is one everywhere: all processes must take the same path
+	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, reducedMax(v.size() != n ? 1. : 0.) > 0. };
 	if (est.coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
@@ -119,18 +127,23 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	}
 	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
 	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
-	double nv = 0.;
+	double nv = 0., nOwn = 0.;
 	for (size_t i = 0; i < n; ++i)
-		nv += v[i] * v[i];
-	const double floor = 1e-2 * std::sqrt(nv / double(std::max<size_t>(n, 1)));
+		if (owned(i)) {
+			nv += v[i] * v[i];
+			nOwn += 1.;
+		}
+	double sums[2] = { nv, nOwn };
+	if (dist) dist->sum(sums, 2);
+	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
 	nv                 = 0.;
 	for (size_t i = 0; i < n; ++i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
 		else if (std::fabs(v[i]) < floor)
 			v[i] = floor * std::sin(1.0 + 2.3999632 * double(i)) >= 0. ? floor : -floor;
-		nv += v[i] * v[i];
+		if (owned(i)) nv += v[i] * v[i];
 	}
-	nv = std::sqrt(nv);
+	nv = std::sqrt(reducedSum(nv));
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
@@ -141,26 +154,40 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	double hPrev = -1.;
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
+		if (dist) dist->exchange(v, dofs);
 		if (dofs == 6) sweepT<6>(v, first);
 		else
 			sweepT<3>(v, first);
 		if (first) {
-			est.gershgorin  = rowK.empty() ? 0. : *std::max_element(rowK.begin(), rowK.end());
-			est.gershgorinC = rowC.empty() ? 0. : *std::max_element(rowC.begin(), rowC.end());
-			est.dtBound     = 0.;
-			for (size_t i = 0; i < n; ++i)
+			// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
+			double m[3] = { 0., 0., 0. };
+			for (size_t i = 0; i < n; ++i) {
+				if (!owned(i)) continue;
+				m[0] = std::max(m[0], rowK[i]);
+				m[1] = std::max(m[1], rowC[i]);
 				if (rowK[i] > 0. || rowC[i] > 0.) {
 					const double h = dampedRoot(rowK[i], rowC[i]);
-					if (!(est.dtBound > 0.) || h < est.dtBound) est.dtBound = h;
+					if (m[2] == 0. || -h > m[2]) m[2] = -h;
 				}
+			}
+			if (dist) {
+				if (m[2] == 0.) m[2] = -std::numeric_limits<double>::infinity();
+				dist->max(m, 3);
+				if (std::isinf(m[2])) m[2] = 0.;
+			}
+			est.gershgorin  = m[0];
+			est.gershgorinC = m[1];
+			est.dtBound     = -m[2];
 		}
-		double a = 0., c = 0.;
+		double ac[2] = { 0., 0. };
 		for (size_t i = 0; i < n; ++i) {
-			a += v[i] * yK[i];
-			c += v[i] * yC[i];
+			if (!owned(i)) continue;
+			ac[0] += v[i] * yK[i];
+			ac[1] += v[i] * yC[i];
 		}
-		a              = std::max(a, 0.);
-		c              = std::max(c, 0.);
+		if (dist) dist->sum(ac, 2);
+		const double a = std::max(ac[0], 0.);
+		const double c = std::max(ac[1], 0.);
 		est.sweeps     = k + 1;
 		est.lambda     = a;
 		est.dampingC   = c;
@@ -169,19 +196,27 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		double       ny = 0.;
 		for (size_t i = 0; i < n; ++i) {
 			y[i] = h * h * yK[i] + 2. * h * yC[i];
-			ny += y[i] * y[i];
+			if (owned(i)) ny += y[i] * y[i];
 		}
+		ny           = reducedSum(ny);
 		est.dt       = h;
 		est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
 		ny           = std::sqrt(ny);
 		for (size_t i = 0; i < n; ++i)
 			v[i] = y[i] / ny;
 		if (first && seedAbove > 0. && est.gershgorin > seedAbove * a) {
-			const size_t top = size_t(std::max_element(rowK.begin(), rowK.end()) - rowK.begin());
-			v[top] += v[top] >= 0. ? 1. : -1.; // |v| = 1: the row gets the vector's weight, sign kept
+			// the stiffest row of all processes (est.gershgorin): its owner seeds it
+			size_t top = n;
+			for (size_t i = 0; i < n; ++i)
+				if (owned(i) && rowK[i] == est.gershgorin) {
+					top = i;
+					break;
+				}
+			if (top < n) v[top] += v[top] >= 0. ? 1. : -1.; // |v| = 1: the row gets the vector's weight, sign kept
 			double nn = 0.;
-			for (double x : v)
-				nn += x * x;
+			for (size_t i = 0; i < n; ++i)
+				if (owned(i)) nn += v[i] * v[i];
+			nn = reducedSum(nn);
 			for (double& x : v)
 				x /= std::sqrt(nn);
 			est.seeded = true;

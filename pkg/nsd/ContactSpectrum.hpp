@@ -6,6 +6,7 @@
 // scenes) a 3-dof pass of the normal direction alone is used.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace nsd {
@@ -18,8 +19,25 @@ struct SpectralContact {
 	std::array<double, 3> a1, a2;       // lever arms: contact point minus each body's centre
 };
 
+// A scene split over processes (YADE's MPI subdomains): each process holds its own bodies, copies of the
+// neighbours' bodies they touch, and every contact of its own bodies, so that the rows of K~ of its own
+// bodies are complete there. With a Distribution the iteration sums and maximises over the own rows only,
+// reduces over the processes, and takes the copies' vector entries from their owners before each sweep:
+// every process iterates on the same global vector and gets the same estimate (the serial one, up to the
+// order of the sums).
+class Distribution {
+public:
+	virtual ~Distribution()                                         = default;
+	virtual bool owns(int body) const                               = 0;
+	virtual void sum(double* x, int n)                              = 0; // in place, over all processes
+	virtual void max(double* x, int n)                              = 0; // in place, over all processes
+	virtual void exchange(std::vector<double>& x, int dofsPerBody) = 0; // the copies' entries from their owners
+};
+
 class ContactSpectrum {
 public:
+	// nullptr (default): one process holds the whole scene
+	void setDistribution(Distribution* d) { dist = d; }
 	// Size the body arrays for nBodies bodies with dofsPerBody = 3 (translations) or 6 (and rotations),
 	// all zero; then fill scale()[body*dofs + c] = 1/sqrt(mass or inertia), leaving 0 for blocked dofs and
 	// immovable bodies. contacts() is filled separately.
@@ -55,6 +73,11 @@ public:
 	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
 
 private:
+	Distribution*                dist = nullptr;
+	std::vector<char>            own; // per dof: a row of this process (empty: all)
+	bool   owned(std::size_t i) const { return own.empty() || own[i]; }
+	double reducedSum(double x) { if (dist) dist->sum(&x, 1); return x; }
+	double reducedMax(double x) { if (dist) dist->max(&x, 1); return x; }
 	int                          dofs = 3;
 	std::vector<double>          s;
 	std::vector<SpectralContact> c;

@@ -58,7 +58,7 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 	const Body*    deep  = nullptr;
 	std::vector<std::pair<Real, Real>> depthAndRadius; // of dynamic spheres, for the bottom layer
 	for (const auto& b : *scene->bodies) {
-		if (!b || !b->isDynamic()) continue;
+		if (!b || !b->isDynamic() || (distribution && !distribution->owns(b->id))) continue;
 		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
 		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
 		if (!sph || !mat) continue;
@@ -73,17 +73,33 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 			}
 		}
 	}
+	// over all subdomains: each sphere counted by its owner (mpy keeps copies of the neighbours' spheres)
+	tR = globalMin(tR);
 	if (tR < Mathr::MAX_REAL) dtRayleigh = tR;
-	if (!deep) return;
+	if (!(gNorm > 0)) return;
+	const Real deepestAll = globalMax(deepest);
+	if (deepestAll == -Mathr::MAX_REAL) return; // no dynamic sphere anywhere
 	// overburden per particle at the bottom: the whole weight shared by the spheres of the bottom layer
-	int nBottom = 0;
+	Real nBottom = 0;
 	for (const auto& pr : depthAndRadius)
-		if (pr.first >= deepest - pr.second) ++nBottom;
-	depthLoad          = weight / nBottom;
-	const auto*  mat   = static_cast<const ElastMat*>(deep->material.get());
-	const Real   R     = static_cast<const Sphere*>(deep->shape.get())->radius;
-	const Real   Kn    = nsd::hertzCoefficient(nsd::effectiveModulus(mat->young, mat->poisson, mat->young, mat->poisson), R / 2);
-	dtDepth            = nsd::depthTime(deep->state->mass, Kn, depthLoad);
+		if (pr.first >= deepestAll - pr.second) ++nBottom;
+	depthLoad = globalSum(weight) / globalSum(nBottom);
+	Real dt   = Mathr::MAX_REAL; // from the deepest sphere, on the process that owns it
+	if (deep && deepest == deepestAll) {
+		const auto* mat = static_cast<const ElastMat*>(deep->material.get());
+		const Real  R   = static_cast<const Sphere*>(deep->shape.get())->radius;
+		const Real  Kn  = nsd::hertzCoefficient(nsd::effectiveModulus(mat->young, mat->poisson, mat->young, mat->poisson), R / 2);
+		dt              = nsd::depthTime(deep->state->mass, Kn, depthLoad);
+	}
+	dtDepth = globalMin(dt);
+}
+
+void DepthTimeStepper::distribute()
+{
+	const bool distributed = parallelMode && SubdomainDistribution::distributedScene(scene);
+	if (distributed && !distribution) distribution.reset(new SubdomainDistribution(scene));
+	if (!distributed) distribution.reset();
+	spectrum.setDistribution(distribution.get());
 }
 
 void DepthTimeStepper::installCollector()
@@ -226,14 +242,17 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
 	dtCollision = collisionSpeed = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
 	newDt = NaN;
+	distribute();
 	const ContactBatch batch = gatherContacts();
 	impacts                  = batch.impacts;
-	rotations    = batch.friction;
-	contacts     = int(spectrum.contacts().size());
+	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
+	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
+	contacts     = int(globalSum(Real(spectrum.contacts().size())));
 	contactError = "";
-	if (batch.invalid) {
+	if (globalSum(Real(batch.invalid)) > 0) {
 		// no criterion can be computed from these contacts, and none may silently replace it: report, keep O.dt
-		contactError = std::to_string(batch.invalid) + " contact(s) with non-finite data, e.g. " + batch.firstInvalid;
+		contactError = batch.invalid ? std::to_string(batch.invalid) + " contact(s) with non-finite data, e.g. " + batch.firstInvalid
+		                             : "contacts with non-finite data in another subdomain";
 		LOG_ERROR(contactError << "; O.dt kept at " << scene->dt);
 	} else {
 		setStep();
@@ -262,7 +281,13 @@ void DepthTimeStepper::setStep()
 		dt = maxGrowth * previousDt;
 		governing += "+growth";
 	}
-	dt           = collisionCriterion(dt, safety * newDt);
+	dt = collisionCriterion(dt, safety * newDt);
+	// a collision in one subdomain sets the step of all (the others are identical already)
+	const Real dtAll = globalMin(dt);
+	if (dtAll < dt) {
+		dt        = dtAll;
+		governing = "collision(subdomain)";
+	}
 	scene->dt    = dt;
 	previousDt   = dt;
 	computedOnce = true;

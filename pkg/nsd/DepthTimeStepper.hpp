@@ -6,7 +6,9 @@
 #include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
+#include "SubdomainDistribution.hpp"
 #include <core/TimeStepper.hpp>
+#include <memory>
 
 namespace yade {
 
@@ -30,6 +32,12 @@ class DepthTimeStepper : public TimeStepper {
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
 	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
 	Real                 collisionCriterion(Real dt, Real dtFree); // dt lowered to dtCollision where a collision needs it
+	// the scene's subdomains under yade.mpy with parallelMode (else null): every criterion reduced over them
+	std::unique_ptr<SubdomainDistribution> distribution;
+	void                                   distribute();
+	Real                                   globalMin(Real x) { if (distribution) distribution->min(&x, 1); return x; }
+	Real                                   globalMax(Real x) { if (distribution) distribution->max(&x, 1); return x; }
+	Real                                   globalSum(Real x) { if (distribution) distribution->sum(&x, 1); return x; }
 
 public:
 	void computeTimeStep(Scene*) override;
@@ -56,6 +64,7 @@ Default safety 0.9, from measurements against the exact stability limit of the l
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"... and relative residual $|Bv-4v|/4$ of the iterated vector (> 0) below which it has converged: a small change alone is no proof in clustered or localised spectra."))
 		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion, $\\Delta t\\le t_c/n_{collision}$ (>= 1; 0: off). 7 keeps the realised restitution of an elastic binary collision within 1 % at every onset phase: worst e over 20 phases at a fixed step (yade_nsd.accuracy) 1.16 at 2.5 steps per contact, 1.07 at 3, 1.03 at 4, 1.017 at 5, 1.0102 at 6 (1.0113 under this stepper), 0.9934 at 7, 1.0047 at 8, 1.0025 at 10; for en = 0.1 (xi = 1/4) 0.48 at 6, 0.19 at 7, 0.056 at 8."))
 		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
+		((bool,parallelMode,true,,"Under YADE's MPI module (:ref:`yade.mpy<mpy>`: the scene split into subdomains, one per process), reduce every criterion over the processes, so that all take the same step, safe for the whole scene: Rayleigh and the depth criterion over all spheres, the contacts' power iteration on the global system (each process iterates on its own bodies' rows, which are complete there, and takes the vector entries of its copies of the neighbours' bodies from their owners before each sweep; sums and maxima are reduced), the collision criterion as the smallest over the processes; at every update, from iteration 0, on processes without contacts too. Same name and meaning as :yref:`GlobalStiffnessTimeStepper.parallelMode`, but on by default (it does nothing outside mpy, or in a YADE built without MPI): false gives each process its own step, which breaks the simulation, for comparison only. Bodies of the master (subdomain 0) must be immovable (walls), as in mpy's own examples: the master computes no contacts."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update (NaN if not computed)."))
 		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update (NaN if not computed)."))
