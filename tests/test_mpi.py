@@ -83,7 +83,7 @@ def test_the_distributed_step_is_the_serial_one(runs, case):
 @pytest.mark.parametrize("case", ["", "_impact"])
 def test_the_distributed_run_ends_where_the_serial_one_does(runs, case):
     (_, serial), (_, mpi) = runs["serial" + case], runs["mpi" + case]
-    assert set(serial) == set(mpi)
+    assert set(serial) <= set(mpi)  # mpy's master adds a Subdomain body per worker
     worst = max(max(abs(a - b) for a, b in zip(serial[i], mpi[i])) for i in serial)
     assert worst <= 1e-10 * 0.5e-3  # of a radius: the relative tolerance of YADE's own mpy check
 

@@ -62,7 +62,7 @@ def build(n=2000, radius=0.5e-3, young=1e7, en=0.5, impact=0.0, seed=1, workers=
     ] + ([PyRunner(iterPeriod=exact_every, command="import yade_nsd.mpibed as m; m.record_exact()", label="exact")]
          if exact_every > 0 else []) + [
         NewtonIntegrator(gravity=(0, 0, -9.81), damping=0.2, label="newton"),
-        PyRunner(iterPeriod=1, command="import yade_nsd.mpibed as m; m.record()", label="recorder"),
+        PyRunner(iterPeriod=1, initRun=True, command="import yade_nsd.mpibed as m; m.record()", label="recorder"),
     ]
     O.dt = 1e-9  # DepthTimeStepper sets the step from iteration 0
     global _dts, _exact
