@@ -131,7 +131,7 @@ bool DepthTimeStepper::beforeCollectingLoop() const
 
 ContactBatch DepthTimeStepper::gatherContacts()
 {
-	auto& rec = spectrum.contacts();
+	auto& parts = spectrum.contactParts();
 	if (collect && !collector) installCollector();
 	if (collector) {
 		// the loop whose data this update may use: the previous step's if the stepper runs before it
@@ -140,11 +140,13 @@ ContactBatch DepthTimeStepper::gatherContacts()
 		const bool usable   = collect && collector->fresh && collector->collectedIter == expected;
 		if (usable) {
 			contactSource = "loop";
-			return collector->take(rec);
+			return collector->take(parts);
 		}
 		collector->fresh = false; // whatever it holds is not for this update
 	}
 	contactSource = "scan";
+	parts.resize(1);
+	auto& rec = parts[0];
 	rec.clear();
 	ContactBatch batch;
 	nsd::SpectralContact c;
@@ -247,7 +249,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	impacts                  = batch.impacts;
 	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
 	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
-	contacts     = int(globalSum(Real(spectrum.contacts().size())));
+	contacts     = int(globalSum(Real(spectrum.contactCount())));
 	contactError = "";
 	if (globalSum(Real(batch.invalid)) > 0) {
 		// no criterion can be computed from these contacts, and none may silently replace it: report, keep O.dt

@@ -90,6 +90,7 @@ def run(steps, out, workers=None):
     and timing.json (wall time per step)."""
     rank, size = mpi_world()
     os.makedirs(out, exist_ok=True)
+    O.timingEnabled = True  # each engine's time on this process: the stepper's share, its reductions included
     t0 = time.time()
     if workers and workers > 1:
         from yade import mpy as mp
@@ -101,7 +102,8 @@ def run(steps, out, workers=None):
     else:
         O.run(steps, True)
     wall = time.time() - t0
-    json.dump(dict(rank=rank, dts=_dts, exact=_exact), open(os.path.join(out, f"dt_rank{rank}.json"), "w"))
+    engines = {(e.label or type(e).__name__): e.execTime * 1e-9 for e in O.engines}
+    json.dump(dict(rank=rank, dts=_dts, exact=_exact, wall_s=wall, engine_s=engines), open(os.path.join(out, f"dt_rank{rank}.json"), "w"))
     if rank == 0:
         json.dump({str(b.id): list(b.state.pos) for b in O.bodies}, open(os.path.join(out, "positions.json"), "w"))
         json.dump(dict(steps=steps, wall_s=wall, s_per_step=wall / steps, processes=size), open(os.path.join(out, "timing.json"), "w"))
