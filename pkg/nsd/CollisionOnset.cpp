@@ -1,5 +1,6 @@
 #include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
+#include "SubdomainDistribution.hpp"
 #include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
@@ -115,7 +116,7 @@ Real CollisionSteps::upper(const Scene* scene, Real vMax)
 	return n;
 }
 
-CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon)
+CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
 {
 	CollisionOnset out;
 	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
@@ -132,8 +133,9 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
                 } else if (larger ? x > second : x < second)
                         second = x;
 	};
+	auto mine = [&](const Body* b) { return !dist || dist->owns(b->id); };
 	for (const auto& b : *scene->bodies) {
-		if (!b || b->isClump()) continue;
+		if (!b || b->isClump() || !mine(b.get())) continue;
 		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
 		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
 		const bool  wal = dynamic_cast<const Wall*>(b->shape.get());
@@ -144,6 +146,27 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		const Real m = dofMass(b.get(), scene);
 		if (m > 0) top2(m, b->id, mMin, mMin2, lightest, false);
 		top2(b->state->vel.norm(), b->id, s1, s2, fastest, true);
+	}
+	if (dist) {
+		// every process's top two (with the first's id) fed through top2 again: the global top two, in the same
+		// order on every process
+		const std::vector<double> all = dist->allgather({ eMax, walls ? 1. : 0., rMax, rMax2, double(largest), mMin, mMin2, double(lightest), s1, s2,
+		                                                   double(fastest) });
+		eMax = rMax = rMax2 = s1 = s2 = 0;
+		mMin = mMin2 = INF;
+		walls        = false;
+		largest = lightest = fastest = -1;
+		for (size_t r = 0; r + 11 <= all.size(); r += 11) {
+			const double* q = &all[r];
+			eMax            = math::max(eMax, Real(q[0]));
+			walls           = walls || q[1] > 0;
+			top2(q[2], long(q[4]), rMax, rMax2, largest, true);
+			top2(q[3], -2, rMax, rMax2, largest, true);
+			top2(q[5], long(q[7]), mMin, mMin2, lightest, false);
+			top2(q[6], -2, mMin, mMin2, lightest, false);
+			top2(q[8], long(q[10]), s1, s2, fastest, true);
+			top2(q[9], -2, s1, s2, fastest, true);
+		}
 	}
 	if (!(mMin < INF && eMax > 0 && rMax > 0 && s1 > 0)) return out;
 	// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
@@ -164,7 +187,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	};
 	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
 	for (const auto& b : *scene->bodies) {
-		if (!b || !b->isDynamic() || b->isClump()) continue;
+		if (!b || !b->isDynamic() || b->isClump() || !mine(b.get())) continue;
 		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
 		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
 		if (!sph || !mat) continue;
@@ -202,7 +225,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		if (I->isReal()) continue;
 		const Body* b1 = (*scene->bodies)[I->getId1()].get();
 		const Body* b2 = (*scene->bodies)[I->getId2()].get();
-		if (!b1 || !b2) continue;
+		if (!b1 || !b2 || !(mine(b1) || mine(b2))) continue;
 		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
 		if (!(m1 > 0 || m2 > 0)) continue;
 		const auto* e1 = dynamic_cast<const ElastMat*>(b1->material.get());

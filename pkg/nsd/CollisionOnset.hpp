@@ -63,7 +63,10 @@ struct CollisionOnset {
 };
 
 // dtCandidate: the step the other criteria give; horizon: the simulated time until the next update.
-CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon);
+// dist (a scene split over MPI processes, else null): the scene-wide bounds over all processes' own bodies,
+// and only this process's own bodies and their pairs scanned (the stepper takes the smallest over them).
+class SubdomainDistribution;
+CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist = nullptr);
 
 // Collisions in progress: a contact found in an impact phase keeps its collision's step t_c(v)/n
 // while it stays a real contact, for at most HOLD x t_c from then (the collision's duration with a margin;

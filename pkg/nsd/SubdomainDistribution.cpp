@@ -41,6 +41,15 @@ void SubdomainDistribution::sum(double* x, int n) { allreduce(x, n, MPI_SUM); }
 void SubdomainDistribution::max(double* x, int n) { allreduce(x, n, MPI_MAX); }
 void SubdomainDistribution::min(double* x, int n) { allreduce(x, n, MPI_MIN); }
 
+std::vector<double> SubdomainDistribution::allgather(const std::vector<double>& mine)
+{
+	int size = 1;
+	MPI_Comm_size(comm, &size);
+	std::vector<double> all(mine.size() * size_t(size));
+	MPI_Allgather(mine.data(), int(mine.size()), MPI_DOUBLE, all.data(), int(mine.size()), MPI_DOUBLE, comm);
+	return all;
+}
+
 void SubdomainDistribution::exchange(std::vector<double>& x, int dofs)
 {
 	// As mpy's state exchange: the master (rank 0) neither sends nor receives; its bodies are immovable
@@ -97,6 +106,7 @@ bool SubdomainDistribution::owns(int) const { return true; }
 void SubdomainDistribution::sum(double*, int) { }
 void SubdomainDistribution::max(double*, int) { }
 void SubdomainDistribution::min(double*, int) { }
+std::vector<double> SubdomainDistribution::allgather(const std::vector<double>& mine) { return mine; }
 void SubdomainDistribution::exchange(std::vector<double>&, int) { }
 #endif
 

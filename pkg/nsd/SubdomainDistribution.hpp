@@ -3,6 +3,7 @@
 // Without YADE_MPI there is no distributed scene: distributedScene() is false and nothing is reduced.
 #pragma once
 #include "ContactSpectrum.hpp"
+#include <vector>
 #include <core/Scene.hpp>
 #ifdef YADE_MPI
 #include <mpi.h>
@@ -19,6 +20,8 @@ public:
 	void sum(double* x, int n) override;
 	void max(double* x, int n) override;
 	void min(double* x, int n);
+	// every process's values, concatenated in rank order (the same on every process)
+	std::vector<double> allgather(const std::vector<double>& mine);
 	// the copies' entries from their owners (Subdomain.mirrorIntersections), the own bodies' entries that
 	// the neighbours hold copies of sent to them (Subdomain.intersections), as mpy sends their states
 	void exchange(std::vector<double>& x, int dofsPerBody) override;
