@@ -19,11 +19,16 @@ p.add_argument("--impact", type=float, default=0.0, help="speed of a heavy impac
 p.add_argument("--exact-every", type=int, default=0, help="serial runs: the exact limit every that many iterations (0: never)")
 p.add_argument("--en", type=float, default=0.5, help="restitution coefficient (default 0.5)")
 p.add_argument("--no-parallel-mode", action="store_true", help="each process its own step (DepthTimeStepper.parallelMode=False), for comparison only")
+p.add_argument("--fixed-dt", type=float, default=0.0, help="no stepper: this fixed step [s] (to measure what the stepper costs)")
 args = p.parse_args(sys.argv[1:])
 workers = mpibed.build(n=args.n, en=args.en, impact=args.impact, exact_every=args.exact_every)
 if args.no_parallel_mode:
     from yade import O
     O.engines[[e.label for e in O.engines].index("timeStepper")].parallelMode = False
+if args.fixed_dt > 0:
+    from yade import O
+    O.engines[[e.label for e in O.engines].index("timeStepper")].dead = True
+    O.dt = args.fixed_dt
 wall = mpibed.run(args.steps, args.out, workers)
 rank, size = mpibed.mpi_world()
 if rank == 0:
