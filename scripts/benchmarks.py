@@ -6,6 +6,9 @@ compared on the same scenes, the criteria map; CSVs, PNGs and summary.md in --ou
     scripts/yade-nsd-batch -j N FILE scripts/benchmarks.py        # one job per case, into DIR/jobs/*
     scripts/yade-nsd -n -x scripts/benchmarks.py --merge DIR      # merge DIR/jobs/*, plots, summary
 
+A trimmed run: --cases I,J,K-L (case indices of each benchmark in --only, as listed by its progress
+lines), --policies A,B (instead of the grid's policies); several tables' jobs may share one --out.
+
 NAME: critical_1d, critical_2d, policies, criteria. The logic lives in py/yade_nsd/benchmarks.py (cases,
 protocol), verdict.py (growth, bisection, energy balance), policies.py, report.py (CSV, tables,
 progress) and plots.py; this script only chooses and writes.
@@ -21,6 +24,17 @@ from yade_nsd import report
 NAMES = ("critical_1d", "critical_2d", "policies", "criteria")
 
 
+def parse_cases(p, text):
+    out = []
+    for part in text.split(","):
+        try:
+            lo, _, hi = part.partition("-")
+            out += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
+        except ValueError:
+            p.error(f"--cases: {part!r} is not an index or a range I-J")
+    return out
+
+
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="benchmarks.py", description=__doc__.splitlines()[0])
     g = p.add_mutually_exclusive_group()
@@ -29,6 +43,8 @@ def parse_args(argv):
     g.add_argument("--grid", choices=sorted(B.GRIDS), help="a grid by name ('tiny': one small case per benchmark, for tests)")
     p.set_defaults(grid="quick")
     p.add_argument("--only", default=",".join(NAMES), help=f"comma-separated subset of {', '.join(NAMES)}")
+    p.add_argument("--cases", metavar="I,J,K-L", help="only these case indices (0-based) of each benchmark in --only")
+    p.add_argument("--policies", metavar="A,B", help="these policies instead of the grid's (policies benchmark)")
     p.add_argument("--table", metavar="FILE", help="write a yade-batch job table (one job per case) instead of running")
     p.add_argument("--merge", metavar="DIR", help="merge the job outputs DIR/jobs/* into DIR, then plot and summarise")
     p.add_argument("--out", metavar="DIR", help="output directory")
@@ -37,17 +53,19 @@ def parse_args(argv):
     bad = [n for n in a.only if n not in NAMES]
     if bad:
         p.error(f"--only: unknown {bad}; choose from {', '.join(NAMES)}")
+    a.cases = parse_cases(p, a.cases) if a.cases else None
+    a.policies = [n.strip() for n in a.policies.split(",") if n.strip()] if a.policies else None
     if not a.merge and not a.out:
         p.error("--out DIR is needed")
     return a
 
 
 def main(argv):
-    job = report.job_parameters(dict(bench="", grid="quick", index=-1, out=""))
+    job = report.job_parameters(dict(bench="", grid="quick", index=-1, out="", policies=""))
     if job is not None:  # a yade-batch job: one case, into its own directory
         out = os.path.join(job["out"], "jobs", f"{job['bench']}-{job['index']:03d}")
         print(f"yade-batch job: {job['bench']} case {job['index']} of grid {job['grid']} -> {out}", flush=True)
-        B.run(job["bench"], job["grid"], out, indices=[job["index"]])
+        B.run(job["bench"], job["grid"], out, indices=[job["index"]], policy_names=job["policies"].split(",") if job["policies"] else None)
         return
     a = parse_args(argv)
     if a.merge:
@@ -60,15 +78,18 @@ def main(argv):
         print(f"summary: {os.path.join(out, 'summary.md')}")
         return
     if a.table:
-        jobs = B.batch_jobs(a.only, a.grid, os.path.abspath(a.out))
-        report.write_table(a.table, jobs, ("description", "bench", "grid", "index", "out"))
+        try:
+            jobs = B.batch_jobs(a.only, a.grid, os.path.abspath(a.out), a.cases, a.policies)
+        except ValueError as e:
+            sys.exit(f"benchmarks.py: {e}")
+        report.write_table(a.table, jobs, ("description", "bench", "grid", "index", "out", "policies"))
         print(f"{len(jobs)} jobs in {a.table}; run them with scripts/yade-nsd-batch -j N {a.table} {sys.argv[0]}, "
               f"then scripts/yade-nsd -n -x {sys.argv[0]} --merge {a.out}")
         return
     t0 = time.time()
     os.makedirs(a.out, exist_ok=True)
     for name in a.only:
-        B.run(name, a.grid, a.out)
+        B.run(name, a.grid, a.out, a.cases, a.policies if name == "policies" else None)
     B.summarize(a.out, grid=a.grid, wall=time.time() - t0, command=" ".join(["scripts/benchmarks.py"] + argv))
     print(f"done in {report.fmt_seconds(time.time() - t0)}; output in {os.path.abspath(a.out)} (summary.md)")
 

@@ -213,8 +213,10 @@ def test_batch_table_path_and_merge(tmp_path):
     out = tmp_path / "out"
     table = tmp_path / "bench.table"
     run = lambda *cmd: subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    # a trimmed run: --cases and --policies reach the jobs through the table
     r = run(os.path.join(ROOT, "scripts", "yade-nsd"), "-n", "-x", script, "--grid", "tiny",
-            "--only", "critical_1d,policies", "--table", str(table), "--out", str(out))
+            "--only", "critical_1d,policies", "--cases", "0", "--policies", "depth,fixed:0.9",
+            "--table", str(table), "--out", str(out))
     assert r.returncode == 0, r.stdout + r.stderr
     assert len(table.read_text().splitlines()) == 3  # header + 2 jobs
     r = run(os.path.join(ROOT, "scripts", "yade-nsd-batch"), "-j", "2", "--log", str(tmp_path / "@.log"), str(table), script)
@@ -224,8 +226,27 @@ def test_batch_table_path_and_merge(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     finite_csv(out / "critical_dt_1d.csv", benchmarks.CRITICAL_COLUMNS)
     rows = finite_csv(out / "policies.csv", benchmarks.POLICY_COLUMNS)
+    assert [r["policy"] for r in rows] == ["depth", "fixed:0.9"]
     assert {r["policy"]: r["verdict"] for r in rows}["depth"] == "stable"
     assert (out / "summary.md").exists() and (out / "policies.png").exists() and (out / "critical_dt_1d.png").exists()
+
+
+def test_trimmed_run_selects_cases_and_policies(yade):
+    """--cases/--policies (benchmarks.select, batch_jobs): the chosen cases in their grid order, the
+    policies column only on policies jobs; a bad index or policy is a ValueError naming it."""
+    from yade_nsd import benchmarks
+    full = benchmarks.cases("policies", "full")
+    got = benchmarks.select("policies", "full", [len(full) - 1, 0], ["depth", "fixed:0.8"])
+    assert got == [(len(full) - 1, full[-1]), (0, full[0])]
+    jobs = benchmarks.batch_jobs(["critical_2d", "policies"], "full", "/o", [1], ["depth", "gsts"])
+    assert [(j["bench"], j["index"], j["policies"]) for j in jobs] == [("critical_2d", 1, ""), ("policies", 1, "depth,gsts")]
+    assert {j["policies"] for j in benchmarks.batch_jobs(["policies"], "tiny", "/o")} == {""}
+    with pytest.raises(ValueError, match="cases.*got \\[99\\]"):
+        benchmarks.select("policies", "full", [99])
+    with pytest.raises(ValueError, match="policy_names"):
+        benchmarks.select("critical_1d", "full", None, ["depth"])
+    with pytest.raises(ValueError, match="nonsense"):
+        benchmarks.select("policies", "full", None, ["nonsense"])
 
 
 def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):

@@ -344,8 +344,8 @@ def _weight(name, case):
     return 0.01
 
 
-def run_case(name, case, grid, cache=None, progress=None):
-    """Rows of one case of benchmark `name`."""
+def run_case(name, case, grid, cache=None, progress=None, policy_names=None):
+    """Rows of one case of benchmark `name`; policy_names (policies only): instead of the grid's."""
     if name == "critical_1d":
         return [critical_1d(**case)]
     if name == "critical_2d":
@@ -356,7 +356,7 @@ def run_case(name, case, grid, cache=None, progress=None):
     dt_limit, kind = spec.limit(measured=spec.name != "pour_3d", cache=cache)
     rows = []
     g = GRIDS[grid]
-    for pol in g["policy_names"]:
+    for pol in policy_names or g["policy_names"]:
         rows.append(policy_run(spec, pol, dt_limit, kind, max_steps=g["policy_max_steps"]))
         r = rows[-1]
         if progress:
@@ -365,28 +365,47 @@ def run_case(name, case, grid, cache=None, progress=None):
     return rows
 
 
-def run(name, grid, out, indices=None):
-    """Run benchmark `name` of `grid` (all cases, or those of `indices`) and write its CSV into `out`."""
+def select(name, grid, indices=None, policy_names=None):
+    """The (index, case) pairs of benchmark `name` in `grid` to run: all, or those of `indices` (a trimmed
+    run); policy_names replaces the grid's policies (only for 'policies'). ValueError naming the bad
+    index or policy."""
     todo = list(enumerate(cases(name, grid)))
     if indices is not None:
+        bad = [i for i in indices if not 0 <= i < len(todo)]
+        if bad:
+            raise ValueError(f"cases: {name} of grid {grid!r} has cases 0..{len(todo) - 1}, got {bad}")
         todo = [todo[i] for i in indices]
+    if policy_names:
+        if name != "policies":
+            raise ValueError(f"policy_names: only the 'policies' benchmark has policies, not {name!r}")
+        for p in policy_names:
+            policies.parse(p)  # raises naming the bad policy
+    return todo
+
+
+def run(name, grid, out, indices=None, policy_names=None):
+    """Run benchmark `name` of `grid` (all cases, or those of `indices`; policy_names instead of the grid's)
+    and write its CSV into `out`."""
+    todo = select(name, grid, indices, policy_names)
     prog = report.Progress(name, len(todo), [_weight(name, c) for _, c in todo])
     rows, cache = [], {}
     for i, case in todo:
         prog.start(", ".join(f"{k}={v}" for k, v in case.items()) if name != "criteria" else "formulas")
-        rows += run_case(name, case, grid, cache, progress=prog)
+        rows += run_case(name, case, grid, cache, progress=prog, policy_names=policy_names)
         prog.done()
     report.write_csv(os.path.join(out, CSV_NAMES[name]), COLUMNS[name], rows)
     print(f"[{name}] {len(rows)} rows -> {os.path.join(out, CSV_NAMES[name])} ({report.fmt_seconds(prog.elapsed())})", flush=True)
     return rows
 
 
-def batch_jobs(names, grid, out):
-    """Job lines of a yade-batch table: one per case of each benchmark in `names`."""
+def batch_jobs(names, grid, out, indices=None, policy_names=None):
+    """Job lines of a yade-batch table: one per case of each benchmark in `names` (those of `indices`, as
+    select); column `policies`: policy_names comma-joined, '' for the grid's."""
     jobs = []
     for name in names:
-        for i, _ in enumerate(cases(name, grid)):
-            jobs.append(dict(description=f"{name}-{grid}-{i:03d}", bench=name, grid=grid, index=i, out=out))
+        for i, _ in select(name, grid, indices, policy_names if name == "policies" else None):
+            jobs.append(dict(description=f"{name}-{grid}-{i:03d}", bench=name, grid=grid, index=i, out=out,
+                             policies=",".join(policy_names or ()) if name == "policies" else ""))
     return jobs
 
 
