@@ -6,6 +6,8 @@ compared on the same scenes, the criteria map; CSVs, PNGs and summary.md in --ou
     scripts/yade-nsd-batch -j N FILE scripts/benchmarks.py        # one job per case, into DIR/jobs/*
     scripts/yade-nsd -n -x scripts/benchmarks.py --merge DIR      # merge DIR/jobs/*, plots, summary
 
+After a stepper change: --refresh-steppers DIR rewrites the steppers' columns of DIR's critical-step CSVs
+(no bisection) into --out.
 A trimmed run: --cases I,J,K-L (case indices of each benchmark in --only, as listed by its progress
 lines), --policies A,B (instead of the grid's policies); several tables' jobs may share one --out.
 
@@ -45,6 +47,8 @@ def parse_args(argv):
     p.add_argument("--only", default=",".join(NAMES), help=f"comma-separated subset of {', '.join(NAMES)}")
     p.add_argument("--cases", metavar="I,J,K-L", help="only these case indices (0-based) of each benchmark in --only")
     p.add_argument("--policies", metavar="A,B", help="these policies instead of the grid's (policies benchmark)")
+    p.add_argument("--refresh-steppers", metavar="DIR", help="recompute the steppers' columns of DIR's critical-step CSVs "
+                   "(critical_1d, critical_2d in --only) on the same scenes, limits kept, into --out")
     p.add_argument("--table", metavar="FILE", help="write a yade-batch job table (one job per case) instead of running")
     p.add_argument("--merge", metavar="DIR", help="merge the job outputs DIR/jobs/* into DIR, then plot and summarise")
     p.add_argument("--out", metavar="DIR", help="output directory")
@@ -63,11 +67,18 @@ def parse_args(argv):
 def main(argv):
     job = report.job_parameters(dict(bench="", grid="quick", index=-1, out="", policies=""))
     if job is not None:  # a yade-batch job: one case, into its own directory
-        out = os.path.join(job["out"], "jobs", f"{job['bench']}-{job['index']:03d}")
+        out = os.path.join(job["out"], "jobs", f"{job['bench']}-{job['index']:03d}" + B.job_suffix(job["policies"]))
         print(f"yade-batch job: {job['bench']} case {job['index']} of grid {job['grid']} -> {out}", flush=True)
         B.run(job["bench"], job["grid"], out, indices=[job["index"]], policy_names=job["policies"].split(",") if job["policies"] else None)
         return
     a = parse_args(argv)
+    if a.refresh_steppers:
+        for name in [n for n in a.only if n in ("critical_1d", "critical_2d")]:
+            path = os.path.join(a.refresh_steppers, B.CSV_NAMES[name])
+            rows = B.refresh_steppers(name, report.read_csv(path)[1])
+            report.write_csv(os.path.join(a.out, B.CSV_NAMES[name]), B.COLUMNS[name], rows)
+            print(f"[{name}] {len(rows)} rows with today's steppers -> {os.path.join(a.out, B.CSV_NAMES[name])}", flush=True)
+        return
     if a.merge:
         out = a.out or a.merge
         jobs = os.path.join(a.merge, "jobs")

@@ -241,12 +241,30 @@ def test_trimmed_run_selects_cases_and_policies(yade):
     jobs = benchmarks.batch_jobs(["critical_2d", "policies"], "full", "/o", [1], ["depth", "gsts"])
     assert [(j["bench"], j["index"], j["policies"]) for j in jobs] == [("critical_2d", 1, ""), ("policies", 1, "depth,gsts")]
     assert {j["policies"] for j in benchmarks.batch_jobs(["policies"], "tiny", "/o")} == {""}
+    # one case split over two jobs: distinct names (yade-batch's logs, the jobs' directories)
+    split = benchmarks.batch_jobs(["policies"], "full", "/o", [1], ["depth@10"]) + benchmarks.batch_jobs(["policies"], "full", "/o", [1])
+    assert len({j["description"] for j in split}) == 2 and "@" not in split[0]["description"]
     with pytest.raises(ValueError, match="cases.*got \\[99\\]"):
         benchmarks.select("policies", "full", [99])
     with pytest.raises(ValueError, match="policy_names"):
         benchmarks.select("critical_1d", "full", None, ["depth"])
     with pytest.raises(ValueError, match="nonsense"):
         benchmarks.select("policies", "full", None, ["nonsense"])
+
+
+def test_refresh_steppers_recomputes_only_the_steppers_columns(yade):
+    """A critical row whose steppers' columns are wiped gets back what the full measurement gave (same scene
+    at rest), its limits untouched."""
+    from yade_nsd import benchmarks
+    row = benchmarks.critical_1d("nsd", 10, 1e7, 0.5, steps=800)
+    wiped = dict(row, dt_gsts=math.nan, dt_depthstepper=math.nan, depthstepper_over_limit=math.nan)
+    got = benchmarks.refresh_steppers("critical_1d", [wiped])[0]
+    for c in ("dt_gsts", "dt_depthstepper", "depthstepper_over_limit"):
+        assert got[c] == pytest.approx(row[c], rel=1e-12), c
+    assert {c: got[c] for c in ("dt_limit", "dt_unstable", "dt_exact", "trials")} == \
+        {c: row[c] for c in ("dt_limit", "dt_unstable", "dt_exact", "trials")}
+    with pytest.raises(ValueError, match="critical_1d or critical_2d"):
+        benchmarks.refresh_steppers("policies", [wiped])
 
 
 def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):

@@ -66,11 +66,35 @@ def measure_limits(row, slot, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
     p = verdict.Perturbation(rel=kick)
     lo, hi, trials = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact, rel_tol=rel_tol)
     row.update(dt_limit=lo, dt_unstable=hi, dt_exact=p.dt_exact, trials=trials, limit_over_exact=lo / p.dt_exact)
-    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
-    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
-    row["depthstepper_over_limit"] = row["dt_depthstepper"] / lo
+    stepper_columns(row, slot)
     row["wall_s"] = time.time() - t0
     return row
+
+
+def stepper_columns(row, slot):
+    """The steppers' columns of a critical-step row (dt_limit filled) from the scene at rest in `slot`."""
+    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
+    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
+    row["depthstepper_over_limit"] = row["dt_depthstepper"] / row["dt_limit"]
+    return row
+
+
+def refresh_steppers(name, rows):
+    """Rows of critical_1d or critical_2d (as read from their CSV) with the steppers' columns recomputed on
+    the same scene at rest and the measured limits kept: a table brought up to date after a stepper
+    change without the bisection (the limits depend on the law and the scene, not on the steppers)."""
+    out = []
+    for r in rows:
+        r = dict(r)
+        if name == "critical_1d":
+            static_column(r["law"], r["N"], r["E"], r["en"])
+            out.append(stepper_columns(r, "bench.column"))
+        elif name == "critical_2d":
+            settled_2d(r["law"], r["layers"], r["width"], r["E"], r["en"])
+            out.append(stepper_columns(r, "bench.column2d"))
+        else:
+            raise ValueError(f"refresh_steppers: benchmark must be critical_1d or critical_2d, got {name!r}")
+    return out
 
 
 def static_column(law, N, E, en, slot="bench.column", damping=0.0):
@@ -398,14 +422,21 @@ def run(name, grid, out, indices=None, policy_names=None):
     return rows
 
 
+def job_suffix(pols):
+    """Suffix of a job's name and directory for a policy subset (one case may be split over several jobs):
+    '' for the grid's policies; yade-batch's --log pattern takes '@', so '@' becomes 'at'."""
+    return "-" + pols.replace(",", "+").replace("@", "at") if pols else ""
+
+
 def batch_jobs(names, grid, out, indices=None, policy_names=None):
     """Job lines of a yade-batch table: one per case of each benchmark in `names` (those of `indices`, as
     select); column `policies`: policy_names comma-joined, '' for the grid's."""
     jobs = []
     for name in names:
         for i, _ in select(name, grid, indices, policy_names if name == "policies" else None):
-            jobs.append(dict(description=f"{name}-{grid}-{i:03d}", bench=name, grid=grid, index=i, out=out,
-                             policies=",".join(policy_names or ()) if name == "policies" else ""))
+            pols = ",".join(policy_names or ()) if name == "policies" else ""
+            jobs.append(dict(description=f"{name}-{grid}-{i:03d}" + job_suffix(pols), bench=name, grid=grid, index=i,
+                             out=out, policies=pols))
     return jobs
 
 
