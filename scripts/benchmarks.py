@@ -84,6 +84,9 @@ def main(argv):
         jobs = os.path.join(a.merge, "jobs")
         dirs = sorted(os.path.join(jobs, d) for d in os.listdir(jobs)) if os.path.isdir(jobs) else []
         merged = report.merge_dirs(dirs, out, B.CSV_NAMES.values())
+        pol = os.path.join(out, B.CSV_NAMES["policies"])
+        if os.path.isfile(pol):  # a case split over several jobs merges in the jobs' order
+            report.write_csv(pol, B.POLICY_COLUMNS, B.sort_policy_rows(report.read_csv(pol)[1]))
         print(f"merged {len(dirs)} job directories: " + ", ".join(f"{k} ({v} rows)" for k, v in merged.items()), flush=True)
         B.summarize(out, grid=None)
         print(f"summary: {os.path.join(out, 'summary.md')}")

@@ -276,3 +276,25 @@ def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
     # physics.md sec. 3: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6)
     for r in rows:
         assert r["depth_over_rayleigh"] == pytest.approx(0.30 * (1e7 / (2500 * 9.81 * 0.5e-3 * r["N"])) ** (1 / 6), rel=0.02)
+
+
+def test_goal_rows_compare_depth_with_the_oracle_gsts_and_rayleigh():
+    """goal_rows on hand-made rows: the oracle is the fewest steps of a stable fixed fraction that came to
+    rest (a blown-up or unfinished one is no oracle), ratios as the steps' quotients, a stable run not at
+    rest within the budget a lower bound; a blown-up DepthTimeStepper gets no ratios."""
+    from yade_nsd import benchmarks
+    nan = math.nan
+
+    def row(scene, policy, verdict, steps, dt_over_limit=0.9):
+        return dict(scene=scene, law="nsd", N=100, en=0.5, policy=policy, verdict=verdict, steps_to_rest=steps,
+                    dt_over_limit=dt_over_limit)
+    rows = [row("a", "depth", "stable", 1000), row("a", "fixed:0.99", "blowup", nan), row("a", "fixed:0.9", "stable", 1100),
+            row("a", "fixed:0.8", "stable", 1250), row("a", "gsts", "stable", 1500), row("a", "rayleigh:0.2", "stable", nan),
+            row("b", "depth", "blowup", nan, 1.3), row("b", "fixed:0.8", "stable", 900), row("b", "gsts", "stable", 800)]
+    a, b = benchmarks.goal_rows(benchmarks.sort_policy_rows(rows), max_steps=150_000)
+    assert (a["oracle"], a["oracle_steps"], a["depth_over_oracle"]) == ("fixed:0.9", 1100, f"{1000 / 1100:.2f}")
+    assert a["gsts_over_depth"] == "1.50" and a["rayleigh02_over_depth"] == ">150.00"
+    assert b["depth_verdict"] == "blowup" and b["depth_over_oracle"] == "–" and b["gsts_over_depth"] == "–"
+    text = " ".join(benchmarks.findings_goals([a, b]))
+    assert "stable on 1 of 2 scenes (blew up: b nsd N=100 en=0.5)" in text
+    assert "within 1.2 on 1 of 1" in text

@@ -486,18 +486,35 @@ def findings_critical(rows):
     return out
 
 
+def _key(r):
+    return (r["scene"], r["law"], r["N"], r["en"])
+
+
+def _scene_keys(rows):
+    """The scenes of policies.csv rows in their first order."""
+    keys = []
+    for r in rows:
+        if _key(r) not in keys:
+            keys.append(_key(r))
+    return keys
+
+
+def sort_policy_rows(rows):
+    """policies.csv rows by scene (first order kept) and policy (the full grid's order, others after, by name):
+    a case split over several jobs merges in the jobs' order."""
+    keys = _scene_keys(rows)
+    order = list(GRIDS["full"]["policy_names"])
+    return sorted(rows, key=lambda r: (keys.index(_key(r)), order.index(r["policy"]) if r["policy"] in order else len(order),
+                                       r["policy"]))
+
+
 def findings_policies(rows):
     """Sentences with numbers from policies.csv rows."""
     if not rows:
         return []
     out = []
-    scenes_ = []
-    for r in rows:
-        k = (r["scene"], r["law"], r["N"], r["en"])
-        if k not in scenes_:
-            scenes_.append(k)
-    for k in scenes_:
-        sub = {r["policy"]: r for r in rows if (r["scene"], r["law"], r["N"], r["en"]) == k}
+    for k in _scene_keys(rows):
+        sub = {r["policy"]: r for r in rows if _key(r) == k}
         blow = [p for p, r in sub.items() if r["verdict"] == "blowup"]
         words = [f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"]
         d = sub.get("depth")
@@ -517,6 +534,80 @@ def findings_policies(rows):
             words.append(f"DepthTimeStepper: {d['verdict']}, not at rest within the budget" if d["verdict"] == "stable"
                          else "DepthTimeStepper blew up")
         out.append("; ".join(words) + ".")
+    return out
+
+
+GOAL_COLUMNS = ("scene", "law", "N", "en", "depth_verdict", "depth_dt_over_limit", "depth_steps", "oracle", "oracle_steps",
+                "depth_over_oracle", "gsts_over_depth", "rayleigh02_over_depth")
+
+
+def _stable_steps(r):
+    """Steps to rest of a stable run that came to rest, else None."""
+    return r["steps_to_rest"] if r and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"]) else None
+
+
+def goal_rows(rows, max_steps=None):
+    """Per scene of policies.csv, DepthTimeStepper ('depth') against issue 8's goals: its verdict and final
+    dt / limit; its steps to rest over the fewest of a stable fixed fraction of the limit (the oracle),
+    GSTS's and 0.2 T_R's steps over its own (where those are stable). A stable run not at rest within
+    max_steps gives a bound: '>x' (or '<x' for depth_over_oracle when depth did not come to rest)."""
+    out = []
+    for k in _scene_keys(rows):
+        sub = {r["policy"]: r for r in rows if _key(r) == k}
+        d = sub.get("depth")
+        if d is None:
+            continue
+        ds = _stable_steps(d)
+        g = dict(scene=k[0], law=k[1], N=k[2], en=k[3], depth_verdict=d["verdict"], depth_dt_over_limit=d["dt_over_limit"],
+                 depth_steps=ds if ds is not None else math.nan, oracle="–", oracle_steps=math.nan,
+                 depth_over_oracle="–", gsts_over_depth="–", rayleigh02_over_depth="–")
+        fixed = [r for p, r in sub.items() if p.startswith("fixed:") and _stable_steps(r) is not None]
+        if fixed:
+            best = min(fixed, key=lambda r: r["steps_to_rest"])
+            g.update(oracle=best["policy"], oracle_steps=best["steps_to_rest"])
+            if ds is not None:
+                g["depth_over_oracle"] = f"{ds / best['steps_to_rest']:.2f}"
+        if ds is not None:
+            for col, pol in (("gsts_over_depth", "gsts"), ("rayleigh02_over_depth", "rayleigh:0.2")):
+                r = sub.get(pol)
+                if r is None or r["verdict"] != "stable":
+                    g[col] = "–" if r is None else "blowup"
+                elif _stable_steps(r) is not None:
+                    g[col] = f"{r['steps_to_rest'] / ds:.2f}"
+                elif max_steps:
+                    g[col] = f">{max_steps / ds:.2f}"
+        out.append(g)
+    return out
+
+
+def _span(vals, fmt=".2f"):
+    lo, hi = _range(vals)
+    return f"{lo:{fmt}}–{hi:{fmt}}" if math.isfinite(lo) else "–"
+
+
+def findings_goals(goals):
+    """Sentences with numbers on issue 8's goals for DepthTimeStepper from goal_rows."""
+    if not goals:
+        return []
+    name = lambda g: f"{g['scene']} {g['law']} N={g['N']} en={g['en']:g}"
+    num = lambda v: float(v) if isinstance(v, str) and v[:1].isdigit() else math.nan
+    blown = [name(g) for g in goals if g["depth_verdict"] != "stable"]
+    out = [f"DepthTimeStepper is stable on {len(goals) - len(blown)} of {len(goals)} scenes"
+           + (f" (blew up: {'; '.join(blown)})." if blown else ".")]
+    ratios = [g["depth_dt_over_limit"] for g in goals if g["depth_verdict"] == "stable"]
+    out.append(f"Its final step / the settled scene's limit: {_span(ratios, '.3f')}, at least 0.85 on "
+               f"{sum(1 for v in ratios if v >= 0.85)} of {len(ratios)}.")
+    o = [num(g["depth_over_oracle"]) for g in goals]
+    o = [v for v in o if math.isfinite(v)]
+    out.append(f"Steps to rest / the oracle's (fewest of a stable fixed fraction): {_span(o)}, within 1.2 on "
+               f"{sum(1 for v in o if v <= 1.2)} of {len(o)} scenes where both came to rest.")
+    gs = [num(g["gsts_over_depth"]) for g in goals]
+    gs = [v for v in gs if math.isfinite(v)]
+    out.append(f"GSTS's steps / DepthTimeStepper's where both came to rest: {_span(gs)} (DepthTimeStepper needs "
+               f"no more on {sum(1 for v in gs if v >= 1)} of {len(gs)}).")
+    r2 = [(g, g["rayleigh02_over_depth"]) for g in goals if g["rayleigh02_over_depth"] not in ("–", "blowup")]
+    if r2:
+        out.append("0.2 T_R's steps / DepthTimeStepper's: " + ", ".join(f"{name(g)} {v}" for g, v in r2) + ".")
     return out
 
 
@@ -555,6 +646,12 @@ def summarize(out, grid=None, wall=None, command=None):
         s.add("Policies compared", "Steps to rest from the same initial state per policy (x: blowup by the energy "
               "balance). dt_over_limit is the step at the end of the run over the limit of the settled scene. "
               + " ".join(findings_policies(pr)), report.md_table(cols, pr), "policies.png")
+    if pr:
+        goals = goal_rows(pr, max_steps=GRIDS[grid or "full"]["policy_max_steps"])
+        s.add("DepthTimeStepper against the goals", "Per scene, DepthTimeStepper's verdict and final step / limit; "
+              "its steps to rest over the oracle's (the fewest of a stable fixed fraction of the limit); GSTS's and "
+              "0.2 T_R's steps over DepthTimeStepper's ('>x': stable but not at rest within the budget). "
+              + " ".join(findings_goals(goals)), report.md_table(GOAL_COLUMNS, goals))
     cm = _read(out, "criteria")
     if cm:
         plots.criteria_map(cm, c1 or [], os.path.join(out, "criteria_map.png"))
