@@ -509,31 +509,15 @@ def sort_policy_rows(rows):
 
 
 def findings_policies(rows):
-    """Sentences with numbers from policies.csv rows."""
-    if not rows:
-        return []
+    """Sentences with numbers from policies.csv rows: per scene, the policies that blew up and those not at
+    rest within the budget (DepthTimeStepper's ratios: goal_rows)."""
     out = []
-    for k in _scene_keys(rows):
+    for k in _scene_keys(rows or []):
         sub = {r["policy"]: r for r in rows if _key(r) == k}
         blow = [p for p, r in sub.items() if r["verdict"] == "blowup"]
-        words = [f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"]
-        d = sub.get("depth")
-        if d and math.isfinite(d["steps_to_rest"]):
-            fixed = [r for p, r in sub.items() if p.startswith("fixed:") and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"])]
-            if fixed:
-                best = min(fixed, key=lambda r: r["steps_to_rest"])
-                words.append(f"DepthTimeStepper {d['steps_to_rest']:.0f} steps to rest = {d['steps_to_rest'] / best['steps_to_rest']:.2f} x "
-                             f"the fewest of a stable fixed step ({best['policy']})")
-            r2 = sub.get("rayleigh:0.2")
-            if r2 and r2["verdict"] == "stable" and math.isfinite(r2["steps_to_rest"]):
-                words.append(f"{r2['steps_to_rest'] / d['steps_to_rest']:.1f} x fewer steps than 0.2 T_R")
-            g = sub.get("gsts")
-            if g and g["verdict"] == "stable" and math.isfinite(g["steps_to_rest"]):
-                words.append(f"GSTS needs {g['steps_to_rest'] / d['steps_to_rest']:.2f} x DepthTimeStepper's steps")
-        elif d:
-            words.append(f"DepthTimeStepper: {d['verdict']}, not at rest within the budget" if d["verdict"] == "stable"
-                         else "DepthTimeStepper blew up")
-        out.append("; ".join(words) + ".")
+        slow = [p for p, r in sub.items() if r["verdict"] == "stable" and not math.isfinite(r["steps_to_rest"])]
+        out.append(f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"
+                   + (f"; not at rest within the budget: {', '.join(slow)}" if slow else "") + ".")
     return out
 
 
