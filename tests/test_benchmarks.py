@@ -213,8 +213,10 @@ def test_batch_table_path_and_merge(tmp_path):
     out = tmp_path / "out"
     table = tmp_path / "bench.table"
     run = lambda *cmd: subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    # a trimmed run: --cases and --policies reach the jobs through the table
     r = run(os.path.join(ROOT, "scripts", "yade-nsd"), "-n", "-x", script, "--grid", "tiny",
-            "--only", "critical_1d,policies", "--table", str(table), "--out", str(out))
+            "--only", "critical_1d,policies", "--cases", "0", "--policies", "depth,fixed:0.9",
+            "--table", str(table), "--out", str(out))
     assert r.returncode == 0, r.stdout + r.stderr
     assert len(table.read_text().splitlines()) == 3  # header + 2 jobs
     r = run(os.path.join(ROOT, "scripts", "yade-nsd-batch"), "-j", "2", "--log", str(tmp_path / "@.log"), str(table), script)
@@ -224,8 +226,45 @@ def test_batch_table_path_and_merge(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     finite_csv(out / "critical_dt_1d.csv", benchmarks.CRITICAL_COLUMNS)
     rows = finite_csv(out / "policies.csv", benchmarks.POLICY_COLUMNS)
+    assert [r["policy"] for r in rows] == ["depth", "fixed:0.9"]
     assert {r["policy"]: r["verdict"] for r in rows}["depth"] == "stable"
     assert (out / "summary.md").exists() and (out / "policies.png").exists() and (out / "critical_dt_1d.png").exists()
+
+
+def test_trimmed_run_selects_cases_and_policies(yade):
+    """--cases/--policies (benchmarks.select, batch_jobs): the chosen cases in their grid order, the
+    policies column only on policies jobs; a bad index or policy is a ValueError naming it."""
+    from yade_nsd import benchmarks
+    full = benchmarks.cases("policies", "full")
+    got = benchmarks.select("policies", "full", [len(full) - 1, 0], ["depth", "fixed:0.8"])
+    assert got == [(len(full) - 1, full[-1]), (0, full[0])]
+    jobs = benchmarks.batch_jobs(["critical_2d", "policies"], "full", "/o", [1], ["depth", "gsts"])
+    assert [(j["bench"], j["index"], j["policies"]) for j in jobs] == [("critical_2d", 1, ""), ("policies", 1, "depth,gsts")]
+    assert {j["policies"] for j in benchmarks.batch_jobs(["policies"], "tiny", "/o")} == {""}
+    # one case split over two jobs: distinct names (yade-batch's logs, the jobs' directories)
+    split = benchmarks.batch_jobs(["policies"], "full", "/o", [1], ["depth@10"]) + benchmarks.batch_jobs(["policies"], "full", "/o", [1])
+    assert len({j["description"] for j in split}) == 2 and "@" not in split[0]["description"]
+    with pytest.raises(ValueError, match="cases.*got \\[99\\]"):
+        benchmarks.select("policies", "full", [99])
+    with pytest.raises(ValueError, match="policy_names"):
+        benchmarks.select("critical_1d", "full", None, ["depth"])
+    with pytest.raises(ValueError, match="nonsense"):
+        benchmarks.select("policies", "full", None, ["nonsense"])
+
+
+def test_refresh_steppers_recomputes_only_the_steppers_columns(yade):
+    """A critical row whose steppers' columns are wiped gets back what the full measurement gave (same scene
+    at rest), its limits untouched."""
+    from yade_nsd import benchmarks
+    row = benchmarks.critical_1d("nsd", 10, 1e7, 0.5, steps=800)
+    wiped = dict(row, dt_gsts=math.nan, dt_depthstepper=math.nan, depthstepper_over_limit=math.nan)
+    got = benchmarks.refresh_steppers("critical_1d", [wiped])[0]
+    for c in ("dt_gsts", "dt_depthstepper", "depthstepper_over_limit"):
+        assert got[c] == pytest.approx(row[c], rel=1e-12), c
+    assert {c: got[c] for c in ("dt_limit", "dt_unstable", "dt_exact", "trials")} == \
+        {c: row[c] for c in ("dt_limit", "dt_unstable", "dt_exact", "trials")}
+    with pytest.raises(ValueError, match="critical_1d or critical_2d"):
+        benchmarks.refresh_steppers("policies", [wiped])
 
 
 def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
@@ -237,3 +276,25 @@ def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
     # physics.md sec. 3: dt_depth/T_R = 0.30 (E/(rho g R N))^(1/6)
     for r in rows:
         assert r["depth_over_rayleigh"] == pytest.approx(0.30 * (1e7 / (2500 * 9.81 * 0.5e-3 * r["N"])) ** (1 / 6), rel=0.02)
+
+
+def test_goal_rows_compare_depth_with_the_oracle_gsts_and_rayleigh():
+    """goal_rows on hand-made rows: the oracle is the fewest steps of a stable fixed fraction that came to
+    rest (a blown-up or unfinished one is no oracle), ratios as the steps' quotients, a stable run not at
+    rest within the budget a lower bound; a blown-up DepthTimeStepper gets no ratios."""
+    from yade_nsd import benchmarks
+    nan = math.nan
+
+    def row(scene, policy, verdict, steps, dt_over_limit=0.9):
+        return dict(scene=scene, law="nsd", N=100, en=0.5, policy=policy, verdict=verdict, steps_to_rest=steps,
+                    dt_over_limit=dt_over_limit)
+    rows = [row("a", "depth", "stable", 1000), row("a", "fixed:0.99", "blowup", nan), row("a", "fixed:0.9", "stable", 1100),
+            row("a", "fixed:0.8", "stable", 1250), row("a", "gsts", "stable", 1500), row("a", "rayleigh:0.2", "stable", nan),
+            row("b", "depth", "blowup", nan, 1.3), row("b", "fixed:0.8", "stable", 900), row("b", "gsts", "stable", 800)]
+    a, b = benchmarks.goal_rows(benchmarks.sort_policy_rows(rows), max_steps=150_000)
+    assert (a["oracle"], a["oracle_steps"], a["depth_over_oracle"]) == ("fixed:0.9", 1100, f"{1000 / 1100:.2f}")
+    assert a["gsts_over_depth"] == "1.50" and a["rayleigh02_over_depth"] == ">150.00"
+    assert b["depth_verdict"] == "blowup" and b["depth_over_oracle"] == "–" and b["gsts_over_depth"] == "–"
+    text = " ".join(benchmarks.findings_goals([a, b]))
+    assert "stable on 1 of 2 scenes (blew up: b nsd N=100 en=0.5)" in text
+    assert "within 1.2 on 1 of 1" in text

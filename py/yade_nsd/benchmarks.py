@@ -66,11 +66,35 @@ def measure_limits(row, slot, steps=GROWTH_STEPS, rel_tol=0.01, kick=KICK):
     p = verdict.Perturbation(rel=kick)
     lo, hi, trials = verdict.measured_limit(lambda dt: p.is_stable(dt, steps), p.dt_exact, rel_tol=rel_tol)
     row.update(dt_limit=lo, dt_unstable=hi, dt_exact=p.dt_exact, trials=trials, limit_over_exact=lo / p.dt_exact)
-    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
-    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
-    row["depthstepper_over_limit"] = row["dt_depthstepper"] / lo
+    stepper_columns(row, slot)
     row["wall_s"] = time.time() - t0
     return row
+
+
+def stepper_columns(row, slot):
+    """The steppers' columns of a critical-step row (dt_limit filled) from the scene at rest in `slot`."""
+    row["dt_gsts"] = stepper_dt(policies.Gsts(cap=False), slot)
+    row["dt_depthstepper"] = stepper_dt(policies.Depth(), slot)
+    row["depthstepper_over_limit"] = row["dt_depthstepper"] / row["dt_limit"]
+    return row
+
+
+def refresh_steppers(name, rows):
+    """Rows of critical_1d or critical_2d (as read from their CSV) with the steppers' columns recomputed on
+    the same scene at rest and the measured limits kept: a table brought up to date after a stepper
+    change without the bisection (the limits depend on the law and the scene, not on the steppers)."""
+    out = []
+    for r in rows:
+        r = dict(r)
+        if name == "critical_1d":
+            static_column(r["law"], r["N"], r["E"], r["en"])
+            out.append(stepper_columns(r, "bench.column"))
+        elif name == "critical_2d":
+            settled_2d(r["law"], r["layers"], r["width"], r["E"], r["en"])
+            out.append(stepper_columns(r, "bench.column2d"))
+        else:
+            raise ValueError(f"refresh_steppers: benchmark must be critical_1d or critical_2d, got {name!r}")
+    return out
 
 
 def static_column(law, N, E, en, slot="bench.column", damping=0.0):
@@ -344,8 +368,8 @@ def _weight(name, case):
     return 0.01
 
 
-def run_case(name, case, grid, cache=None, progress=None):
-    """Rows of one case of benchmark `name`."""
+def run_case(name, case, grid, cache=None, progress=None, policy_names=None):
+    """Rows of one case of benchmark `name`; policy_names (policies only): instead of the grid's."""
     if name == "critical_1d":
         return [critical_1d(**case)]
     if name == "critical_2d":
@@ -356,7 +380,7 @@ def run_case(name, case, grid, cache=None, progress=None):
     dt_limit, kind = spec.limit(measured=spec.name != "pour_3d", cache=cache)
     rows = []
     g = GRIDS[grid]
-    for pol in g["policy_names"]:
+    for pol in policy_names or g["policy_names"]:
         rows.append(policy_run(spec, pol, dt_limit, kind, max_steps=g["policy_max_steps"]))
         r = rows[-1]
         if progress:
@@ -365,28 +389,54 @@ def run_case(name, case, grid, cache=None, progress=None):
     return rows
 
 
-def run(name, grid, out, indices=None):
-    """Run benchmark `name` of `grid` (all cases, or those of `indices`) and write its CSV into `out`."""
+def select(name, grid, indices=None, policy_names=None):
+    """The (index, case) pairs of benchmark `name` in `grid` to run: all, or those of `indices` (a trimmed
+    run); policy_names replaces the grid's policies (only for 'policies'). ValueError naming the bad
+    index or policy."""
     todo = list(enumerate(cases(name, grid)))
     if indices is not None:
+        bad = [i for i in indices if not 0 <= i < len(todo)]
+        if bad:
+            raise ValueError(f"cases: {name} of grid {grid!r} has cases 0..{len(todo) - 1}, got {bad}")
         todo = [todo[i] for i in indices]
+    if policy_names:
+        if name != "policies":
+            raise ValueError(f"policy_names: only the 'policies' benchmark has policies, not {name!r}")
+        for p in policy_names:
+            policies.parse(p)  # raises naming the bad policy
+    return todo
+
+
+def run(name, grid, out, indices=None, policy_names=None):
+    """Run benchmark `name` of `grid` (all cases, or those of `indices`; policy_names instead of the grid's)
+    and write its CSV into `out`."""
+    todo = select(name, grid, indices, policy_names)
     prog = report.Progress(name, len(todo), [_weight(name, c) for _, c in todo])
     rows, cache = [], {}
     for i, case in todo:
         prog.start(", ".join(f"{k}={v}" for k, v in case.items()) if name != "criteria" else "formulas")
-        rows += run_case(name, case, grid, cache, progress=prog)
+        rows += run_case(name, case, grid, cache, progress=prog, policy_names=policy_names)
         prog.done()
     report.write_csv(os.path.join(out, CSV_NAMES[name]), COLUMNS[name], rows)
     print(f"[{name}] {len(rows)} rows -> {os.path.join(out, CSV_NAMES[name])} ({report.fmt_seconds(prog.elapsed())})", flush=True)
     return rows
 
 
-def batch_jobs(names, grid, out):
-    """Job lines of a yade-batch table: one per case of each benchmark in `names`."""
+def job_suffix(pols):
+    """Suffix of a job's name and directory for a policy subset (one case may be split over several jobs):
+    '' for the grid's policies; yade-batch's --log pattern takes '@', so '@' becomes 'at'."""
+    return "-" + pols.replace(",", "+").replace("@", "at") if pols else ""
+
+
+def batch_jobs(names, grid, out, indices=None, policy_names=None):
+    """Job lines of a yade-batch table: one per case of each benchmark in `names` (those of `indices`, as
+    select); column `policies`: policy_names comma-joined, '' for the grid's."""
     jobs = []
     for name in names:
-        for i, _ in enumerate(cases(name, grid)):
-            jobs.append(dict(description=f"{name}-{grid}-{i:03d}", bench=name, grid=grid, index=i, out=out))
+        for i, _ in select(name, grid, indices, policy_names if name == "policies" else None):
+            pols = ",".join(policy_names or ()) if name == "policies" else ""
+            jobs.append(dict(description=f"{name}-{grid}-{i:03d}" + job_suffix(pols), bench=name, grid=grid, index=i,
+                             out=out, policies=pols))
     return jobs
 
 
@@ -436,37 +486,112 @@ def findings_critical(rows):
     return out
 
 
-def findings_policies(rows):
-    """Sentences with numbers from policies.csv rows."""
-    if not rows:
-        return []
-    out = []
-    scenes_ = []
+def _key(r):
+    return (r["scene"], r["law"], r["N"], r["en"])
+
+
+def _scene_keys(rows):
+    """The scenes of policies.csv rows in their first order."""
+    keys = []
     for r in rows:
-        k = (r["scene"], r["law"], r["N"], r["en"])
-        if k not in scenes_:
-            scenes_.append(k)
-    for k in scenes_:
-        sub = {r["policy"]: r for r in rows if (r["scene"], r["law"], r["N"], r["en"]) == k}
+        if _key(r) not in keys:
+            keys.append(_key(r))
+    return keys
+
+
+def sort_policy_rows(rows):
+    """policies.csv rows by scene (first order kept) and policy (the full grid's order, others after, by name):
+    a case split over several jobs merges in the jobs' order."""
+    keys = _scene_keys(rows)
+    order = list(GRIDS["full"]["policy_names"])
+    return sorted(rows, key=lambda r: (keys.index(_key(r)), order.index(r["policy"]) if r["policy"] in order else len(order),
+                                       r["policy"]))
+
+
+def findings_policies(rows):
+    """Sentences with numbers from policies.csv rows: per scene, the policies that blew up and those not at
+    rest within the budget (DepthTimeStepper's ratios: goal_rows)."""
+    out = []
+    for k in _scene_keys(rows or []):
+        sub = {r["policy"]: r for r in rows if _key(r) == k}
         blow = [p for p, r in sub.items() if r["verdict"] == "blowup"]
-        words = [f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"]
+        slow = [p for p, r in sub.items() if r["verdict"] == "stable" and not math.isfinite(r["steps_to_rest"])]
+        out.append(f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"
+                   + (f"; not at rest within the budget: {', '.join(slow)}" if slow else "") + ".")
+    return out
+
+
+GOAL_COLUMNS = ("scene", "law", "N", "en", "depth_verdict", "depth_dt_over_limit", "depth_steps", "oracle", "oracle_steps",
+                "depth_over_oracle", "gsts_over_depth", "rayleigh02_over_depth")
+
+
+def _stable_steps(r):
+    """Steps to rest of a stable run that came to rest, else None."""
+    return r["steps_to_rest"] if r and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"]) else None
+
+
+def goal_rows(rows, max_steps=None):
+    """Per scene of policies.csv, DepthTimeStepper ('depth') against issue 8's goals: its verdict and final
+    dt / limit; its steps to rest over the fewest of a stable fixed fraction of the limit (the oracle),
+    GSTS's and 0.2 T_R's steps over its own (where those are stable). A stable run not at rest within
+    max_steps gives a bound: '>x' (or '<x' for depth_over_oracle when depth did not come to rest)."""
+    out = []
+    for k in _scene_keys(rows):
+        sub = {r["policy"]: r for r in rows if _key(r) == k}
         d = sub.get("depth")
-        if d and math.isfinite(d["steps_to_rest"]):
-            fixed = [r for p, r in sub.items() if p.startswith("fixed:") and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"])]
-            if fixed:
-                best = min(fixed, key=lambda r: r["steps_to_rest"])
-                words.append(f"DepthTimeStepper {d['steps_to_rest']:.0f} steps to rest = {d['steps_to_rest'] / best['steps_to_rest']:.2f} x "
-                             f"the fewest of a stable fixed step ({best['policy']})")
-            r2 = sub.get("rayleigh:0.2")
-            if r2 and r2["verdict"] == "stable" and math.isfinite(r2["steps_to_rest"]):
-                words.append(f"{r2['steps_to_rest'] / d['steps_to_rest']:.1f} x fewer steps than 0.2 T_R")
-            g = sub.get("gsts")
-            if g and g["verdict"] == "stable" and math.isfinite(g["steps_to_rest"]):
-                words.append(f"GSTS needs {g['steps_to_rest'] / d['steps_to_rest']:.2f} x DepthTimeStepper's steps")
-        elif d:
-            words.append(f"DepthTimeStepper: {d['verdict']}, not at rest within the budget" if d["verdict"] == "stable"
-                         else "DepthTimeStepper blew up")
-        out.append("; ".join(words) + ".")
+        if d is None:
+            continue
+        ds = _stable_steps(d)
+        g = dict(scene=k[0], law=k[1], N=k[2], en=k[3], depth_verdict=d["verdict"], depth_dt_over_limit=d["dt_over_limit"],
+                 depth_steps=ds if ds is not None else math.nan, oracle="–", oracle_steps=math.nan,
+                 depth_over_oracle="–", gsts_over_depth="–", rayleigh02_over_depth="–")
+        fixed = [r for p, r in sub.items() if p.startswith("fixed:") and _stable_steps(r) is not None]
+        if fixed:
+            best = min(fixed, key=lambda r: r["steps_to_rest"])
+            g.update(oracle=best["policy"], oracle_steps=best["steps_to_rest"])
+            if ds is not None:
+                g["depth_over_oracle"] = f"{ds / best['steps_to_rest']:.2f}"
+        if ds is not None:
+            for col, pol in (("gsts_over_depth", "gsts"), ("rayleigh02_over_depth", "rayleigh:0.2")):
+                r = sub.get(pol)
+                if r is None or r["verdict"] != "stable":
+                    g[col] = "–" if r is None else "blowup"
+                elif _stable_steps(r) is not None:
+                    g[col] = f"{r['steps_to_rest'] / ds:.2f}"
+                elif max_steps:
+                    g[col] = f">{max_steps / ds:.2f}"
+        out.append(g)
+    return out
+
+
+def _span(vals, fmt=".2f"):
+    lo, hi = _range(vals)
+    return f"{lo:{fmt}}–{hi:{fmt}}" if math.isfinite(lo) else "–"
+
+
+def findings_goals(goals):
+    """Sentences with numbers on issue 8's goals for DepthTimeStepper from goal_rows."""
+    if not goals:
+        return []
+    name = lambda g: f"{g['scene']} {g['law']} N={g['N']} en={g['en']:g}"
+    num = lambda v: float(v) if isinstance(v, str) and v[:1].isdigit() else math.nan
+    blown = [name(g) for g in goals if g["depth_verdict"] != "stable"]
+    out = [f"DepthTimeStepper is stable on {len(goals) - len(blown)} of {len(goals)} scenes"
+           + (f" (blew up: {'; '.join(blown)})." if blown else ".")]
+    ratios = [g["depth_dt_over_limit"] for g in goals if g["depth_verdict"] == "stable"]
+    out.append(f"Its final step / the settled scene's limit: {_span(ratios, '.3f')}, at least 0.85 on "
+               f"{sum(1 for v in ratios if v >= 0.85)} of {len(ratios)}.")
+    o = [num(g["depth_over_oracle"]) for g in goals]
+    o = [v for v in o if math.isfinite(v)]
+    out.append(f"Steps to rest / the oracle's (fewest of a stable fixed fraction): {_span(o)}, within 1.2 on "
+               f"{sum(1 for v in o if v <= 1.2)} of {len(o)} scenes where both came to rest.")
+    gs = [num(g["gsts_over_depth"]) for g in goals]
+    gs = [v for v in gs if math.isfinite(v)]
+    out.append(f"GSTS's steps / DepthTimeStepper's where both came to rest: {_span(gs)} (DepthTimeStepper needs "
+               f"no more on {sum(1 for v in gs if v >= 1)} of {len(gs)}).")
+    r2 = [(g, g["rayleigh02_over_depth"]) for g in goals if g["rayleigh02_over_depth"] not in ("–", "blowup")]
+    if r2:
+        out.append("0.2 T_R's steps / DepthTimeStepper's: " + ", ".join(f"{name(g)} {v}" for g, v in r2) + ".")
     return out
 
 
@@ -505,6 +630,12 @@ def summarize(out, grid=None, wall=None, command=None):
         s.add("Policies compared", "Steps to rest from the same initial state per policy (x: blowup by the energy "
               "balance). dt_over_limit is the step at the end of the run over the limit of the settled scene. "
               + " ".join(findings_policies(pr)), report.md_table(cols, pr), "policies.png")
+    if pr:
+        goals = goal_rows(pr, max_steps=GRIDS[grid or "full"]["policy_max_steps"])
+        s.add("DepthTimeStepper against the goals", "Per scene, DepthTimeStepper's verdict and final step / limit; "
+              "its steps to rest over the oracle's (the fewest of a stable fixed fraction of the limit); GSTS's and "
+              "0.2 T_R's steps over DepthTimeStepper's ('>x': stable but not at rest within the budget). "
+              + " ".join(findings_goals(goals)), report.md_table(GOAL_COLUMNS, goals))
     cm = _read(out, "criteria")
     if cm:
         plots.criteria_map(cm, c1 or [], os.path.join(out, "criteria_map.png"))
