@@ -43,6 +43,57 @@ def test_energy_balance_closes_at_a_small_step(yade, bed, law):
         assert "elastPotential" not in terms  # what energy_total has to add
 
 
+def test_steel_on_glass_collision_closes_the_energy_balance(yade):
+    """A steel sphere (R 3 mm) hitting a glass one (R 0.5 mm) head-on with NSD: a mixed pair (Y_r, R_r from
+    two materials, m_r from two masses) must realise the pair's en, and the tracker's total (kinetic +
+    elastic + viscous dissipation) must stay the initial kinetic energy through the contact."""
+    from yade import O, utils
+    from yade_nsd import hard_cases, measure, scenes
+    O.reset()
+    glass = O.materials.append(hard_cases._material(hard_cases.GLASS).frictmat("glass"))
+    steel = O.materials.append(hard_cases._material(hard_cases.STEEL).frictmat("steel"))
+    a = utils.sphere((0, 0, 0), 3e-3, material=steel)
+    b = utils.sphere((3.5e-3 + 1e-7, 0, 0), 0.5e-3, material=glass)
+    a.state.vel = (1.0, 0, 0)
+    ids = O.bodies.append([a, b])
+    ip2, law2 = scenes.nsd_functors(en=0.5, xi=0.25)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
+    m1, m2 = a.state.mass, b.state.mass
+    from yade_nsd import analytic
+    Yr = 1 / ((1 - 0.3**2) / 2e11 + (1 - 0.23**2) / 6e10)
+    Kn = 4 / 3 * Yr * (3e-3 * 0.5e-3 / 3.5e-3) ** 0.5
+    O.dt = analytic.collision_time(Kn, m1 * m2 / (m1 + m2), 1.0) / 2000
+    O.trackEnergy = True
+    k0 = measure.kinetic_energy()
+    worst = 0.0
+    while O.interactions.countReal() or O.iter < 10:
+        O.run(20, True)
+        worst = max(worst, abs(O.energy.total() - k0))
+        assert O.iter < 100000
+    e = (O.bodies[ids[1]].state.vel[0] - O.bodies[ids[0]].state.vel[0]) / 1.0
+    assert e == pytest.approx(0.5, rel=0.005)
+    assert worst < 2e-3 * k0
+
+
+def test_heavy_on_light_starts_clear_and_balances(yade):
+    """The steel sphere of heavy_on_light starts above the bed and clear of the side walls: after the
+    first step the scene holds no more elastic energy than the settled bed (a small fraction of the
+    drop's energy), and the energy balance closes at a fifth of the settling step (the matrix's reference
+    run). The quick bed is 11 R wide: a 6 R steel sphere started squeezed between its walls, its elastic
+    energy thousands of times the drop's, and the reference run drifted by 6 % of the energy put in."""
+    from yade import O
+    from yade_nsd import hard_cases, matrix, verdict
+    info = hard_cases.case("heavy_on_light").build("nsd", quick=True)
+    O.saveTmp("t.heavy")
+    O.trackEnergy = True
+    O.step()
+    assert dict(O.energy.items()).get("elastPotential", 0.0) < 0.01 * info["energy_in"]
+    duration = info["steps"] * O.dt
+    row, _, blown = matrix.run_policy(info, "fixed:0.2", duration, math.nan, "t.heavy", O.dt, sample=False,
+                                      max_steps=6000)
+    assert not blown and row["energy_drift"] < verdict.ENERGY_DRIFT_UNSTABLE, row
+
+
 def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
     from yade_nsd import matrix, verdict
     info = bed("nsd")
@@ -51,7 +102,8 @@ def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
     duration = 2000 * dt_exact
     below, _, blown_below = matrix.run_policy(info, "fixed:0.9", duration, dt_exact, "t.matrix", dt_exact)
     above, _, blown_above = matrix.run_policy(info, "fixed:1.3", duration, dt_exact, "t.matrix", dt_exact)
-    assert below["dt_over_limit"] == pytest.approx(0.9) and above["dt_over_limit"] == pytest.approx(1.3)
+    # the largest over samples of the state: a kicked bed's limit moves little
+    assert below["dt_over_limit"] == pytest.approx(0.9, rel=0.02) and above["dt_over_limit"] == pytest.approx(1.3, rel=0.02)
     assert below["energy_drift"] < verdict.ENERGY_DRIFT_UNSTABLE and not blown_below
     assert above["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE or blown_above
 

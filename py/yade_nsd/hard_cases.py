@@ -6,7 +6,8 @@ project's NSD law, 'hm': YADE's Hertz-Mindlin) and without a time stepper: the m
 under test (yade_nsd.policies) and judges the run by YADE's energy tracker (yade_nsd.verdict).
 
 A case knows what it puts in (energy_in: the impactor's kinetic energy, the kick's, or the gravity work
-the tracker counts), how long to run it (steps, at the policy's step) and the box its bodies must stay in.
+the tracker counts), how long to run it (steps, in units of the settling step: shorter in the quick grid)
+and the box its bodies must stay in.
 
 Cases (CASES):
   column_deep        1-D column of N spheres at its static overlaps, kicked (N = 10^4 in full)
@@ -29,6 +30,7 @@ GLASS = dict(young=6e10, poisson=0.23, density=2500.0)
 STEEL = dict(young=2e11, poisson=0.3, density=7800.0)
 SOFT = dict(young=1e6, poisson=0.3, density=2500.0)
 DEFAULT = dict(young=1e7, poisson=0.3, density=2500.0)
+QUICK_STEPS = 1000
 
 
 class Case:
@@ -138,6 +140,12 @@ def _poured_bed(law, quick, props, en=0.5, xi=0.25, n=None, fuzz=0.05, R=0.5e-3,
     return {"side": side, "height": 2.5 * side, "R": R, "walls": walls}
 
 
+def _steps(quick, full):
+    """How long a case runs, in steps of its settling step: QUICK_STEPS in the quick grid (short enough
+    that the reference run at a fifth of that step fits in the quick grid's step cap), else `full`."""
+    return min(full, QUICK_STEPS) if quick else full
+
+
 def _box(side, height):
     return (-0.1 * side, -0.1 * side, -0.1 * side), (1.1 * side, 1.1 * side, 4 * height)
 
@@ -148,14 +156,14 @@ def _column_deep(law, quick):
     N = 1000 if quick else 10000
     scenes.column_1d(N, material=_material(DEFAULT, 0.0), en=0.5, law=_functors(law, 0.5), preloaded=True)
     k = kick(1e-5)
-    return {"energy_in": k, "steps": 3000, "bounds": ((-1, -1, -1e-3), (1, 1, 2 * N * 1e-3))}
+    return {"energy_in": k, "steps": _steps(quick, 3000), "bounds": ((-1, -1, -1e-3), (1, 1, 2 * N * 1e-3))}
 
 
 def _bed(props, en=0.5, xi=0.25, fuzz=0.05):
     def build(law, quick):
         info = _poured_bed(law, quick, props, en=en, xi=xi, fuzz=fuzz)
         k = kick(1e-3)
-        info.update(energy_in=k, steps=2000, bounds=_box(info["side"], info["height"]))
+        info.update(energy_in=k, steps=_steps(quick, 2000), bounds=_box(info["side"], info["height"]))
         return info
     return build
 
@@ -165,12 +173,14 @@ def _heavy_on_light(law, quick):
     info = _poured_bed(law, quick, GLASS)
     top = max(b.state.pos[2] + b.shape.radius for b in O.bodies if b.dynamic)
     steel = O.materials.append(_material(STEEL).frictmat("steel"))
-    Rs = 6 * info["R"]
     s = info["side"]
+    # radius ratio 6, but clear of the side walls: the quick bed is 11 R wide, and a 12 R sphere would
+    # start squeezed between the walls, its elastic energy ~3000 x the drop's
+    Rs = min(6 * info["R"], 0.4 * s)
     b = utils.sphere((s / 2, s / 2, top + Rs * 1.01), Rs, material=steel)
     b.state.vel = (0, 0, -1.0)
     O.bodies.append(b)
-    info.update(energy_in=0.5 * b.state.mass * 1.0, steps=4000, bounds=_box(s, info["height"]))
+    info.update(energy_in=0.5 * b.state.mass * 1.0, steps=_steps(quick, 4000), bounds=_box(s, info["height"]))
     return info
 
 
@@ -185,7 +195,7 @@ def _impact(law, quick):
     O.bodies.append(b)
     lo, hi = _box(s, info["height"])
     # the impactor may rebound by up to v^2/(2g) = 5 m
-    info.update(energy_in=0.5 * b.state.mass * 100.0, steps=3000, bounds=(lo, (hi[0], hi[1], 8.0)))
+    info.update(energy_in=0.5 * b.state.mass * 100.0, steps=_steps(quick, 3000), bounds=(lo, (hi[0], hi[1], 8.0)))
     return info
 
 
@@ -225,12 +235,12 @@ def _clumps(law, quick):
                 k += 1
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -9.81))
     settle(60000 if quick else 200000)
-    return {"energy_in": kick(1e-3), "steps": 2000, "bounds": _box(side, 4.5 * R * layers), "side": side}
+    return {"energy_in": kick(1e-3), "steps": _steps(quick, 2000), "bounds": _box(side, 4.5 * R * layers), "side": side}
 
 
 def _periodic(law, quick):
     """A periodic cell of spheres under isotropic compression by the cell's velocity gradient (no
-    gravity): contacts form and stiffen while the cell shrinks (strain rate 30/s)."""
+    gravity): contacts form and stiffen while the cell shrinks (strain rate 30/s; 90/s over the quick grid's third of the time)."""
     from yade import O, pack
     from yade.minieigenHP import Matrix3
     n = 300 if quick else 2000
@@ -248,11 +258,12 @@ def _periodic(law, quick):
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
     # from solid fraction 0.3 the cell jams (~0.6, half the volume) at about 2/3 of the run and is then
     # compressed further: contacts form and stiffen while the policy runs
-    rate = 30.0
+    steps = _steps(quick, 3000)
+    rate = 30.0 * 3000 / steps  # the same strain in the quick run's shorter time
     O.cell.velGrad = Matrix3(-rate, 0, 0, 0, -rate, 0, 0, 0, -rate)
     O.dt = 0.1 * _rayleigh(DEFAULT, 0.8 * R)
     # the work of the cell on the spheres is not in YADE's energy tracker: judged by kinetic-energy growth
-    return {"energy_in": None, "steps": 3000, "bounds": None, "side": side, "judge": "kinetic"}
+    return {"energy_in": None, "steps": steps, "bounds": None, "side": side, "judge": "kinetic"}
 
 
 def _facets(law, quick):
@@ -272,7 +283,7 @@ def _facets(law, quick):
     settle(60000 if quick else 200000)
     for i in plate:
         O.bodies[i].state.vel = (0, 0, 0.05)
-    info.update(energy_in=None, steps=3000, bounds=_box(s, info["height"]), judge="kinetic", plate=plate)
+    info.update(energy_in=None, steps=_steps(quick, 3000), bounds=_box(s, info["height"]), judge="kinetic", plate=plate)
     return info
 
 

@@ -15,9 +15,14 @@ runs are capped at MAX_STEPS steps (a policy whose step is that small is stable 
   step's (an unstable step boils: its kinetic energy grows by orders of magnitude).
 * Any NaN, or a body leaving the case's box, is a blow-up.
 
-dt_over_limit: the largest step a policy took (at any step) over the exact leapfrog limit of the
-linearised case at its start (yade_nsd.stability), and for steppers also over the limit of the current
-state every few checks, where that is computable (spheres only, not too many dofs); NaN elsewhere.
+dt_over_limit: the largest ratio of the step to the exact leapfrog limit of the linearised scene
+(yade_nsd.stability) over samples taken where a stepper takes its own reference: right after the stepper
+(before InteractionLoop), when the contacts' stiffnesses are those of the last InteractionLoop, the ones the
+stepper has just read, and O.dt is the step it has just set (sampled after NewtonIntegrator, the limit would
+be one step newer than the step: an impact stiffening the scene would show up as a step over the limit
+that the stepper never saw). Samples: the first step (the saved state's limit, dt_exact) and EXACT_SAMPLES
+more spread over the run's simulated time, for every policy (a fixed step can exceed a limit that an
+impact lowered). NaN where the limit is not computable (clumps, too many bodies).
 """
 import builtins
 import math
@@ -30,9 +35,11 @@ COLUMNS = ("case", "law", "policy", "verdict", "dt_over_limit", "energy_drift", 
 POLICIES = ("depth", "depth@10", "depth@100", "gsts", "pwave:0.3", "rayleigh:0.2")
 FLOOR_FRACTION = 0.2
 KINETIC_GROWTH = 10.0
-MAX_STEPS = 40000
+# steps per run at most, by quick: --quick keeps the matrix a README command, --full the issue's grid
+MAX_STEPS = {True: 6000, False: 40000}
 CHUNK = 50
 EXACT_MAX_BODIES = 1500
+EXACT_SAMPLES = 12
 
 
 def exact_limit():
@@ -49,36 +56,47 @@ def exact_limit():
         return math.nan, f"exact limit not computable: {e}"
 
 
-def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0):
-    """Run one policy from the saved state for `duration` of simulated time; returns a row (without the
-    case, law and floor columns), the largest kinetic energy seen and whether it blew up.
-
-    dt_over_limit is the largest step over the exact limit of the start state, and, with exact_every = k
-    > 0, also over the exact limit of the current state every k checks (an impact stiffens the scene
-    after the start: the start's limit is not the one that matters then)."""
+def _sample_limit():
+    """PyRunner command (right after the stepper): the step over the exact limit of the state it read."""
     from yade import O
+    now, _ = exact_limit()
+    if now > 0:
+        builtins._yade_nsd_matrix_over.append(O.dt / now)
+
+
+def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, max_steps=MAX_STEPS[True]):
+    """Run one policy from the saved state for `duration` of simulated time (at most max_steps steps);
+    returns a row (without the case, law and floor columns), the largest kinetic energy seen and whether it
+    blew up. sample: take the dt_over_limit samples (module docstring; needs dt_exact > 0)."""
+    from yade import O
+    from yade.wrapper import PyRunner
     from .measure import kinetic_energy
     O.loadTmp(slot)
     bounds = info.get("bounds")
     out_at_start = verdict.count_escaped(bounds) if bounds is not None else 0
-    worst = 0.0  # largest step over the current exact limit (checks with exact_every)
-    policies.parse(name).install(reference_dt=reference_dt)
+    policy = policies.parse(name)
+    policy.install(reference_dt=reference_dt)
+    engines = list(O.engines)
+    at = engines.index(policy.stepper()) + 1 if policy.is_stepper else 1  # else right after ForceResetter
+    builtins._yade_nsd_matrix_over = []
+    builtins._yade_nsd_matrix_sample = _sample_limit
+    sample = sample and dt_exact > 0
+    if sample:
+        engines.insert(at, PyRunner(virtPeriod=duration / (EXACT_SAMPLES + 1), command="_yade_nsd_matrix_sample()"))
     # the smallest and largest step of every step, not only at the checks (a stepper may raise it for a few)
-    from yade.wrapper import PyRunner
     builtins._yade_nsd_matrix_dt = [math.inf, 0.0]
-    O.engines = O.engines + [PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[:] = "
-                                      "[min(_yade_nsd_matrix_dt[0], O.dt), max(_yade_nsd_matrix_dt[1], O.dt)]")]
+    engines.append(PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[:] = "
+                            "[min(_yade_nsd_matrix_dt[0], O.dt), max(_yade_nsd_matrix_dt[1], O.dt)]"))
+    O.engines = engines
     watch = verdict.EnergyWatch()
     t0 = time.time()
     kmax, escaped, blown, note = kinetic_energy(), 0, False, ""
     # the tracker's terms exist after one step: that step's total is the baseline of the drift
     O.run(1, True)
-    dt_first = O.dt
+    dt_first = O.dt  # a stepper's first step is set from the saved state's contacts, whose limit is dt_exact
     watch.check()
-    checks = 0
-    while O.time < duration and O.iter < MAX_STEPS:
+    while O.time < duration and O.iter < max_steps:
         O.run(CHUNK, True)
-        checks += 1
         drift = watch.check()
         k = kinetic_energy()
         kmax = max(kmax, k) if math.isfinite(k) else math.inf
@@ -90,23 +108,18 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, exact_every=0
             if escaped > 0:
                 blown, note = True, f"{escaped} bodies escaped"
                 break
-        if dt_exact > 0 and exact_every and checks % exact_every == 0:
-            now, _ = exact_limit()
-            if now > 0:
-                worst = max(worst, O.dt / now)
     dt_min, dt_max = builtins._yade_nsd_matrix_dt
+    over = [dt_first / dt_exact] + builtins._yade_nsd_matrix_over if sample else [math.nan]
     row = {"policy": name, "dt_first": dt_first, "dt_min": dt_min, "dt_max": dt_max, "dt_exact": dt_exact,
-           "dt_over_limit": max(dt_max / dt_exact, worst) if dt_exact > 0 else math.nan,
-           "energy_drift": watch.max_drift, "steps": O.iter, "sim_time": O.time, "wall_s": time.time() - t0,
-           "escaped": escaped, "note": note}
-    if O.iter >= MAX_STEPS and O.time < duration:
-        row["note"] = (note + "; " if note else "") + f"capped at {MAX_STEPS} steps ({O.time / duration:.2f} of the time)"
+           "dt_over_limit": max(over), "energy_drift": watch.max_drift, "steps": O.iter, "sim_time": O.time,
+           "wall_s": time.time() - t0, "escaped": escaped, "note": note}
+    if O.iter >= max_steps and O.time < duration:
+        row["note"] = (note + "; " if note else "") + f"capped at {max_steps} steps ({O.time / duration:.2f} of the time)"
     return row, kmax, blown
 
 
-def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="matrix.case", exact_every=4):
-    """All rows of one (case, law): the floor run and every policy (steppers' steps checked against the
-    current exact limit every exact_every checks, see run_policy)."""
+def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="matrix.case"):
+    """All rows of one (case, law): the floor run and every policy."""
     from yade import O
     case = hard_cases.case(case_name)
     info = case.build(law, quick)
@@ -114,7 +127,9 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     duration = info["steps"] * settle_dt
     O.saveTmp(slot)
     dt_exact, why = exact_limit()
-    floor_row, floor_kmax, floor_blown = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot, settle_dt)
+    cap = MAX_STEPS[bool(quick)]
+    floor_row, floor_kmax, floor_blown = run_policy(info, f"fixed:{FLOOR_FRACTION:g}", duration, dt_exact, slot,
+                                                    settle_dt, sample=False, max_steps=cap)
     floor = floor_row["energy_drift"]
     # the reference run must itself be sound: its drift widens the threshold only up to the threshold
     floor_note = ""
@@ -129,8 +144,7 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     for name in names:
         if progress:
             progress.start(f"{case_name} / {law} / {name}")
-        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt,
-                                      exact_every if policies.parse(name).is_stepper and dt_exact > 0 else 0)
+        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap)
         growth = kmax / floor_kmax
         if judge == "energy":
             unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
