@@ -65,9 +65,10 @@ def test_steel_on_glass_collision_closes_the_energy_balance(yade):
     O.dt = analytic.collision_time(Kn, m1 * m2 / (m1 + m2), 1.0) / 2000
     O.trackEnergy = True
     k0 = measure.kinetic_energy()
-    worst = 0.0
-    while O.interactions.countReal() or O.iter < 10:
+    worst, touched = 0.0, False
+    while not touched or O.interactions.countReal():
         O.run(20, True)
+        touched = touched or O.interactions.countReal() > 0
         worst = max(worst, abs(O.energy.total() - k0))
         assert O.iter < 100000
     e = (O.bodies[ids[1]].state.vel[0] - O.bodies[ids[0]].state.vel[0]) / 1.0
