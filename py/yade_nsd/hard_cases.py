@@ -10,7 +10,7 @@ the tracker counts), how long to run it (steps, in units of the settling step: s
 and the box its bodies must stay in.
 
 Cases (CASES):
-  column_deep        1-D column of N spheres at its static overlaps, kicked (N = 10^4 in full)
+  column_deep        1-D column of N spheres at its static overlaps, kicked (N = 300 quick, 10^4 full)
   bed_steel, bed_soft  3-D beds of E = 2e11 and 1e6 Pa poured and settled, kicked
   en_0.05            a bed with en = 0.05 (strong damping)
   xi_0, xi_0.25, xi_0.5  the NSD law's damping exponent (NSD only)
@@ -153,8 +153,11 @@ def _box(side, height):
 # --- the cases -----------------------------------------------------------------------------------------
 
 def _column_deep(law, quick):
-    N = 1000 if quick else 10000
+    from yade import O
+    N = 300 if quick else 10000
     scenes.column_1d(N, material=_material(DEFAULT, 0.0), en=0.5, law=_functors(law, 0.5), preloaded=True)
+    O.step()  # the contacts' stiffnesses exist after a step: the exact limit of the start state needs them
+    O.resetTime()
     k = kick(1e-5)
     return {"energy_in": k, "steps": _steps(quick, 3000), "bounds": ((-1, -1, -1e-3), (1, 1, 2 * N * 1e-3))}
 

@@ -21,8 +21,8 @@ dt_over_limit: the largest ratio of the step to the exact leapfrog limit of the 
 stepper has just read, and O.dt is the step it has just set (sampled after NewtonIntegrator, the limit would
 be one step newer than the step: an impact stiffening the scene would show up as a step over the limit
 that the stepper never saw). Samples: the first step (the saved state's limit, dt_exact) and EXACT_SAMPLES
-more spread over the run's simulated time, for every policy (a fixed step can exceed a limit that an
-impact lowered). NaN where the limit is not computable (clumps, too many bodies).
+more spread over the run's simulated time (a fixed step can exceed a limit that an impact lowered; the
+quick grid samples only the steppers). NaN where the limit is not computable (clumps, too many bodies).
 """
 import builtins
 import math
@@ -39,7 +39,9 @@ KINETIC_GROWTH = 10.0
 MAX_STEPS = {True: 6000, False: 40000}
 CHUNK = 50
 EXACT_MAX_BODIES = 1500
-EXACT_SAMPLES = 12
+# exact-limit samples per run (each costs seconds on a 125-sphere bed); the quick grid samples the
+# steppers only (a fixed step is compared with the start's limit)
+EXACT_SAMPLES = {True: 1, False: 12}
 
 
 def exact_limit():
@@ -64,10 +66,12 @@ def _sample_limit():
         builtins._yade_nsd_matrix_over.append(O.dt / now)
 
 
-def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, max_steps=MAX_STEPS[True]):
+def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, max_steps=MAX_STEPS[True],
+               samples=EXACT_SAMPLES[False]):
     """Run one policy from the saved state for `duration` of simulated time (at most max_steps steps);
     returns a row (without the case, law and floor columns), the largest kinetic energy seen and whether it
-    blew up. sample: take the dt_over_limit samples (module docstring; needs dt_exact > 0)."""
+    blew up. sample: compute dt_over_limit (module docstring; needs dt_exact > 0), from the first step and
+    `samples` more."""
     from yade import O
     from yade.wrapper import PyRunner
     from .measure import kinetic_energy
@@ -81,8 +85,8 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, 
     builtins._yade_nsd_matrix_over = []
     builtins._yade_nsd_matrix_sample = _sample_limit
     sample = sample and dt_exact > 0
-    if sample:
-        engines.insert(at, PyRunner(virtPeriod=duration / (EXACT_SAMPLES + 1), command="_yade_nsd_matrix_sample()"))
+    if sample and samples > 0:
+        engines.insert(at, PyRunner(virtPeriod=duration / (samples + 1), command="_yade_nsd_matrix_sample()"))
     # the smallest and largest step of every step, not only at the checks (a stepper may raise it for a few)
     builtins._yade_nsd_matrix_dt = [math.inf, 0.0]
     engines.append(PyRunner(iterPeriod=1, command="_yade_nsd_matrix_dt[:] = "
@@ -144,7 +148,8 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     for name in names:
         if progress:
             progress.start(f"{case_name} / {law} / {name}")
-        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap)
+        samples = EXACT_SAMPLES[bool(quick)] if policies.parse(name).is_stepper or not quick else 0
+        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap, samples=samples)
         growth = kmax / floor_kmax
         if judge == "energy":
             unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
