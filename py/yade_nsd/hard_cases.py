@@ -246,7 +246,7 @@ def _periodic(law, quick):
     gravity): contacts form and stiffen while the cell shrinks (strain rate 30/s; 90/s over the quick grid's third of the time)."""
     from yade import O, pack
     from yade.minieigenHP import Matrix3
-    n = 300 if quick else 2000
+    n = 150 if quick else 2000  # quick: the exact limit of the jammed cell (6 dofs a sphere, dense) costs n^3
     mat = _material(DEFAULT, 0.3)
     ip2, law2 = _functors(law, 0.5)
     O.reset()
