@@ -86,11 +86,11 @@ def test_collision_attributes_are_readable_and_validated(yade):
 
 
 def test_an_impact_at_10ms_onto_a_settled_bed_stays_stable(yade):
-    """issue 7's matrix case: the step stays below the current exact limit through the impact (checked every
-    4 x 50 steps by the matrix; here every update is checked on a short run too) and the energy tracker's
-    total does not grow by more than 5 % of the impactor's kinetic energy above the model's own drift."""
+    """issue 7's matrix case: the step stays below the exact limit of the state the stepper read through the
+    impact (12 samples over the run, the quick grid takes 1) and the energy tracker's total does not grow
+    by more than 5 % of the impactor's kinetic energy above the model's own drift."""
     from yade_nsd import matrix
-    rows = matrix.run_case("impact_10ms", "nsd", ("depth",), exact_every=1)
+    rows = matrix.run_case("impact_10ms", "nsd", ("depth",), samples=12)
     r = rows[0]
     assert r["verdict"] == "stable", r
     assert r["dt_over_limit"] <= 1.0, r

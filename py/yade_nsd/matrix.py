@@ -122,8 +122,9 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, 
     return row, kmax, blown
 
 
-def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="matrix.case"):
-    """All rows of one (case, law): the floor run and every policy."""
+def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="matrix.case", samples=None):
+    """All rows of one (case, law): the floor run and every policy; samples: the exact-limit samples per
+    run (None: EXACT_SAMPLES of the grid, in the quick grid for the steppers only)."""
     from yade import O
     case = hard_cases.case(case_name)
     info = case.build(law, quick)
@@ -148,8 +149,10 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
     for name in names:
         if progress:
             progress.start(f"{case_name} / {law} / {name}")
-        samples = EXACT_SAMPLES[bool(quick)] if policies.parse(name).is_stepper or not quick else 0
-        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap, samples=samples)
+        n = samples
+        if n is None:
+            n = EXACT_SAMPLES[bool(quick)] if policies.parse(name).is_stepper or not quick else 0
+        row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap, samples=n)
         growth = kmax / floor_kmax
         if judge == "energy":
             unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
