@@ -163,9 +163,10 @@ def common(var, **env):
                           check=True).stdout
 
 
-def fake_prebuilt(sandbox, options=None, name="prebuilt.tar.xz"):
+def fake_prebuilt(sandbox, options=None, name="prebuilt.tar.xz", built_for=None):
     """A prebuilt copy as ../shared/yade ships one: yade-<v>/build-info/BUILD-INFO recording the sources'
-    sha256, the prefix and the configure options (by default the wanted ones)."""
+    sha256, the prefix (by default the cache's; built_for: another one, written into the launchers and
+    yade.config as YADE's install does) and the configure options (by default the wanted ones)."""
     prefix = common("YADE_CACHE_PREFIX", YADE_NSD_CACHE=sandbox.cache)
     version, sha = common("YADE_VERSION"), common("YADE_SHA256")
     options = common("YADE_CMAKE_OPTIONS") if options is None else options
@@ -173,13 +174,35 @@ def fake_prebuilt(sandbox, options=None, name="prebuilt.tar.xz"):
     (top / "build-info").mkdir(parents=True)
     (top / "bin").mkdir()
     (top / "bin" / "marker").write_text("x" * 100000)
+    recorded = built_for or prefix
+    libdir = top / "lib" / "x86_64-linux-gnu" / f"yade-{version}" / "py" / "yade"
+    libdir.mkdir(parents=True)
+    for f in (top / "bin" / f"yade-{version}", top / "bin" / f"yade-{version}-batch", libdir / "config.py"):
+        f.write_text(f"sys.path.insert(1,'{recorded}/lib/x86_64-linux-gnu/yade-{version}/py')\n"
+                     f"prefix='{recorded}' if 'YADE_PREFIX' not in os.environ else os.environ['YADE_PREFIX']\n")
     (top / "build-info" / "BUILD-INFO").write_text(
-        f"YADE {version} (stand-in)\nsha256 {sha}\nPrefix:   {prefix}\nOptions: {options} -DCMAKE_UNITY_BUILD=ON\n"
+        f"YADE {version} (stand-in)\nsha256 {sha}\nPrefix:   {recorded}   (a note)\nOptions: {options} -DCMAKE_UNITY_BUILD=ON\n"
         "Notes: another variant adds -DENABLE_MPI=ON\n")
     out = sandbox.tmp / name
     with tarfile.open(out, "w:xz") as t:
         t.add(top, arcname=top.name)
     return out, Path(prefix)
+
+
+def test_a_copy_built_for_another_prefix_is_relocated(sandbox):
+    """The MPI variant has its own cache directory, the prebuilt MPI copy was built for the default one: its
+    launchers' and yade.config's default prefix must point at where it is cached, and nothing at the old."""
+    sandbox.install(deps())
+    tarball, prefix = fake_prebuilt(sandbox, built_for="/elsewhere/yade-prefix")
+    (sandbox.bin / "xz").symlink_to(shutil.which("xz"))
+    r = sandbox.run("--seed-from", tarball)
+    assert r.returncode == 0, r.stderr
+    assert "relocating the copy from /elsewhere/yade-prefix" in r.stderr
+    version = common("YADE_VERSION")
+    for f in (prefix / "bin" / f"yade-{version}", prefix / "bin" / f"yade-{version}-batch",
+              prefix / "lib" / "x86_64-linux-gnu" / f"yade-{version}" / "py" / "yade" / "config.py"):
+        text = f.read_text()
+        assert "/elsewhere" not in text and f"prefix='{prefix}'" in text and f"'{prefix}/lib/" in text, text
 
 
 def slow_xz(sandbox, seconds):
