@@ -24,6 +24,8 @@ case "$YADE_NSD_MPI" in
 esac
 
 YADE_NSD_CACHE=${YADE_NSD_CACHE:-$HOME/.cache/yade-nsd}
+# Whether the cache holds a complete YADE for these options (its key file, written last, matches).
+yade_cache_ready() { local k=$YADE_CACHE_PREFIX/.yade-nsd-key; [ -f "$k" ] && [ "$(cat "$k")" = "$(yade_cache_key)" ]; }
 yade_cache_key() { printf 'yade %s sha256 %s options %s %s\n' "$YADE_VERSION" "$YADE_SHA256" "$YADE_CMAKE_OPTIONS" "$YADE_EXTRA_CMAKE_OPTIONS"; }
 if [ -z "$YADE_EXTRA_CMAKE_OPTIONS" ]; then
     YADE_CACHE_PREFIX=$YADE_NSD_CACHE/yade-$YADE_VERSION

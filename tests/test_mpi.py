@@ -18,8 +18,7 @@ N, STEPS = 1200, 120
 
 
 def _mpi_cache_ready():
-    r = subprocess.run(["bash", "-c", 'source scripts/common.sh && k=$YADE_CACHE_PREFIX/.yade-nsd-key && '
-                        '[ -f "$k" ] && [ "$(cat "$k")" = "$(yade_cache_key)" ]'],
+    r = subprocess.run(["bash", "-c", "source scripts/common.sh && yade_cache_ready"],
                        cwd=ROOT, env=dict(os.environ, YADE_NSD_MPI="1"))
     return r.returncode == 0
 

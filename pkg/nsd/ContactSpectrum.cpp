@@ -165,8 +165,8 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	own.clear();
 	if (dist) {
 		own.resize(n);
-		for (size_t i = 0; i < n; ++i)
-			own[i] = dist->owns(int(i / size_t(dofs)));
+		for (size_t b = 0; b < n / size_t(dofs); ++b) // asked once per body, not per dof
+			std::fill_n(own.begin() + std::ptrdiff_t(b * size_t(dofs)), dofs, char(dist->owns(int(b))));
 	}
 	// a cold start anywhere is one everywhere: all processes must take the same path
 	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, reducedMax(v.size() != n ? 1. : 0.) > 0. };
