@@ -1,20 +1,29 @@
-"""What accuracy costs in time (issue 9), binary collisions: the realised restitution against the steps per
-contact at every onset phase, the steps a tolerance needs, and what DepthTimeStepper's default realises.
+"""What accuracy costs in time (issue 9): the registered problems of yade_nsd.cost (binary collisions, a
+settled column, a pulse in a loaded column, ...), each at fixed steps from its stability limit down to 1/100
+of it and under every policy of the benchmark suite; error against cost (CPU s per simulated s).
 
-    scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR
+    scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR [--problems collision,pulse]
     scripts/yade-nsd -n -x scripts/accuracy.py --fit --out DIR [--header pkg/nsd/CollisionErrorModelTable.hpp]
 
-Writes collisions.csv, steps_needed.csv, convergence_order.csv, collision_errors.png and summary.md. With --fit:
-the error model of DepthTimeStepper.collisionTolerance instead, error_model_sweep.csv (its data),
+Writes cost.csv (cost.COST_COLUMNS), to_reach.csv, scaling.csv, cost_<problem>.png, pareto.png and summary.md;
+with the collision problem also collisions.csv, steps_needed.csv, convergence_order.csv and
+collision_errors.png; with the pulse problem pulse.csv (errors against the chain's prediction too). With
+--fit: the error model of DepthTimeStepper.collisionTolerance instead, error_model_sweep.csv (its data),
 error_model.csv (the monotone table), error_model_tail.csv (the tail orders and their residuals) and, with
---header, the C++ table. The logic is in py/yade_nsd/accuracy.py; this script only chooses and writes.
+--header, the C++ table. The logic is in py/yade_nsd/ (cost.py, accuracy.py, accuracy_column.py); this
+script only chooses and writes. Run it at -j1: the costs are CPU times of one thread.
 """
 import argparse
+import inspect
 import os
 import sys
 import time
 
-from yade_nsd import accuracy, plots, report
+from yade_nsd import accuracy, accuracy_column, cost, plots, report
+
+# the problems' own tables: (file, columns)
+DETAILS = {"collision": ("collisions.csv", accuracy.COLLISION_COLUMNS),
+           "pulse": ("pulse.csv", accuracy_column.PULSE_DETAIL_COLUMNS)}
 
 
 def main(argv):
@@ -25,42 +34,78 @@ def main(argv):
     g.add_argument("--fit", dest="grid", action="store_const", const="fit")
     p.set_defaults(grid="quick")
     p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--problems", default="all", help=f"comma-separated, of {', '.join(cost.PROBLEMS)} (default all)")
     p.add_argument("--header", metavar="FILE", help="with --fit: write the C++ table there")
     a = p.parse_args(argv)
+    try:
+        names = cost.parse_problems(a.problems)
+    except ValueError as e:
+        p.error(str(e))
     os.makedirs(a.out, exist_ok=True)
-    t0 = time.time()
+    t0, c0 = time.time(), time.process_time()
     if a.grid == "fit":
         return fit(a, t0)
-    G = accuracy.GRIDS[a.grid]
-    ncases = len(G["pairs"]) * len(G["ens"]) * len(G["xis"]) * len(G["vs"]) + len(G["ens"]) * len(G["xis"])
-    prog = report.Progress("accuracy", ncases)
-    rows = accuracy.collision_rows(a.grid, prog)
-    report.write_csv(os.path.join(a.out, "collisions.csv"), accuracy.COLLISION_COLUMNS, rows)
-    steps = accuracy.steps_rows(a.grid, prog)
-    report.write_csv(os.path.join(a.out, "steps_needed.csv"), accuracy.STEPS_COLUMNS, steps)
-    orders = accuracy.order_rows(rows)
-    report.write_csv(os.path.join(a.out, "convergence_order.csv"), accuracy.ORDER_COLUMNS, orders)
-    plots.collision_errors(rows, os.path.join(a.out, "collision_errors.png"))
-    s = report.Summary("What accuracy costs: binary collisions")
-    wall = time.time() - t0
-    s.add("Command", f"`scripts/accuracy.py {' '.join(argv)}`: {report.fmt_seconds(wall)} on this machine.")
-    s.add("Restitution error against steps per contact",
-          "Worst (over the onset phases) and mean relative error of the realised restitution; damped contacts "
-          "converge at first order in 1/n (the dashpot sees the half-step velocity, the contact starts and "
-          "ends on step boundaries), elastic ones faster; stars: DepthTimeStepper's default step.",
-          image="collision_errors.png")
-    s.add("Observed order of convergence", "Fit of log error against log n over n >= 10 (worst phase, and the mean "
-          "absolute error over the phases).", table=report.md_table(accuracy.ORDER_COLUMNS, orders))
-    s.add("Steps per contact a tolerance needs", "Worst onset phase; cost_vs_stability: that many times the steps "
-          "of the collision's peak-stiffness stability limit (about 2 steps per contact); inf: more than 2000.",
-          table=report.md_table(accuracy.STEPS_COLUMNS, steps))
-    depth = [r for r in rows if r["policy"] == "depth"]
-    s.add("DepthTimeStepper's default", "steps_per_contact: the steps the contact lasted (mean over the phases).",
-          table=report.md_table(
-        ("pair", "en", "xi", "v", "steps_per_contact", "e_mean", "e_worst", "e_err_worst"), depth))
+    rows, details = [], {}
+    for name in names:
+        fn = cost.problem(name)
+        prog = report.Progress(name, cost.case_count(name, a.grid))
+        kw = {}
+        if "detail" in inspect.signature(fn).parameters:
+            kw["detail"] = details.setdefault(name, [])
+        rows += fn(a.grid, progress=prog, **kw)
+        report.write_csv(os.path.join(a.out, "cost.csv"), cost.COST_COLUMNS, rows)  # after each problem: a partial run keeps its rows
+        if name in details and name in DETAILS:
+            report.write_csv(os.path.join(a.out, DETAILS[name][0]), DETAILS[name][1], details[name])
+    reach = cost.to_reach(rows)
+    report.write_csv(os.path.join(a.out, "to_reach.csv"), cost.TO_REACH_COLUMNS, reach)
+    scal = cost.scaling(rows)
+    report.write_csv(os.path.join(a.out, "scaling.csv"), cost.SCALING_COLUMNS, scal)
+    for name in names:
+        cost.plot_error_vs_cost(rows, os.path.join(a.out, f"cost_{name}.png"), problem=name)
+    cost.plot_pareto(rows, os.path.join(a.out, "pareto.png"))
+    s = report.Summary("What accuracy costs in time")
+    steps = orders = None
+    if "collision" in details:
+        crow = details["collision"]
+        steps = accuracy.steps_rows(a.grid, report.Progress("steps needed", len(accuracy.GRIDS[a.grid]["ens"]) * len(accuracy.GRIDS[a.grid]["xis"])))
+        report.write_csv(os.path.join(a.out, "steps_needed.csv"), accuracy.STEPS_COLUMNS, steps)
+        orders = accuracy.order_rows(crow)
+        report.write_csv(os.path.join(a.out, "convergence_order.csv"), accuracy.ORDER_COLUMNS, orders)
+        plots.collision_errors(crow, os.path.join(a.out, "collision_errors.png"))
+    wall, cpu = time.time() - t0, time.process_time() - c0
+    s.add("Command", f"`scripts/yade-nsd -n -x scripts/accuracy.py {' '.join(argv)}`: wall {report.fmt_seconds(wall)}, "
+          f"CPU {report.fmt_seconds(cpu)} on this machine ({os.cpu_count()} cores). Costs: time.process_time() of the "
+          "stepping, per simulated second (cost.py).")
+    for name in names:
+        s.add(f"Error against cost: {name}", "Fixed steps F x the problem's stability limit as a line, every other "
+              "policy as a marker (open: unstable, by growth).", image=f"cost_{name}.png")
+    s.add("Pareto fronts", "Per case, the stable runs no other is both cheaper and more accurate than.", image="pareto.png")
+    s.add("To reach an error", "The cheapest stable run with error <= target; cost_vs_limit: its cost over that of the "
+          "step at the stability limit (fixed:1, or the largest stable fixed step: limit_policy).",
+          table=report.md_table(cost.TO_REACH_COLUMNS, reach))
+    s.add("Scaling with the step", "Order p of error ~ dt^p fitted over the stable fixed steps with a positive error.",
+          table=report.md_table(cost.SCALING_COLUMNS, scal))
+    if "pulse" in details:
+        s.add("Pulse against the chain's prediction", "error_chain: against the long-wave travel time sum sqrt(m/k_i); "
+              "error_linear: against the linearised chain's exact arrival (modes); error_reference: against the run "
+              f"at {accuracy_column.REFERENCE_FRACTION:g} x the limit (the cost rows' error).",
+              table=report.md_table(accuracy_column.PULSE_DETAIL_COLUMNS, details["pulse"]))
+    if steps is not None:
+        s.add("Collisions: restitution error against steps per contact",
+              "Worst (over the onset phases) and mean relative error of the realised restitution; stars: "
+              "DepthTimeStepper's default step.", image="collision_errors.png")
+        s.add("Collisions: observed order of convergence", "Fit of log error against log n over n >= 10 (worst phase, "
+              "and the mean absolute error over the phases).", table=report.md_table(accuracy.ORDER_COLUMNS, orders))
+        s.add("Collisions: steps per contact a tolerance needs", "Worst onset phase; cost_vs_stability: that many times "
+              "the steps of the collision's peak-stiffness stability limit (about 2 steps per contact); inf: more than 2000.",
+              table=report.md_table(accuracy.STEPS_COLUMNS, steps))
+        depth = [r for r in details["collision"] if r["policy"] == "depth"]
+        s.add("Collisions: DepthTimeStepper's default", "steps_per_contact: the steps the contact lasted (mean over the "
+              "phases).", table=report.md_table(("pair", "en", "xi", "v", "steps_per_contact", "e_mean", "e_worst",
+                                                  "e_err_worst"), depth))
     s.write(os.path.join(a.out, "summary.md"))
-    print(f"done in {report.fmt_seconds(wall)}; output in {os.path.abspath(a.out)} (collisions.csv, steps_needed.csv, "
-          "collision_errors.png, summary.md)", flush=True)
+    print(f"done in {report.fmt_seconds(wall)} (CPU {report.fmt_seconds(cpu)}); output in {os.path.abspath(a.out)} "
+          "(cost.csv, to_reach.csv, scaling.csv, cost_*.png, pareto.png, summary.md)", flush=True)
 
 
 def fit(a, t0):

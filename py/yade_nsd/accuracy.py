@@ -183,13 +183,53 @@ COLLISION_COLUMNS = ("pair", "en", "xi", "v", "policy", "steps_per_contact", "dt
 STEPS_COLUMNS = ("en", "xi", "tolerance", "steps_needed", "error_at_steps", "cost_vs_stability")  # inf: > 2000
 ORDER_COLUMNS = ("pair", "en", "xi", "v", "order_worst", "order_mean", "n_from")
 
+# fixed steps of the study: fractions F of the problem's stability limit (here the collision's peak-stiffness
+# limit, so that n = STEPS_AT_PEAK_LIMIT / F steps per contact: 2 at F = 1, 200 at F = 0.01)
+FRACTIONS = {"quick": (1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
+             "full": (1.0, 0.85, 0.7, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.01)}
+
 GRIDS = {
-    "quick": dict(pairs=("sphere-sphere",), ens=(0.3, 0.9, 1.0), xis=(0.25,), vs=(0.5,),
-                  ns=(3, 5, 10, 20, 50, 100, 200), phases=20, tolerances=(0.1, 0.01, 0.001)),
+    "quick": dict(pairs=("sphere-sphere",), ens=(0.5, 1.0), xis=(0.25,), vs=(0.5,), fractions=FRACTIONS["quick"],
+                  phases=20, tolerances=(0.1, 0.01), policies=("depth", "gsts", "rayleigh:0.2", "depthtol:0.01")),
     "full": dict(pairs=PAIRS, ens=(0.1, 0.5, 0.9, 1.0), xis=(0.25, 0.5), vs=(0.01, 0.5, 10.0),
-                 ns=(2.0, 2.2, 2.5, 3, 4, 5, 7, 10, 15, 20, 30, 50, 70, 100, 150, 200, 300), phases=24,
-                 tolerances=(0.1, 0.03, 0.01, 0.003, 0.001)),
+                 fractions=FRACTIONS["full"], phases=24, tolerances=(0.1, 0.03, 0.01, 0.003, 0.001),
+                 policies=None),  # None: policies.STANDARD + policies.TOLERANCES
 }
+
+
+def grid_policies(grid):
+    """The policies (names) a grid runs besides its fixed steps: the benchmark suite's and the tolerances."""
+    from . import policies
+    p = GRIDS[grid]["policies"]
+    return list(p) if p is not None else list(policies.STANDARD) + list(policies.TOLERANCES)
+
+
+def collision_cases(grid):
+    """(pair, en, xi, v) of a grid; xi only 1/4 for en = 1 (no dashpot: xi plays no part)."""
+    g = GRIDS[grid]
+    return [(p, en, xi, v) for p in g["pairs"] for en in g["ens"] for xi in g["xis"] for v in g["vs"]
+            if en < 1 or xi == g["xis"][0]]
+
+
+def phase_runs(pair, v, en=0.5, xi=0.25, dt=None, install=None, nphases=20, seed=1, material=None):
+    """One collision per onset phase (phases(nphases, seed)) at the fixed step dt, or under `install` (a
+    callable setting the step on the built scene: a policy's install, or one adding a stepper): its step
+    before contact is taken first (one step of the scene), and the gap placed for it. Returns
+    (measure.collision_run dicts, the step the gaps were placed for)."""
+    from yade import O
+    from . import measure
+    if dt is None:
+        build(pair, v, 1e-9, 0.0, en, xi, material)
+        install()
+        O.step()
+        dt = O.dt
+    out = []
+    for ph in phases(nphases, seed):
+        ids = build(pair, v, dt, ph, en, xi, material)
+        if install is not None:
+            install()
+        out.append(measure.collision_run(ids, max_steps=10**7))
+    return out, dt
 
 
 def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None, **attrs):
@@ -199,45 +239,76 @@ def depth_stepper_collision(pair, v, en, xi, nphases=20, seed=1, material=None, 
     mean step of a contact (its duration over its steps) against tc, the elastic collision time."""
     from yade import O
     from yade.wrapper import DepthTimeStepper
-    from . import measure, scenes
+    from . import scenes
     material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
     Kn, mr, _ = pair_properties(pair, material)
-    # the stepper's step before contact (Rayleigh): measured once, then used to place the gap
-    build(pair, v, 1e-9, 0.0, en, xi, material)
-    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **attrs))
-    O.step()
-    dt0 = O.dt
-    es, ns, dts = [], [], []
-    for ph in phases(nphases, seed):
-        ids = build(pair, v, dt0, ph, en, xi, material)
-        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **attrs))
-        e, t, steps = measure.collision(ids, max_steps=10**7, count_steps=True)
-        es.append(e)
-        ns.append(steps)  # the steps the contact lasted (the step varies: counted, not t_c/dt)
-        dts.append(t / steps)
+    runs, _ = phase_runs(pair, v, en, xi, install=lambda: scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **attrs)),
+                         nphases=nphases, seed=seed, material=material)
+    es = [r["e"] for r in runs]
+    ns = [r["steps"] for r in runs]  # the steps the contact lasted (the step varies: counted, not t_c/dt)
+    dts = [r["duration"] / r["steps"] for r in runs]
     return {"pair": pair, "en": en, "xi": xi, "v": v, "policy": "depth", "steps_per_contact": float(np.mean(ns)),
             "dt": O.dt, "dt_over_peak_limit": O.dt / peak_limit_dt(Kn, mr, v), "e_target": en,
             **restitution_stats(es, en), "tc_error": math.nan, "phases": nphases,
             "dt_contact_min": float(min(dts)), "tc": analytic.collision_time(Kn, mr, v)}
 
 
-def collision_rows(grid="quick", progress=None):
-    """The collision sweep of a grid: fixed steps n per contact, and DepthTimeStepper."""
+ENERGY_CREATED_UNSTABLE = 0.05  # as verdict.ENERGY_DRIFT_UNSTABLE: e_max^2 - 1 above this, the step created energy
+
+
+def collision_case_rows(pair, v, en, xi, fractions, policy_names, nphases=20, seed=1, material=None):
+    """One case of the collision problem: (cost rows, collisions.csv rows), at the fixed steps F x the peak-
+    stiffness limit (peak_limit_dt) for F in fractions and under each policy of policy_names. error: the
+    worst relative restitution error over the phases; cost: CPU of the contact steps but the first over their
+    simulated time (the first creates the contact: a cost per contact, measure.collision_run); stable: no phase created more than ENERGY_CREATED_UNSTABLE of the approach's kinetic energy."""
+    from . import cost, policies, scenes
+    material = material or scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    Kn, mr, _ = pair_properties(pair, material)
+    tc, limit = analytic.collision_time(Kn, mr, v), peak_limit_dt(Kn, mr, v)
+    case = f"{pair} en{en:g} xi{xi:g} v{v:g}"
+    runs = [(f"fixed:{F:g}", phase_runs(pair, v, en, xi, dt=F * limit, nphases=nphases, seed=seed, material=material)[0], True)
+            for F in fractions]
+    for name in policy_names:
+        pol = policies.parse(name)
+        runs.append((pol.name, phase_runs(pair, v, en, xi, install=pol.install, nphases=nphases, seed=seed,
+                                          material=material)[0], False))
+    rows, detail = [], []
+    for name, rs, fixed in runs:
+        es = [r["e"] for r in rs]
+        steps, dur, cpu, sim = (sum(r[k] for r in rs) for k in ("steps", "duration", "cpu", "sim"))
+        st = restitution_stats(es, en)
+        stable = all(math.isfinite(e) for e in es) and max(es) ** 2 - 1 <= ENERGY_CREATED_UNSTABLE
+        dt = dur / steps
+        # steps, sim_time, cpu_s: those after the onset step (its cost is per contact, not per step: cpu_onset)
+        rows.append(cost.row("collision", case, name, dt, limit, steps - len(rs), sim, cpu, st["e_err_worst"],
+                             "|e-en|/en worst phase", stable))
+        mean_tc = float(np.mean([r["duration"] for r in rs]))
+        detail.append({"pair": pair, "en": en, "xi": xi, "v": v, "policy": name,
+                       "steps_per_contact": tc / dt if fixed else float(np.mean([r["steps"] for r in rs])),
+                       "dt": dt, "dt_over_peak_limit": dt / limit, "e_target": en, **st,
+                       "tc_error": mean_tc / tc - 1 if en == 1.0 else math.nan, "phases": nphases})
+    return rows, detail
+
+
+def collision_cost_rows(grid="quick", progress=None, detail=None):
+    """The collision problem of the study (cost.COST_COLUMNS rows): every case of collision_cases(grid) at
+    the grid's fixed fractions of the peak-stiffness limit and under grid_policies(grid). detail: a list
+    that receives the collisions.csv rows (COLLISION_COLUMNS) of the same runs."""
     g = GRIDS[grid]
-    cases = [(p, en, xi, v) for p in g["pairs"] for en in g["ens"] for xi in g["xis"] for v in g["vs"]]
     rows = []
-    for p, en, xi, v in cases:
+    for p, en, xi, v in collision_cases(grid):
         if progress:
-            progress.start(f"collisions {p} en={en:g} xi={xi:g} v={v:g}")
-        for n in g["ns"]:
-            r = errors(p, v, n, en=en, xi=xi, nphases=g["phases"])
-            r.update(pair=p, en=en, xi=xi, v=v, policy=f"fixed n={n:g}", phases=g["phases"])
-            rows.append(r)
-        r = depth_stepper_collision(p, v, en, xi, g["phases"])
-        rows.append({k: r[k] for k in COLLISION_COLUMNS})
+            progress.start(f"collision {p} en={en:g} xi={xi:g} v={v:g}")
+        r, d = collision_case_rows(p, v, en, xi, g["fractions"], grid_policies(grid), nphases=g["phases"])
+        rows += r
+        if detail is not None:
+            detail += d
         if progress:
             progress.done()
     return rows
+
+
+collision_cost_rows.cases = lambda grid: len(collision_cases(grid))
 
 
 def steps_rows(grid="quick", progress=None):

@@ -7,24 +7,42 @@ def collision(ids, max_steps=10**6, count_steps=False):
 
     Returns (realised restitution, contact duration): relative normal speed after / before, and the
     time during which the interaction existed; with count_steps=True also the number of steps it existed."""
+    r = collision_run(ids, max_steps)
+    return (r["e"], r["duration"], r["steps"]) if count_steps else (r["e"], r["duration"])
+
+
+def collision_run(ids, max_steps=10**6):
+    """collision() with its cost: a dict of e (realised restitution), duration (time the interaction
+    existed, the sum of its steps), steps (steps it existed), cpu and sim (time.process_time() spent in
+    those steps but the first, and their simulated time: the cost of resolving the contact, free flight
+    excluded) and cpu_onset (the first contact step's: it creates the contact's physics, e.g. the NSD
+    law's calibration of its damping, a cost per contact that does not depend on the step)."""
+    import time
     a, b = (O.bodies[i].state for i in ids)
     n = (b.pos - a.pos).normalized()
     v0 = (a.vel - b.vel).dot(n)
     t_start = t_end = None
-    steps = 0
+    steps, cpu, sim, cpu_onset = 0, 0.0, 0.0, 0.0
     for _ in range(max_steps):
+        c0 = time.process_time()
         O.step()
+        dc = time.process_time() - c0
         touching = O.interactions.has(*ids) and O.interactions[ids[0], ids[1]].isReal
-        steps += bool(touching)
-        if touching and t_start is None:
-            t_start = O.time - O.dt
+        if touching:
+            steps += 1
+            if t_start is None:
+                t_start = O.time - O.dt
+                cpu_onset = dc
+            else:
+                cpu += dc
+                sim += O.dt
         if t_start is not None and not touching:
             t_end = O.time - O.dt
             break
     else:
         raise RuntimeError("collision did not end within max_steps")
     e = -(a.vel - b.vel).dot(n) / v0
-    return (e, t_end - t_start, steps) if count_steps else (e, t_end - t_start)
+    return {"e": e, "duration": t_end - t_start, "steps": steps, "cpu": cpu, "sim": sim, "cpu_onset": cpu_onset}
 
 
 def column_overlaps(ids):

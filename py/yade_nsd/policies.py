@@ -5,11 +5,13 @@ GlobalStiffnessTimeStepper) or a fixed step (a fraction of utils.RayleighWaveTim
 utils.PWaveTimeStep, or of a given reference step). Names, as parse() reads them:
 
     depth            DepthTimeStepper at its default safety     depth:S   ... at safety S (e.g. depth:0.8)
+    depthtol:T       DepthTimeStepper(collisionTolerance=T), default safety: each collision's realised
+                     restitution within the relative error T (e.g. depthtol:0.01; issue 9)
     gsts             GlobalStiffnessTimeStepper, default safety  gsts:S    ... at timestepSafetyCoefficient S
     rayleigh:F       F x utils.RayleighWaveTimeStep()            pwave:F   F x utils.PWaveTimeStep()
     fixed:F          F x a reference step passed to install() (e.g. the measured stability limit)
     ...@K            a stepper updated every K steps (timeStepUpdateInterval=K, default 1): depth@10,
-                     depth:0.95@100, gsts@10 (for the stability matrix of issue 7)
+                     depth:0.95@100, gsts@10, depthtol:0.01@10 (for the stability matrix of issue 7)
 
 Steppers run at every step (timeStepUpdateInterval, default 1) and are placed by scenes.add_stepper.
 install() returns the policy's step just after installation (for a stepper: the step it takes at its
@@ -101,6 +103,20 @@ class Depth(_Stepper):
         return ts
 
 
+class DepthTol(_Stepper):
+    """DepthTimeStepper with collisionTolerance = value (at its default safety), updated at every step: the
+    step also keeps the realised restitution of every binary collision within that relative error."""
+    kind = "depthtol"
+
+    def __init__(self, value, interval=1):
+        validate.in_range("collisionTolerance", value, 0.0, 1.0)
+        super().__init__(float(value), interval)
+
+    def make(self):
+        from yade.wrapper import DepthTimeStepper
+        return DepthTimeStepper(timeStepUpdateInterval=self.interval, collisionTolerance=self.value)
+
+
 class Gsts(_Stepper):
     """YADE's GlobalStiffnessTimeStepper, updated at every step; value = timestepSafetyCoefficient
     (None: its default, 0.8). defaultDt = utils.PWaveTimeStep() (before contacts), maxDt =
@@ -173,20 +189,20 @@ class Fixed(_Fixed):
         return validate.positive("reference_dt", reference_dt)
 
 
-KINDS = {c.kind: c for c in (Depth, Gsts, Rayleigh, PWave, Fixed)}
+KINDS = {c.kind: c for c in (Depth, DepthTol, Gsts, Rayleigh, PWave, Fixed)}
 
 
 def parse(name):
     """Policy from its name ('depth', 'depth:0.8', 'gsts:0.5', 'rayleigh:0.2', 'pwave:0.3', 'fixed:0.9',
-    'depth@10', 'depth:0.95@100'); ValueError naming the policy for an unknown kind or a missing/bad value."""
+    'depth@10', 'depth:0.95@100', 'depthtol:0.01'); ValueError naming the policy for an unknown kind or a missing/bad value."""
     if isinstance(name, Policy):
         return name
     spec, at, interval = str(name).strip().partition("@")
     kind, sep, value = spec.partition(":")
     kw = {}
     if at:
-        if kind not in ("depth", "gsts"):
-            raise ValueError(f"policy {name!r}: an update interval (@K) applies to the steppers depth and gsts only")
+        if kind not in ("depth", "depthtol", "gsts"):
+            raise ValueError(f"policy {name!r}: an update interval (@K) applies to the steppers depth, depthtol and gsts only")
         try:
             kw["interval"] = int(interval)
         except ValueError:
@@ -195,8 +211,8 @@ def parse(name):
         raise ValueError(f"policy must be one of {sorted(KINDS)} (optionally :value), got {name!r}")
     cls = KINDS[kind]
     if not sep:
-        if issubclass(cls, _Fixed):
-            raise ValueError(f"policy {kind!r} needs a factor, e.g. {kind}:0.5")
+        if issubclass(cls, _Fixed) or cls is DepthTol:
+            raise ValueError(f"policy {kind!r} needs a value, e.g. {kind}:{'0.01' if cls is DepthTol else '0.5'}")
         return cls(**kw)
     try:
         v = float(value)
@@ -215,5 +231,7 @@ def parse_list(names):
 # The comparison of issue 8, item 2
 STANDARD = ("depth", "depth:0.95", "depth:0.8", "gsts", "gsts:0.5", "rayleigh:1", "rayleigh:0.4", "rayleigh:0.2",
             "pwave:1", "pwave:0.5", "pwave:0.3")
+# DepthTimeStepper asked for an accuracy (issue 9): collisionTolerance 0.1, 0.01, 0.001
+TOLERANCES = ("depthtol:0.1", "depthtol:0.01", "depthtol:0.001")
 # fixed fractions of the measured limit: the oracle ("fewest steps any stable fixed step needs")
 ORACLE = ("fixed:0.99", "fixed:0.9", "fixed:0.8")

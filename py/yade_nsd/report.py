@@ -17,10 +17,16 @@ import time
 
 class Progress:
     """Prints 'label: case i/n, elapsed, ETA' lines for a loop over n cases of roughly similar cost
-    (weights give the relative costs when known, e.g. the number of spheres)."""
+    (weights give the relative costs when known, e.g. the number of spheres); n=None: a loop of unknown
+    length ('case i', elapsed, no ETA)."""
 
     def __init__(self, label, n, weights=None, stream=None):
-        self.label, self.n = label, int(n)
+        self.label = label
+        if n is None:
+            self.n, self.weights, self.total = None, None, None
+            self.done_weight, self.i, self.t0, self.stream = 0.0, 0, time.time(), stream or sys.stdout
+            return
+        self.n = int(n)
         self.weights = list(weights) if weights is not None else [1.0] * self.n
         if len(self.weights) != self.n:
             raise ValueError(f"weights must have n={self.n} entries, got {len(self.weights)}")
@@ -33,12 +39,18 @@ class Progress:
     def start(self, what):
         """Announce case i+1 (call before running it)."""
         elapsed = time.time() - self.t0
+        if self.n is None:
+            print(f"[{self.label}] case {self.i + 1}: {what}  (elapsed {fmt_seconds(elapsed)})", file=self.stream, flush=True)
+            return
         eta = elapsed * (self.total - self.done_weight) / self.done_weight if self.done_weight > 0 else math.nan
         eta_s = "?" if not math.isfinite(eta) else fmt_seconds(eta)
         print(f"[{self.label}] case {self.i + 1}/{self.n}: {what}  (elapsed {fmt_seconds(elapsed)}, ETA {eta_s})",
               file=self.stream, flush=True)
 
     def done(self):
+        if self.n is None:
+            self.i += 1
+            return
         self.done_weight += self.weights[self.i]
         self.i += 1
 
