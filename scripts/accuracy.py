@@ -24,6 +24,9 @@ from yade_nsd import accuracy, accuracy_column, cost, plots, report
 # the problems' own tables: (file, columns)
 DETAILS = {"collision": ("collisions.csv", accuracy.COLLISION_COLUMNS),
            "pulse": ("pulse.csv", accuracy_column.PULSE_DETAIL_COLUMNS)}
+# the cases drawn in cost_<problem>.png (all are in cost.csv): the full collision grid has 42
+PLOT_CASES = {"collision": lambda c: c.startswith("sphere-wall") and c.endswith("v0.5") or c.startswith("sphere-sphere en0.5 xi0.25 v0.5")
+              or c.startswith("sphere-sphere en1 xi0.25 v0.5")}
 
 
 def main(argv):
@@ -61,8 +64,9 @@ def main(argv):
     scal = cost.scaling(rows)
     report.write_csv(os.path.join(a.out, "scaling.csv"), cost.SCALING_COLUMNS, scal)
     for name in names:
-        cost.plot_error_vs_cost(rows, os.path.join(a.out, f"cost_{name}.png"), problem=name)
-    cost.plot_pareto(rows, os.path.join(a.out, "pareto.png"))
+        cost.plot_error_vs_cost(rows, os.path.join(a.out, f"cost_{name}.png"), problem=name, cases=PLOT_CASES.get(name))
+    cost.plot_pareto([r for r in rows if PLOT_CASES.get(r["problem"], lambda c: True)(r["case"])],
+                     os.path.join(a.out, "pareto.png"))
     s = report.Summary("What accuracy costs in time")
     steps = orders = None
     if "collision" in details:
@@ -77,8 +81,10 @@ def main(argv):
           f"CPU {report.fmt_seconds(cpu)} on this machine ({os.cpu_count()} cores). Costs: time.process_time() of the "
           "stepping, per simulated second (cost.py).")
     for name in names:
-        s.add(f"Error against cost: {name}", "Fixed steps F x the problem's stability limit as a line, every other "
-              "policy as a marker (open: unstable, by growth).", image=f"cost_{name}.png")
+        s.add(f"Error against cost: {name}", "Fixed steps F x the problem's stability limit as a line (x: unstable), "
+              "every other policy as a marker (open: unstable, by growth)" + (", some of the cases (all in cost.csv)"
+                                                                              if name in PLOT_CASES else "") + ".",
+              image=f"cost_{name}.png")
     s.add("Pareto fronts", "Per case, the stable runs no other is both cheaper and more accurate than.", image="pareto.png")
     s.add("To reach an error", "The cheapest stable run with error <= target; cost_vs_limit: its cost over that of the "
           "step at the stability limit (fixed:1, or the largest stable fixed step: limit_policy).",

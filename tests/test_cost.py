@@ -101,15 +101,16 @@ def test_settled_column_is_exact_to_its_settling_tolerance(yade, fraction):
 
 def test_pulse_arrives_when_the_chain_predicts(yade):
     """Against the linearised chain solved by its modes (independent of the integrator): the step's error
-    (second order, well below 1e-3 at 0.3 of the limit) and the pulse's nonlinearity (its force is 1 % of
-    the top contact's load, which moves the local wave speed by less than 1 % near the top only) leave a
-    difference below 0.5 %. Against the continuum long-wave prediction: the dispersive front's half-rise
-    is early by about 0.25 (2N)^(-2/3) (1.6 % at N = 30), plus the fast variation of the stiffness near the
-    top: within 4 %."""
+    (second order: about 1e-4 at 0.3 of the limit) and the pulse's nonlinearity (its force is 1 % of the top
+    contact's load, which stiffens the top contacts by 1/3 % and only those) leave a difference below 1e-3.
+    Against the continuum long-wave prediction sum sqrt(m/k_i): the front of a discrete chain is dispersive,
+    its half-rise comes early by about 0.25 (2N)^(-2/3) (1.6 % at N = 30, uniform chain; the stiffness varies
+    fast near the top, k_i ~ i^(1/3), so 1.5 x that is allowed), and early, never late."""
     from yade_nsd import accuracy_column as ac
     N = 30
     limit = ac.column_limit(N, 1.0)
     r = ac.pulse_run(N, "fixed:0.3", limit)
     assert r["stable"]
-    assert r["t_arrival"] == pytest.approx(ac.linear_chain_arrival(N), rel=5e-3)
-    assert r["t_arrival"] == pytest.approx(ac.chain_time(N), rel=0.04)
+    assert r["t_arrival"] == pytest.approx(ac.linear_chain_arrival(N), rel=1e-3)
+    t_chain = ac.chain_time(N)
+    assert 0 < (t_chain - r["t_arrival"]) / t_chain < 1.5 * 0.25 * (2 * N) ** (-2 / 3)

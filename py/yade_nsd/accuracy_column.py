@@ -102,7 +102,8 @@ def settled(N, policy, limit, tol=SETTLE_TOL, en=EN_SETTLED, max_sim_time=None, 
     t0, n0 = O.time, O.iter
     while O.time - t0 < max_sim_time:
         c0 = time.process_time()
-        O.run(chunk, True)
+        # checks at the same simulated interval whatever the step (O.run(n, True) waits by polling: few calls)
+        O.run(max(chunk, int(chunk * limit / O.dt)), True)
         cpu += time.process_time() - c0
         drift = watch.check()
         over = over + 1 if drift > verdict.ENERGY_DRIFT_UNSTABLE else 0

@@ -176,10 +176,11 @@ def _panels(rows):
 FLOOR = 1e-12  # an error of 0 (exact to rounding) drawn at this level on a log axis
 
 
-def plot_error_vs_cost(rows, path, problem=None):
+def plot_error_vs_cost(rows, path, problem=None, cases=None):
     """Error against cpu_per_sim_s (log-log), one panel per problem (or only `problem`): per case the fixed
-    steps as a line (labelled by F at its ends), every other policy as a marker; open markers: unstable."""
-    rows = [r for r in rows if problem is None or r["problem"] == problem]
+    steps as a line (labelled by F at its ends), every other policy as a marker; open markers: unstable;
+    x: unstable fixed steps. cases: a predicate on the case names to draw (a grid of many cases)."""
+    rows = [r for r in rows if (problem is None or r["problem"] == problem) and (cases is None or cases(r["case"]))]
     if not rows:
         return
     plt, fig, ax_by = _panels(rows)
