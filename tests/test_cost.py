@@ -66,7 +66,7 @@ def test_unknown_problem_and_policy_name_the_attribute():
         cost.parse_problems("collision,nope")
     with pytest.raises(ValueError, match="collisionTolerance"):
         policies.parse("depthtol:2")
-    with pytest.raises(ValueError, match="depthtol"):
+    with pytest.raises(ValueError, match="depthtol.*collisionTolerance"):
         policies.parse("depthtol")
 
 

@@ -44,6 +44,11 @@ PULSE_DETAIL_COLUMNS = ("case", "policy", "dt_over_limit", "t_arrival", "t_chain
                         "error_chain", "error_linear", "error_reference")
 
 
+def _say(r):
+    print(f"    {r['policy']:14s} dt/limit {r['dt_over_limit']:.3f}  steps {r['steps']}  error {r['error']:.3g}  "
+          f"CPU s/sim s {r['cpu_per_sim_s']:.3g}  {'stable' if r['stable'] else 'unstable'}", flush=True)
+
+
 def grid_policies(grid):
     p = GRIDS[grid]["policies"]
     return list(p) if p is not None else list(policies.STANDARD) + list(policies.TOLERANCES)
@@ -142,6 +147,8 @@ def settled_column_cost_rows(grid="quick", progress=None):
             rows.append(cost.row("settled_column", f"N{N}", policies.parse(pol).name, r["dt"], limit, r["steps"],
                                  r["sim_time"], r["cpu"], r["error"] if r["settled"] else math.nan,
                                  "max |overlap-analytic|/analytic", r["stable"] and r["settled"]))
+            if progress:
+                _say(rows[-1])
         if progress:
             progress.done()
     return rows
@@ -239,6 +246,8 @@ def pulse_cost_rows(grid="quick", progress=None, detail=None):
             err = abs(r["t_arrival"] - ref) / ref
             rows.append(cost.row("pulse", f"N{N}", name, r["sim_time"] / r["steps"], limit, r["steps"], r["sim_time"],
                                  r["cpu"], err, "|t_arrival-t_ref|/t_ref", r["stable"]))
+            if progress:
+                _say(rows[-1])
             if detail is not None:
                 detail.append({"case": f"N{N}", "policy": name, "dt_over_limit": rows[-1]["dt_over_limit"],
                                "t_arrival": r["t_arrival"], "t_chain": t_chain, "t_linear": t_lin, "t_reference": ref,

@@ -211,8 +211,10 @@ def parse(name):
         raise ValueError(f"policy must be one of {sorted(KINDS)} (optionally :value), got {name!r}")
     cls = KINDS[kind]
     if not sep:
-        if issubclass(cls, _Fixed) or cls is DepthTol:
-            raise ValueError(f"policy {kind!r} needs a value, e.g. {kind}:{'0.01' if cls is DepthTol else '0.5'}")
+        if issubclass(cls, _Fixed):
+            raise ValueError(f"policy {kind!r} needs a factor, e.g. {kind}:0.5")
+        if cls is DepthTol:
+            raise ValueError(f"policy {kind!r} needs a collisionTolerance, e.g. {kind}:0.01")
         return cls(**kw)
     try:
         v = float(value)
