@@ -161,9 +161,11 @@ def chain_time(N, E=E):
     contacts of d/c_i with c_i = d sqrt(k_i/m), i.e. sum sqrt(m/k_i). Why: a chain of masses m and springs k
     at spacing d is, for wavelengths >> d, the continuum m/d x_tt = k d x_zz, whose wave speed is
     d sqrt(k/m); with k varying slowly along the chain each contact is crossed in d/c_i. The front of a
-    discrete chain kicked at one end is dispersive (Bessel functions J_2n(2 omega t)): its half-rise comes
-    about 0.25 (2N)^(-2/3) earlier in relative terms (1.1 % at N = 30, 0.5 % at N = 100, uniform chain),
-    and the stiffness varies fast near the top (k_i ~ i^(1/3)): a model error of the order of a percent."""
+    discrete chain kicked at one end is dispersive (Bessel functions J_2n(2 omega t), an Airy front of width
+    ~ n^(1/3)): its half-rise comes early by a relative amount ~ (2N)^(-2/3), at most about 0.25 (2N)^(-2/3)
+    for a uniform chain (1.6 % at N = 30); measured in the loaded column (whose stiffness varies fast near
+    the top, k_i ~ i^(1/3)): 0.72 %, 0.31 %, 0.17 % at N = 30, 100, 300, i.e. 0.11 (2N)^(-2/3)
+    (docs/accuracy.md)."""
     m, _, _ = column_constants(N, E)
     return float(np.sum(np.sqrt(m / static_stiffnesses(N, E))))
 
