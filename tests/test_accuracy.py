@@ -81,6 +81,26 @@ def test_cli_quick_writes_its_outputs(tmp_path):
         n = [float(s["steps_needed"]) for s in sorted((s for s in steps if s["en"] == en), key=lambda s: -float(s["tolerance"]))]
         assert n == sorted(n) and n[-1] > n[0]
     assert (tmp_path / "collision_errors.png").exists() and "DepthTimeStepper" in (tmp_path / "summary.md").read_text()
+    # the study's generic output (cost.py): every registered problem, with the schema's columns
+    from yade_nsd import cost
+    rows = list(csv.DictReader(open(tmp_path / "cost.csv")))
+    assert tuple(rows[0]) == cost.COST_COLUMNS
+    assert {r["problem"] for r in rows} == set(cost.PROBLEMS)
+    assert all(float(r["cpu_per_sim_s"]) > 0 for r in rows if r["stable"] == "True")
+    reach = list(csv.DictReader(open(tmp_path / "to_reach.csv")))
+    assert tuple(reach[0]) == cost.TO_REACH_COLUMNS
+    for name in cost.PROBLEMS:
+        assert (tmp_path / f"cost_{name}.png").exists()
+    assert (tmp_path / "pareto.png").exists() and (tmp_path / "pulse.csv").exists()
+
+
+def test_cli_names_a_bad_problem(tmp_path):
+    import subprocess
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "accuracy.py"), "--quick",
+                        "--problems", "collision,nope", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert r.returncode != 0 and "nope" in r.stdout + r.stderr
 
 
 def test_depth_stepper_collisions_do_not_create_energy(yade):

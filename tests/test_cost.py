@@ -61,6 +61,15 @@ def test_rows_read_back_from_csv_give_the_same_answers(tmp_path):
     assert [r["policy"] for r in cost.pareto(back)] == [r["policy"] for r in cost.pareto(ROWS)]
 
 
+def test_a_problem_registers_with_one_line(monkeypatch):
+    """A problem of another module (e.g. accuracy_beds) is one entry of PROBLEMS: a 'module:function' string or
+    the function; without a cases() attribute its progress has no ETA."""
+    monkeypatch.setitem(cost.PROBLEMS, "hand", "yade_nsd.cost:_hand_made_rows_for_tests")
+    monkeypatch.setattr(cost, "_hand_made_rows_for_tests", lambda grid, progress=None: ROWS, raising=False)
+    assert cost.problem("hand")("quick") == ROWS
+    assert "hand" in cost.parse_problems("all") and cost.case_count("hand", "quick") is None
+
+
 def test_unknown_problem_and_policy_name_the_attribute():
     with pytest.raises(ValueError, match="problem must be one of"):
         cost.parse_problems("collision,nope")
