@@ -1,0 +1,70 @@
+"""The 3-D problems of the accuracy study (yade_nsd.accuracy_beds), quick sizes.
+
+Predictions tested:
+* energy balance of an elastic, frictionless bed in motion: YADE's tracker books the kinetic energy at the
+  half-step velocity v_(n-1/2) and the elastic energy and the work of gravity at x_n, so its total differs from
+  a conserved one by (dt/2) sum_i F_i.v_i (plus O(dt^2)): first order in dt, bounded over the run. The leapfrog's
+  own energy, with the kinetic energy taken at v_n, has the second-order error of a symplectic integrator
+  (a Hertz contact's force ~ d^(3/2) starts without a jump, so the onset on a step boundary costs less).
+* pour: the trajectories converge as the step falls (dashpot and Coulomb slip see half-step velocities and
+  contacts start on step boundaries: first order expected), at a time before chaos decorrelates them.
+"""
+import math
+
+import pytest
+
+from yade_nsd import accuracy_beds as ab
+
+
+def _fixed(rows):
+    return {r["dt_over_limit"]: r for r in rows if r["policy"].startswith("fixed:")}
+
+
+def test_energy_error_of_the_tracker_falls_at_first_order(yade):
+    rows = ab.energy_balance_cost_rows("quick")
+    fixed = sorted(_fixed(rows).items())
+    assert all(r["stable"] for _, r in fixed), fixed
+    (x_fine, fine), (x_coarse, coarse) = fixed[0], fixed[-2]  # 0.1 and 0.4 x the limit: dt/4
+    assert x_coarse / x_fine == pytest.approx(4, rel=1e-6)
+    ratio = coarse["error"] / fine["error"]
+    # first order: 4; bounds 4^0.7 .. 4^1.4 (a zero-order floor, energy created at contact onsets, or a
+    # second-order error of the kind the synchronised energy has would fall outside)
+    assert 4 ** 0.7 < ratio < 4 ** 1.4, (ratio, coarse["error"], fine["error"])
+
+
+def test_synchronised_energy_error_is_second_order(yade):
+    orders = [r for r in ab.energy_order_rows("quick") if r["kind"] == "synchronised pair"]
+    finest = min(orders, key=lambda r: r["dt_over_limit_lo"])
+    assert finest["order"] > 1.6, orders
+
+
+def test_pour_trajectory_converges(yade):
+    rows = ab.pour_trajectory_cost_rows("quick")
+    fixed = sorted(_fixed(rows).items())
+    assert all(r["stable"] for _, r in fixed), fixed
+    (x1, r1), (x2, r2) = fixed[0], fixed[1]
+    p = math.log(r2["error"] / r1["error"]) / math.log(x2 / x1)
+    assert p > 0.5, (p, r1["error"], r2["error"])
+    pairs = [r for r in ab.pour_order_rows("quick") if r["kind"] == "trajectory pair" and r["T"] == r1_T(rows)]
+    assert pairs and min(pairs, key=lambda r: r["dt_over_limit_lo"])["order"] == pytest.approx(p)
+
+
+def r1_T(rows):
+    return ab.GRIDS["quick"]["pour"][0]["T"]
+
+
+def test_rows_have_the_schema_columns(yade):
+    for rows in (ab.energy_balance_cost_rows("quick"), ab.pour_trajectory_cost_rows("quick")):
+        assert rows and all(tuple(r) == ab.COST_COLUMNS for r in rows)
+        assert {r["policy"] for r in rows} >= set(ab.GRIDS["quick"]["policies"])
+        assert all(r["cpu_per_sim_s"] > 0 and r["error"] >= 0 for r in rows if r["stable"])
+
+
+def test_bad_input_names_the_attribute(yade):
+    with pytest.raises(ValueError, match="grid"):
+        ab.energy_balance_cost_rows("huge")
+    with pytest.raises(ValueError, match="speed"):
+        ab.elastic_bed(2, 2, speed=-1)
+    ids = ab.pour(2, 2)
+    with pytest.raises(ValueError, match="samples"):
+        ab.run(ids, 0.01, samples=(0.02,))
