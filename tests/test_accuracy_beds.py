@@ -45,12 +45,9 @@ def test_pour_trajectory_converges(yade):
     (x1, r1), (x2, r2) = fixed[0], fixed[1]
     p = math.log(r2["error"] / r1["error"]) / math.log(x2 / x1)
     assert p > 0.5, (p, r1["error"], r2["error"])
-    pairs = [r for r in ab.pour_order_rows("quick") if r["kind"] == "trajectory pair" and r["T"] == r1_T(rows)]
+    T = ab.GRIDS["quick"]["pour"][0]["T_error"]
+    pairs = [r for r in ab.pour_order_rows("quick") if r["kind"] == "trajectory pair" and r["T"] == T]
     assert pairs and min(pairs, key=lambda r: r["dt_over_limit_lo"])["order"] == pytest.approx(p)
-
-
-def r1_T(rows):
-    return ab.GRIDS["quick"]["pour"][0]["T"]
 
 
 def test_rows_have_the_schema_columns(yade):

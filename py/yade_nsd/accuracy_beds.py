@@ -25,8 +25,8 @@ exact-limit tools of stability.py do not give it), and under the benchmark suite
 
 Stability by growth (verdict's rule): the tracker's total (with the dissipated energies) must not drift up by
 more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in at SUSTAINED consecutive checks or at the end, and
-no body may leave the box's neighbourhood or become NaN. cpu_s: time.process_time() around each O.run (run YADE
-with -j1), not the checks done in Python between runs.
+no body may leave the box's neighbourhood or become NaN. cpu_s: time.process_time() around each O.run or loop of
+O.step() (run YADE with -j1), not the checks done in Python between them.
 """
 import math
 import time
@@ -49,7 +49,11 @@ SPEED = 0.1             # energy balance: speed given to every sphere [m/s]
 REF_DIVISOR = 16        # pour: the reference step is the finest fixed step / REF_DIVISOR
 LIMIT_REL_TOL = 0.03    # bisection of the measured limit: hi/lo <= 1 + LIMIT_REL_TOL
 SUSTAINED = 3           # checks in a row above ENERGY_DRIFT_UNSTABLE: growth (as verdict.settle)
+RUNAWAY = 1.0           # a run stops once it has created the energy put in (growth runs on to T otherwise, so
+#                         that their error and cost are known)
 CHECKS = 200            # energy checks per run, evenly spaced in simulated time
+RUN_MIN = 1000          # fewer steps are taken by O.step() in a loop: O.run(k, True) costs ~250 us of CPU per
+#                         call (measured at -j1 on 48 and 216 spheres, 7.5 and 30 us per step), O.step() ~1 us
 STEPPERS = ("depth", "gsts", "rayleigh:0.2")
 # DepthTimeStepper(collisionTolerance=0.01), installed here directly (its policies.py spelling is the study
 # helper's); the name is what policies.parse is to read
@@ -59,13 +63,13 @@ TOLERANCE_POLICY = f"depth-tol:{TOLERANCE:g}"
 GRIDS = {
     "quick": dict(
         energy=[dict(n=4, layers=3, T=0.01)],
-        pour=[dict(n=4, layers=3, T=0.015, samples=(0.005, 0.01, 0.015))],
+        pour=[dict(n=4, layers=3, T=0.015, samples=(0.005, 0.01, 0.015), T_error=0.015)],
         fractions=(1.0, 0.4, 0.1),
         policies=STEPPERS + (TOLERANCE_POLICY,),
     ),
     "full": dict(
-        energy=[dict(n=6, layers=6, T=0.02)],
-        pour=[dict(n=6, layers=5, T=0.03, samples=(0.0075, 0.015, 0.0225, 0.03))],
+        energy=[dict(n=8, layers=6, T=0.05)],
+        pour=[dict(n=6, layers=6, T=0.04, samples=(0.01, 0.02, 0.03, 0.04), T_error=0.02)],
         fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
         policies=STEPPERS + (TOLERANCE_POLICY,),
     ),
@@ -139,25 +143,26 @@ def _positions(ids):
 
 
 def synchronised_kinetic(ids):
-    """Kinetic energy at the velocities of the integer step whose forces were just computed: YADE's tracker
-    books 1/2 m v^2 at the half step v_(n-1/2) (NewtonIntegrator reads the velocity before updating it), while
-    the elastic energy is at x_n; v_n = v_(n+1/2) - a_n dt/2 (O.dt is the step just taken). Translational only
-    (frictionless spheres do not spin)."""
+    """Kinetic energy at the velocities of the integer step whose forces were just computed. YADE's tracker
+    books 1/2 m v^2 at the half step v_(n-1/2) (NewtonIntegrator reads the velocity before updating it) while
+    the elastic energy and the work of gravity are at x_n, which makes its total differ from a conserved one by
+    about (dt/2) sum_i F_i.v_i during collisions: first order in dt. Here v_n = v_(n+1/2) - a_n dt/2 and
+    w_n = w_(n+1/2) - (T_n/I) dt/2 (O.dt is the step just taken; spheres: isotropic inertia)."""
     O = _O()
-    dt, g = O.dt, np.array([0.0, 0.0, -G])
+    h, g = 0.5 * O.dt, np.array([0.0, 0.0, -G])
     k = 0.0
     for i in ids:
         s = O.bodies[i].state
-        a = np.array(tuple(O.forces.f(i))) / s.mass + g
-        v = np.array(tuple(s.vel)) - 0.5 * dt * a
-        k += 0.5 * s.mass * float(v @ v)
+        v = np.array(tuple(s.vel)) - h * (np.array(tuple(O.forces.f(i))) / s.mass + g)
+        w = np.array(tuple(s.angVel)) - h * np.array(tuple(O.forces.t(i))) / np.array(tuple(s.inertia))
+        k += 0.5 * s.mass * float(v @ v) + 0.5 * float(np.array(tuple(s.inertia)) @ (w * w))
     return k
 
 
 class RunResult:
-    """Outcome of run(): steps, sim_time, cpu_s, dt (mean step), stable, energy_error (max |E_total - E_total(0)|
-    / energy_in), sync_error (the same with synchronised_kinetic instead of the tracker's kinetic energy; NaN
-    unless asked), energy_in (verdict.EnergyWatch's), positions {sample time: array of x_i(t)}."""
+    """Outcome of run(): steps, sim_time, cpu_s, dt (mean step), stable, ran_away (stopped before T), energy_error (max |E_total - E_total(0)|
+    / energy_in over the checks), sync_error (the same with synchronised_kinetic instead of the tracker's
+    kinetic energy), energy_in (verdict.EnergyWatch's), positions {sample time: array of x_i(t)}."""
 
     def __init__(self, **kw):
         self.__dict__.update(kw)
@@ -166,11 +171,17 @@ class RunResult:
         return "RunResult(" + ", ".join(f"{k}={v!r}" for k, v in self.__dict__.items() if k != "positions") + ")"
 
 
-def run(ids, T, samples=(), checks=CHECKS, sync=False, bounds=None, max_steps=10**7):
+def run(ids, T, samples=(), checks=CHECKS, bounds=None, max_steps=10**7):
     """Run the built scene (its policy installed) over the simulated time T with the energy tracker on.
 
-    Energy checks every T/checks of simulated time (the first after one step: the energies at the start);
-    growth by verdict's rule stops the run (stable=False). samples: times at which the spheres' positions are
+    Energy checks every T/checks of simulated time (the first after one step: the energies at the start).
+    Growth (verdict's rule, stable=False): the synchronised total (the tracker's total with
+    synchronised_kinetic instead of its half-step kinetic energy, i.e. the energy of the leapfrog's state at
+    the integer step) drifts up by more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in at SUSTAINED
+    checks in a row or at the end; a NaN, a body outside `bounds` or energy created beyond RUNAWAY x the energy put
+    in (these stop the run, ran_away=True). The tracker's own total would call its
+    bookkeeping error growth: on the quick pour it exceeded 5 % at 0.66 x the step its synchronised total
+    allows (see docs/results/accuracy/beds.md). samples: times at which the spheres' positions are
     interpolated between the two steps around them. Returns a RunResult."""
     validate.positive("T", T)
     O = _O()
@@ -181,17 +192,25 @@ def run(ids, T, samples=(), checks=CHECKS, sync=False, bounds=None, max_steps=10
     cpu = [0.0]
 
     def advance(k):
+        k = int(k)
         c0 = time.process_time()
-        O.run(int(k), True)
+        if k < RUN_MIN:
+            for _ in range(k):
+                O.step()
+        else:
+            O.run(k, True)
         cpu[0] += time.process_time() - c0
+
+    def totals():
+        total = verdict.energy_total()
+        return total, total - watch.kinetic() + synchronised_kinetic(ids)
 
     t0, it0 = O.time, O.iter
     advance(1)
     watch.check()
-    total0 = verdict.energy_total()
-    sync0 = total0 - watch.kinetic() + synchronised_kinetic(ids) if sync else math.nan
+    total0, sync0 = totals()
     err = sync_err = 0.0
-    over, stable = 0, True
+    over, stable, ran_away = 0, True, False
     positions = {}
     pending = list(samples)
     every = T / checks
@@ -207,29 +226,31 @@ def run(ids, T, samples=(), checks=CHECKS, sync=False, bounds=None, max_steps=10
             if t >= target * (1 - 1e-12):
                 positions[pending.pop(0)] = prev + (_positions(ids) - prev) * ((target - tp) / (t - tp))
         else:
-            # halve the distance to a sample time (a stepper may grow its step); reach a check time in one run
+            # halve the distance to a sample time (a stepper may grow its step); reach a check time in one go
             k = left / O.dt / (2 if pending and pending[0] == target else 1)
             advance(max(1, int(k)))
         if O.time - t0 < next_check * (1 - 1e-9) and O.time - t0 < T * (1 - 1e-12):
             continue
         next_check += every
         watch.check()
-        total = verdict.energy_total()
-        if not math.isfinite(total) or not math.isfinite(O.dt):
+        total, sync = totals()
+        if not (math.isfinite(total) and math.isfinite(sync) and math.isfinite(O.dt)):
             stable = False
             break
         err = max(err, abs(total - total0))
-        if sync:
-            sync_err = max(sync_err, abs(total - watch.kinetic() + synchronised_kinetic(ids) - sync0))
-        over = over + 1 if watch.last_drift > verdict.ENERGY_DRIFT_UNSTABLE else 0
-        if over >= SUSTAINED or (bounds is not None and verdict.count_escaped(bounds)):
+        sync_err = max(sync_err, abs(sync - sync0))
+        drift = (sync - sync0) / watch.energy_in
+        over = over + 1 if drift > verdict.ENERGY_DRIFT_UNSTABLE else 0
+        if over >= SUSTAINED:
             stable = False
+        if drift > RUNAWAY or (bounds is not None and verdict.count_escaped(bounds)):
+            stable, ran_away = False, True
             break
     if over:  # drifting up at the end
         stable = False
     steps, sim_time = O.iter - it0, O.time - t0
     return RunResult(steps=steps, sim_time=sim_time, cpu_s=cpu[0], dt=sim_time / steps if steps else math.nan,
-                     stable=stable, energy_error=err / watch.energy_in, sync_error=sync_err / watch.energy_in if sync else math.nan,
+                     stable=stable, ran_away=ran_away, energy_error=err / watch.energy_in, sync_error=sync_err / watch.energy_in,
                      energy_in=watch.energy_in, positions=positions)
 
 
@@ -247,8 +268,8 @@ def measured_limit(build, T, guess, rel_tol=LIMIT_REL_TOL, progress=None):
         O.dt = dt
         r = run(ids, T, bounds=_bounds(ids))
         if progress:
-            print(f"    limit trial dt={dt:.4g}: {'stable' if r.stable else 'growth'} (energy error {r.energy_error:.3g})",
-                  flush=True)
+            print(f"    limit trial dt={dt:.4g}: {'stable' if r.stable else 'growth'} (energy error: tracker "
+                  f"{r.energy_error:.3g}, synchronised {r.sync_error:.3g})", flush=True)
         return r.stable
     return verdict.measured_limit(is_stable, guess, rel_tol=rel_tol, bracket=(0.5, 2.0), expand=2.0)
 
@@ -281,8 +302,8 @@ def _sweep(build, T, limit, g, progress, label, **run_kw):
         r = run(ids, T, bounds=_bounds(ids), **run_kw)
         out.append((name, r))
         if progress:
-            print(f"    {label} {name:14s} dt/limit {r.dt / limit:.4f} steps {r.steps} cpu {r.cpu_s:.1f} s "
-                  f"energy error {r.energy_error:.3g} {'stable' if r.stable else 'GROWTH'}", flush=True)
+            print(f"    {label} {name:14s} dt/limit {r.dt / limit:.4f} steps {r.steps} cpu {r.cpu_s:.3g} s "
+                  f"energy error {r.energy_error:.3g} (synchronised {r.sync_error:.3g}) {'stable' if r.stable else 'GROWTH'}", flush=True)
     return out
 
 
@@ -320,7 +341,7 @@ def energy_runs(grid, progress=None):
         lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress)
         _done(progress)
         _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
-        out[label] = dict(limit=lo, hi=hi, runs=_sweep(build, case["T"], lo, g, progress, "energy", sync=True), case=case)
+        out[label] = dict(limit=lo, hi=hi, runs=_sweep(build, case["T"], lo, g, progress, "energy"), case=case)
         _done(progress)
     _ENERGY_CACHE[grid] = out
     return out
@@ -365,11 +386,11 @@ def order_rows(problem, case, T, points, kind):
 # ---------------------------------------------------------------------------------------------------
 # pour
 
-POUR_KIND = "rms_i |x_i(T)-x_i,ref(T)| / mean diameter"
+POUR_KIND = "rms over spheres of |x(T) - x_ref(T)| / mean diameter"
 
 
 def pour_case_label(case):
-    return f"pour {case['n']}x{case['n']}x{case['layers']} en0.5 mu0.5 T{case['T']:g}"
+    return f"pour {case['n']}x{case['n']}x{case['layers']} en0.5 mu0.5 T{case['T_error']:g}"
 
 
 def trajectory_error(x, x_ref, diameter):
@@ -413,17 +434,19 @@ def pour_runs(grid, progress=None):
 
 
 def _pour_error(p, r, t):
-    if not r.stable or t not in r.positions:
+    if t not in r.positions:  # stopped before t
         return math.nan
     return trajectory_error(r.positions[t], p["ref"].positions[t], p["diameter"])
 
 
 def pour_trajectory_cost_rows(grid, progress=None):
-    """Rows (COST_COLUMNS) of the trajectory error of a frictional pour at T, grid 'quick' or 'full'; progress:
+    """Rows (COST_COLUMNS) of the trajectory error of a frictional pour at the case's T_error (a sample time
+    early enough that the error converges with the step: pour_order_rows; the cost is that of the whole run
+    over T), grid 'quick' or 'full'; progress:
     a report.Progress of 3 x the grid's pour cases, or None."""
     rows = []
     for label, p in pour_runs(grid, progress).items():
-        T = p["case"]["T"]
+        T = p["case"]["T_error"]
         rows += [_row("pour_trajectory", label, name, r, p["limit"], _pour_error(p, r, T), POUR_KIND) for name, r in p["runs"]]
     return rows
 
