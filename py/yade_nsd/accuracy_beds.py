@@ -69,8 +69,11 @@ GRIDS = {
     ),
     "full": dict(
         energy=[dict(n=8, layers=6, T=0.05)],
-        pour=[dict(n=6, layers=6, T=0.04, samples=(0.01, 0.02, 0.03, 0.04), T_error=0.02)],
+        pour=[dict(n=5, layers=5, T=0.03, samples=(0.01, 0.02, 0.03), T_error=0.02)],
         fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
+        # the pour's reference costs REF_DIVISOR / its finest fraction runs at the limit: 0.02 keeps the full
+        # pour within ~2 CPU minutes (0.01 would double it)
+        pour_fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02),
         policies=STEPPERS + (TOLERANCE_POLICY,),
     ),
 }
@@ -205,6 +208,8 @@ def run(ids, T, samples=(), checks=CHECKS, bounds=None, max_steps=10**7):
         total = verdict.energy_total()
         return total, total - watch.kinetic() + synchronised_kinetic(ids)
 
+    for e in O.engines:  # one thread: the same contact order, hence the same (chaotic) trajectories, in any YADE
+        e.ompThreads = 1
     t0, it0 = O.time, O.iter
     advance(1)
     watch.check()
@@ -257,16 +262,16 @@ def run(ids, T, samples=(), checks=CHECKS, bounds=None, max_steps=10**7):
 # ---------------------------------------------------------------------------------------------------
 # the stability limit
 
-def measured_limit(build, T, guess, rel_tol=LIMIT_REL_TOL, progress=None):
+def measured_limit(build, T, guess, rel_tol=LIMIT_REL_TOL, progress=None, checks=CHECKS):
     """(lo, hi, trials): the largest fixed step found stable over [0, T] on the scene `build()` makes (returns
     its ids), and the smallest found unstable, by verdict.measured_limit from `guess` (a bracket of x0.5..2,
-    widened by 2: the guess is only an estimate)."""
+    widened by 2: the guess is only an estimate); `checks` as the sweep's runs (the verdict counts checks)."""
     def is_stable(dt):
         ids = build()
         O = _O()
         O.dynDt = False
         O.dt = dt
-        r = run(ids, T, bounds=_bounds(ids))
+        r = run(ids, T, bounds=_bounds(ids), checks=checks)
         if progress:
             print(f"    limit trial dt={dt:.4g}: {'stable' if r.stable else 'growth'} (energy error: tracker "
                   f"{r.energy_error:.3g}, synchronised {r.sync_error:.3g})", flush=True)
@@ -292,10 +297,10 @@ def _row(problem, case, policy, r, limit, error, kind):
                 error=error, error_kind=kind, stable=bool(r.stable))
 
 
-def _sweep(build, T, limit, g, progress, label, **run_kw):
-    """[(policy name, RunResult)] for the grid's fixed fractions of `limit` and its policies."""
+def _sweep(build, T, limit, fractions, g, progress, label, **run_kw):
+    """[(policy name, RunResult)] for fixed `fractions` of `limit` and the grid's policies."""
     out = []
-    names = [f"fixed:{f:g}" for f in g["fractions"]] + list(g["policies"])
+    names = [f"fixed:{f:g}" for f in fractions] + list(g["policies"])
     for name in names:
         ids = build()
         install(name, limit)
@@ -341,7 +346,7 @@ def energy_runs(grid, progress=None):
         lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress)
         _done(progress)
         _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
-        out[label] = dict(limit=lo, hi=hi, runs=_sweep(build, case["T"], lo, g, progress, "energy"), case=case)
+        out[label] = dict(limit=lo, hi=hi, runs=_sweep(build, case["T"], lo, g["fractions"], g, progress, "energy"), case=case)
         _done(progress)
     _ENERGY_CACHE[grid] = out
     return out
@@ -400,6 +405,11 @@ def trajectory_error(x, x_ref, diameter):
 
 
 _POUR_CACHE = {}
+POUR_CHECKS = 100  # the pour's energy serves the growth verdict only
+
+
+def _pour_fractions(g):
+    return g.get("pour_fractions", g["fractions"])
 
 
 def pour_runs(grid, progress=None):
@@ -413,18 +423,19 @@ def pour_runs(grid, progress=None):
         label = pour_case_label(case)
         build = lambda: pour(case["n"], case["layers"])
         _progress(progress, f"{label}: measured limit")
-        lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress)
+        lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress, checks=POUR_CHECKS)
         _done(progress)
         samples = tuple(case["samples"])
         _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
-        runs = _sweep(build, case["T"], lo, g, progress, "pour", samples=samples)
+        fractions = _pour_fractions(g)
+        runs = _sweep(build, case["T"], lo, fractions, g, progress, "pour", samples=samples, checks=POUR_CHECKS)
         _done(progress)
-        _progress(progress, f"{label}: reference at {min(g['fractions']):g}/{REF_DIVISOR} of the limit")
+        _progress(progress, f"{label}: reference at {min(fractions):g}/{REF_DIVISOR} of the limit")
         ids = build()
         O = _O()
         diameter = 2 * float(np.mean([O.bodies[i].shape.radius for i in ids]))
-        install(f"fixed:{min(g['fractions']) / REF_DIVISOR:g}", lo)
-        ref = run(ids, case["T"], samples=samples, bounds=_bounds(ids))
+        install(f"fixed:{min(fractions) / REF_DIVISOR:g}", lo)
+        ref = run(ids, case["T"], samples=samples, bounds=_bounds(ids), checks=POUR_CHECKS)
         _done(progress)
         if not ref.stable:
             raise RuntimeError(f"{label}: the reference run grew (energy error {ref.energy_error:.3g})")
@@ -465,12 +476,12 @@ def progress_weights(grid, problems=("energy_balance", "pour_trajectory")):
     """Relative costs of the stages of `problems` of `grid` in their order (per case: the limit's bisection,
     about 8 runs at the limit; the sweep; for the pour the reference), for a report.Progress."""
     g = _grid(grid)
-    sweep = sum(1 / f for f in g["fractions"]) + 3 * len(g["policies"])
+    sweep = lambda fr: sum(1 / f for f in fr) + 3 * len(g["policies"])
     w = []
     if "energy_balance" in problems:
-        w += [8, sweep] * len(g["energy"])
+        w += [8, sweep(g["fractions"])] * len(g["energy"])
     if "pour_trajectory" in problems:
-        w += [8, sweep, REF_DIVISOR / min(g["fractions"])] * len(g["pour"])
+        w += [8, sweep(_pour_fractions(g)), REF_DIVISOR / min(_pour_fractions(g))] * len(g["pour"])
     return w
 
 
