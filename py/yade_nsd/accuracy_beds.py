@@ -69,7 +69,10 @@ GRIDS = {
     ),
     "full": dict(
         energy=[dict(n=8, layers=6, T=0.05)],
-        pour=[dict(n=5, layers=5, T=0.03, samples=(0.01, 0.02, 0.03), T_error=0.02)],
+        # T_error = 0.01: the error converges at first order there (fitted order 1.01 over 1 .. 0.02 of the
+        # limit), at 0.02 s and 0.03 s chaos has begun to decorrelate the runs (orders 0.59 and 0.38, the finest
+        # pairs 0.33 and 0.15): measured by the --full run of commit 5c69a27
+        pour=[dict(n=5, layers=5, T=0.03, samples=(0.005, 0.01, 0.02, 0.03), T_error=0.01)],
         fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
         # the pour's reference costs REF_DIVISOR / its finest fraction runs at the limit: 0.02 keeps the full
         # pour within ~2 CPU minutes (0.01 would double it)
