@@ -74,9 +74,6 @@ GRIDS = {
         # pairs 0.33 and 0.15): measured by the --full run of commit 5c69a27
         pour=[dict(n=5, layers=5, T=0.03, samples=(0.005, 0.01, 0.02, 0.03), T_error=0.01)],
         fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
-        # the pour's reference costs REF_DIVISOR / its finest fraction runs at the limit: 0.02 keeps the full
-        # pour within ~2 CPU minutes (0.01 would double it)
-        pour_fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02),
         policies=STEPPERS + (TOLERANCE_POLICY,),
     ),
 }
@@ -412,6 +409,7 @@ POUR_CHECKS = 100  # the pour's energy serves the growth verdict only
 
 
 def _pour_fractions(g):
+    """The pour's fixed fractions (a grid may give it fewer: its reference costs REF_DIVISOR / the finest)."""
     return g.get("pour_fractions", g["fractions"])
 
 
