@@ -9,11 +9,27 @@ Predictions tested:
 * pour: the trajectories converge as the step falls (dashpot and Coulomb slip see half-step velocities and
   contacts start on step boundaries: first order expected), at a time before chaos decorrelates them.
 """
+import ctypes
 import math
 
 import pytest
 
 from yade_nsd import accuracy_beds as ab
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """The runs in one OpenMP thread, as at -j1: pytest's YADE has 2, NewtonIntegrator's loops ignore
+    Engine.ompThreads, and on a loaded machine their barriers cost 10x the steps (measured: the quick grids took
+    > 4.7 CPU min instead of 18 s). omp_set_num_threads acts on the calling thread only, so every step is taken
+    by O.step() in this one (RUN_MIN: no O.run thread)."""
+    gomp = ctypes.CDLL("libgomp.so.1")
+    before, run_min = gomp.omp_get_max_threads(), ab.RUN_MIN
+    gomp.omp_set_num_threads(1)
+    ab.RUN_MIN = 10**12
+    yield
+    gomp.omp_set_num_threads(before)
+    ab.RUN_MIN = run_min
 
 
 def _fixed(rows):
