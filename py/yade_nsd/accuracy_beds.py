@@ -329,6 +329,17 @@ def _done(progress):
         progress.done()
 
 
+def _limit_and_sweep(label, build, T, fractions, g, progress, kind, checks=CHECKS, **run_kw):
+    """(limit, smallest unstable step, sweep runs) of one case: the measured limit, then _sweep."""
+    _progress(progress, f"{label}: measured limit")
+    lo, hi, _ = measured_limit(build, T, limit_guess(), progress=progress, checks=checks)
+    _done(progress)
+    _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
+    runs = _sweep(build, T, lo, fractions, g, progress, kind, checks=checks, **run_kw)
+    _done(progress)
+    return lo, hi, runs
+
+
 _ENERGY_CACHE = {}
 
 
@@ -341,13 +352,9 @@ def energy_runs(grid, progress=None):
     out = {}
     for case in g["energy"]:
         label = energy_case_label(case)
-        build = lambda: elastic_bed(case["n"], case["layers"])
-        _progress(progress, f"{label}: measured limit")
-        lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress)
-        _done(progress)
-        _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
-        out[label] = dict(limit=lo, hi=hi, runs=_sweep(build, case["T"], lo, g["fractions"], g, progress, "energy"), case=case)
-        _done(progress)
+        lo, hi, runs = _limit_and_sweep(label, lambda: elastic_bed(case["n"], case["layers"]), case["T"], g["fractions"],
+                                        g, progress, "energy")
+        out[label] = dict(limit=lo, hi=hi, runs=runs, case=case)
     _ENERGY_CACHE[grid] = out
     return out
 
@@ -423,14 +430,9 @@ def pour_runs(grid, progress=None):
     for case in g["pour"]:
         label = pour_case_label(case)
         build = lambda: pour(case["n"], case["layers"])
-        _progress(progress, f"{label}: measured limit")
-        lo, hi, _ = measured_limit(build, case["T"], limit_guess(), progress=progress, checks=POUR_CHECKS)
-        _done(progress)
-        samples = tuple(case["samples"])
-        _progress(progress, f"{label}: sweep (limit {lo:.4g} s)")
-        fractions = _pour_fractions(g)
-        runs = _sweep(build, case["T"], lo, fractions, g, progress, "pour", samples=samples, checks=POUR_CHECKS)
-        _done(progress)
+        samples, fractions = tuple(case["samples"]), _pour_fractions(g)
+        lo, hi, runs = _limit_and_sweep(label, build, case["T"], fractions, g, progress, "pour", samples=samples,
+                                        checks=POUR_CHECKS)
         _progress(progress, f"{label}: reference at {min(fractions):g}/{REF_DIVISOR} of the limit")
         ids = build()
         O = _O()
