@@ -499,18 +499,20 @@ def plot_error_vs_cost(rows, path, title=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    stable = lambda r: r["stable"] in (True, "True")  # rows as computed or as report.read_csv reads them
     for case in sorted({r["case"] for r in rows}):
         sub = [r for r in rows if r["case"] == case]
-        fixed = sorted((r for r in sub if r["policy"].startswith("fixed:") and r["stable"] and r["error"] > 0),
+        fixed = sorted((r for r in sub if r["policy"].startswith("fixed:") and stable(r) and r["error"] > 0),
                        key=lambda r: r["cpu_per_sim_s"])
         ax.plot([r["cpu_per_sim_s"] for r in fixed], [r["error"] for r in fixed], "k.-", label="fixed steps")
         for r in fixed:
             ax.annotate(r["policy"][6:], (r["cpu_per_sim_s"], r["error"]), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")
         for r, m in zip([r for r in sub if not r["policy"].startswith("fixed:")], "os^vDP*X"):
-            ok = r["stable"] and r["error"] > 0 and math.isfinite(r["error"])
+            # a run that grew but reached T keeps its error (hollow); one stopped before T sits at the top
+            ok = r["error"] > 0 and math.isfinite(r["error"])
             ax.plot([r["cpu_per_sim_s"]], [r["error"] if ok else max(e["error"] for e in fixed)], m,
-                    mfc=None if r["stable"] else "none", ms=8, label=r["policy"] + ("" if r["stable"] else " (growth)"))
+                    mfc=None if stable(r) else "none", ms=8, label=r["policy"] + ("" if stable(r) else " (growth)"))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("CPU s per simulated s (-j1)")
