@@ -19,13 +19,14 @@ exact-limit tools of stability.py do not give it), and under the benchmark suite
 * **pour_trajectory**: en = 0.5, friction 0.5 (walls too). error = rms over the spheres of |x_i(T) - x_i,ref(T)|
   / the mean diameter, the reference the same run at REF_DIVISOR times finer than the finest fixed step of the
   sweep; x(T) interpolated linearly between the two steps around T (a leapfrog moves each body on a straight
-  line over a step, so that is the trajectory it computes). pour_order_rows: the observed order p of
-  convergence (error ~ dt^p) between consecutive fixed steps and fitted over them, at several times, so that T
-  is seen to be early enough (the error converges there).
+  line over a step, so that is the trajectory it computes), at T_error, a sample time of the run over T.
+  pour_order_rows: the observed order p of convergence (error ~ dt^p) between consecutive fixed steps and
+  fitted over them, at every sample time, so that T_error is seen to be early enough (the error converges
+  there; later, chaos decorrelates the runs).
 
-Stability by growth (verdict's rule): the tracker's total (with the dissipated energies) must not drift up by
-more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in at SUSTAINED consecutive checks or at the end, and
-no body may leave the box's neighbourhood or become NaN. cpu_s: time.process_time() around each O.run or loop of
+Stability by growth (verdict's rule, see run()): the synchronised total energy (with the dissipated energies)
+must not drift up by more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in at SUSTAINED consecutive
+checks or at the end, and no body may leave the box's neighbourhood or become NaN. cpu_s: time.process_time() around each O.run or loop of
 O.step() (run YADE with -j1), not the checks done in Python between them.
 """
 import math
@@ -55,10 +56,10 @@ CHECKS = 200            # energy checks per run, evenly spaced in simulated time
 RUN_MIN = 1000          # fewer steps are taken by O.step() in a loop: O.run(k, True) costs ~250 us of CPU per
 #                         call (measured at -j1 on 48 and 216 spheres, 7.5 and 30 us per step), O.step() ~1 us
 STEPPERS = ("depth", "gsts", "rayleigh:0.2")
-# DepthTimeStepper(collisionTolerance=0.01), installed here directly (its policies.py spelling is the study
-# helper's); the name is what policies.parse is to read
+# DepthTimeStepper(collisionTolerance=0.01): policies.parse reads 'depthtol:T' once the study helper's spelling is
+# merged; until then install() builds it directly
 TOLERANCE = 0.01
-TOLERANCE_POLICY = f"depth-tol:{TOLERANCE:g}"
+TOLERANCE_POLICY = f"depthtol:{TOLERANCE:g}"
 
 GRIDS = {
     "quick": dict(
@@ -183,8 +184,8 @@ def run(ids, T, samples=(), checks=CHECKS, bounds=None, max_steps=10**7):
     the integer step) drifts up by more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in at SUSTAINED
     checks in a row or at the end; a NaN, a body outside `bounds` or energy created beyond RUNAWAY x the energy put
     in (these stop the run, ran_away=True). The tracker's own total would call its
-    bookkeeping error growth: on the quick pour it exceeded 5 % at 0.66 x the step its synchronised total
-    allows (see docs/results/accuracy/beds.md). samples: times at which the spheres' positions are
+    bookkeeping error growth: on the elastic bed its error is 1.3 to 230 x the synchronised one, e.g. 0.237
+    against 0.091 on the quick bed at its limit (docs/results/accuracy/beds.md). samples: times at which the spheres' positions are
     interpolated between the two steps around them. Returns a RunResult."""
     validate.positive("T", T)
     O = _O()
@@ -361,7 +362,7 @@ def energy_runs(grid, progress=None):
 
 def energy_balance_cost_rows(grid, progress=None):
     """Rows (COST_COLUMNS) of the energy balance of an elastic bed in motion, grid 'quick' or 'full';
-    progress: a report.Progress of 2 x the grid's energy cases, or None."""
+    progress: a report.Progress of energy_balance_cost_rows.cases(grid) stages, or None."""
     rows = []
     for label, p in energy_runs(grid, progress).items():
         rows += [_row("energy_balance", label, name, r, p["limit"], r.energy_error, ENERGY_KIND) for name, r in p["runs"]]
@@ -456,8 +457,8 @@ def _pour_error(p, r, t):
 def pour_trajectory_cost_rows(grid, progress=None):
     """Rows (COST_COLUMNS) of the trajectory error of a frictional pour at the case's T_error (a sample time
     early enough that the error converges with the step: pour_order_rows; the cost is that of the whole run
-    over T), grid 'quick' or 'full'; progress:
-    a report.Progress of 3 x the grid's pour cases, or None."""
+    over T), grid 'quick' or 'full'; progress: a report.Progress of pour_trajectory_cost_rows.cases(grid)
+    stages, or None."""
     rows = []
     for label, p in pour_runs(grid, progress).items():
         T = p["case"]["T_error"]
@@ -549,3 +550,9 @@ def write_results(out, grid="full", problems=("energy_balance", "pour_trajectory
     print(f"[beds] {grid}: {', '.join(written)} -> {out} (CPU {time.process_time() - c0:.0f} s, wall "
           f"{report.fmt_seconds(prog.elapsed())})", flush=True)
     return written
+
+
+# progress stages per grid, for cost.case_count (the study's Progress of a problem): limit and sweep per
+# energy case, limit, sweep and reference per pour case
+energy_balance_cost_rows.cases = lambda grid: 2 * len(_grid(grid)["energy"])
+pour_trajectory_cost_rows.cases = lambda grid: 3 * len(_grid(grid)["pour"])
