@@ -1,5 +1,6 @@
 """What accuracy costs in time (issue 9): the registered problems of yade_nsd.cost (binary collisions, a
-settled column, a pulse in a loaded column, ...), each at fixed steps from its stability limit down to 1/100
+settled column, a pulse in a loaded column, the energy balance of an elastic bed, a frictional pour's
+trajectory), each at fixed steps from its stability limit down to 1/100
 of it and under every policy of the benchmark suite; error against cost (CPU s per simulated s).
 
     scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR [--problems collision,pulse]
@@ -7,10 +8,12 @@ of it and under every policy of the benchmark suite; error against cost (CPU s p
 
 Writes cost.csv (cost.COST_COLUMNS), to_reach.csv, scaling.csv, cost_<problem>.png, pareto.png and summary.md;
 with the collision problem also collisions.csv, steps_needed.csv, convergence_order.csv and
-collision_errors.png; with the pulse problem pulse.csv (errors against the chain's prediction too). With
+collision_errors.png; with the pulse problem pulse.csv (errors against the chain's prediction too); with the
+energy-balance and pour problems order_energy.csv and order_pour.csv (their observed orders). With
 --fit: the error model of DepthTimeStepper.collisionTolerance instead, error_model_sweep.csv (its data),
 error_model.csv (the monotone table), error_model_tail.csv (the tail orders and their residuals) and, with
---header, the C++ table. The logic is in py/yade_nsd/ (cost.py, accuracy.py, accuracy_column.py); this
+--header, the C++ table. The logic is in py/yade_nsd/ (cost.py, accuracy.py, accuracy_column.py,
+accuracy_beds.py); this
 script only chooses and writes. Run it at -j1: the costs are CPU times of one thread.
 """
 import argparse
@@ -19,11 +22,14 @@ import os
 import sys
 import time
 
-from yade_nsd import accuracy, accuracy_column, cost, plots, report
+from yade_nsd import accuracy, accuracy_beds, accuracy_column, cost, plots, report
 
 # the problems' own tables: (file, columns)
 DETAILS = {"collision": ("collisions.csv", accuracy.COLLISION_COLUMNS),
            "pulse": ("pulse.csv", accuracy_column.PULSE_DETAIL_COLUMNS)}
+# the problems' convergence orders from the runs they made (cached: nothing is run again): (file, columns, function)
+ORDERS = {"energy_balance": ("order_energy.csv", accuracy_beds.ORDER_COLUMNS, accuracy_beds.energy_order_rows),
+          "pour_trajectory": ("order_pour.csv", accuracy_beds.ORDER_COLUMNS, accuracy_beds.pour_order_rows)}
 # the cases drawn in cost_<problem>.png (all are in cost.csv): the full collision grid has 42
 PLOT_CASES = {"collision": lambda c: c.startswith("sphere-wall") and c.endswith("v0.5") or c.startswith("sphere-sphere en0.5 xi0.25 v0.5")
               or c.startswith("sphere-sphere en1 xi0.25 v0.5")}
@@ -59,6 +65,9 @@ def main(argv):
         report.write_csv(os.path.join(a.out, "cost.csv"), cost.COST_COLUMNS, rows)  # after each problem: a partial run keeps its rows
         if name in details and name in DETAILS:
             report.write_csv(os.path.join(a.out, DETAILS[name][0]), DETAILS[name][1], details[name])
+        if name in ORDERS:
+            fname, cols, orders_of = ORDERS[name]
+            report.write_csv(os.path.join(a.out, fname), cols, orders_of(a.grid))
     reach = cost.to_reach(rows)
     report.write_csv(os.path.join(a.out, "to_reach.csv"), cost.TO_REACH_COLUMNS, reach)
     scal = cost.scaling(rows)

@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from . import analytic, benchmarks, policies, report, scenes, validate, verdict
+from . import analytic, benchmarks, policies, scenes, validate, verdict
 
 try:
     from .cost import COST_COLUMNS
@@ -474,82 +474,6 @@ def pour_order_rows(grid, progress=None):
             pts = [(r.dt / p["limit"], _pour_error(p, r, t)) for name, r in p["runs"] if name.startswith("fixed:")]
             rows += order_rows("pour_trajectory", label, t, pts, "trajectory")
     return rows
-
-
-def progress_weights(grid, problems=("energy_balance", "pour_trajectory")):
-    """Relative costs of the stages of `problems` of `grid` in their order (per case: the limit's bisection,
-    about 8 runs at the limit; the sweep; for the pour the reference), for a report.Progress."""
-    g = _grid(grid)
-    sweep = lambda fr: sum(1 / f for f in fr) + 3 * len(g["policies"])
-    w = []
-    if "energy_balance" in problems:
-        w += [8, sweep(g["fractions"])] * len(g["energy"])
-    if "pour_trajectory" in problems:
-        w += [8, sweep(_pour_fractions(g)), REF_DIVISOR / min(_pour_fractions(g))] * len(g["pour"])
-    return w
-
-
-# ---------------------------------------------------------------------------------------------------
-# output (the thin runner's)
-
-def plot_error_vs_cost(rows, path, title=None):
-    """Error against cpu_per_sim_s (log-log) for one problem's rows: the fixed steps as a line (labelled by their
-    fraction of the limit), every policy a marker; unstable runs hollow. (Local helper: cost.plot_error_vs_cost
-    is to replace it at merge.)"""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    stable = lambda r: r["stable"] in (True, "True")  # rows as computed or as report.read_csv reads them
-    for case in sorted({r["case"] for r in rows}):
-        sub = [r for r in rows if r["case"] == case]
-        fixed = sorted((r for r in sub if r["policy"].startswith("fixed:") and stable(r) and r["error"] > 0),
-                       key=lambda r: r["cpu_per_sim_s"])
-        ax.plot([r["cpu_per_sim_s"] for r in fixed], [r["error"] for r in fixed], "k.-", label="fixed steps")
-        for r in fixed:
-            ax.annotate(r["policy"][6:], (r["cpu_per_sim_s"], r["error"]), fontsize=7, xytext=(3, 3),
-                        textcoords="offset points")
-        for r, m in zip([r for r in sub if not r["policy"].startswith("fixed:")], "os^vDP*X"):
-            # a run that grew but reached T keeps its error (hollow); one stopped before T sits at the top
-            ok = r["error"] > 0 and math.isfinite(r["error"])
-            ax.plot([r["cpu_per_sim_s"]], [r["error"] if ok else max(e["error"] for e in fixed)], m,
-                    mfc=None if stable(r) else "none", ms=8, label=r["policy"] + ("" if stable(r) else " (growth)"))
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("CPU s per simulated s (-j1)")
-    ax.set_ylabel(rows[0]["error_kind"] if rows else "error")
-    ax.set_title(title or (rows[0]["problem"] if rows else ""))
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def write_results(out, grid="full", problems=("energy_balance", "pour_trajectory")):
-    """Run `problems` of `grid` and write cost_<problem>.csv, order_<energy|pour>.csv and cost_<problem>.png into
-    `out`; returns {file name: rows}."""
-    import os
-    bad = set(problems) - {"energy_balance", "pour_trajectory"}
-    if bad:
-        raise ValueError(f"problems must be energy_balance and/or pour_trajectory, got {sorted(bad)}")
-    w = progress_weights(grid, problems)
-    prog = report.Progress("beds", len(w), w)
-    written = {}
-    c0 = time.process_time()
-    if "energy_balance" in problems:
-        written["cost_energy_balance.csv"] = energy_balance_cost_rows(grid, prog)
-        written["order_energy.csv"] = energy_order_rows(grid)
-    if "pour_trajectory" in problems:
-        written["cost_pour_trajectory.csv"] = pour_trajectory_cost_rows(grid, prog)
-        written["order_pour.csv"] = pour_order_rows(grid)
-    for name, rows in written.items():
-        report.write_csv(os.path.join(out, name), ORDER_COLUMNS if name.startswith("order_") else COST_COLUMNS, rows)
-        if name.startswith("cost_"):
-            plot_error_vs_cost(rows, os.path.join(out, name[:-4] + ".png"))
-    print(f"[beds] {grid}: {', '.join(written)} -> {out} (CPU {time.process_time() - c0:.0f} s, wall "
-          f"{report.fmt_seconds(prog.elapsed())})", flush=True)
-    return written
 
 
 # progress stages per grid, for cost.case_count (the study's Progress of a problem): limit and sweep per

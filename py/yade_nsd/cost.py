@@ -32,6 +32,8 @@ PROBLEMS = {
     "collision": "yade_nsd.accuracy:collision_cost_rows",
     "settled_column": "yade_nsd.accuracy_column:settled_column_cost_rows",
     "pulse": "yade_nsd.accuracy_column:pulse_cost_rows",
+    "energy_balance": "yade_nsd.accuracy_beds:energy_balance_cost_rows",
+    "pour_trajectory": "yade_nsd.accuracy_beds:pour_trajectory_cost_rows",
 }
 
 
