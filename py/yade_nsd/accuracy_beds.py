@@ -185,7 +185,7 @@ def run(ids, T, samples=(), checks=CHECKS, bounds=None, max_steps=10**7):
     checks in a row or at the end; a NaN, a body outside `bounds` or energy created beyond RUNAWAY x the energy put
     in (these stop the run, ran_away=True). The tracker's own total would call its
     bookkeeping error growth: on the elastic bed its error is 1.3 to 230 x the synchronised one, e.g. 0.237
-    against 0.091 on the quick bed at its limit (docs/results/accuracy/beds.md). samples: times at which the spheres' positions are
+    against 0.091 on the quick bed at its limit (docs/accuracy.md, energy balance). samples: times at which the spheres' positions are
     interpolated between the two steps around them. Returns a RunResult."""
     validate.positive("T", T)
     O = _O()
