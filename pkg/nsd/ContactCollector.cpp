@@ -152,9 +152,10 @@ IntrCallback::FuncPtr ContactCollector::stepInit()
 	const int threads = 1;
 #endif
 	perThread.resize(threads);
-	for (auto& v : perThread)
-		v.clear();
-	batchPerThread.assign(threads, ContactBatch());
+	for (auto& p : perThread) {
+		p.contacts.clear(); // keeps the capacity of the buffer handed back by take()
+		p.batch = ContactBatch();
+	}
 	collectedIter = scene->iter;
 	fresh         = true;
 	return &ContactCollector::collect;
@@ -172,14 +173,15 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	bool                 frict;
 	std::string          why;
 	ContactImpact        impact;
-	ContactBatch&        b = me->batchPerThread[t];
+	auto&                part = me->perThread[t];
+	ContactBatch&        b    = part.batch;
 	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact)) {
 		case ContactStatus::SKIPPED: return;
 		case ContactStatus::INVALID:
 			if (!b.invalid++) b.firstInvalid = why;
 			return;
 		case ContactStatus::LOADED:
-			me->perThread[t].push_back(c);
+			part.contacts.push_back(c);
 			b.friction = b.friction || frict;
 			if (impact.found()) b.impacts.push_back(impact);
 	}
@@ -189,12 +191,12 @@ ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact
 {
 	ContactBatch all;
 	fresh = false; // consumed: never handed out twice
-	for (const auto& b : batchPerThread)
-		all.merge(b);
+	for (const auto& p : perThread)
+		all.merge(p.batch);
 	// the buffers as they are (the spectrum orders the contacts); out's old ones are reused next time
 	out.resize(perThread.size());
 	for (size_t t = 0; t < perThread.size(); ++t)
-		out[t].swap(perThread[t]);
+		out[t].swap(perThread[t].contacts);
 	return all;
 }
 

@@ -64,9 +64,14 @@ class ContactCollector : public IntrCallback {
 	static void collect(IntrCallback* self, Interaction* I);
 
 public:
-	ContactKinds                                   kinds;
-	std::vector<std::vector<nsd::SpectralContact>> perThread;
-	std::vector<ContactBatch>                      batchPerThread;
+	ContactKinds kinds;
+	// One thread's share. The threads append to their shares concurrently: each starts a cache line of
+	// its own (alignas rounds the size up too), so that no two threads write the same line (false sharing).
+	struct alignas(64) ThreadPart {
+		std::vector<nsd::SpectralContact> contacts;
+		ContactBatch                      batch;
+	};
+	std::vector<ThreadPart> perThread;
 	// Explicit hand-over, independent of iteration arithmetic at iteration 0 or after O.resetTime():
 	// the stepper sets collectAt (-1: none); the loop of that iteration collects and marks the buffer
 	// fresh; the stepper takes it only if fresh and collected in the loop it expects, and every update

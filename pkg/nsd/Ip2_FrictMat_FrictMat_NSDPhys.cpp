@@ -46,6 +46,17 @@ void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
 	if (en) {
 		if (en->algo == "val") requireRestitution(en->val, "");
 		for (const Vector3r& m : en->matches) requireRestitution(m[2], " (in en.matches)");
+		// calibrate the values known now, outside the loop; a value met later (en.val changed in place)
+		// is calibrated at its first use. A failure is left to go(), which reports it per contact.
+		auto calibrate = [this](Real e) {
+			if (e < 1) try {
+					dimensionlessDamping(e, xi);
+				} catch (const std::exception&) {
+				}
+		};
+		if (en->algo == "val") calibrate(en->val);
+		for (const Vector3r& m : en->matches)
+			calibrate(m[2]);
 	}
 	if (frictAngle) {
 		if (frictAngle->algo == "val") requireFrictionAngle(frictAngle->val, "");
@@ -53,14 +64,28 @@ void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
 	}
 }
 
-Real Ip2_FrictMat_FrictMat_NSDPhys::dimensionlessDamping(Real e, Real xi_) const
+Real Ip2_FrictMat_FrictMat_NSDPhys::Calibration::get(Real e, Real xi_)
 {
-	std::lock_guard<std::mutex> lock(calibration->mutex);
-	const auto                  key = std::make_pair(e, xi_);
-	auto                        it  = calibration->pi.find(key);
-	if (it == calibration->pi.end()) it = calibration->pi.emplace(key, nsd::dampingForRestitution(e, xi_)).first;
-	return it->second;
+	const int n = size.load(std::memory_order_acquire);
+	for (int k = 0; k < n; ++k)
+		if (entries[k].e == e && entries[k].xi == xi_) return entries[k].pi;
+	std::lock_guard<std::mutex> lock(mutex);
+	const int                   m = size.load(std::memory_order_relaxed); // another writer may have added it
+	for (int k = n; k < m; ++k)
+		if (entries[k].e == e && entries[k].xi == xi_) return entries[k].pi;
+	const auto key = std::make_pair(e, xi_);
+	auto       it  = overflow.find(key);
+	if (it != overflow.end()) return it->second;
+	const Real pi = nsd::dampingForRestitution(e, xi_); // may throw: nothing is stored then
+	if (m < capacity) {
+		entries[m] = Entry { e, xi_, pi };
+		size.store(m + 1, std::memory_order_release);
+	} else
+		overflow.emplace(key, pi);
+	return pi;
 }
+
+Real Ip2_FrictMat_FrictMat_NSDPhys::dimensionlessDamping(Real e, Real xi_) const { return calibration->get(e, xi_); }
 
 void Ip2_FrictMat_FrictMat_NSDPhys::reportInputError(const std::string& what, const shared_ptr<Interaction>& I)
 {
@@ -89,13 +114,14 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	const auto m2  = YADE_CAST<FrictMat*>(b2.get());
 	const auto geo = YADE_CAST<GenericSpheresContact*>(I->geom.get());
 	for (const FrictMat* m : { m1, m2 }) {
-		const std::string who = " (material " + std::to_string(m->id) + (m->label.empty() ? "" : " '" + m->label + "'") + ")";
+		// the message is built only when needed: this runs for every new contact
+		auto who = [m]() { return " (material " + std::to_string(m->id) + (m->label.empty() ? "" : " '" + m->label + "'") + ")"; };
 		if (!(m->young > 0 && std::isfinite(m->young)))
-			return reportInputError("FrictMat.young must be > 0, got " + std::to_string(m->young) + who, I);
+			return reportInputError("FrictMat.young must be > 0, got " + std::to_string(m->young) + who(), I);
 		if (!(m->poisson > -1 && m->poisson < 0.5))
-			return reportInputError("FrictMat.poisson must be in (-1, 0.5), got " + std::to_string(m->poisson) + who, I);
+			return reportInputError("FrictMat.poisson must be in (-1, 0.5), got " + std::to_string(m->poisson) + who(), I);
 		if (!validFrictionAngle(m->frictionAngle))
-			return reportInputError("FrictMat.frictionAngle must be in [0, pi/2), got " + std::to_string(m->frictionAngle) + who, I);
+			return reportInputError("FrictMat.frictionAngle must be in [0, pi/2), got " + std::to_string(m->frictionAngle) + who(), I);
 	}
 	if (!(geo->refR1 > 0 && geo->refR2 > 0))
 		return reportInputError("Sphere.radius must be > 0, got contact radii " + std::to_string(geo->refR1) + ", " + std::to_string(geo->refR2), I);
@@ -114,7 +140,12 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	const Real          Rr = nsd::effectiveRadius(geo->refR1, geo->refR2);
 	phys->kno              = nsd::hertzCoefficient(Yr, Rr);
 	phys->xi               = xi;
-	const Real e           = en ? (*en)(m1->id, m2->id) : 1.;
+	Real e = 1.;
+	if (en) try {
+			e = (*en)(m1->id, m2->id);
+		} catch (const std::exception& err) { // a pair without a match under an algo that needs values: nothing may leave the loop
+			return reportInputError(std::string("Ip2_FrictMat_FrictMat_NSDPhys.en: ") + err.what(), I);
+		}
 	if (!(e > 0 && e <= 1)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " + std::to_string(e), I);
 	const Real mr = nsd::effectiveMass(mass[0], mass[1]);
 	if (e < 1 && mr > 0) {

@@ -2,17 +2,29 @@
 // only) and the damping coefficient that realises the requested restitution under the clipped law.
 #pragma once
 #include "NSDPhys.hpp"
+#include <array>
+#include <atomic>
 #include <map>
 #include <mutex>
 
 namespace yade {
 
 class Ip2_FrictMat_FrictMat_NSDPhys : public IPhysFunctor {
-	// Dimensionless damping Pi(en, xi) is costly to calibrate (ODE + root finding) and universal: cache it.
-	// Functors are called inside InteractionLoop's OpenMP loop, hence the mutex.
+	// Dimensionless damping Pi(en, xi) is costly to calibrate (ODE + root finding) and universal: computed once
+	// per (en, xi). Functors are called inside InteractionLoop's OpenMP loop, where a bed may create all its
+	// contacts in one step: a hit must not serialise the threads, so the table is append-only and read
+	// without a lock (an entry is written, then published by the release store of size); only the first use
+	// of a value (postLoad fills the functor's own values) takes the mutex.
 	struct Calibration {
-		std::mutex                             mutex;
-		std::map<std::pair<Real, Real>, Real> pi;
+		struct Entry {
+			Real e, xi, pi;
+		};
+		static const int                       capacity = 64;
+		std::array<Entry, capacity>            entries;
+		std::atomic<int>                       size { 0 };
+		std::mutex                             mutex;    // writers; the overflow map
+		std::map<std::pair<Real, Real>, Real> overflow; // values beyond capacity (guarded by mutex)
+		Real                                   get(Real e, Real xi);
 	};
 	shared_ptr<Calibration> calibration { new Calibration };
 	Real                    dimensionlessDamping(Real e, Real xi) const;
