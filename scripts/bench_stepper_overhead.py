@@ -1,75 +1,168 @@
-"""Overhead of DepthTimeStepper, relative to one simulation step, on a ~10^4-sphere bed.
+"""The whole cost of DepthTimeStepper as a fraction of a step, on a ~10^4-sphere bed (issue 10 item 5).
 
-    scripts/yade-nsd -n -x scripts/bench_stepper_overhead.py [--n 22 --layers 21] [--rounds 6] [--steps 20]
+    scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py [--n 22 --layers 21] [--rounds 6] [--steps 40]
+    scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py --quick      # a tiny bed: checks that it runs
 
-A 3-D bed (yade_nsd.scenes.bed_3d) is compacted by inflating the radii 3 % so that every sphere has
-several contacts from the start; NewtonIntegrator's damping keeps the motion small. With
-O.timingEnabled the engines' execTime (ns) is read per batch of steps; rounds alternate the update
-interval (1, 10, 100) and report the stepper's own time over the time of all the other engines in the
-same batch (medians over rounds). A ratio within one batch is robust to this shared machine's speed
-drift (up to 2x between batches), which makes A/B comparisons of whole steps meaningless here. Not in
-that ratio: the ContactCollector's work inside InteractionLoop (DepthTimeStepper.collect, on by
-default), done only in the step before each update; its cost is measured in instructions by callgrind
-(README). With --scan the stepper scans all interactions instead of collecting.
-The goal of issue 3 is <= 3 % at interval 1. With --collision-tolerance T every batch is run with
-DepthTimeStepper.collisionTolerance 0 and T in turn (issue 9 item 2: on a settled bed it should cost nothing).
+The bed: yade_nsd.scenes.bed_3d, compacted by inflating the radii 3 % so that every sphere has several
+contacts from the start, NewtonIntegrator's damping 0.8, warmed up. Four YADE scenes (O.addScene) hold it
+frictionless and frictional (--friction), each at rest and in motion ("motion": every batch starts by
+giving every sphere a random velocity of rms --kick, the same in every batch of a round: impacts and
+closing contacts everywhere).
+
+The stepper's whole cost is its engine time plus what its ContactCollector adds to InteractionLoop (it
+reads the contacts there, in the step before each update). Rounds run, for every scene and thread count,
+batches of --steps steps (rounded up to whole update intervals; auto: at least 100) with the stepper at update intervals 1, 10, 100
+and auto (timeStepUpdateInterval=0, if this build accepts it) and one batch with the stepper dead (O.dt
+fixed: no engine time, no collector). In every batch, from the engines' execTime (O.timingEnabled, wall
+ns, per batch):
+
+    fraction = (stepper's execTime + InteractionLoop's execTime - InteractionLoop's in the dead batch of
+                the same round) / (all engines' execTime)
+
+per step, median over rounds (and min-max). The batches of a round follow each other closely, so the
+machine's drift affects them alike; InteractionLoop's difference is still a difference of two noisy
+times: its spread says what it is worth on a loaded machine (the instruction counts of callgrind do not
+depend on the load, README).
+
+Threads: the steps are run by O.step() in this (the main) thread, whose OpenMP thread count is set by
+omp_set_num_threads (libgomp through ctypes) before each batch, so 1 and 2 threads interleave in one run
+(start YADE with -j2; with -j1 only 1 thread is measured). YADE's ForceContainer keeps the per-thread
+buffers of its start-up thread count at 1 thread too.
+The last line is `RESULT overhead_interval1=<max over the cases> overhead_auto=<max, nan if not available>`.
 """
 import argparse
+import ctypes
+import math
+import random
 import statistics
 import sys
-import time
 
 from yade import O
-from yade.wrapper import DepthTimeStepper
+from yade.wrapper import DepthTimeStepper, InteractionLoop
 
 from yade_nsd import scenes
 
 p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 p.add_argument("--n", type=int, default=22, help="spheres per layer side")
 p.add_argument("--layers", type=int, default=21, help="layers")
-p.add_argument("--rounds", type=int, default=10)
-p.add_argument("--steps", type=int, default=40, help="steps per batch (at least 2 update intervals)")
-p.add_argument("--friction", type=float, default=0.0, help="friction angle [rad]")
+p.add_argument("--rounds", type=int, default=6)
+p.add_argument("--steps", type=int, default=20, help="steps per batch (rounded up to whole update intervals)")
+p.add_argument("--warmup", type=int, default=300, help="steps before timing (the compacted bed calms down)")
+p.add_argument("--friction", type=float, default=0.5, help="friction angle [rad] of the frictional scenes")
+p.add_argument("--kick", type=float, default=0.05, help="rms speed [m/s] given at the start of a batch in motion")
 p.add_argument("--max-sweeps", type=int, default=None, help="DepthTimeStepper.maxSweeps (default: its own)")
 p.add_argument("--scan", action="store_true", help="DepthTimeStepper.collect=False: scan all interactions")
-p.add_argument("--collision-tolerance", type=float, default=0.0, help="also run each batch with this collisionTolerance")
+p.add_argument("--collision-tolerance", type=float, default=0.0,
+               help="also run every batch with this collisionTolerance (not in RESULT)")
+p.add_argument("--quick", action="store_true", help="tiny bed, 1 round, few steps: checks that the script runs")
 a = p.parse_args(sys.argv[1:])
-tolerances = (0.0, a.collision_tolerance) if a.collision_tolerance > 0 else (0.0,)
+if a.quick:
+    a.n, a.layers, a.rounds, a.steps, a.warmup = 4, 3, 1, 4, 20
 
-ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=a.friction), en=0.5, damping=0.8)
-for i in ids:  # compaction: overlaps with the neighbours from the first step
-    b = O.bodies[i]
-    b.shape.radius *= 1.03
-ts = DepthTimeStepper(timeStepUpdateInterval=1)
-if a.max_sweeps:
-    ts.maxSweeps = a.max_sweeps
-ts.collect = not a.scan
-scenes.add_stepper(ts)
-print(f"{len(ids)} spheres; warming up ...", flush=True)
-O.run(300, True)  # let the compacted bed calm down
-contacts = sum(1 for i in O.interactions if i.isReal)
-print(f"{contacts} contacts ({2 * contacts / len(ids):.1f} per sphere), dt = {O.dt:.3e} s, governing {ts.governing}", flush=True)
+gomp = ctypes.CDLL("libgomp.so.1")
+THREADS = (1, 2) if gomp.omp_get_max_threads() >= 2 else (1,)
+if len(THREADS) == 1:
+    print("one OpenMP thread available (start with -j2 for 2 threads): 1 thread only", flush=True)
+try:
+    DepthTimeStepper(timeStepUpdateInterval=0)
+    INTERVALS = (1, 10, 100, 0)
+except ValueError:
+    print("auto: not available (DepthTimeStepper rejects timeStepUpdateInterval=0)", flush=True)
+    INTERVALS = (1, 10, 100)
+TOLERANCES = (0.0, a.collision_tolerance) if a.collision_tolerance > 0 else (0.0,)
 
+
+def label(interval):
+    return "auto" if interval == 0 else str(interval)
+
+
+def build(friction):
+    ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=friction), en=0.5, damping=0.8)
+    for i in ids:  # compaction: overlaps with the neighbours from the first step
+        O.bodies[i].shape.radius *= 1.03
+    ts = DepthTimeStepper(timeStepUpdateInterval=1, label="stepper")
+    if a.max_sweeps:
+        ts.maxSweeps = a.max_sweeps
+    ts.collect = not a.scan
+    scenes.add_stepper(ts)
+    O.run(a.warmup, True)  # let the compacted bed calm down
+    print(f"friction {friction:g}: {len(ids)} spheres, {sum(1 for i in O.interactions if i.isReal)} contacts, dt = {O.dt:.3e} s",
+          flush=True)
+    return O.sceneToString(), ids
+
+
+saved = [(f, *build(f)) for f in (0.0, a.friction)]
+O.reset()
+SCENES = []  # (name, slot, sphere ids, in motion)
+for friction, s, ids in saved:
+    for motion in (False, True):
+        slot = 0 if not SCENES else O.addScene()
+        O.switchToScene(slot)
+        O.stringToScene(s)
+        SCENES.append((f"{'motion' if motion else 'rest'}, friction {friction:g}", slot, ids, motion))
 O.timingEnabled = True
 
 
-share = {(i, tol): [] for i in (1, 10, 100) for tol in tolerances}
-t0 = time.time()
-for r in range(a.rounds):
-    for interval, tol in share:
+def batch(slot, ids, motion, threads, interval, tol, seed):
+    """One batch; returns (stepper time, InteractionLoop time, all engines' time) per step [ns]."""
+    O.switchToScene(slot)
+    gomp.omp_set_num_threads(threads)
+    ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
+    loop = next(e for e in O.engines if isinstance(e, InteractionLoop))
+    ts.dead = interval is None
+    if interval is not None:
         ts.timeStepUpdateInterval = interval
         ts.collisionTolerance = tol
-        for e in O.engines:
-            e.execTime = 0
-        O.run(max(a.steps, 2 * interval), True)
-        # the collider runs only at the steps where spheres have moved far enough: leave it out
-        others = sum(e.execTime for e in O.engines if e is not ts and type(e).__name__ != "InsertionSortCollider")
-        share[(interval, tol)].append(ts.execTime / others)
-    print(f"  round {r + 1}/{a.rounds}: " + ", ".join(f"interval {k[0]} tol {k[1]:g}: {100 * v[-1]:.2f} %" for k, v in share.items())
-          + f"  ({time.time() - t0:.0f} s)", flush=True)
-print(f"\nDepthTimeStepper's own time / other engines' time per step (median over rounds), contacts read by {ts.contactSource}:")
-for k, v in share.items():
-    print(f"  timeStepUpdateInterval={k[0]:4d} collisionTolerance={k[1]:g}: {100 * statistics.median(v):6.2f} %")
-print(f"last update: {ts.governing}, sweeps {ts.sweeps}, converged {ts.converged}, contacts {ts.contacts}")
+    # Untimed: the step after an update, so that the collector is armed for the new interval's schedule
+    # (a stale one makes the next update scan) and the batch holds whole update intervals.
+    O.step()
+    while interval and interval > 1 and O.iter % interval != 1:
+        O.step()
+    if motion:
+        rnd = random.Random(seed)
+        s = a.kick / math.sqrt(3)
+        for i in ids:
+            O.bodies[i].state.vel = (rnd.gauss(0, s), rnd.gauss(0, s), rnd.gauss(0, s))
+    for e in O.engines:
+        e.execTime = 0
+    steps = max(a.steps, 100) if interval == 0 else -(-a.steps // (interval or 1)) * (interval or 1)
+    for _ in range(steps):
+        O.step()
+    return ts.execTime / steps, loop.execTime / steps, sum(e.execTime for e in O.engines) / steps
+
+
+CONFIGS = [(i, t) for i in INTERVALS for t in TOLERANCES]
+frac = {(name, th, c): [] for name, *_ in SCENES for th in THREADS for c in CONFIGS}
+engine = {k: [] for k in frac}
+for r in range(a.rounds):
+    for name, slot, ids, motion in SCENES:
+        for th in THREADS:
+            _, loop0, _ = batch(slot, ids, motion, th, None, 0.0, r)
+            for c in CONFIGS:
+                own, loop, total = batch(slot, ids, motion, th, *c, r)
+                frac[(name, th, c)].append((own + loop - loop0) / total)
+                engine[(name, th, c)].append(own / total)
+    print(f"  round {r + 1}/{a.rounds} done", flush=True)
+
+print(f"\nDepthTimeStepper's whole cost / step (engine + collector in InteractionLoop; median [min, max] over {a.rounds} rounds),"
+      f" engine alone in ():")
+for name, *_ in SCENES:
+    for th in THREADS:
+        cells = []
+        for c in CONFIGS:
+            v, w = frac[(name, th, c)], engine[(name, th, c)]
+            tol = f" tol {c[1]:g}" if len(TOLERANCES) > 1 else ""
+            cells.append(f"{label(c[0])}{tol}: {100 * statistics.median(v):6.2f} % [{100 * min(v):.2f}, {100 * max(v):.2f}]"
+                         f" ({100 * statistics.median(w):.2f} %)")
+        print(f"  {name:20s} {th} thread{'s' if th > 1 else ' '}  " + "   ".join(cells))
+
+
+def worst(interval):
+    v = [statistics.median(frac[(name, th, (interval, 0.0))]) for name, *_ in SCENES for th in THREADS]
+    return max(v) if v else math.nan
+
+
+auto = worst(0) if 0 in INTERVALS else math.nan
+print(f"RESULT overhead_interval1={worst(1):.4f} overhead_auto={auto:.4f}")
 sys.stdout.flush()
 O.exitNoBacktrace()

@@ -1,0 +1,42 @@
+"""The cost benchmarks run and print what the README quotes (no timing is checked: a test may not time
+things on a shared machine)."""
+import math
+import os
+import re
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
+
+
+def run(script, *args, threads=2):
+    r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", os.path.join(ROOT, "scripts", script), *args], cwd=ROOT,
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return r.stdout
+
+
+def result(out):
+    lines = [x for x in out.splitlines() if x.startswith("RESULT ")]
+    assert len(lines) == 1 and out.rstrip().endswith(lines[0]), out[-3000:]  # one RESULT line, the last
+    return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", lines[0])}
+
+
+def test_stepper_overhead_quick_prints_a_result_line():
+    out = run("bench_stepper_overhead.py", "--quick")
+    res = result(out)
+    assert set(res) == {"overhead_interval1", "overhead_auto"}
+    assert math.isfinite(res["overhead_interval1"])
+    # auto is either measured or announced as not available
+    assert math.isfinite(res["overhead_auto"]) != ("auto: not available" in out)
+    # every case of issue 10 item 1: rest and motion, frictionless and frictional, 1 and 2 threads
+    for state in ("rest", "motion"):
+        for friction in ("friction 0 ", "friction 0.5 "):
+            for threads in ("1 thread ", "2 threads"):
+                assert any(line.strip().startswith(f"{state}, {friction}") and threads in line for line in out.splitlines()), out
+
+
+def test_openmp_quick_prints_a_result_line():
+    res = result(run("bench_openmp.py", "--n", "4", "--layers", "3", "--rounds", "1", "--steps", "2", "--warmup", "5"))
+    assert set(res) == {"speedup_nsd", "speedup_nsd_stepper", "speedup_hm"}
+    assert all(math.isfinite(v) and v > 0 for v in res.values())
