@@ -28,6 +28,12 @@ Threads: the steps are run by O.step() in this (the main) thread, whose OpenMP t
 omp_set_num_threads (libgomp through ctypes) before each batch, so 1 and 2 threads interleave in one run
 (start YADE with -j2; with -j1 only 1 thread is measured). YADE's ForceContainer keeps the per-thread
 buffers of its start-up thread count at 1 thread too.
+Instructions instead of time (independent of the load, one thread):
+    scripts/callgrind-yade out.callgrind 'yade::Scene::moveToNextTimeStep*' -j1 -n -x \
+        scripts/bench_stepper_overhead.py --n 10 --layers 8 --warmup 100 --steps 100 --profile 1 [--friction 0]
+then callgrind_annotate --inclusive=yes: the stepper's share is the inclusive count of
+DepthTimeStepper::computeTimeStep plus ContactCollector::collect and stepInit over moveToNextTimeStep's
+(warm-up included: all steps at the profiled interval).
 The last line is `RESULT overhead_interval1=<max over the cases> overhead_auto=<max, nan if not available>`.
 """
 import argparse
@@ -55,6 +61,8 @@ p.add_argument("--scan", action="store_true", help="DepthTimeStepper.collect=Fal
 p.add_argument("--collision-tolerance", type=float, default=0.0,
                help="also run every batch with this collisionTolerance (not in RESULT)")
 p.add_argument("--quick", action="store_true", help="tiny bed, 1 round, few steps: checks that the script runs")
+p.add_argument("--profile", type=int, default=None, metavar="INTERVAL",
+               help="only build the bed of --friction and run --steps steps at this interval (no timing), for callgrind")
 a = p.parse_args(sys.argv[1:])
 if a.quick:
     a.n, a.layers, a.rounds, a.steps, a.warmup = 4, 3, 1, 4, 20
@@ -76,21 +84,28 @@ def label(interval):
     return "auto" if interval == 0 else str(interval)
 
 
-def build(friction):
+def build(friction, interval=1):
     ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=friction), en=0.5, damping=0.8)
     for i in ids:  # compaction: overlaps with the neighbours from the first step
         O.bodies[i].shape.radius *= 1.03
-    ts = DepthTimeStepper(timeStepUpdateInterval=1, label="stepper")
+    ts = DepthTimeStepper(timeStepUpdateInterval=interval, label="stepper")
     if a.max_sweeps:
         ts.maxSweeps = a.max_sweeps
     ts.collect = not a.scan
     scenes.add_stepper(ts)
-    O.run(a.warmup, True)  # let the compacted bed calm down
+    if a.warmup > 0:
+        O.run(a.warmup, True)  # let the compacted bed calm down
     print(f"friction {friction:g}: {len(ids)} spheres, {sum(1 for i in O.interactions if i.isReal)} contacts, dt = {O.dt:.3e} s",
           flush=True)
     return O.sceneToString(), ids
 
 
+if a.profile is not None:  # one scene, one interval, for callgrind (module docstring)
+    build(a.friction, a.profile)  # the warm-up too is profiled, at this interval
+    for _ in range(a.steps):
+        O.step()
+    print(f"profiled {a.steps} steps at interval {a.profile}, friction {a.friction:g}", flush=True)
+    O.exitNoBacktrace()
 saved = [(f, *build(f)) for f in (0.0, a.friction)]
 O.reset()
 SCENES = []  # (name, slot, sphere ids, in motion)
