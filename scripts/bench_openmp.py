@@ -12,7 +12,12 @@ ctypes), so every parallel region of YADE and of the plugin follows it (YADE's F
 per-thread buffers, and sums both, at 1 thread too). A step's time is the sum of the engines' execTime
 (O.timingEnabled, wall ns); the speed-up of a round is T(1 thread)/T(2 threads) of the same round. Medians
 over rounds, with min-max. On a machine shared by other jobs a 2-thread step is often preempted: the spread
-says how far the numbers can be trusted.
+says how far the numbers can be trusted. Instructions (independent of the load): with --profile CASE it
+only runs that case at YADE's -j thread count, e.g.
+    OMP_WAIT_POLICY=passive scripts/callgrind-yade out 'yade::Scene::moveToNextTimeStep*' -j2 -n -x \
+        scripts/bench_openmp.py --n 10 --layers 8 --warmup 50 --steps 50 --profile hm
+(passive: idle threads sleep instead of spinning, so that callgrind counts work only); the ratio of the
+counts at -j2 and -j1 is the extra work of the second thread, and 2 / that ratio bounds the speed-up.
 """
 import argparse
 import ctypes
@@ -31,10 +36,12 @@ p.add_argument("--rounds", type=int, default=8)
 p.add_argument("--steps", type=int, default=20, help="steps per scene, thread count and round")
 p.add_argument("--warmup", type=int, default=300, help="steps before timing (the compacted bed calms down)")
 p.add_argument("--friction", type=float, default=0.5, help="friction angle [rad] of spheres")
+p.add_argument("--profile", choices=[c[0] for c in (("nsd",), ("nsd-stepper",), ("hm",))], default=None,
+               help="only build this case and run --steps steps at yade's -j threads (no timing), for callgrind")
 a = p.parse_args(sys.argv[1:])
 
 gomp = ctypes.CDLL("libgomp.so.1")
-if gomp.omp_get_max_threads() < 2:
+if gomp.omp_get_max_threads() < 2 and not a.profile:
     sys.exit("run with scripts/yade-nsd -j2")
 
 
@@ -49,6 +56,12 @@ def build(law, stepper):
 
 
 CASES = (("NSD", "nsd", False), ("NSD + DepthTimeStepper(interval 1)", "nsd", True), ("Hertz-Mindlin", "hm", False))
+if a.profile:  # instructions: the extra work of 2 threads, whatever the load (module docstring)
+    build("hm" if a.profile == "hm" else "nsd", a.profile == "nsd-stepper")
+    for _ in range(a.warmup + a.steps):
+        O.step()
+    print(f"profiled {a.profile}: {a.warmup + a.steps} steps on {gomp.omp_get_max_threads()} threads", flush=True)
+    O.exitNoBacktrace()
 saved = []
 dt = None
 for name, law, stepper in CASES:
