@@ -404,13 +404,17 @@ def granular_gas(n=32, en=0.5, xi=0.25, speed=0.5, fraction=0.2, R=1e-3, seed=1)
 class CollisionRecorder:
     """Realised restitution of the binary collisions of a scene, read after every step (call()): a contact's
     normal approach speed before it started (the previous step's velocities, free flight) and after it
-    ended, -u_out/u_in; collisions during which either body touched a third one are left out."""
+    ended, -u_out/u_in; collisions during which either body touched a third one are left out. With
+    stepper (a DepthTimeStepper), each collision also keeps the steps it took and, for every step change
+    during it, what the stepper said set the new step (`collisions`: one dict per binary collision)."""
 
-    def __init__(self):
+    def __init__(self, stepper=None):
         from yade import O
         self.prev = self._velocities(O)
-        self.open = {}  # (id1, id2) -> [u_in, disturbed]
+        self.open = {}  # (id1, id2) -> [u_in, disturbed, normal, steps, changes]
         self.es = []
+        self.collisions = []
+        self.stepper = stepper
 
     @staticmethod
     def _velocities(O):
@@ -420,6 +424,10 @@ class CollisionRecorder:
     @staticmethod
     def _approach(i1, i2, normal, vel):
         return -sum((vel[i2][j] - vel[i1][j]) * normal[j] for j in range(3))
+
+    def _cause(self):
+        s = self.stepper
+        return (s.governing, s.collisionSource, tuple(s.collisionPair), s.collisionSpeed) if s else None
 
     def __call__(self):
         from yade import O
@@ -432,33 +440,69 @@ class CollisionRecorder:
                     touching[i] = touching.get(i, 0) + 1
         for k, nrm in real.items():
             if k not in self.open:
-                self.open[k] = [self._approach(k[0], k[1], nrm, self.prev), False, nrm]
+                self.open[k] = [self._approach(k[0], k[1], nrm, self.prev), False, nrm, [], []]
             else:
                 self.open[k][2] = nrm
+            steps = self.open[k][3]
+            # O.dt now is the step the next O.step() takes (the stepper set it in the step just made)
+            if steps and O.dt != steps[-1]:
+                self.open[k][4].append((len(steps), steps[-1], O.dt, self._cause()))
+            steps.append(O.dt)
             if touching[k[0]] > 1 and O.bodies[k[0]].dynamic or touching[k[1]] > 1 and O.bodies[k[1]].dynamic:
                 self.open[k][1] = True
         for k in [k for k in self.open if k not in real]:
-            u_in, disturbed, nrm = self.open.pop(k)
+            u_in, disturbed, nrm, steps, changes = self.open.pop(k)
             if not disturbed and u_in > 0:
-                self.es.append(-self._approach(k[0], k[1], nrm, vel) / u_in)
+                e = -self._approach(k[0], k[1], nrm, vel) / u_in
+                self.es.append(e)
+                self.collisions.append({"pair": k, "u_in": u_in, "e": e, "t_end": O.time, "steps": steps, "changes": changes})
         self.prev = vel
+
+
+def overlapping_collisions(offset, v_slow=0.009, v_fast=1.0, en=0.5, xi=0.25, R=1e-3, lead=2e-4):
+    """Two head-on sphere-sphere collisions on the x axis, far apart: a slow one (approach speed v_slow)
+    starting after `lead` seconds, and a fast one (v_fast) starting `offset` elastic collision times of the
+    slow one later, so that a step the fast one asks for changes the step while the slow one lasts (as in a
+    granular gas). No gravity, NSD law (vRef = v_fast). Returns the ids ((slow pair), (fast pair))."""
+    from yade import O, utils
+    from . import scenes
+    material = scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    O.reset()
+    mat = O.materials.append(material.frictmat("particles"))
+    Kn = analytic.hertz_kn(analytic.effective_modulus(material.young, material.poisson), R / 2)
+    mr = analytic.sphere_mass(R, material.density) / 2
+    t_fast = lead + offset * analytic.collision_time(Kn, mr, v_slow)
+    ids = []
+    for x0, v, t in ((0.0, v_slow, lead), (20 * R, v_fast, t_fast)):
+        a = utils.sphere((x0, 0, 0), R, material=mat)
+        b = utils.sphere((x0 + 2 * R + v * t, 0, 0), R, material=mat)
+        a.state.vel, b.state.vel = (v / 2, 0, 0), (-v / 2, 0, 0)
+        for s in (a, b):
+            s.state.blockedDOFs = "yzXYZ"
+        ids.append(tuple(O.bodies.append([a, b])))
+    ip2, law2 = scenes.nsd_functors(en, xi, vRef=v_fast)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
+    O.dt = material.default_dt(R)
+    return tuple(ids)
 
 
 def gas_run(duration, dt=None, record=False, **stepper_attrs):
     """Run the current gas for `duration` simulated seconds at the fixed step dt, or under DepthTimeStepper
-    (interval 1, stepper_attrs) when dt is None. Returns the wall time, the steps, and with record=True the
-    realised restitutions of its binary collisions (CollisionRecorder: slower, so not for timing)."""
+    (interval 1, stepper_attrs) when dt is None. Returns the wall and CPU time (time.process_time: this process,
+    all its threads), the steps, and with record=True the realised restitutions of its binary collisions and
+    the recorder (CollisionRecorder: slower, so not for timing)."""
     import time
     from yade import O
     from yade.wrapper import DepthTimeStepper
     from . import scenes
+    stepper = None
     if dt is None:
-        scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **stepper_attrs))
+        stepper = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, **stepper_attrs))
     else:
         O.dt = dt
-    rec = CollisionRecorder() if record else None
+    rec = CollisionRecorder(stepper) if record else None
     t_end = O.time + duration
-    steps, t0 = 0, time.time()
+    steps, t0, c0 = 0, time.time(), time.process_time()
     while O.time < t_end:
         if rec is None:
             O.run(100, True)
@@ -467,4 +511,4 @@ def gas_run(duration, dt=None, record=False, **stepper_attrs):
             O.step()
             rec()
             steps += 1
-    return {"wall": time.time() - t0, "steps": steps, "es": rec.es if rec else None}
+    return {"wall": time.time() - t0, "cpu": time.process_time() - c0, "steps": steps, "es": rec.es if rec else None, "recorder": rec}
