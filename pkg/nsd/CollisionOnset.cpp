@@ -5,6 +5,7 @@
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
+#include <algorithm>
 #include <core/Cell.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/ElastMat.hpp>
@@ -57,7 +58,7 @@ void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolera
 Real CollisionSteps::fromModel(Real e_, Real xi)
 {
 	e = e_;
-	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(tolerance, e_, xi)));
+	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(reserve ? SHARE * tolerance : tolerance, e_, xi)));
 }
 
 bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
@@ -267,15 +268,18 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	return out;
 }
 
-void CollisionHold::add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now)
+void CollisionHold::add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now, bool binds)
 {
 	auto it = held.find({ id1, id2 });
-	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, n, e, now };
-	else if (tc / n < it->second.tc / it->second.n) { // keep when it started
-		it->second.tc = tc;
-		it->second.v  = v;
-		it->second.n  = n;
-		it->second.e  = e;
+	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, n, e, now, binds };
+	else {
+		if (tc / n < it->second.tc / it->second.n || (binds && !it->second.binds)) { // keep when it started
+			it->second.tc = tc;
+			it->second.v  = v;
+			it->second.n  = n;
+			it->second.e  = e;
+		}
+		it->second.binds = it->second.binds || binds;
 	}
 }
 
@@ -287,6 +291,10 @@ CollisionOnset CollisionHold::current(const Scene* scene)
 		const Entry& e = it->second;
 		if (!I || !I->isReal() || scene->time > e.since + HOLD * e.tc || scene->time < e.since) { // < : after O.resetTime()
 			it = held.erase(it);
+			continue;
+		}
+		if (!e.binds) {
+			++it;
 			continue;
 		}
 		++out.pairs;
@@ -301,6 +309,52 @@ CollisionOnset CollisionHold::current(const Scene* scene)
 		++it;
 	}
 	return out;
+}
+
+std::vector<long> CollisionHold::bodies(const Scene* scene) const
+{
+	std::vector<long> ids;
+	for (const auto& h : held)
+		for (long id : { h.first.first, h.first.second }) {
+			const Body* b = id >= 0 && id < long(scene->bodies->size()) ? (*scene->bodies)[id].get() : nullptr;
+			if (b && b->isDynamic() && !b->isClumpMember()) ids.push_back(id);
+		}
+	std::sort(ids.begin(), ids.end());
+	ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+	return ids;
+}
+
+void StepChange::record(const Scene* scene, const std::vector<long>& ids, Real dtOld_, Real dtNew_)
+{
+	kept.clear();
+	iter  = scene->iter;
+	dtOld = dtOld_;
+	dtNew = dtNew_;
+	for (long id : ids) {
+		const Body* b = (*scene->bodies)[id].get();
+		if (b) kept.push_back({ id, b->state->vel, b->state->angVel });
+	}
+}
+
+int StepChange::apply(Scene* scene)
+{
+	int n = 0;
+	if (iter >= 0 && scene->iter == iter + 1 && dtNew > 0) {
+		// dv = a dtNew over the step just made; the variable-step leapfrog's increment is a (dtOld + dtNew)/2
+		const Real f = (dtOld - dtNew) / (2 * dtNew);
+		for (const auto& k : kept) {
+			Body* b = (*scene->bodies)[k.id].get();
+			if (!b || !b->isDynamic()) continue;
+			State*         s   = b->state.get();
+			const Vector3r dv  = (s->vel - k.vel) * f;
+			s->vel += dv;
+			s->pos += dv * dtNew; // the drift of the step just made, with the corrected velocity
+			if (!b->isAspherical()) s->angVel += (s->angVel - k.angVel) * f;
+			++n;
+		}
+	}
+	clear();
+	return n;
 }
 
 } // namespace yade

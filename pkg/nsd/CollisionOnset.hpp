@@ -41,6 +41,13 @@ class CollisionSteps {
 
 public:
 	Real nCollision = 0, tolerance = 0;
+	// Whether another collision may change the step while one lasts (more than one pair of bodies can
+	// touch): then the model is asked for SHARE x tolerance. Even with StepChange (no first-order kick), a
+	// collision that starts at its own step and ends at a finer one loses the partial cancellation of its
+	// onset and end errors: measured up to 1.45x the worst error at its own step (en = 0.5, cut to 0.4x at
+	// 37 and 48 steps per collision; docs/accuracy.md).
+	bool                  reserve = false;
+	static constexpr Real SHARE   = 0.6;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
 	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
@@ -71,18 +78,50 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 // Collisions in progress: a contact found in an impact phase keeps its collision's step t_c(v)/n
 // while it stays a real contact, for at most HOLD x t_c from then (the collision's duration with a margin;
 // a contact that comes to rest on a bed is released after that and judged by the other criteria again).
+// A collision whose step t_c/n the other criteria already give is kept too, not binding (binds false): its
+// bodies are still kicked by a change of the step (StepChange).
 class CollisionHold {
 	struct Entry {
 		Real tc, v, n, e, since;
+		bool binds;
 	};
 	std::map<std::pair<long, long>, Entry> held;
 
 public:
 	static constexpr Real HOLD = 1.25;
-	void                  add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now);
-	// the shortest held collision step still in progress (drops the finished ones)
+	void                  add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now, bool binds = true);
+	// the shortest binding collision step still in progress (drops the finished ones)
 	CollisionOnset current(const Scene* scene);
 	void           clear() { held.clear(); }
+	// the dynamic bodies of the collisions held, binding or not (for StepChange)
+	std::vector<long> bodies(const Scene* scene) const;
+};
+
+// YADE's leapfrog takes v += a dt_new across a change of the step, where the variable-step leapfrog takes
+// v += a (dt_old + dt_new)/2: each change kicks every body by a (dt_new - dt_old)/2, a first-order error of
+// the collision in progress (a slow collision whose step a fast one elsewhere cuts to a third loses or gains
+// several % of its restitution; docs/accuracy.md). StepChange records the velocities of the bodies of the
+// collisions in progress when the step changes, and at the next update, one step later, when the
+// acceleration a of that step is known from their change, gives those bodies the missing
+// a (dt_old - dt_new)/2 (and its drift over dt_new): the change is then the variable-step leapfrog's.
+class StepChange {
+	struct Kept {
+		long     id;
+		Vector3r vel, angVel;
+	};
+	std::vector<Kept> kept;
+	long              iter  = -1; // the step taken with dtNew
+	Real              dtOld = NaN, dtNew = NaN;
+
+public:
+	// the step changes from dtOld to dtNew at the step scene->iter for these bodies
+	void record(const Scene* scene, const std::vector<long>& ids, Real dtOld_, Real dtNew_);
+	// the correction of the change made in the previous step (nothing if that step had none); returns the
+	// number of bodies corrected
+	int  apply(Scene* scene);
+	void clear() { kept.clear(); iter = -1; }
+	// whether this step is the one after a recorded change (the stepper must run in it)
+	bool due(const Scene* scene) const { return iter >= 0 && scene->iter == iter + 1; }
 };
 
 } // namespace yade

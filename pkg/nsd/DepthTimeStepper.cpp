@@ -35,7 +35,14 @@ bool DepthTimeStepper::isActivated()
 {
 	// the base class computes iter % interval: an interval of 0 set after construction must not crash
 	if (timeStepUpdateInterval < 1) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 1, got 0");
-	return active && (!computedOnce || scene->iter % timeStepUpdateInterval == 0);
+	// also in the step after a change of the step, whatever the interval: to apply StepChange's correction
+	return active && (!computedOnce || scene->iter % timeStepUpdateInterval == 0 || change.due(scene));
+}
+
+void DepthTimeStepper::action()
+{
+	if (!computedOnce || scene->iter % timeStepUpdateInterval == 0) computeTimeStep(scene);
+	else change.apply(scene); // between updates: only the correction of the change the last update made
 }
 
 Vector3r DepthTimeStepper::sceneGravity() const
@@ -262,6 +269,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
 	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
 	newDt = NaN;
+	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
+	else change.clear();
 	distribute();
 	const ContactBatch batch = gatherContacts();
 	impacts                  = batch.impacts;
@@ -308,14 +317,28 @@ void DepthTimeStepper::setStep()
 		dt        = dtAll;
 		governing = "collision(subdomain)";
 	}
+	if (collisionTolerance > 0 && dt != scene->dt) change.record(scene, hold.bodies(scene), scene->dt, dt);
 	scene->dt    = dt;
 	previousDt   = dt;
 	computedOnce = true;
 }
 
+bool DepthTimeStepper::severalPairs() const
+{
+	// D dynamic bodies and S others can form D(D-1)/2 + D S pairs (a binary collision: one)
+	long d = 0, s = 0;
+	for (const auto& b : *scene->bodies) {
+		if (!b || b->isClump() || !b->shape) continue;
+		(b->isDynamic() ? d : s) += 1;
+		if (d * (d - 1) / 2 + d * s > 1) return true;
+	}
+	return false;
+}
+
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
 	steps.configure(scene, nCollision, collisionTolerance, collisionTolerance > 0 ? Real(sceneGravity().norm()) : 0);
+	steps.reserve = collisionTolerance > 0 && severalPairs();
 	if (!steps.on()) {
 		hold.clear();
 		return dt;
@@ -329,6 +352,8 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
 		const Real  n  = steps.ofContact(scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)).get(), mr, c.v);
 		if (c.tc / n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time);
+		// a binary collision (not a load fluctuation) that does not bind: kept for StepChange only
+		else if (collisionTolerance > 0 && std::isfinite(steps.e)) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time, false);
 	}
 	CollisionOnset on = hold.current(scene);
 	on.source         = on.dt < std::numeric_limits<Real>::infinity() ? "contact" : "";
