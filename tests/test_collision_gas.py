@@ -11,14 +11,14 @@ from yade_nsd import accuracy
 EN = 0.5
 
 
-def overlapping(offset, tol, **attrs):
+def overlapping(offset, tol, interval=1, **attrs):
     """Realised e of the slow and the fast collision of accuracy.overlapping_collisions under
     DepthTimeStepper(collisionTolerance=tol), and the steps the slow one took."""
     from yade import O
     from yade.wrapper import DepthTimeStepper
     from yade_nsd import scenes
     slow, fast = accuracy.overlapping_collisions(offset, en=EN)
-    s = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, collisionTolerance=tol, **attrs))
+    s = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=interval, collisionTolerance=tol, **attrs))
     rec = accuracy.CollisionRecorder(s)
     while len(rec.collisions) < 2 and O.iter < 10**6:
         O.step()
@@ -33,8 +33,19 @@ def overlapping(offset, tol, **attrs):
 def test_a_slow_collision_keeps_its_tolerance_while_a_fast_one_changes_the_step(yade, tol, offset):
     """The fast collision starts `offset` slow collision times after the slow one: both realise e within
     tol (the binary-collision model's promise), and the step did change by more than 2x during the slow one
-    (else the test would not test anything)."""
+    (else the test would not test anything). Failed before StepChange and the reserve: the slow one realised
+    up to 2.0 % at tol 0.01 and 0.58 % at 0.003."""
     slow, fast = overlapping(offset, tol)
     assert max(slow["steps"]) > 2 * min(slow["steps"]), slow["steps"]
     for c in (slow, fast):
         assert abs(c["e"] - EN) / EN <= tol, (c["pair"], c["e"], len(c["steps"]))
+
+
+@pytest.mark.parametrize("offset", [0.3, 0.5])
+def test_the_correction_runs_between_updates(yade, offset):
+    """timeStepUpdateInterval = 2: the step after a change is not an update, the stepper runs in it all the
+    same to undo the kick (measured: both collisions within 0.6 % at tol 0.01; not run before the change)."""
+    slow, fast = overlapping(offset, 0.01, interval=2)
+    assert max(slow["steps"]) > 2 * min(slow["steps"]), slow["steps"]
+    for c in (slow, fast):
+        assert abs(c["e"] - EN) / EN <= 0.01, (c["pair"], c["e"], len(c["steps"]))
