@@ -99,8 +99,8 @@ public:
 
 // YADE's leapfrog takes v += a dt_new across a change of the step, where the variable-step leapfrog takes
 // v += a (dt_old + dt_new)/2: each change kicks every body by a (dt_new - dt_old)/2, a first-order error of
-// the collision in progress (a slow collision whose step a fast one elsewhere cuts to a third loses or gains
-// several % of its restitution; docs/accuracy.md). StepChange records the velocities of the bodies of the
+// the collision in progress (a slow collision at tol 0.01 whose step a fast one elsewhere cut to 0.4x realised
+// up to 2 % off; docs/accuracy.md). StepChange records the velocities of the bodies of the
 // collisions in progress when the step changes, and at the next update, one step later, when the
 // acceleration a of that step is known from their change, gives those bodies the missing
 // a (dt_old - dt_new)/2 (and its drift over dt_new): the change is then the variable-step leapfrog's.
