@@ -62,21 +62,15 @@ def test_gravity_engine_is_read_too(yade):
 
 
 @pytest.mark.parametrize("kw,name", [(dict(safety=0.0), "safety"), (dict(safety=1.2), "safety"),
-                                     (dict(timeStepUpdateInterval=0), "timeStepUpdateInterval"),
+                                     (dict(refreshInterval=0), "refreshInterval"),
                                      (dict(maxGrowth=0.9), "maxGrowth"), (dict(maxSweeps=0), "maxSweeps")])
 def test_bad_attributes_raise_naming_them(yade, kw, name):
     with pytest.raises(ValueError, match=name):
         yade.wrapper.DepthTimeStepper(**kw)
     ts = yade.wrapper.DepthTimeStepper()
     attr, value = next(iter(kw.items()))
-    if attr == "timeStepUpdateInterval":  # a base-class attribute: caught when the engine would run
+    with pytest.raises(ValueError, match=name):
         setattr(ts, attr, value)
-        yade.O.engines = [ts]
-        with pytest.raises(ValueError, match=name):
-            yade.O.step()
-    else:
-        with pytest.raises(ValueError, match=name):
-            setattr(ts, attr, value)
 
 
 def test_is_a_timestepper_for_dyndt(yade):

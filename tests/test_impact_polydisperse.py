@@ -72,16 +72,16 @@ class Reference:
         self.exact = stability.scene_critical_dt()
 
 
-def run_impact(yade, speed, steps, dt_over_exact=None):
-    """From the settled bed in memory: returns (worst O.dt / exact limit over the updates, largest growth of
-    the energy total over the impactor's kinetic energy)."""
+def run_impact(yade, speed, steps, dt_over_exact=None, interval=1):
+    """From the settled bed in memory, the stepper at timeStepUpdateInterval=interval: returns (worst O.dt /
+    exact limit over the updates, largest growth of the energy total over the impactor's kinetic energy)."""
     import builtins
     from yade.wrapper import DepthTimeStepper, PyRunner
     O = yade.O
     O.loadTmp("bed")
     ref = Reference()
     builtins._nsd_reference = ref  # PyRunner commands are evaluated in builtins' namespace
-    ts = DepthTimeStepper(timeStepUpdateInterval=1)
+    ts = DepthTimeStepper(timeStepUpdateInterval=interval)
     loop = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "InteractionLoop")
     O.engines = O.engines[:loop + 1] + [ts, PyRunner(command="_nsd_reference()", iterPeriod=1)] + O.engines[loop + 1:]
     O.dynDt = True
@@ -108,14 +108,14 @@ def run_impact(yade, speed, steps, dt_over_exact=None):
 _runs = {}
 
 
-def impact_run(yade, dt_over_exact=None):
+def impact_run(yade, dt_over_exact=None, interval=1):
     """run_impact from the settled bed, built and run once per module (O.saveTmp survives O.reset)."""
     if not _runs:
         polydisperse_bed(yade)
         yade.O.saveTmp("bed")
-    if dt_over_exact not in _runs:
-        _runs[dt_over_exact] = run_impact(yade, 10.0, 100, dt_over_exact)
-    return _runs[dt_over_exact]
+    if (dt_over_exact, interval) not in _runs:
+        _runs[(dt_over_exact, interval)] = run_impact(yade, 10.0, 100, dt_over_exact, interval)
+    return _runs[(dt_over_exact, interval)]
 
 
 def test_heavy_fast_impact_step_stays_below_exact_limit(yade):
@@ -134,3 +134,17 @@ def test_heavy_fast_impact_energy_total_does_not_grow(yade):
     came from contacts created at a coarse step; the collision criterion (nCollision) resolves them."""
     _, growth = impact_run(yade)
     assert growth <= 0.05
+
+
+def test_automatic_interval_impact_stays_below_exact_limit_and_does_not_gain_energy(yade):
+    """timeStepUpdateInterval = 0: the heavy impact on the bed at rest is seen coming (the collision criterion's
+    horizon) and its new contacts make the stepper update: as stable as at interval 1."""
+    worst, growth = impact_run(yade, interval=0)
+    assert worst <= 1.0
+    assert growth <= 0.05
+
+
+def test_fixed_interval_100_misses_the_same_impact(yade):
+    """The failing side of the automatic interval: the same impact at a fixed interval of 100 gains energy."""
+    _, growth = impact_run(yade, interval=100)
+    assert growth > 1.0

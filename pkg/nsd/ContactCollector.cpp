@@ -43,10 +43,11 @@ namespace {
 	}
 }
 
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact)
+ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
+                                ContactImpact& impact, bool& watched)
 {
-	impact = ContactImpact();
+	impact  = ContactImpact();
+	watched = false;
 	const unsigned pk = kinds.ofPhys(I->phys.get());
 	const unsigned gk = kinds.ofGeom(I->geom.get());
 	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return ContactStatus::SKIPPED;
@@ -131,6 +132,14 @@ ContactStatus linearisedContact(const Interaction* I, const Scene* scene, Contac
 	if (!(std::isfinite(c.cn) && std::isfinite(c.cs))) return invalid("the damping coefficient");
 	if (!finite3(c.n)) return invalid("the normal");
 	if (!(finite3(c.a1) && finite3(c.a2))) return invalid("the lever arm (contact point or position)");
+	if (pk & ContactKinds::NSD) {
+		// a clump member's lever arm turns with its clump, an off-centre force's with its body: not watched
+		auto* np = static_cast<NSDPhys*>(I->phys.get());
+		watched  = b1 == own1 && b2 == own2 && !turns(b1, a1, geom->normal) && !turns(b2, a2, geom->normal);
+		np->knRef = watched ? c.kn : 0;
+		np->cnRef = c.cn;
+		np->nRef  = geom->normal;
+	}
 	return ContactStatus::LOADED;
 }
 
@@ -139,6 +148,7 @@ void ContactBatch::merge(const ContactBatch& o)
 	friction = friction || o.friction;
 	if (o.invalid && !invalid) firstInvalid = o.firstInvalid;
 	invalid += o.invalid;
+	unwatched += o.unwatched;
 	impacts.insert(impacts.end(), o.impacts.begin(), o.impacts.end());
 }
 
@@ -173,7 +183,8 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	std::string          why;
 	ContactImpact        impact;
 	ContactBatch&        b = me->batchPerThread[t];
-	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact)) {
+	bool                 watched;
+	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact, watched)) {
 		case ContactStatus::SKIPPED: return;
 		case ContactStatus::INVALID:
 			if (!b.invalid++) b.firstInvalid = why;
@@ -181,6 +192,7 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 		case ContactStatus::LOADED:
 			me->perThread[t].push_back(c);
 			b.friction = b.friction || frict;
+			b.unwatched += !watched;
 			if (impact.found()) b.impacts.push_back(impact);
 	}
 }

@@ -47,9 +47,12 @@ struct ContactImpact {
 // Hertz contacts (NSDPhys, MindlinPhys) that are closing are linearised at the overlap they will reach
 // (peak stiffness and its dashpot, LoadingContact.hpp); impact is filled when the contact is in the impact
 // phase of a collision.
+// A LOADED NSDPhys contact of two bodies that move by themselves, with no off-centre normal force, gets c's
+// stiffness, dashpot and normal as its reference (NSDPhys.knRef...) and watched = true: its law then
+// compares its own with them until the next update (nsd::StiffnessWatch); any other loaded contact is not watched.
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
-ContactStatus linearisedContact(const Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact);
+ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
+                                ContactImpact& impact, bool& watched);
 
 // The contacts of one pass (the loop's or a scan), with what is needed to judge them.
 struct ContactBatch {
@@ -57,6 +60,7 @@ struct ContactBatch {
 	long          invalid  = 0;     // contacts with non-finite data
 	std::string   firstInvalid;     // description of one of them
 	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)
+	long          unwatched = 0;    // loaded contacts that got no reference (see linearisedContact)
 	void          merge(const ContactBatch& o);
 };
 

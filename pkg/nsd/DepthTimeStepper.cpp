@@ -1,5 +1,6 @@
 #include "DepthTimeStepper.hpp"
 #include "CollisionOnset.hpp"
+#include "Law2_ScGeom_NSDPhys_NSD.hpp"
 #include "NSDKernels.hpp"
 #include "TimeStepCriteria.hpp"
 #include <core/Scene.hpp>
@@ -8,6 +9,9 @@
 #include <pkg/common/Sphere.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
@@ -28,14 +32,33 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(nCollision == 0 || nCollision >= 1)) bad("nCollision", ">= 1 (or 0: off)", nCollision);
 	if (!(collisionTolerance == 0 || (collisionTolerance > 0 && collisionTolerance < 1)))
 		bad("collisionTolerance", "in (0, 1) (or 0: off)", collisionTolerance);
-	if (timeStepUpdateInterval < 1) bad("timeStepUpdateInterval", ">= 1", timeStepUpdateInterval);
+	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
 }
 
 bool DepthTimeStepper::isActivated()
 {
-	// the base class computes iter % interval: an interval of 0 set after construction must not crash
-	if (timeStepUpdateInterval < 1) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 1, got 0");
-	return active && (!computedOnce || scene->iter % timeStepUpdateInterval == 0);
+	if (!active) return false;
+	if (timeStepUpdateInterval == 0) return !computedOnce || autoDue(); // automatic
+	return !computedOnce || scene->iter % timeStepUpdateInterval == 0;
+}
+
+bool DepthTimeStepper::watchHolds(Real& ratio)
+{
+	ratio = NaN;
+	if (!watchAll || !watch || distribution || !std::isfinite(fullDt) || scene->bodies->size() != fullBodies) return false;
+	const nsd::StiffnessWatch::Slot m = watch->merged();
+	ratio                             = m.ratio;
+	return m.fresh == 0 && std::sqrt(m.turn) <= tolerance;
+}
+
+bool DepthTimeStepper::autoDue()
+{
+	// distributed: every process must take the same decision, which would need a reduction per step
+	if (distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon) return true;
+	Real r;
+	if (!watchHolds(r)) return true;
+	// the current step may exceed safety x the limit bounded from the last estimate
+	return !(scene->dt <= safety * fullDt / math::max(r, Real(1)));
 }
 
 Vector3r DepthTimeStepper::sceneGravity() const
@@ -133,18 +156,11 @@ bool DepthTimeStepper::beforeCollectingLoop() const
 
 ContactBatch DepthTimeStepper::gatherContacts()
 {
-	auto& parts = spectrum.contactParts();
-	if (collect && !collector) installCollector();
-	if (collector) {
-		// the loop whose data this update may use: the previous step's if the stepper runs before it
-		const bool before   = beforeCollectingLoop();
-		const long expected = before ? scene->iter - 1 : scene->iter;
-		const bool usable   = collect && collector->fresh && collector->collectedIter == expected;
-		if (usable) {
-			contactSource = "loop";
-			return collector->take(parts);
-		}
-		collector->fresh = false; // whatever it holds is not for this update
+	auto&        parts = spectrum.contactParts();
+	ContactBatch taken;
+	if (takeCollected(taken)) {
+		contactSource = "loop";
+		return taken;
 	}
 	contactSource = "scan";
 	parts.resize(1);
@@ -155,20 +171,51 @@ ContactBatch DepthTimeStepper::gatherContacts()
 	bool                 frict;
 	std::string          why;
 	ContactImpact        imp;
+	bool                 watched;
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp)) {
+		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp, watched)) {
 			case ContactStatus::SKIPPED: break;
 			case ContactStatus::INVALID:
 				if (!batch.invalid++) batch.firstInvalid = why;
 				break;
 			case ContactStatus::LOADED:
 				batch.friction = batch.friction || frict;
+				batch.unwatched += !watched;
 				if (imp.found()) batch.impacts.push_back(imp);
 				rec.push_back(c);
 		}
 	}
 	return batch;
+}
+
+bool DepthTimeStepper::takeCollected(ContactBatch& batch)
+{
+	if (collect && !collector) installCollector();
+	if (!collector) return false;
+	// the loop whose data this update may use: the previous step's if the stepper runs before it
+	const long expected = beforeCollectingLoop() ? scene->iter - 1 : scene->iter;
+	if (collect && collector->fresh && collector->collectedIter == expected) {
+		batch = collector->take(spectrum.contactParts());
+		return true;
+	}
+	collector->fresh = false; // whatever it holds is not for this update
+	return false;
+}
+
+void DepthTimeStepper::installWatch()
+{
+	// one watch shared by every NSD law of the loop (null if there is none: nothing is checked)
+	watch.reset();
+	for (const auto& e : scene->engines) {
+		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
+		if (!loop || e->dead || !loop->lawDispatcher) continue;
+		for (const auto& f : loop->lawDispatcher->functors)
+			if (auto* law = dynamic_cast<Law2_ScGeom_NSDPhys_NSD*>(f.get())) {
+				if (!watch) watch = law->watch ? law->watch : shared_ptr<nsd::StiffnessWatch>(new nsd::StiffnessWatch);
+				law->watch = watch;
+			}
+	}
 }
 
 void DepthTimeStepper::armCollector()
@@ -179,7 +226,10 @@ void DepthTimeStepper::armCollector()
 		return;
 	}
 	// the next update: isActivated's next multiple of the interval, or the next step while none has set dt
-	const long next         = computedOnce ? (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval : scene->iter + 1;
+	// (automatic interval: the end of the horizon; an earlier update scans)
+	const long next = !computedOnce ? scene->iter + 1
+	                                : timeStepUpdateInterval == 0 ? scene->iter + horizon
+	                                                              : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
 	collector->collectAt    = beforeCollectingLoop() ? next - 1 : next;
 }
 
@@ -256,13 +306,42 @@ void DepthTimeStepper::contactCriterion()
 	newDt = dt;
 }
 
+bool DepthTimeStepper::checkedUpdate()
+{
+	Real r;
+	if (!watchHolds(r) || scene->iter - fullIter >= refreshInterval || !(r <= 1 + tolerance)) return false;
+	ContactBatch batch; // the collector's contacts, if it collected, for the impacts only
+	takeCollected(batch);
+	if (batch.invalid) return false; // the full estimate reports them
+	impacts    = batch.impacts;
+	checkRatio = r;
+	checked    = true;
+	newDt      = fullDt / math::max(r, Real(1));
+	governing  = fullGoverning + "+check";
+	applyStep();
+	return true;
+}
+
 void DepthTimeStepper::computeTimeStep(Scene*)
 {
+	++updates;
+	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
+	checked = false; checkRatio = NaN; newDt = NaN;
+	distribute();
+	if (timeStepUpdateInterval == 0) { // the horizon doubles after a calm update, else starts again at 1
+		Real       r;
+		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(r) && r <= 1 + tolerance;
+		horizon         = calm ? std::min(2 * horizon, long(refreshInterval)) : 1;
+	}
+	lastIter = scene->iter;
+	if (checkedUpdate()) {
+		armCollector();
+		return;
+	}
+	++fullUpdates;
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
-	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
-	newDt = NaN;
-	distribute();
+	installWatch();
 	const ContactBatch batch = gatherContacts();
 	impacts                  = batch.impacts;
 	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
@@ -276,6 +355,18 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		LOG_ERROR(contactError << "; O.dt kept at " << scene->dt);
 	} else {
 		setStep();
+	}
+	// the reference of the next checks: every contact just read got its own (linearisedContact)
+	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && std::isfinite(newDt);
+	fullDt     = newDt;
+	fullIter   = scene->iter;
+	fullBodies = scene->bodies->size();
+	if (watch) {
+#ifdef YADE_OPENMP
+		watch->reset(omp_get_max_threads());
+#else
+		watch->reset(1);
+#endif
 	}
 	armCollector();
 }
@@ -294,8 +385,15 @@ void DepthTimeStepper::setStep()
 	}
 	if (!(std::isfinite(newDt) && newDt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
 		if (std::isfinite(newDt)) LOG_ERROR("criterion " << governing << " gave dt=" << newDt << "; O.dt kept at " << scene->dt);
+		newDt = NaN;
 		return;
 	}
+	fullGoverning = governing;
+	applyStep();
+}
+
+void DepthTimeStepper::applyStep()
+{
 	Real dt = safety * newDt;
 	if (std::isfinite(previousDt) && dt > maxGrowth * previousDt) {
 		dt = maxGrowth * previousDt;
@@ -337,7 +435,7 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	// 6-step collision gave e = 1.02). Finer-resolved ones let it grow up to 1/1.5 of their collision step
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
-	const CollisionOnset near = collisionOnset(scene, steps, dt, timeStepUpdateInterval * dt, distribution.get());
+	const CollisionOnset near = collisionOnset(scene, steps, dt, horizonSteps() * dt, distribution.get());
 	if (near.dt < on.dt) on = near;
 	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
 	dtCollision          = on.dt;

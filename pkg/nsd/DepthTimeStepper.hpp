@@ -6,9 +6,12 @@
 #include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
+#include "StiffnessWatch.hpp"
 #include "SubdomainDistribution.hpp"
 #include <core/TimeStepper.hpp>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace yade {
 
@@ -26,9 +29,27 @@ class DepthTimeStepper : public TimeStepper {
 	Vector3r             sceneGravity() const;
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         gatherContacts();
+	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
 	void                 gatherBodies(bool rotations);
 	void                 contactCriterion();
 	void                 setStep(); // from the gathered contacts, or Rayleigh/depth before contacts exist
+	void                 applyStep(); // O.dt from newDt: safety, growth cap, collision criterion
+	// The check against the last full estimate (nsd::StiffnessWatch, filled by the NSD laws): valid while
+	// every contact of that estimate is watched, none is new, the bodies are the same and no normal has
+	// turned by more than tolerance; its ratio r bounds the current stiffnesses by r times those estimated.
+	shared_ptr<nsd::StiffnessWatch> watch;
+	void                 installWatch();
+	bool                 watchAll   = false; // every loaded contact of the last full estimate is watched
+	Real                 fullDt     = NaN;   // newDt of the last full estimate
+	long                 fullIter   = -1;    // its iteration
+	size_t               fullBodies = 0;
+	std::string          fullGoverning;
+	long                 lastIter = -1; // iteration of the last update
+	long                 horizon  = 1;  // automatic interval: steps until the next update at the latest
+	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
+	bool                 watchHolds(Real& ratio); // the check is valid; ratio: the largest k/k_ref since the estimate
+	bool                 checkedUpdate();         // O.dt from the check, if it is valid and r <= 1 + tolerance
+	bool                 autoDue();               // automatic interval: whether this step needs an update
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
 	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
@@ -41,11 +62,17 @@ class DepthTimeStepper : public TimeStepper {
 	Real                                   globalSum(Real x) { if (distribution) distribution->sum(&x, 1); return x; }
 
 public:
+	unsigned getInterval() const { return timeStepUpdateInterval; }
+	void     setInterval(long i)
+	{
+		if (i < 0) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 0 (0: automatic), got " + std::to_string(i));
+		timeStepUpdateInterval = unsigned(i);
+	}
 	void computeTimeStep(Scene*) override;
 	bool isActivated() override;
 	void postLoad(DepthTimeStepper&);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS(DepthTimeStepper,TimeStepper,R"""(Time stepper for dense Hertzian granular beds under gravity: sets :yref:`O.dt<Omega.dt>` to :yref:`safety<DepthTimeStepper.safety>` times the smallest of the criteria the scene calls for, each computed only when it applies, and records which one governed.
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(DepthTimeStepper,TimeStepper,R"""(Time stepper for dense Hertzian granular beds under gravity: sets :yref:`O.dt<Omega.dt>` to :yref:`safety<DepthTimeStepper.safety>` times the smallest of the criteria the scene calls for, each computed only when it applies, and records which one governed.
 
 * **before contacts exist** — ``rayleigh``: $\pi R/c_R$ over all spheres (eq. 11-12 of [Huang2014]_), and ``depth`` (only with gravity, from :yref:`NewtonIntegrator.gravity` and any :yref:`GravityEngine`): the tangent stiffness $1.5K_n^{2/3}W^{1/3}$ of a contact carrying the overburden $W$ per particle at the bottom of the bed (total weight / number of spheres within one radius of the deepest one; $N m g$ for a 1-D column), $\Delta t=\sqrt{m/k}$.
 * **once contacts exist** — from the contacts' tangent stiffnesses :yref:`NormShearPhys.kn`/``ks`` (:yref:`NSDPhys`, YADE's ``MindlinPhys``, any ``NormShearPhys``): the largest eigenvalue $\lambda$ of $M^{-1/2}KM^{-1/2}$ by power iteration warm-started from the previous update (``spectral``, used when converged within :yref:`maxSweeps<DepthTimeStepper.maxSweeps>` and not :yref:`distrusting<DepthTimeStepper.distrusting>`), else the guaranteed upper bound of Gershgorin (``gershgorin``); $\Delta t=2/\sqrt\lambda$. Tangential springs enter only when a contact has friction, rotations when a contact has friction or its normal force acts off the centre of a moving body (a clump, a box, a facet); lever arms go from the centres to the contact points. A clump member's contacts act on its clump's dofs (mass, principal inertia), through the lever arm to the clump's centre; a body whose rotations NewtonIntegrator integrates with the full inertia tensor $R\,\mathrm{diag}(I)R^T$ (an aspherical body under ``exactAsphericalRot``, no rotation blocked) enters with its rotations about its principal axes, every other one with ``diag(I)`` in global axes, as the integrator treats it. Contacts with non-finite data are reported in :yref:`contactError<DepthTimeStepper.contactError>`, never replaced by another criterion.
@@ -56,6 +83,10 @@ public:
 * **collision accuracy** (:yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` > 0) — the same collisions, each with its own number of steps per collision time, the larger of $n_{collision}$ and $n(tol, e, \xi)$ from the error model fitted to binary collisions (docs/accuracy.md; pkg/nsd/CollisionErrorModel.hpp): the smallest $n$ at which the realised restitution of a collision with restitution $e$ and damping exponent $\xi$ is within the relative error $tol$ at every onset phase. $e$ and $\xi$ are the pair's own: a contact's from its physics (:yref:`NSDPhys` $\eta_n$, $\xi$ at its impact speed; Hertz-Mindlin's ``betan`` or ``beta``), a pair not in contact yet from the scene's Ip2 functor and the two materials (the most damped material for an 'unseen' sphere). Steps the model asks for 1 %: 6 elastic, 10 at $e=0.9$, 37 at $e=0.5$, 90 at $e=0.3$, 265 at $e=0.1$ ($\xi=1/4$).
 
 The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update (the collision criterion lowers it after that cap, without :yref:`safety<DepthTimeStepper.safety>`: it is an accuracy criterion).
+
+**Between full estimates** — the NSD law compares every contact's stiffness, dashpot and normal with those of the last full estimate (kept in :yref:`NSDPhys`, not saved). For the same contacts $K'=\sum_c k'_c w_cw_c^T\preceq rK$ with $r=\max_c k'_c/k_c$ (the same for the dashpots), so $\lambda_{max}(B'(\Delta t))\le r\lambda_{max}(B(\Delta t))$ and the limit is at least the last estimate's over $r$ (removed contacts only lower $K$). An update whose contacts all are watched NSD contacts of bodies that move by themselves (no clump member, no off-centre force), with no new contact, the same bodies, no normal turned by more than :yref:`tolerance<DepthTimeStepper.tolerance>` (a first-order change of the estimate of that size: not certified) and $r\le1+$ tolerance, less than :yref:`refreshInterval<DepthTimeStepper.refreshInterval>` steps after the last full estimate, takes the step from that estimate divided by $\max(r,1)$ (:yref:`checked<DepthTimeStepper.checked>`, ``+check`` in :yref:`governing<DepthTimeStepper.governing>`): no gathering, ordering or iteration; the collision criterion runs as at every update. Any other update is a full estimate. Not under yade.mpy's parallelMode (every update full).
+
+**timeStepUpdateInterval = 0: automatic** (:yref:`TimeStepper.timeStepUpdateInterval`) — the stepper updates when the check fails: a new contact, a normal turned, or the current step above :yref:`safety<DepthTimeStepper.safety>` $\times$ the last estimate$/r$ (then a checked update lowers it by $1/r$ while $r\le1+$ tolerance, a full estimate otherwise), and at the latest after a horizon of steps that doubles after each calm update (up to :yref:`refreshInterval<DepthTimeStepper.refreshInterval>`) and falls back to 1 after any other; the collision criterion looks ahead over that horizon (pairs about to collide before it ends). So a pour updates every step, a bed at rest rarely. Contacts the law does not watch (Hertz-Mindlin, clumps, off-centre forces) and yade.mpy's parallelMode give an update at every step.
 
 Default safety 0.9: what is certified and what is not. For the contacts as linearised at the update the criterion is exact (docs/physics.md §9: the leapfrog loses stability only through an eigenvalue $-1$ of its step matrix, where $\lambda_{max}(B(\Delta t))=4$, $B(\Delta t)=M^{-1/2}(\Delta t^2K+2\Delta t\,C)M^{-1/2}$, increasing with $\Delta t$).
 
@@ -72,6 +103,7 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"... and relative residual $|Bv-4v|/4$ of the iterated vector (> 0) below which it has converged: a small change alone is no proof in clustered or localised spectra."))
 		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion, $\\Delta t\\le t_c/n_{collision}$ (>= 1; 0: off). 7 keeps the realised restitution of an elastic binary collision within 1 % at every onset phase: worst e over 20 phases at a fixed step (yade_nsd.accuracy) 1.16 at 2.5 steps per contact, 1.07 at 3, 1.03 at 4, 1.017 at 5, 1.0102 at 6 (1.0113 under this stepper), 0.9934 at 7, 1.0047 at 8, 1.0025 at 10; for en = 0.1 (xi = 1/4) 0.48 at 6, 0.19 at 7, 0.056 at 8."))
 		((Real,collisionTolerance,0,Attr::triggerPostLoad,"Largest relative error of the realised restitution of the collisions the scene is about to have, in (0, 1) (0: off, the stability and :yref:`nCollision<DepthTimeStepper.nCollision>` criteria only): the step is also at most $t_c(v)/n(tol, e, \\xi)$ per collision, from the error model of binary collisions (docs/accuracy.md). E.g. 0.01: a binary collision's e within 1 % at every onset phase (in a gas, where a slow collision's step may change while it lasts, 0.005 was needed for 1 %). A settled bed's steps are unchanged (collisions slower than a fall over their static overlap keep nCollision), though the stepper's own work grows; a granular gas gets the fine step only while it collides."))
+		((int,refreshInterval,100,Attr::triggerPostLoad,"Largest number of steps between two full estimates of the contact criterion (>= 1) when updates in between are taken from the check (class description, *Between full estimates*); also the longest automatic interval (timeStepUpdateInterval = 0). 1: every update is a full estimate."))
 		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector` in its callbacks) rather than by scanning all interactions, most of which are virtual; the scan remains the fallback (first step, no InteractionLoop)."))
 		((bool,parallelMode,true,,"Under YADE's MPI module (:ref:`yade.mpy<mpy>`: the scene split into subdomains, one per process), reduce every criterion over the processes, so that all take the same step, safe for the whole scene: Rayleigh and the depth criterion over all spheres, the contacts' power iteration on the global system (each process iterates on its own bodies' rows, which are complete there, and takes the vector entries of its copies of the neighbours' bodies from their owners before each sweep; sums and maxima are reduced), the collision criterion as the smallest over the processes; at every update, from iteration 0, on processes without contacts too. Same name and meaning as :yref:`GlobalStiffnessTimeStepper.parallelMode`, but on by default (it does nothing outside mpy, or in a YADE built without MPI): false gives each process its own step, which breaks the simulation, for comparison only. Bodies of the master (subdomain 0) must be immovable (walls), as in mpy's own examples: the master computes no contacts."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
@@ -96,7 +128,14 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((std::string,collisionSource,"",(Attr::readonly|Attr::noSave),"What gave dtCollision: 'contact' (a real contact in its impact phase), 'pair' (a potential interaction closing fast) or 'unseen' (a sphere whose collider bound lapses before the next update, against the worst partner of the scene)."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
-		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it."))
+		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took the step from the check against the last full estimate (the class description, *Between full estimates*) rather than from a full estimate."))
+		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio r of a contact's stiffness or dashpot to the one of the last full estimate, as the last checked update read it (NaN if none)."))
+		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates (checked or full) since the stepper was created or loaded."))
+		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it; '+check' when the update was checked against the last full estimate, whose criterion it names."))
+		,
+		/*ctor*/,
+		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0: automatic (the class description, *timeStepUpdateInterval = 0*): updates when the check against the last full estimate fails or its horizon ends.")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

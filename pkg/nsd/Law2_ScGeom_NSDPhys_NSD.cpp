@@ -3,6 +3,9 @@
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
@@ -73,6 +76,19 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
+	if (watch) {
+#ifdef YADE_OPENMP
+		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
+#else
+		nsd::StiffnessWatch::Slot& w = watch->slot(0);
+#endif
+		if (phys->knRef > 0) { // ks ~ sqrt(d) as kn: its ratio is kn's
+			w.ratio = math::max(w.ratio, Real(f.kt / phys->knRef));
+			if (phys->cnRef > 0) w.ratio = math::max(w.ratio, Real(f.c / phys->cnRef));
+			w.turn = math::max(w.turn, Real((geom->normal - phys->nRef).squaredNorm()));
+		} else
+			++w.fresh;
+	}
 	Vector3r force                = -phys->normalForce; // on body 1
 
 	if (scene->trackEnergy) {

@@ -2,6 +2,7 @@
 // friction with a Mindlin-type tangential spring, computed only for frictional pairs.
 #pragma once
 #include "NSDPhys.hpp"
+#include "StiffnessWatch.hpp"
 #include <atomic>
 #include <core/Dispatching.hpp>
 #include <mutex>
@@ -24,6 +25,8 @@ class Law2_ScGeom_NSDPhys_NSD : public LawFunctor {
 	int                     registerEnergy(int which);
 
 public:
+	// set by DepthTimeStepper (null: nothing watched): each contact's stiffness and normal against NSDPhys.knRef...
+	shared_ptr<nsd::StiffnessWatch> watch;
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	FUNCTOR2D(ScGeom, NSDPhys);
 	// clang-format off

@@ -9,6 +9,11 @@ class NSDPhys : public FrictPhys {
 public:
 	virtual ~NSDPhys() = default;
 	bool isFrictional() const { return tangensOfFrictionAngle != 0; }
+	// The linearised stiffness, dashpot and normal DepthTimeStepper's last full estimate used for this contact
+	// (knRef 0: none), which the law compares its own with (nsd::StiffnessWatch). Not saved: after O.load
+	// every contact is new to the stepper.
+	Real     knRef = 0, cnRef = 0;
+	Vector3r nRef  = Vector3r::Zero();
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR(NSDPhys,FrictPhys,R"""(Physics of the nonlinear spring-dashpot contact $F_n=K_n\delta^{3/2}+\eta_n\delta^\xi\dot\delta$ (no attraction), created by :yref:`Ip2_FrictMat_FrictMat_NSDPhys` and used by :yref:`Law2_ScGeom_NSDPhys_NSD`.
 

@@ -1,0 +1,41 @@
+// What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
+// per thread of the loop (one cache line each: every thread writes its own), the largest ratio of a
+// contact's current stiffness or dashpot to the value the last full estimate was computed with, the largest
+// turn of a normal since then, and the number of contacts that estimate did not contain (new ones, or ones
+// it did not reference). For the same contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio
+// (each term is positive semi-definite), so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's
+// limit is at least dt_last / r (B(theta dt) <= theta B(dt) for theta <= 1): a bound relative to the last
+// estimate that costs one comparison per contact in the law. Removed contacts only lower K.
+#pragma once
+#include <algorithm>
+#include <vector>
+
+namespace nsd {
+
+class StiffnessWatch {
+public:
+	struct alignas(64) Slot {
+		double ratio = 0; // largest k/k_ref, c/c_ref
+		double turn  = 0; // largest |n - n_ref|^2
+		long   fresh = 0; // contacts without a reference
+	};
+	// all slots cleared, one per thread
+	void reset(int threads) { slots.assign(std::size_t(std::max(threads, 1)), Slot()); }
+	Slot& slot(int thread) { return slots[std::size_t(thread) < slots.size() ? std::size_t(thread) : 0]; }
+	Slot  merged() const
+	{
+		Slot m;
+		for (const Slot& s : slots) {
+			m.ratio = std::max(m.ratio, s.ratio);
+			m.turn  = std::max(m.turn, s.turn);
+			m.fresh += s.fresh;
+		}
+		return m;
+	}
+	bool empty() const { return slots.empty(); }
+
+private:
+	std::vector<Slot> slots;
+};
+
+} // namespace nsd
