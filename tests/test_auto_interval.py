@@ -39,3 +39,50 @@ def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few
     print(f"updates: pour {pour}, settle {settle}, rest {rest}; full {ts.fullUpdates}; worst dt/exact {worst:.3f}")
     assert worst <= 1.0
     assert rest * 10 <= pour
+
+
+def settled_column(yade, interval):
+    from yade_nsd import scenes
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    yade.O.dt = 1e-9
+    yade.O.step()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval))
+    yade.O.run(60, True)
+    return ts
+
+
+@pytest.mark.parametrize("interval", [1, 0])
+def test_stiffened_contacts_get_a_full_estimate_below_the_exact_limit(yade, interval):
+    """A column at rest is updated from the check; all its contacts made 1.5 times stiffer (the step of
+    before would then be above the exact limit), the check fails and a full estimate follows."""
+    from yade_nsd import stability
+    O = yade.O
+    ts = settled_column(yade, interval)
+    assert ts.checked or interval == 0  # at rest the updates are checked ones (or none at all)
+    assert ts.fullUpdates < ts.updates
+    dt, full = O.dt, ts.fullUpdates
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= 1.5
+            I.phys.kn *= 1.5
+    assert dt > stability.scene_critical_dt(O)  # the failing side: the step of before
+    O.run(2, True)  # the loop's stiffer contacts reach the watch, the next update sees them
+    assert ts.fullUpdates > full and not ts.checked
+    assert O.dt <= stability.scene_critical_dt(O)
+
+
+def test_small_stiffening_is_followed_by_the_check(yade):
+    """Stiffer by 1 + tolerance/2: the checked update lowers the step by that ratio, without a full estimate."""
+    from yade_nsd import stability
+    O = yade.O
+    ts = settled_column(yade, 1)
+    O.step()
+    dt, full, f = O.dt, ts.fullUpdates, 1 + 0.5 * ts.tolerance
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= f
+    O.run(2, True)
+    assert ts.checked and ts.fullUpdates == full
+    assert 1 < ts.checkRatio <= 1 + ts.tolerance
+    assert O.dt < dt  # lowered by 1/r
+    assert O.dt <= stability.scene_critical_dt(O)

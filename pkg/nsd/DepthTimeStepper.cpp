@@ -309,9 +309,10 @@ void DepthTimeStepper::contactCriterion()
 bool DepthTimeStepper::checkedUpdate()
 {
 	Real r;
-	if (!watchHolds(r) || scene->iter - fullIter >= refreshInterval || !(r <= 1 + tolerance)) return false;
+	// (an iteration before the last estimate's: O.resetTime(), the contacts may have been changed meanwhile)
+	if (!watchHolds(r) || scene->iter < fullIter || scene->iter - fullIter >= refreshInterval || !(r <= 1 + tolerance)) return false;
 	ContactBatch batch; // the collector's contacts, if it collected, for the impacts only
-	takeCollected(batch);
+	if (takeCollected(batch)) contactSource = "loop";
 	if (batch.invalid) return false; // the full estimate reports them
 	impacts    = batch.impacts;
 	checkRatio = r;
@@ -357,7 +358,9 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		setStep();
 	}
 	// the reference of the next checks: every contact just read got its own (linearisedContact)
-	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && std::isfinite(newDt);
+	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
+	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
+	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && converged && std::isfinite(newDt);
 	fullDt     = newDt;
 	fullIter   = scene->iter;
 	fullBodies = scene->bodies->size();
@@ -373,9 +376,11 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 
 void DepthTimeStepper::setStep()
 {
+	fromContacts = false;
 	if (contacts > 0) {
 		gatherBodies(rotations);
 		contactCriterion();
+		fromContacts = std::isfinite(newDt);
 	}
 	if (!std::isfinite(newDt)) {
 		// before contacts exist (or none is loaded): the smaller of Rayleigh and depth bounds the step
@@ -385,7 +390,8 @@ void DepthTimeStepper::setStep()
 	}
 	if (!(std::isfinite(newDt) && newDt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
 		if (std::isfinite(newDt)) LOG_ERROR("criterion " << governing << " gave dt=" << newDt << "; O.dt kept at " << scene->dt);
-		newDt = NaN;
+		newDt        = NaN;
+		fromContacts = false;
 		return;
 	}
 	fullGoverning = governing;

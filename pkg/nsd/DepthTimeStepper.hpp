@@ -40,6 +40,7 @@ class DepthTimeStepper : public TimeStepper {
 	shared_ptr<nsd::StiffnessWatch> watch;
 	void                 installWatch();
 	bool                 watchAll   = false; // every loaded contact of the last full estimate is watched
+	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
 	Real                 fullDt     = NaN;   // newDt of the last full estimate
 	long                 fullIter   = -1;    // its iteration
 	size_t               fullBodies = 0;
