@@ -42,13 +42,22 @@ bool DepthTimeStepper::isActivated()
 	return !computedOnce || scene->iter % timeStepUpdateInterval == 0;
 }
 
-bool DepthTimeStepper::watchHolds(Real& ratio)
+bool DepthTimeStepper::watchHolds(Real& ratio, std::string* why)
 {
 	ratio = NaN;
-	if (!watchAll || !watch || distribution || !std::isfinite(fullDt) || scene->bodies->size() != fullBodies) return false;
+	auto no = [&](const char* w) {
+		if (why) *why = w;
+		return false;
+	};
+	if (!watch) return no("no NSD law");
+	if (distribution) return no("distributed");
+	if (!watchAll) return no("last estimate not checkable");
+	if (scene->bodies->size() != fullBodies) return no("bodies");
 	const nsd::StiffnessWatch::Slot m = watch->merged();
 	ratio                             = m.ratio;
-	return m.fresh == 0 && std::sqrt(m.turn) <= tolerance;
+	if (m.fresh > 0) return no("new contacts");
+	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
+	return true;
 }
 
 bool DepthTimeStepper::autoDue()
@@ -310,7 +319,15 @@ bool DepthTimeStepper::checkedUpdate()
 {
 	Real r;
 	// (an iteration before the last estimate's: O.resetTime(), the contacts may have been changed meanwhile)
-	if (!watchHolds(r) || scene->iter < fullIter || scene->iter - fullIter >= refreshInterval || !(r <= 1 + tolerance)) return false;
+	if (!watchHolds(r, &fullReason)) return false;
+	if (scene->iter < fullIter || scene->iter - fullIter >= refreshInterval) {
+		fullReason = "refresh";
+		return false;
+	}
+	if (!(r <= 1 + tolerance)) {
+		fullReason = "stiffer";
+		return false;
+	}
 	ContactBatch batch; // the collector's contacts, if it collected, for the impacts only
 	if (takeCollected(batch)) contactSource = "loop";
 	if (batch.invalid) return false; // the full estimate reports them
@@ -327,7 +344,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	++updates;
 	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
-	checked = false; checkRatio = NaN; newDt = NaN;
+	checked = false; checkRatio = NaN; newDt = NaN; fullReason = "";
 	distribute();
 	if (timeStepUpdateInterval == 0) { // the horizon doubles after a calm update, else starts again at 1
 		Real       r;

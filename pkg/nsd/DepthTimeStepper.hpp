@@ -48,7 +48,7 @@ class DepthTimeStepper : public TimeStepper {
 	long                 lastIter = -1; // iteration of the last update
 	long                 horizon  = 1;  // automatic interval: steps until the next update at the latest
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
-	bool                 watchHolds(Real& ratio); // the check is valid; ratio: the largest k/k_ref since the estimate
+	bool                 watchHolds(Real& ratio, std::string* why = nullptr); // the check is valid (else why not); ratio: the largest k/k_ref since the estimate
 	bool                 checkedUpdate();         // O.dt from the check, if it is valid and r <= 1 + tolerance
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
@@ -130,6 +130,7 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
 		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took the step from the check against the last full estimate (the class description, *Between full estimates*) rather than from a full estimate."))
+		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked): 'no NSD law', 'distributed', 'last estimate not checkable' (not converged, Rayleigh/depth, unwatched contacts), 'bodies', 'new contacts', 'normal turned', 'refresh' (refreshInterval), 'stiffer' (r > 1 + tolerance)."))
 		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio r of a contact's stiffness or dashpot to the one of the last full estimate, as the last checked update read it (NaN if none)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates (checked or full) since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
