@@ -42,9 +42,9 @@ bool DepthTimeStepper::isActivated()
 	return !computedOnce || scene->iter % timeStepUpdateInterval == 0;
 }
 
-bool DepthTimeStepper::watchHolds(Real& ratio, std::string* why)
+bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 {
-	ratio = NaN;
+	limit = NaN;
 	auto no = [&](const char* w) {
 		if (why) *why = w;
 		return false;
@@ -54,20 +54,25 @@ bool DepthTimeStepper::watchHolds(Real& ratio, std::string* why)
 	if (!watchAll) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
 	const nsd::StiffnessWatch::Slot m = watch->merged();
-	ratio                             = m.ratio;
 	if (m.fresh > 0) return no("new contacts");
 	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
-	return true;
+	// K' <= r K + dK (r = min(largest ratio, bulk); dK: new contacts and the excess of those above bulk), so
+	// lambda(B'(h)) <= r lambda(B(h)) + h^2 fK + 2h fC, and lambda(B(h)) <= 4 h / fullDt for h <= fullDt:
+	// the limit is at least the root of h^2 fK + h (4r/fullDt + 2 fC) = 4 (r >= 1 keeps h <= fullDt)
+	checkRatio   = m.ratio;
+	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / fullDt + 2 * m.freshC;
+	limit        = 8 / (b + std::sqrt(b * b + 16 * m.freshK));
+	return std::isfinite(limit);
 }
 
 bool DepthTimeStepper::autoDue()
 {
 	// distributed: every process must take the same decision, which would need a reduction per step
 	if (distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon) return true;
-	Real r;
-	if (!watchHolds(r)) return true;
+	Real limit;
+	if (!watchHolds(limit)) return true;
 	// the current step may exceed safety x the limit bounded from the last estimate
-	return !(scene->dt <= safety * fullDt / math::max(r, Real(1)));
+	return !(scene->dt <= safety * limit);
 }
 
 Vector3r DepthTimeStepper::sceneGravity() const
@@ -317,24 +322,23 @@ void DepthTimeStepper::contactCriterion()
 
 bool DepthTimeStepper::checkedUpdate()
 {
-	Real r;
+	Real limit;
 	// (an iteration before the last estimate's: O.resetTime(), the contacts may have been changed meanwhile)
-	if (!watchHolds(r, &fullReason)) return false;
+	if (!watchHolds(limit, &fullReason)) return false;
 	if (scene->iter < fullIter || scene->iter - fullIter >= refreshInterval) {
 		fullReason = "refresh";
 		return false;
 	}
-	if (!(r <= 1 + tolerance)) {
+	if (!(limit * (1 + tolerance) >= fullDt)) {
 		fullReason = "stiffer";
 		return false;
 	}
 	ContactBatch batch; // the collector's contacts, if it collected, for the impacts only
 	if (takeCollected(batch)) contactSource = "loop";
 	if (batch.invalid) return false; // the full estimate reports them
-	impacts    = batch.impacts;
-	checkRatio = r;
-	checked    = true;
-	newDt      = fullDt / math::max(r, Real(1));
+	impacts = batch.impacts;
+	checked = true;
+	newDt   = limit;
 	governing  = fullGoverning + "+check";
 	applyStep();
 	return true;
@@ -347,8 +351,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	checked = false; checkRatio = NaN; newDt = NaN; fullReason = "";
 	distribute();
 	if (timeStepUpdateInterval == 0) { // the horizon doubles after a calm update, else starts again at 1
-		Real       r;
-		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(r) && r <= 1 + tolerance;
+		Real       limit;
+		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(limit) && limit * (1 + tolerance) >= fullDt;
 		horizon         = calm ? std::min(2 * horizon, long(refreshInterval)) : 1;
 	}
 	lastIter = scene->iter;
@@ -387,6 +391,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #else
 		watch->reset(1);
 #endif
+		watch->bulk = 1 + tolerance / 2;
 	}
 	armCollector();
 }

@@ -48,7 +48,9 @@ class DepthTimeStepper : public TimeStepper {
 	long                 lastIter = -1; // iteration of the last update
 	long                 horizon  = 1;  // automatic interval: steps until the next update at the latest
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
-	bool                 watchHolds(Real& ratio, std::string* why = nullptr); // the check is valid (else why not); ratio: the largest k/k_ref since the estimate
+	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
+	// k/k_ref since the estimate and the new contacts' own terms)
+	bool                 watchHolds(Real& limit, std::string* why = nullptr);
 	bool                 checkedUpdate();         // O.dt from the check, if it is valid and r <= 1 + tolerance
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase

@@ -82,12 +82,41 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 #else
 		nsd::StiffnessWatch::Slot& w = watch->slot(0);
 #endif
+		// upper bound of the largest eigenvalue of a contact's terms per unit stiffness, |S w|^2 summed over
+		// its directions: 1/m of each translating body, + |a|^2/I_min of each turning one (normal: off centre)
+		Real       in = -1, is = 0;
+		const bool bounded = !(b1->isClumpMember() || b2->isClumpMember()) && (centred || !(b1->isDynamic() && b2->isDynamic()));
+		auto       weights = [&]() {
+                        Real im = 0, rot = 0;
+                        auto add = [&](const Body* b, const State* st, const Vector3r& a) {
+                                if (!b->isDynamic()) return;
+                                im += 1 / st->mass;
+                                rot += a.squaredNorm() / st->inertia.minCoeff();
+                        };
+                        add(b1, s1, geom->contactPoint - s1->se3.position);
+                        add(b2, s2, geom->contactPoint - s2->se3.position - shift2);
+                        in = centred ? im : im + rot;
+                        is = phys->isFrictional() ? 2 * (im + rot) : 0; // two shear directions
+		};
 		if (phys->knRef > 0) { // ks ~ sqrt(d) as kn: its ratio is kn's
-			w.ratio = math::max(w.ratio, Real(f.kt / phys->knRef));
-			if (phys->cnRef > 0) w.ratio = math::max(w.ratio, Real(f.c / phys->cnRef));
-			w.turn = math::max(w.turn, Real((geom->normal - phys->nRef).squaredNorm()));
+			const Real rk = f.kt / phys->knRef, rc = phys->cnRef > 0 ? Real(f.c / phys->cnRef) : Real(0);
+			w.ratio       = math::max(w.ratio, math::max(rk, rc));
+			w.turn        = math::max(w.turn, Real((geom->normal - phys->nRef).squaredNorm()));
+			if (rk > watch->bulk || rc > watch->bulk) {
+				if (!bounded) ++w.fresh;
+				else {
+					weights();
+					const Real ek = math::max(Real(0), 1 - watch->bulk / rk); // excess share of k (and ks)
+					w.freshK += ek * (f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is);
+					w.freshC += math::max(Real(0), f.c - watch->bulk * phys->cnRef) * in;
+				}
+			}
+		} else if (bounded) { // a new contact: all of its terms
+			weights();
+			w.freshK += f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is;
+			w.freshC += f.c * in;
 		} else
-			++w.fresh;
+			++w.fresh; // no bound of its terms here: a full estimate is needed
 	}
 	Vector3r force                = -phys->normalForce; // on body 1
 

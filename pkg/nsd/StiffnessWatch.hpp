@@ -1,8 +1,8 @@
 // What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
 // per thread of the loop (one cache line each: every thread writes its own), the largest ratio of a
 // contact's current stiffness or dashpot to the value the last full estimate was computed with, the largest
-// turn of a normal since then, and the number of contacts that estimate did not contain (new ones, or ones
-// it did not reference). For the same contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio
+// turn of a normal since then, bounds of the terms of the contacts that estimate did not contain (new ones),
+// and the number of those it cannot bound. For the same contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio
 // (each term is positive semi-definite), so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's
 // limit is at least dt_last / r (B(theta dt) <= theta B(dt) for theta <= 1): a bound relative to the last
 // estimate that costs one comparison per contact in the law. Removed contacts only lower K.
@@ -17,7 +17,11 @@ public:
 	struct alignas(64) Slot {
 		double ratio = 0; // largest k/k_ref, c/c_ref
 		double turn  = 0; // largest |n - n_ref|^2
-		long   fresh = 0; // contacts without a reference
+		long   fresh = 0; // contacts without a reference whose own terms the law cannot bound
+		// new contacts' own terms and the excess of the others over bulk x their reference: sums of upper
+		// bounds of their largest eigenvalues, of K~ and of C~ (lambda(B + dB) <= lambda(B) + lambda(dB),
+		// lambda of a sum <= the sum)
+		double freshK = 0, freshC = 0;
 	};
 	// all slots cleared, one per thread
 	void reset(int threads) { slots.assign(std::size_t(std::max(threads, 1)), Slot()); }
@@ -29,10 +33,15 @@ public:
 			m.ratio = std::max(m.ratio, s.ratio);
 			m.turn  = std::max(m.turn, s.turn);
 			m.fresh += s.fresh;
+			m.freshK += s.freshK;
+			m.freshC += s.freshC;
 		}
 		return m;
 	}
 	bool empty() const { return slots.empty(); }
+	// ratio up to which a contact's stiffening counts in r (the bulk of K, r K); above, its excess over
+	// bulk x its reference is bounded by its own terms (set by the stepper: 1 + tolerance/2)
+	double bulk = 1;
 
 private:
 	std::vector<Slot> slots;
