@@ -13,6 +13,10 @@ def test_interval_0_is_accepted_and_refresh_interval_checked(yade):
     assert ts.timeStepUpdateInterval == 0
     with pytest.raises(ValueError, match="refreshInterval"):
         yade.wrapper.DepthTimeStepper(refreshInterval=0)
+    with pytest.raises(ValueError, match="checkTolerance"):
+        yade.wrapper.DepthTimeStepper(checkTolerance=1.0)
+    with pytest.raises(ValueError, match="timeStepUpdateInterval"):
+        ts.timeStepUpdateInterval = -1
 
 
 def pour_then_rest(yade, steps_pour, steps_rest, samples, friction=0.0):
@@ -72,17 +76,18 @@ def test_stiffened_contacts_get_a_full_estimate_below_the_exact_limit(yade, inte
 
 
 def test_small_stiffening_is_followed_by_the_check(yade):
-    """Stiffer by 1 + tolerance/2: the checked update lowers the step by that ratio, without a full estimate."""
+    """Stiffer by 1 + checkTolerance/4 (within the ratio the check counts): the checked update lowers the step,
+    without a full estimate."""
     from yade_nsd import stability
     O = yade.O
     ts = settled_column(yade, 1)
     O.step()
-    dt, full, f = O.dt, ts.fullUpdates, 1 + 0.5 * ts.tolerance
+    dt, full, f = O.dt, ts.fullUpdates, 1 + 0.25 * ts.checkTolerance
     for I in O.interactions:
         if I.isReal:
             I.phys.kno *= f
     O.run(2, True)
     assert ts.checked and ts.fullUpdates == full
-    assert 1 < ts.checkRatio <= 1 + ts.tolerance
+    assert 1 < ts.checkRatio <= 1 + 0.5 * ts.checkTolerance
     assert O.dt < dt  # lowered by 1/r
     assert O.dt <= stability.scene_critical_dt(O)

@@ -33,6 +33,7 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(collisionTolerance == 0 || (collisionTolerance > 0 && collisionTolerance < 1)))
 		bad("collisionTolerance", "in (0, 1) (or 0: off)", collisionTolerance);
 	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
+	if (!(checkTolerance >= 0 && checkTolerance < 1)) bad("checkTolerance", "in [0, 1)", checkTolerance);
 }
 
 bool DepthTimeStepper::isActivated()
@@ -329,7 +330,7 @@ bool DepthTimeStepper::checkedUpdate()
 		fullReason = "refresh";
 		return false;
 	}
-	if (!(limit * (1 + tolerance) >= fullDt)) {
+	if (!(limit * (1 + checkTolerance) >= fullDt)) {
 		fullReason = "stiffer";
 		return false;
 	}
@@ -352,7 +353,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	distribute();
 	if (timeStepUpdateInterval == 0) { // the horizon doubles after a calm update, else starts again at 1
 		Real       limit;
-		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(limit) && limit * (1 + tolerance) >= fullDt;
+		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(limit) && limit * (1 + checkTolerance) >= fullDt;
 		horizon         = calm ? std::min(2 * horizon, long(refreshInterval)) : 1;
 	}
 	lastIter = scene->iter;
@@ -391,7 +392,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #else
 		watch->reset(1);
 #endif
-		watch->bulk = 1 + tolerance / 2;
+		watch->bulk = 1 + checkTolerance / 2;
 	}
 	armCollector();
 }

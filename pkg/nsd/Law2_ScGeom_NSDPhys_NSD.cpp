@@ -82,6 +82,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 #else
 		nsd::StiffnessWatch::Slot& w = watch->slot(0);
 #endif
+		nsd::StiffnessWatch::begin(w, scene->iter);
 		// upper bound of the largest eigenvalue of a contact's terms per unit stiffness, |S w|^2 summed over
 		// its directions: 1/m of each translating body, + |a|^2/I_min of each turning one (normal: off centre)
 		Real       in = -1, is = 0;

@@ -21,15 +21,32 @@ public:
 		// new contacts' own terms and the excess of the others over bulk x their reference: sums of upper
 		// bounds of their largest eigenvalues, of K~ and of C~ (lambda(B + dB) <= lambda(B) + lambda(dB),
 		// lambda of a sum <= the sum)
+		// of the loop of iteration iter only (a later loop starts them again: they bound the current terms)
 		double freshK = 0, freshC = 0;
+		long   iter   = -1;
 	};
 	// all slots cleared, one per thread
 	void reset(int threads) { slots.assign(std::size_t(std::max(threads, 1)), Slot()); }
 	Slot& slot(int thread) { return slots[std::size_t(thread) < slots.size() ? std::size_t(thread) : 0]; }
-	Slot  merged() const
+	// the loop of iteration it begins for this slot (the thread's first contact in it)
+	static void begin(Slot& s, long it)
+	{
+		if (s.iter == it) return;
+		s.iter   = it;
+		s.freshK = s.freshC = 0;
+	}
+	Slot merged() const
 	{
 		Slot m;
+		for (const Slot& s : slots) // the sums of the latest loop only (a thread without contacts in it is stale)
+			m.iter = std::max(m.iter, s.iter);
 		for (const Slot& s : slots) {
+			if (s.iter != m.iter) {
+				m.ratio = std::max(m.ratio, s.ratio);
+				m.turn  = std::max(m.turn, s.turn);
+				m.fresh += s.fresh;
+				continue;
+			}
 			m.ratio = std::max(m.ratio, s.ratio);
 			m.turn  = std::max(m.turn, s.turn);
 			m.fresh += s.fresh;
