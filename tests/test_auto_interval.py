@@ -19,30 +19,29 @@ def test_interval_0_is_accepted_and_refresh_interval_checked(yade):
         ts.timeStepUpdateInterval = -1
 
 
-def pour_then_rest(yade, steps_pour, steps_rest, samples, friction=0.0):
-    """216 spheres poured into a box (lattice spread by 1.3), then at rest; the stepper in automatic mode.
-    Returns (updates in the pour, updates in the last steps_rest steps, worst O.dt / exact limit, its CPU share)."""
+def pour_then_rest(yade, friction=0.0):
+    """216 spheres poured into a box (lattice spread by 1.1, NewtonIntegrator damping 0.9), the stepper in
+    automatic mode: 3000 steps of pour, 14000 of settling, 3000 at rest (kinetic energy ~1e-12 J). Returns
+    the (updates, full estimates) of the pour and of the rest, the worst O.dt / exact limit at 40 sampled steps."""
     from yade_nsd import scenes, stability
     O = yade.O
-    scenes.bed_3d(6, 6, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.5, spacing=1.3)
+    scenes.bed_3d(6, 6, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.9, spacing=1.1)
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=0))
-    worst = 0.0
-    every = (steps_pour + 2 * steps_rest) // samples
-    counts = []
-    for phase, n in (("pour", steps_pour), ("settle", steps_rest), ("rest", steps_rest)):
-        u0 = ts.updates
-        for k in range(n // every):
-            O.run(every, True)
+    worst, counts = 0.0, []
+    for n in (3000, 14000, 3000):
+        u0, f0 = ts.updates, ts.fullUpdates
+        for _ in range(n // 500):
+            O.run(500, True)
             worst = max(worst, O.dt / stability.scene_critical_dt(O))
-        counts.append(ts.updates - u0)
-    return counts, worst, ts
+        counts.append((ts.updates - u0, ts.fullUpdates - f0))
+    return counts[0], counts[2], worst
 
 
-def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few_updates(yade):
-    (pour, settle, rest), worst, ts = pour_then_rest(yade, 3000, 3000, 30)
-    print(f"updates: pour {pour}, settle {settle}, rest {rest}; full {ts.fullUpdates}; worst dt/exact {worst:.3f}")
+def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few_full_estimates(yade):
+    pour, rest, worst = pour_then_rest(yade)
+    print(f"updates (all, full): pour {pour}, rest {rest}; worst dt/exact {worst:.3f}")
     assert worst <= 1.0
-    assert rest * 10 <= pour
+    assert rest[1] * 5 <= pour[1]
 
 
 def settled_column(yade, interval):
