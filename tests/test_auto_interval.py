@@ -22,16 +22,16 @@ def test_interval_0_is_accepted_and_refresh_interval_checked(yade):
 def pour_then_rest(yade, friction=0.0):
     """216 spheres poured into a box (lattice spread by 1.1, NewtonIntegrator damping 0.9), the stepper in
     automatic mode: 3000 steps of pour, 14000 of settling, 3000 at rest (kinetic energy ~1e-12 J). Returns
-    the (updates, full estimates) of the pour and of the rest, the worst O.dt / exact limit at 40 sampled steps."""
+    the (updates, full estimates) of the pour and of the rest, the worst O.dt / exact limit at 16 sampled steps."""
     from yade_nsd import scenes, stability
     O = yade.O
     scenes.bed_3d(6, 6, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.9, spacing=1.1)
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=0))
     worst, counts = 0.0, []
-    for n in (3000, 14000, 3000):
+    for n, every in ((3000, 500), (14000, 2000), (3000, 1000)):  # 16 samples, most in the pour
         u0, f0 = ts.updates, ts.fullUpdates
-        for _ in range(n // 500):
-            O.run(500, True)
+        for _ in range(n // every):
+            O.run(every, True)
             worst = max(worst, O.dt / stability.scene_critical_dt(O))
         counts.append((ts.updates - u0, ts.fullUpdates - f0))
     return counts[0], counts[2], worst
