@@ -1,0 +1,92 @@
+"""DepthTimeStepper's check against its last full estimate (NSD laws' StiffnessWatch) and the automatic update
+interval (timeStepUpdateInterval = 0): the step never exceeds the exact limit of the linearised leapfrog
+(yade_nsd.stability) of the current contacts, and a bed at rest needs far fewer updates than a pour."""
+import pytest
+
+from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/run-tests)
+
+R = 0.5e-3
+
+
+def test_interval_0_is_accepted_and_refresh_interval_checked(yade):
+    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=0)
+    assert ts.timeStepUpdateInterval == 0
+    with pytest.raises(ValueError, match="refreshInterval"):
+        yade.wrapper.DepthTimeStepper(refreshInterval=0)
+    with pytest.raises(ValueError, match="checkTolerance"):
+        yade.wrapper.DepthTimeStepper(checkTolerance=1.0)
+    with pytest.raises(ValueError, match="timeStepUpdateInterval"):
+        ts.timeStepUpdateInterval = -1
+
+
+def pour_then_rest(yade, friction=0.0):
+    """216 spheres poured into a box (lattice spread by 1.1, NewtonIntegrator damping 0.9), the stepper in
+    automatic mode: 3000 steps of pour, 14000 of settling, 3000 at rest (kinetic energy ~1e-12 J). Returns
+    the (updates, full estimates) of the pour and of the rest, the worst O.dt / exact limit at 16 sampled steps."""
+    from yade_nsd import scenes, stability
+    O = yade.O
+    scenes.bed_3d(6, 6, radius=R, material=scenes.Material(friction=friction), en=0.5, damping=0.9, spacing=1.1)
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=0))
+    worst, counts = 0.0, []
+    for n, every in ((3000, 500), (14000, 2000), (3000, 1000)):  # 16 samples, most in the pour
+        u0, f0 = ts.updates, ts.fullUpdates
+        for _ in range(n // every):
+            O.run(every, True)
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
+        counts.append((ts.updates - u0, ts.fullUpdates - f0))
+    return counts[0], counts[2], worst
+
+
+def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few_full_estimates(yade):
+    pour, rest, worst = pour_then_rest(yade)
+    print(f"updates (all, full): pour {pour}, rest {rest}; worst dt/exact {worst:.3f}")
+    assert worst <= 1.0
+    assert rest[1] * 5 <= pour[1]
+
+
+def settled_column(yade, interval):
+    from yade_nsd import scenes
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    yade.O.dt = 1e-9
+    yade.O.step()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval))
+    yade.O.run(60, True)
+    return ts
+
+
+@pytest.mark.parametrize("interval", [1, 0])
+def test_stiffened_contacts_get_a_full_estimate_below_the_exact_limit(yade, interval):
+    """A column at rest is updated from the check; all its contacts made 1.5 times stiffer (the step of
+    before would then be above the exact limit), the check fails and a full estimate follows."""
+    from yade_nsd import stability
+    O = yade.O
+    ts = settled_column(yade, interval)
+    assert ts.checked or interval == 0  # at rest the updates are checked ones (or none at all)
+    assert ts.fullUpdates < ts.updates
+    dt, full = O.dt, ts.fullUpdates
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= 1.5
+            I.phys.kn *= 1.5
+    assert dt > stability.scene_critical_dt(O)  # the failing side: the step of before
+    O.run(2, True)  # the loop's stiffer contacts reach the watch, the next update sees them
+    assert ts.fullUpdates > full and not ts.checked
+    assert O.dt <= stability.scene_critical_dt(O)
+
+
+def test_small_stiffening_is_followed_by_the_check(yade):
+    """Stiffer by 1 + checkTolerance/4 (within the ratio the check counts): the checked update lowers the step,
+    without a full estimate."""
+    from yade_nsd import stability
+    O = yade.O
+    ts = settled_column(yade, 1)
+    O.step()
+    dt, full, f = O.dt, ts.fullUpdates, 1 + 0.25 * ts.checkTolerance
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= f
+    O.run(2, True)
+    assert ts.checked and ts.fullUpdates == full
+    assert 1 < ts.checkRatio <= 1 + 0.5 * ts.checkTolerance
+    assert O.dt < dt  # lowered by 1/r
+    assert O.dt <= stability.scene_critical_dt(O)
