@@ -11,6 +11,8 @@
 #include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
+#include <typeinfo>
+#include <vector>
 
 namespace yade {
 
@@ -60,10 +62,9 @@ Real CollisionSteps::fromModel(Real e_, Real xi)
 	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(tolerance, e_, xi)));
 }
 
-bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
-{
-	return gravity > 0 && v * v < 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2));
-}
+Real CollisionSteps::fluctuationSpeed2(Real Kn, Real mr) const { return gravity > 0 ? 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2)) : 0; }
+
+bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const { return gravity > 0 && v * v < fluctuationSpeed2(Kn, mr); }
 
 Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 {
@@ -116,62 +117,178 @@ Real CollisionSteps::upper(const Scene* scene, Real vMax)
 	return n;
 }
 
+namespace {
+	enum class Kind : unsigned char { NONE, SPHERE, WALL };
+
+	// What the criterion reads of a body, in one pass per update: its shape kind, material, dofs' mass and
+	// motion, and whether a collision of it could bind at all (cand, fast: per-body skip bounds).
+	struct Row {
+		const Body*     b   = nullptr;
+		const ElastMat* mat = nullptr;
+		Vector3r        pos, vel;
+		Real            r = 0, m = 0, s = 0; // sphere radius, dofMass, speed
+		int             axis = 0;            // a wall's
+		Kind            kind = Kind::NONE;
+		bool            cand = false, fast = false;
+	};
+
+	// dynamic_cast remembered per dynamic type: a cast per body and update was a good part of the criterion's
+	// cost. Exact: a cast's result depends on the dynamic type only (static_cast then is the same pointer, no
+	// base of these classes being virtual).
+	template <class To, class From> const To* cachedCast(const From* p)
+	{
+		if (!p) return nullptr;
+		thread_local std::vector<std::pair<const std::type_info*, bool>> seen;
+		const std::type_info* t = &typeid(*p);
+		for (const auto& s : seen)
+			if (s.first == t) return s.second ? static_cast<const To*>(p) : nullptr;
+		const To* q = dynamic_cast<const To*>(p);
+		seen.emplace_back(t, q != nullptr);
+		return q;
+	}
+
+	// The scene-wide extremes a pair's partner is bounded by: lightest dynamic mass, stiffest material, largest
+	// radius, two largest speeds (and the two lightest masses and largest radii, for a body that is itself the
+	// extreme: its partner is another body).
+	struct Extremes {
+		Real mMin = INF, mMin2 = INF, eMax = 0, rMax = 0, rMax2 = 0, s1 = 0, s2 = 0;
+		long fastest = -1, lightest = -1, largest = -1;
+		bool walls = false;
+	};
+
+	// The worst partner of body w (fastest head on, lightest, largest radius - a wall: R_r = R -, stiffest):
+	// its Hertz coefficient, effective mass and approach speed bound those of every real partner (t_c falls
+	// with Kn and u, grows with m_r), and are those of an 'unseen' sphere's collision. False: no partner.
+	bool worstPartner(const Row& w, long id, const Extremes& x, Real& Kn, Real& mr, Real& u)
+	{
+		u             = w.s + (id == x.fastest ? x.s2 : x.s1);
+		const Real mp = id == x.lightest ? x.mMin2 : x.mMin;
+		Real       Rr;
+		if (w.kind == Kind::WALL) Rr = x.rMax; // a wall's partner is a sphere
+		else {
+			const Real rp = x.walls ? INF : (id == x.largest ? x.rMax2 : x.rMax);
+			Rr            = std::isfinite(rp) ? nsd::effectiveRadius(w.r, rp) : w.r;
+		}
+		// an immovable body's partner moves (pairs of two immovable ones are not collisions)
+		mr = w.m > 0 ? (mp < INF ? nsd::effectiveMass(w.m, mp) : w.m) : mp;
+		if (!(Rr > 0 && mr > 0 && mr < INF)) return false;
+		Kn = nsd::hertzCoefficient(1 / (1 / planeModulus(w.mat) + 1 / x.eMax), Rr);
+		return true;
+	}
+
+	// Relative margin of the skip bounds: they are computed in another order than the pairs' own values.
+	const Real MARGIN = 1e-6;
+}
+
 CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
 {
 	CollisionOnset out;
 	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
-	// bounds of every pair's t_c: lightest dynamic mass, stiffest material, largest radius, two largest speeds;
-	// the two lightest masses and largest radii too, for the worst partner of an 'unseen' sphere (not itself)
-	Real mMin = INF, mMin2 = INF, eMax = 0, rMax = 0, rMax2 = 0, s1 = 0, s2 = 0;
-	long fastest = -1, lightest = -1, largest = -1;
-	bool walls = false;
-	auto top2  = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
-                if (larger ? x > first : x < first) {
-                        second  = first;
-                        first   = x;
-                        firstId = id;
-                } else if (larger ? x > second : x < second)
-                        second = x;
+	auto top2 = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
+		if (larger ? x > first : x < first) {
+			second  = first;
+			first   = x;
+			firstId = id;
+		} else if (larger ? x > second : x < second)
+			second = x;
 	};
 	auto mine = [&](const Body* b) { return !dist || dist->owns(b->id); };
-	for (const auto& b : *scene->bodies) {
-		if (!b || b->isClump() || !mine(b.get())) continue;
-		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
-		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
-		const bool  wal = dynamic_cast<const Wall*>(b->shape.get());
-		if (!mat || !(sph || wal)) continue;
-		eMax  = math::max(eMax, planeModulus(mat));
-		walls = walls || wal;
-		if (sph) top2(sph->radius, b->id, rMax, rMax2, largest, true);
-		const Real m = dofMass(b.get(), scene);
-		if (m > 0) top2(m, b->id, mMin, mMin2, lightest, false);
-		top2(b->state->vel.norm(), b->id, s1, s2, fastest, true);
+	// one pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its
+	// own bodies are its to scan), the extremes over its own bodies
+	thread_local std::vector<Row> rows;
+	rows.assign(scene->bodies->size(), Row());
+	Extremes x;
+	for (const auto& bp : *scene->bodies) {
+		if (!bp || bp->isClump()) continue;
+		const Body* b   = bp.get();
+		const auto* mat = cachedCast<ElastMat>(b->material.get());
+		if (!mat) continue;
+		Row& w = rows[size_t(b->id)];
+		if (const auto* sph = cachedCast<Sphere>(b->shape.get())) {
+			w.kind = Kind::SPHERE;
+			w.r    = sph->radius;
+		} else if (const auto* wl = cachedCast<Wall>(b->shape.get())) {
+			w.kind = Kind::WALL;
+			w.axis = wl->axis;
+		} else
+			continue;
+		w.b   = b;
+		w.mat = mat;
+		w.pos = b->state->pos;
+		w.vel = b->state->vel;
+		w.m   = dofMass(b, scene);
+		w.s   = w.vel.norm();
+		if (!mine(b)) continue;
+		x.eMax  = math::max(x.eMax, planeModulus(mat));
+		x.walls = x.walls || w.kind == Kind::WALL;
+		if (w.kind == Kind::SPHERE) top2(w.r, b->id, x.rMax, x.rMax2, x.largest, true);
+		if (w.m > 0) top2(w.m, b->id, x.mMin, x.mMin2, x.lightest, false);
+		top2(w.s, b->id, x.s1, x.s2, x.fastest, true);
 	}
 	if (dist) {
 		// every process's top two (with the first's id) fed through top2 again: the global top two, in the same
 		// order on every process
-		const std::vector<double> all = dist->allgather({ eMax, walls ? 1. : 0., rMax, rMax2, double(largest), mMin, mMin2, double(lightest), s1, s2,
-		                                                   double(fastest) });
-		eMax = rMax = rMax2 = s1 = s2 = 0;
-		mMin = mMin2 = INF;
-		walls        = false;
-		largest = lightest = fastest = -1;
+		const std::vector<double> all = dist->allgather({ x.eMax, x.walls ? 1. : 0., x.rMax, x.rMax2, double(x.largest), x.mMin, x.mMin2,
+		                                                   double(x.lightest), x.s1, x.s2, double(x.fastest) });
+		x = Extremes();
 		for (size_t r = 0; r + 11 <= all.size(); r += 11) {
 			const double* q = &all[r];
-			eMax            = math::max(eMax, Real(q[0]));
-			walls           = walls || q[1] > 0;
-			top2(q[2], long(q[4]), rMax, rMax2, largest, true);
-			top2(q[3], -2, rMax, rMax2, largest, true);
-			top2(q[5], long(q[7]), mMin, mMin2, lightest, false);
-			top2(q[6], -2, mMin, mMin2, lightest, false);
-			top2(q[8], long(q[10]), s1, s2, fastest, true);
-			top2(q[9], -2, s1, s2, fastest, true);
+			x.eMax          = math::max(x.eMax, Real(q[0]));
+			x.walls         = x.walls || q[1] > 0;
+			top2(q[2], long(q[4]), x.rMax, x.rMax2, x.largest, true);
+			top2(q[3], -2, x.rMax, x.rMax2, x.largest, true);
+			top2(q[5], long(q[7]), x.mMin, x.mMin2, x.lightest, false);
+			top2(q[6], -2, x.mMin, x.mMin2, x.lightest, false);
+			top2(q[8], long(q[10]), x.s1, x.s2, x.fastest, true);
+			top2(q[9], -2, x.s1, x.s2, x.fastest, true);
 		}
 	}
-	if (!(mMin < INF && eMax > 0 && rMax > 0 && s1 > 0)) return out;
-	// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
-	const Real tcLow = nsd::hertzCollisionTime(nsd::hertzCoefficient(eMax / 2, rMax), mMin / 2, s1 + s2);
-	if (!(tcLow / steps.upper(scene, s1 + s2) < dtCandidate)) return out; // no collision can bind: nothing scanned
+	// a sheared periodic cell moves the images of bodies at rest: no speed bound holds, everything is scanned
+	bool sheared = false;
+	if (scene->isPeriodic)
+		for (int a = 0; a < 3; ++a)
+			sheared = sheared || scene->cell->intrShiftVel(Vector3i::Unit(a)) != Vector3r::Zero();
+	const bool all = steps.reference || sheared;
+	if (!all && !(x.mMin < INF && x.eMax > 0 && x.rMax > 0 && x.s1 > 0)) return out;
+	const Real nUp = steps.upper(scene, x.s1 + x.s2);
+	if (!all) {
+		// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
+		const Real tcLow = nsd::hertzCollisionTime(nsd::hertzCoefficient(x.eMax / 2, x.rMax), x.mMin / 2, x.s1 + x.s2);
+		if (!(tcLow / nUp < dtCandidate)) return out; // no collision can bind: nothing scanned
+	}
+	// Per-body skip bounds. A pair (i, j) binds only if t_c/n < dt, t_c = C (m_r/Kn)^(2/5) u^(-1/5): with the
+	// worst partner's Kn and m_r (worstPartner) that needs an approach speed u > U(n) = C^5 (m_r/Kn)^2 / (n dt)^5,
+	// n at most nUp, and nCollision below the speed Vf under which every pair of the body is a load
+	// fluctuation (CollisionSteps: u^2 < 2 g (m_r g/Kn)^(2/3)). With U_i the smallest speed at which a pair of
+	// body i can bind and u <= s_i + s_j: a binding pair has both bodies 'cand' (s + fastest partner > U), and
+	// one of them 'fast' (s > U/2: s_i + s_j > max(U_i, U_j) >= (U_i + U_j)/2). Only the pairs of fast bodies
+	// are looked at, and only the cand ones evaluated: the smallest t_c/n below dtCandidate and its pair
+	// are exactly those of the full scan (steps.reference), whatever is found above it may differ.
+	const Real C5 = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
+	auto       den = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
+	const Real denUp = den(nUp), denC = den(steps.nCollision);
+	size_t     nFast = 0;
+	for (size_t id = 0; id < rows.size(); ++id) {
+		Row& w = rows[id];
+		if (w.kind == Kind::NONE) continue;
+		if (all) {
+			w.cand = w.fast = true;
+			continue;
+		}
+		Real Kn, mr, u;
+		if (!worstPartner(w, long(id), x, Kn, mr, u)) continue;
+		const Real q   = C5 * (mr / Kn) * (mr / Kn);
+		const Real Uup = denUp > 0 ? q / denUp : INF;
+		Real       Ui  = Uup;
+		if (nUp > steps.nCollision) {
+			const Real Vf = std::sqrt(steps.fluctuationSpeed2(Kn, mr)) * (1 - MARGIN);
+			if (Uup < Vf) Ui = math::min(denC > 0 ? q / denC : INF, Vf);
+		}
+		Ui *= 1 - MARGIN;
+		w.cand = u > Ui;
+		w.fast = w.cand && 2 * w.s > Ui;
+		nFast += w.fast;
+	}
 	auto keep = [&](Real tc, Real n, Real v, long a, long b, const char* src) {
 		++out.pairs;
 		const Real dt = tc / n;
@@ -186,83 +303,74 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		}
 	};
 	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
-	for (const auto& b : *scene->bodies) {
-		if (!b || !b->isDynamic() || b->isClump() || !mine(b.get())) continue;
-		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
-		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
-		if (!sph || !mat) continue;
-		const Real s = b->state->vel.norm();
-		if (!(s > 0)) continue;
-		const Bound* bd    = b->bound.get();
-		const Real   moved = bd ? (b->state->pos - bd->refPos).norm() : NaN;
-		if (bd && std::isfinite(moved) && moved + 2 * s * horizon < bd->sweepLength) continue; // still covered
-		// the worst partner among the others: fastest (head on), lightest (an immovable one: m_r = m), largest
-		// radius (a wall: R_r = R), stiffest material
-		const Real u  = s + (b->id == fastest ? s2 : s1);
-		const Real mp = b->id == lightest ? mMin2 : mMin;
-		const Real rp = walls ? INF : (b->id == largest ? rMax2 : rMax);
-		const Real Rr = std::isfinite(rp) ? nsd::effectiveRadius(sph->radius, rp) : sph->radius;
-		if (!(Rr > 0)) continue; // no other sphere nor wall: nothing to collide with
-		const Real Yr = 1 / (1 / planeModulus(mat) + 1 / eMax);
-		const Real Kn = nsd::hertzCoefficient(Yr, Rr);
-		const Real mr = nsd::effectiveMass(dofMass(b.get(), scene), mp < INF ? mp : 0);
+	for (size_t id = 0; id < rows.size(); ++id) {
+		const Row& w = rows[id];
+		if (!w.cand || w.kind != Kind::SPHERE || !w.b->isDynamic() || !mine(w.b) || !(w.s > 0)) continue;
+		const Bound* bd    = w.b->bound.get();
+		const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
+		if (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength) continue; // still covered
+		Real Kn, mr, u;
+		if (!worstPartner(w, long(id), x, Kn, mr, u)) continue; // no other sphere nor wall: nothing to collide with
 		// and the most damped material partner (the most steps)
 		Real n = steps.nCollision, e = NaN;
 		if (steps.tolerance > 0)
 			for (const auto& m2 : scene->materials)
 				if (m2) {
-					const Real k = steps.ofPair(mat, m2.get(), Kn, mr, u);
+					const Real k = steps.ofPair(w.mat, m2.get(), Kn, mr, u);
 					if (k >= n) {
 						n = k;
 						e = steps.e;
 					}
 				}
 		steps.e = e;
-		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, b->id, -1, "unseen");
+		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, long(id), -1, "unseen");
 	}
 	// the collider's potential pairs that close fast
-	for (const auto& I : *scene->interactions) {
-		if (I->isReal()) continue;
-		const Body* b1 = (*scene->bodies)[I->getId1()].get();
-		const Body* b2 = (*scene->bodies)[I->getId2()].get();
-		if (!b1 || !b2 || !(mine(b1) || mine(b2))) continue;
-		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
-		if (!(m1 > 0 || m2 > 0)) continue;
-		const auto* e1 = dynamic_cast<const ElastMat*>(b1->material.get());
-		const auto* e2 = dynamic_cast<const ElastMat*>(b2->material.get());
-		if (!e1 || !e2) continue;
-		const auto* sp1 = dynamic_cast<const Sphere*>(b1->shape.get());
-		const auto* sp2 = dynamic_cast<const Sphere*>(b2->shape.get());
-		Real        gap, u, Rr;
-		if (sp1 && sp2) {
-			Vector3r d  = b2->state->pos - b1->state->pos;
-			Vector3r dv = b2->state->vel - b1->state->vel;
+	auto pair = [&](const Interaction* I) {
+		const long id1 = I->getId1(), id2 = I->getId2();
+		const Row &w1 = rows[size_t(id1)], &w2 = rows[size_t(id2)];
+		if (!w1.cand || !w2.cand || !(w1.fast || w2.fast) || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
+		Real gap, u, Rr;
+		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
+			Vector3r d  = w2.pos - w1.pos;
+			Vector3r dv = w2.vel - w1.vel;
 			if (scene->isPeriodic) {
 				d += scene->cell->hSize * I->cellDist.cast<Real>();
 				dv += scene->cell->intrShiftVel(I->cellDist);
 			}
 			const Real dist = d.norm();
-			if (!(dist > 0)) continue;
-			gap = dist - sp1->radius - sp2->radius;
+			if (!(dist > 0)) return;
+			gap = dist - w1.r - w2.r;
 			u   = -dv.dot(d) / dist;
-			Rr  = nsd::effectiveRadius(sp1->radius, sp2->radius);
-		} else {
-			const Body*   w  = sp1 ? b2 : b1;
-			const Body*   s  = sp1 ? b1 : b2;
-			const Sphere* ss = sp1 ? sp1 : sp2;
-			const auto*   wl = dynamic_cast<const Wall*>(w->shape.get());
-			if (!ss || !wl) continue; // facets, boxes...: not covered
-			const int  a    = wl->axis;
-			const Real side = s->state->pos[a] - w->state->pos[a];
-			gap             = std::abs(side) - ss->radius;
-			u               = -(s->state->vel[a] - w->state->vel[a]) * (side >= 0 ? 1 : -1);
-			Rr              = ss->radius;
+			Rr  = nsd::effectiveRadius(w1.r, w2.r);
+		} else if (w1.kind != w2.kind) {
+			const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
+			const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
+			const int  a    = w.axis;
+			const Real side = s.pos[a] - w.pos[a];
+			gap             = std::abs(side) - s.r;
+			u               = -(s.vel[a] - w.vel[a]) * (side >= 0 ? 1 : -1);
+			Rr              = s.r;
+		} else
+			return; // two walls
+		if (!nsd::mayCollideWithin(gap, u, horizon)) return;
+		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
+		const Real mr = nsd::effectiveMass(w1.m, w2.m);
+		const Real n  = steps.ofPair(w1.mat, w2.mat, Kn, mr, u);
+		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, id1, id2, "pair");
+	};
+	if (all || 8 * nFast > rows.size()) { // many fast bodies: one linear pass over the container
+		for (const auto& I : *scene->interactions)
+			if (!I->isReal()) pair(I.get());
+	} else { // the few fast bodies' own interactions, each pair once (from its first body if both are fast)
+		for (size_t id = 0; id < rows.size(); ++id) {
+			if (!rows[id].fast) continue;
+			for (const auto& kv : rows[id].b->intrs) {
+				const Interaction* I = kv.second.get();
+				if (I->isReal() || (rows[size_t(kv.first)].fast && I->getId1() != long(id))) continue;
+				pair(I);
+			}
 		}
-		if (!nsd::mayCollideWithin(gap, u, horizon)) continue;
-		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(e1->young, e1->poisson, e2->young, e2->poisson), Rr);
-		const Real mr = nsd::effectiveMass(m1, m2);
-		const Real n  = steps.ofPair(e1, e2, Kn, mr, u);
-		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, I->getId1(), I->getId2(), "pair");
 	}
 	return out;
 }

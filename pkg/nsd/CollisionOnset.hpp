@@ -13,7 +13,9 @@
 //            worst one is taken (the fastest other body approaching head on, the lightest dynamic mass and
 //            the stiffest material of the scene, the sphere's own radius as for a wall).
 // Nothing is scanned unless some collision could bind: a lower bound of every pair's t_c (lightest mass,
-// stiffest material, largest radius, the two largest speeds) is checked against the candidate step first.
+// stiffest material, largest radius, the two largest speeds) is checked against the candidate step first,
+// then each body's own bound (its mass, modulus, radius and speed against the worst partner's): only the
+// pairs of bodies that could bind are evaluated (collisionOnset, CollisionOnset.cpp).
 #pragma once
 #include "CollisionErrorModel.hpp"
 #include <core/Scene.hpp>
@@ -41,6 +43,7 @@ class CollisionSteps {
 
 public:
 	Real nCollision = 0, tolerance = 0;
+	bool reference = false; // collisionOnset without its skips: every sphere and potential pair (tests)
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
 	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
@@ -50,6 +53,9 @@ public:
 	Real ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v);
 	// an upper bound of ofPair over the scene's materials at speeds up to vMax (inf: none known)
 	Real upper(const Scene* scene, Real vMax);
+	// v^2 below which a collision of Hertz coefficient Kn and effective mass mr is a load fluctuation
+	// (ofPair: nCollision whatever the tolerance; 0 when that does not apply: no tolerance, no gravity)
+	Real fluctuationSpeed2(Real Kn, Real mr) const;
 };
 
 struct CollisionOnset {

@@ -316,6 +316,7 @@ void DepthTimeStepper::setStep()
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
 	steps.configure(scene, nCollision, collisionTolerance, collisionTolerance > 0 ? Real(sceneGravity().norm()) : 0);
+	steps.reference = collisionReference;
 	if (!steps.on()) {
 		hold.clear();
 		return dt;

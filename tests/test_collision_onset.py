@@ -1,0 +1,102 @@
+"""The collision criterion's skips (pkg/nsd/CollisionOnset.cpp, issue 10 item 1): per-body bounds decide which
+bodies and pairs can set the step at all, and only those are evaluated. The criterion is a minimum over pairs: a
+skip must never drop the pair that binds. Checked against the full scan of every sphere and potential pair
+(DepthTimeStepper.collisionReference) on random scenes built so that collisions often bind, from pairs and from
+spheres whose collider bound lapses: the same steps, bit for bit, and the same binding pair and attributes.
+"""
+import math
+import random
+
+import pytest
+
+
+def random_scene(seed, gravity, tolerance, interval, n=60, pairs=8):
+    """Spheres of two materials and radii 0.4-1.2 mm in a box of walls, most at a few mm/s (near the speed of a
+    load fluctuation, CollisionSteps), some at 0.05-3 m/s, and `pairs` pairs (and as many spheres over the floor)
+    a few micrometres apart closing at 0.01-3 m/s. Odd seeds give the collider a sweep length large enough that
+    fast spheres stay covered (their potential pairs bind), even ones its default (their lapsing bounds bind)."""
+    from yade import O, utils
+    from yade.wrapper import DepthTimeStepper, InsertionSortCollider
+    from yade_nsd import scenes
+    rnd = random.Random(seed)
+    O.reset()
+    soft = O.materials.append(scenes.Material(young=5e7, poisson=0.3, density=2500.0).frictmat("soft"))
+    hard = O.materials.append(scenes.Material(young=4e8, poisson=0.25, density=7800.0).frictmat("hard"))
+    L = 0.012
+    O.bodies.append([utils.wall(0, axis=2, sense=1, material=soft), utils.wall(0, axis=0, sense=1, material=hard),
+                     utils.wall(L, axis=0, sense=-1, material=soft)])
+    placed = []
+
+    def free(p, r):
+        # a little overlap allowed: some real contacts (loading ones too)
+        return all(r <= c < L - r for c in p) and all(math.dist(p, q) > 0.98 * (r + s) for q, s in placed)
+
+    def add(p, r, v):
+        placed.append((p, r))
+        b = utils.sphere(p, r, material=hard if rnd.random() < 0.3 else soft)
+        b.state.vel = v
+        O.bodies.append(b)
+
+    def direction():
+        d = [rnd.gauss(0, 1) for _ in range(3)]
+        norm = math.sqrt(sum(x * x for x in d))
+        return [x / norm for x in d]
+
+    while len(placed) < 2 * pairs:  # pairs about to collide
+        r1, r2, d, u = rnd.uniform(0.4e-3, 1.2e-3), rnd.uniform(0.4e-3, 1.2e-3), direction(), rnd.choice((0.01, 0.2, 1.0, 3.0))
+        p1 = [rnd.uniform(2e-3, L - 2e-3) for _ in range(3)]
+        p2 = [a + (r1 + r2 + rnd.uniform(0, 20e-6)) * b for a, b in zip(p1, d)]
+        if free(p1, r1) and free(p2, r2) and math.dist(p1, p2) > r1 + r2:
+            add(p1, r1, tuple(0.5 * u * x for x in d))
+            add(p2, r2, tuple(-0.5 * u * x for x in d))
+    for _ in range(pairs):  # spheres about to hit the floor
+        r = rnd.uniform(0.4e-3, 1.2e-3)
+        p = (rnd.uniform(r, L - r), rnd.uniform(r, L - r), r + rnd.uniform(0, 20e-6))
+        if free(p, r):
+            add(p, r, (0, 0, -rnd.choice((0.01, 0.2, 1.0, 3.0))))
+    while len(placed) < n + 3 * pairs:
+        r = rnd.uniform(0.4e-3, 1.2e-3)
+        p = (rnd.uniform(r, L - r), rnd.uniform(r, L - r), rnd.uniform(r, L - r))
+        if free(p, r):
+            s = rnd.choice((0.05, 0.3, 1.0, 3.0)) if rnd.random() < 0.15 else rnd.expovariate(1 / 0.003)
+            add(p, r, tuple(s * x for x in direction()))
+    ip2, law2 = scenes.nsd_functors(en=0.5, xi=0.25 if seed % 4 < 2 else 0.5, vRef=0.5)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -gravity))
+    if seed % 2:
+        [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].verletDist = 2e-3
+    O.dt = 1e-7
+    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=interval, collisionTolerance=tolerance))
+    O.saveTmp("onset")
+
+
+ATTRS = ("dtCollision", "collisionSpeed", "collisionSteps", "collisionRestitution", "collisionPair", "collisionSource")
+
+
+def run(reference, steps):
+    from yade import O
+    from yade.wrapper import DepthTimeStepper
+    O.loadTmp("onset")
+    s = [e for e in O.engines if isinstance(e, DepthTimeStepper)][0]
+    s.collisionReference = reference
+    out = []
+    for _ in range(steps):
+        O.step()
+        binding = s.governing.startswith("collision")
+        out.append((O.dt, s.governing, tuple(str(getattr(s, a)) for a in ATTRS) if binding else None))
+    return out
+
+
+def test_skips_never_drop_the_binding_collision(yade):
+    sources = set()
+    for gravity, tolerance, interval in [(0.0, 0.0, 1), (9.81, 0.0, 1), (9.81, 0.01, 1), (0.0, 0.01, 3), (9.81, 0.01, 4)]:
+        found = set()
+        for seed in range(4):
+            random_scene(seed, gravity, tolerance, interval)
+            ref = run(True, 60)
+            fast = run(False, 60)
+            assert fast == ref, (gravity, tolerance, interval, seed)
+            found.update(r[2][-1] for r in ref if r[2])
+        assert found & {"pair", "unseen"}, (gravity, tolerance, interval, found)
+        sources |= found
+    # the scenes exercise what the skips may drop: collisions binding from pairs and from lapsing bounds
+    assert {"pair", "unseen"} <= sources, sources
