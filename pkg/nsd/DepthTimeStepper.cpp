@@ -338,7 +338,8 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	// 6-step collision gave e = 1.02). Finer-resolved ones let it grow up to 1/1.5 of their collision step
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
-	const CollisionOnset near = collisionOnset(scene, steps, dt, timeStepUpdateInterval * dt, distribution.get());
+	// only a pair shorter than both the step and the held collisions can bind: the tighter its skip bounds
+	const CollisionOnset near = collisionOnset(scene, steps, math::min(dt, on.dt), timeStepUpdateInterval * dt, distribution.get());
 	if (near.dt < on.dt) on = near;
 	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
 	dtCollision          = on.dt;
