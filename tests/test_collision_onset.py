@@ -100,3 +100,49 @@ def test_skips_never_drop_the_binding_collision(yade):
         sources |= found
     # the scenes exercise what the skips may drop: collisions binding from pairs and from lapsing bounds
     assert {"pair", "unseen"} <= sources, sources
+
+
+def test_a_sheared_periodic_cell_moves_images_of_bodies_at_rest(yade):
+    """Two spheres at rest, one's periodic image closing on the other at the shear speed of the cell
+    (Cell.velGrad, homoDeform 0: the bodies do not follow the mean flow). The bodies' own speeds are 0, so no
+    bound from them holds (before: 'no collision can bind', nothing scanned, the pair hit at the Rayleigh step):
+    the pair must set the step at t_c(u)/nCollision, u its approach speed through the cell's motion."""
+    from yade import O, utils, Matrix3, Vector3
+    from yade.wrapper import DepthTimeStepper
+    from yade_nsd import scenes
+    L, r, shear = 0.01, 1e-3, 1.0  # shear: the speed of an image one cell up [m/s]
+    material = scenes.Material(young=5e7, poisson=0.3, density=2500.0)
+    mat = O.materials.append(material.frictmat("m"))
+    O.periodic = True
+    O.cell.hSize = Matrix3(L, 0, 0, 0, L, 0, 0, 0, L)
+    O.cell.homoDeform = 0
+    O.cell.velGrad = Matrix3(0, 0, shear / L, 0, 0, 0, 0, 0, 0)
+    dz, dx = 1.2 * r, 1.6 * r + 3e-6  # the image of b one cell up, 2.4 um from a
+    a = O.bodies.append(utils.sphere((0.5 * L, 0.5 * L, L - r), r, material=mat))
+    b = O.bodies.append(utils.sphere((0.5 * L - dx, 0.5 * L, L - r + dz - L), r, material=mat))
+    ip2, law2 = scenes.nsd_functors(en=0.5)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
+    O.dt = 1e-7
+    s = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+    O.step()  # the collider creates the potential pair; the cell starts moving
+    assert O.interactions.has(a, b) and not O.interactions[a, b].isReal
+    # what the stepper reads at the next step: the image's approach speed through the cell's shear
+    pa, pb = O.bodies[a].state.pos, O.bodies[b].state.pos
+    I = O.interactions[a, b]
+    sign = 1 if I.id1 == a else -1
+    cd = I.cellDist
+    shift = O.cell.hSize * Vector3(cd[0], cd[1], cd[2])
+    shiftVel = O.cell.velGrad * shift
+    d = (pb - pa) + sign * shift
+    dv = sign * shiftVel
+    u = -dv.dot(d) / d.norm()
+    assert u > 0.5 * shear
+    O.step()
+    m = O.bodies[a].state.mass
+    Y = material.young / (1 - material.poisson ** 2) / 2
+    Kn = 4 / 3 * Y * math.sqrt(r / 2)
+    assert s.governing == "collision" and s.collisionSource == "pair", (s.governing, s.collisionSource)
+    # the cell moves once more at the start of the step (Scene: cell before engines): u read before it, roughly
+    assert s.collisionSpeed == pytest.approx(u, rel=0.05)
+    tc = 3.2180654597190 * (0.5 * m / Kn) ** 0.4 * s.collisionSpeed ** -0.2  # docs/physics.md §4
+    assert s.dtCollision == pytest.approx(tc / s.nCollision, rel=1e-9) and O.dt == s.dtCollision

@@ -196,11 +196,21 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	// one pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its
 	// own bodies are its to scan), the extremes over its own bodies
 	thread_local std::vector<Row> rows;
-	rows.assign(scene->bodies->size(), Row());
+	const auto&                   B = scene->bodies->body;
+	rows.assign(B.size(), Row());
 	Extremes x;
-	for (const auto& bp : *scene->bodies) {
-		if (!bp || bp->isClump()) continue;
-		const Body* b   = bp.get();
+	for (size_t k = 0; k < B.size(); ++k) {
+		// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
+		if (k + 16 < B.size() && B[k + 16]) __builtin_prefetch(B[k + 16].get());
+		if (k + 8 < B.size() && B[k + 8]) {
+			const char* st = reinterpret_cast<const char*>(B[k + 8]->state.get());
+			__builtin_prefetch(st);
+			__builtin_prefetch(st + 64);
+			__builtin_prefetch(st + 128);
+			__builtin_prefetch(B[k + 8]->shape.get());
+		}
+		const Body* b = B[k].get();
+		if (!b || b->isClump()) continue;
 		const auto* mat = cachedCast<ElastMat>(b->material.get());
 		if (!mat) continue;
 		Row& w = rows[size_t(b->id)];
@@ -329,7 +339,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	auto pair = [&](const Interaction* I) {
 		const long id1 = I->getId1(), id2 = I->getId2();
 		const Row &w1 = rows[size_t(id1)], &w2 = rows[size_t(id2)];
-		if (!w1.cand || !w2.cand || !(w1.fast || w2.fast) || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
+		if (!w1.cand || !w2.cand || !(w1.fast || w2.fast) || I->isReal() || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
 		Real gap, u, Rr;
 		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
 			Vector3r d  = w2.pos - w1.pos;
@@ -359,17 +369,60 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		const Real n  = steps.ofPair(w1.mat, w2.mat, Kn, mr, u);
 		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, id1, id2, "pair");
 	};
-	if (all || 8 * nFast > rows.size()) { // many fast bodies: one linear pass over the container
-		for (const auto& I : *scene->interactions)
-			if (!I->isReal()) pair(I.get());
-	} else { // the few fast bodies' own interactions, each pair once (from its first body if both are fast)
+	auto& C = const_cast<InteractionContainer&>(*scene->interactions); // only read: its size() is not const
+	if (all) {
+		for (const auto& I : C)
+			pair(I.get());
+	} else if (200 * nFast < C.size()) { // a few fast bodies: their own interactions, each pair once (from its first body if both are fast)
 		for (size_t id = 0; id < rows.size(); ++id) {
 			if (!rows[id].fast) continue;
 			for (const auto& kv : rows[id].b->intrs) {
 				const Interaction* I = kv.second.get();
-				if (I->isReal() || (rows[size_t(kv.first)].fast && I->getId1() != long(id))) continue;
+				if (rows[size_t(kv.first)].fast && I->getId1() != long(id)) continue;
 				pair(I);
 			}
+		}
+	} else {
+		// Many: every entry, but the interactions themselves (scattered in memory, most of the cost) are read only
+		// for the pairs that pass the flags and, unless periodic, the gap test on the table's copies (an upper
+		// bound of pair's: its ids may have been swapped since, which changes the rounding of the gap only).
+		auto& cache = steps.pairs;
+		if (cache.size() > C.size()) cache.resize(C.size());
+		for (size_t k = 0; k < C.size(); ++k)
+			if (k >= cache.size() || cache[k].first.get() != C[k].get()) {
+				const std::array<Body::id_t, 2> ids { C[k]->getId1(), C[k]->getId2() };
+				if (k >= cache.size()) cache.emplace_back(C[k], ids);
+				else
+					cache[k] = { C[k], ids };
+			}
+		// cand and fast of every body in a byte: the first test of every entry reads only these (L1-sized)
+		thread_local std::vector<unsigned char> flag;
+		flag.resize(rows.size());
+		for (size_t id = 0; id < rows.size(); ++id)
+			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0);
+		for (size_t k = 0; k < C.size(); ++k) {
+			const Body::id_t i1 = cache[k].second[0], i2 = cache[k].second[1];
+			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
+			if (!(f1 & f2 & 1) || !((f1 | f2) & 2)) continue;
+			const Row &w1 = rows[size_t(i1)], &w2 = rows[size_t(i2)];
+			if (!scene->isPeriodic) {
+				Real gap, u;
+				if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
+					const Vector3r d    = w2.pos - w1.pos;
+					const Real     dist = d.norm();
+					gap                 = dist - w1.r - w2.r - 1e-9 * (w1.r + w2.r);
+					u                   = dist > 0 ? -(w2.vel - w1.vel).dot(d) / dist : 1;
+				} else if (w1.kind != w2.kind) {
+					const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
+					const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
+					const Real side = s.pos[w.axis] - w.pos[w.axis];
+					gap             = std::abs(side) - s.r;
+					u               = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1);
+				} else
+					continue;
+				if (!nsd::mayCollideWithin(gap, u * (1 + MARGIN), horizon)) continue;
+			}
+			pair(cache[k].first.get());
 		}
 	}
 	return out;

@@ -19,7 +19,9 @@
 #pragma once
 #include "CollisionErrorModel.hpp"
 #include <core/Scene.hpp>
+#include <array>
 #include <map>
+#include <vector>
 #include <string>
 
 namespace yade {
@@ -44,6 +46,9 @@ class CollisionSteps {
 public:
 	Real nCollision = 0, tolerance = 0;
 	bool reference = false; // collisionOnset without its skips: every sphere and potential pair (tests)
+	// collisionOnset's copy of the interaction container's entries and their ids, kept between updates and
+	// brought up to date by pointer comparison (held: an entry's address is not reused while it is compared)
+	std::vector<std::pair<shared_ptr<Interaction>, std::array<Body::id_t, 2>>> pairs;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
 	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
