@@ -129,6 +129,7 @@ namespace {
 		Real            r = 0, m = 0, s = 0; // sphere radius, dofMass, speed
 		int             axis = 0;            // a wall's
 		Kind            kind = Kind::NONE;
+		bool            dyn = false, covered = false; // isDynamic; a sphere's collider bound covers its motion
 		bool            cand = false, fast = false;
 	};
 
@@ -208,6 +209,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			__builtin_prefetch(st + 64);
 			__builtin_prefetch(st + 128);
 			__builtin_prefetch(B[k + 8]->shape.get());
+			__builtin_prefetch(B[k + 8]->bound.get());
 		}
 		const Body* b = B[k].get();
 		if (!b || b->isClump()) continue;
@@ -228,6 +230,13 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		w.vel = b->state->vel;
 		w.m   = dofMass(b, scene);
 		w.s   = w.vel.norm();
+		w.dyn = b->isDynamic();
+		if (w.kind == Kind::SPHERE) {
+			// whether the bound still covers the sphere's motion within the horizon (else its new pairs are unseen)
+			const Bound* bd    = b->bound.get();
+			const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
+			w.covered          = bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength;
+		}
 		if (!mine(b)) continue;
 		x.eMax  = math::max(x.eMax, planeModulus(mat));
 		x.walls = x.walls || w.kind == Kind::WALL;
@@ -315,10 +324,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
 	for (size_t id = 0; id < rows.size(); ++id) {
 		const Row& w = rows[id];
-		if (!w.cand || w.kind != Kind::SPHERE || !w.b->isDynamic() || !mine(w.b) || !(w.s > 0)) continue;
-		const Bound* bd    = w.b->bound.get();
-		const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
-		if (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength) continue; // still covered
+		if (!w.cand || w.kind != Kind::SPHERE || !w.dyn || !mine(w.b) || !(w.s > 0) || w.covered) continue;
 		Real Kn, mr, u;
 		if (!worstPartner(w, long(id), x, Kn, mr, u)) continue; // no other sphere nor wall: nothing to collide with
 		// and the most damped material partner (the most steps)
