@@ -8,7 +8,7 @@ rest: the bed after 300 steps of calming (NewtonIntegrator damping 0.8). motion:
 given a random velocity of --speed (default 0.05 m/s, fixed seed) and the damping off, at the start of each batch
 (so that every batch sees the same motion). Times: engines' execTime (wall ns) of a -j1 run, in ratios within a
 batch (robust to the shared machine's drift); the criterion's cost is the difference of the stepper's time with
-and without it in the same round. For instruction shares, run it under perf (README of this script's numbers).
+and without it in the same round. For CPU-time shares per function, run it under `perf record -g`.
 The warmed bed is cached in /tmp (--cache) so that profilers can attach to the measured steps only.
 """
 import argparse
