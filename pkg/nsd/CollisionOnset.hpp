@@ -13,11 +13,15 @@
 //            worst one is taken (the fastest other body approaching head on, the lightest dynamic mass and
 //            the stiffest material of the scene, the sphere's own radius as for a wall).
 // Nothing is scanned unless some collision could bind: a lower bound of every pair's t_c (lightest mass,
-// stiffest material, largest radius, the two largest speeds) is checked against the candidate step first.
+// stiffest material, largest radius, the two largest speeds) is checked against the candidate step first,
+// then each body's own bound (its mass, modulus, radius and speed against the worst partner's): only the
+// pairs of bodies that could bind are evaluated (collisionOnset, CollisionOnset.cpp).
 #pragma once
 #include "CollisionErrorModel.hpp"
 #include <core/Scene.hpp>
+#include <array>
 #include <map>
+#include <vector>
 #include <string>
 
 namespace yade {
@@ -48,6 +52,10 @@ public:
 	// 37 and 48 steps per collision; docs/accuracy.md).
 	bool                  reserve = false;
 	static constexpr Real SHARE   = 0.6;
+	bool reference = false; // collisionOnset without its skips: every sphere and potential pair (tests)
+	// collisionOnset's copy of the interaction container's entries and their ids, kept between updates and
+	// brought up to date by pointer comparison (held: an entry's address is not reused while it is compared)
+	std::vector<std::pair<shared_ptr<Interaction>, std::array<Body::id_t, 2>>> pairs;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
 	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
@@ -57,6 +65,9 @@ public:
 	Real ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v);
 	// an upper bound of ofPair over the scene's materials at speeds up to vMax (inf: none known)
 	Real upper(const Scene* scene, Real vMax);
+	// v^2 below which a collision of Hertz coefficient Kn and effective mass mr is a load fluctuation
+	// (ofPair: nCollision whatever the tolerance; 0 when that does not apply: no tolerance, no gravity)
+	Real fluctuationSpeed2(Real Kn, Real mr) const;
 };
 
 struct CollisionOnset {
