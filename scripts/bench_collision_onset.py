@@ -38,9 +38,7 @@ cases = [tuple(float(x) for x in c.split(":")) for c in a.cases.split(",")]
 
 path = os.path.join(a.cache, f"onset_bed_{a.n}_{a.layers}_{a.friction:g}.yade.gz")
 if not os.path.exists(path):
-    ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=a.friction), en=0.5, damping=0.8)
-    for i in ids:
-        O.bodies[i].shape.radius *= 1.03
+    scenes.compacted_bed(a.n, a.layers, friction=a.friction)
     scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
     O.run(300, True)
     O.save(path)

@@ -33,9 +33,7 @@ p.add_argument("--n-collision", type=float, default=0.0)
 p.add_argument("--refresh", type=int, default=None, help="DepthTimeStepper.refreshInterval (1: every update a full estimate)")
 a = p.parse_args(sys.argv[1:])
 
-ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=a.friction), en=0.5, damping=0.8)
-for i in ids:
-    O.bodies[i].shape.radius *= 1.03
+ids = scenes.compacted_bed(a.n, a.layers, friction=a.friction)
 ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, nCollision=a.n_collision))
 if a.refresh:
     ts.refreshInterval = a.refresh

@@ -34,9 +34,7 @@ gomp = ctypes.CDLL("libgomp.so.1")
 if gomp.omp_get_max_threads() < 2 and not a.creations:
     sys.exit("run with scripts/yade-nsd -j2")
 
-ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=a.friction), en=0.5, damping=0.8)
-for i in ids:
-    O.bodies[i].shape.radius *= 1.03
+ids = scenes.compacted_bed(a.n, a.layers, friction=a.friction)
 O.run(50, True)
 loop = next(e for e in O.engines if isinstance(e, InteractionLoop))
 real = [i for i in O.interactions if i.isReal]

@@ -46,10 +46,8 @@ if gomp.omp_get_max_threads() < 2 and not a.profile:
 
 
 def build(law, stepper):
-    ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=a.friction), en=0.5, damping=0.8,
-                        law=scenes.law_functors(law, en=0.5) if law == "hm" else None)
-    for i in ids:  # compaction: overlaps with the neighbours from the first step
-        O.bodies[i].shape.radius *= 1.03
+    ids = scenes.compacted_bed(a.n, a.layers, friction=a.friction,
+                               law=scenes.law_functors(law, en=0.5) if law == "hm" else None)
     if stepper:
         scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
     return len(ids)

@@ -85,9 +85,7 @@ def label(interval):
 
 
 def build(friction, interval=1):
-    ids = scenes.bed_3d(a.n, a.layers, material=scenes.Material(friction=friction), en=0.5, damping=0.8)
-    for i in ids:  # compaction: overlaps with the neighbours from the first step
-        O.bodies[i].shape.radius *= 1.03
+    ids = scenes.compacted_bed(a.n, a.layers, friction=friction)
     ts = DepthTimeStepper(timeStepUpdateInterval=interval, label="stepper")
     if a.max_sweeps:
         ts.maxSweeps = a.max_sweeps
