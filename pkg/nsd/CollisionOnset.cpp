@@ -9,6 +9,8 @@
 #include <core/Cell.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/ElastMat.hpp>
+#include <pkg/common/GravityEngines.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
@@ -20,52 +22,104 @@ namespace yade {
 namespace {
 	const Real INF = std::numeric_limits<Real>::infinity();
 
-	// whether the scene's contacts are Hertzian (NSD or Hertz-Mindlin physics functors): t_c is theirs
-	bool hertzianScene(const Scene* scene)
-	{
-		for (const auto& e : scene->engines) {
-			const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
-			if (!loop || e->dead) continue;
-			for (const auto& f : loop->physDispatcher->functors) {
-				const std::string n = f->getClassName();
-				if (n.find("NSDPhys") != std::string::npos || n.find("MindlinPhys") != std::string::npos) return true;
-			}
-		}
-		return false;
-	}
-
 	// E/(1-nu^2), the modulus one side contributes to Y_r
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
 }
 
-void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_)
+void SceneEngines::update(const Scene* scene)
 {
-	gravity    = gravity_;
+	// the signature: every engine and its dead flag, then the physics functors of the loops found last time
+	// (the same engine pointers: the same loops)
+	scratch.clear();
+	for (const auto& e : scene->engines) {
+		scratch.push_back(e.get());
+		scratch.push_back(e->dead ? &scratch : nullptr);
+	}
+	const bool sameEngines = scratch.size() <= signature.size() && std::equal(scratch.begin(), scratch.end(), signature.begin());
+	if (sameEngines)
+		for (const InteractionLoop* loop : loops) {
+			scratch.push_back(nullptr); // separator: a functor moved between loops changes the signature
+			for (const auto& f : loop->physDispatcher->functors)
+				scratch.push_back(f.get());
+		}
+	if (sameEngines && scratch == signature) return;
+	rescan(scene);
+}
+
+void SceneEngines::rescan(const Scene* scene)
+{
+	loops.clear();
+	newtons.clear();
+	gravities.clear();
+	nsdIp2     = nullptr;
+	mindlinIp2 = nullptr;
+	hertzian   = false;
+	signature.clear();
+	for (const auto& e : scene->engines) {
+		signature.push_back(e.get());
+		signature.push_back(e->dead ? &scratch : nullptr);
+		if (const auto* loop = dynamic_cast<const InteractionLoop*>(e.get())) loops.push_back(loop);
+		if (e->dead) continue;
+		if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get())) newtons.push_back(n);
+		else if (const auto* g = dynamic_cast<const GravityEngine*>(e.get()))
+			gravities.push_back(g);
+	}
+	for (const InteractionLoop* loop : loops) {
+		signature.push_back(nullptr);
+		for (const auto& f : loop->physDispatcher->functors) {
+			signature.push_back(f.get());
+			if (loop->dead) continue;
+			const std::string n = f->getClassName();
+			hertzian            = hertzian || n.find("NSDPhys") != std::string::npos || n.find("MindlinPhys") != std::string::npos;
+			if (nsdIp2 || mindlinIp2) continue;
+			nsdIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(f.get());
+			if (!nsdIp2) mindlinIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(f.get());
+		}
+	}
+}
+
+Vector3r SceneEngines::gravity() const
+{
+	Vector3r g = Vector3r::Zero();
+	for (const auto* n : newtons)
+		g += n->gravity;
+	for (const auto* e : gravities)
+		g += e->gravity;
+	return g;
+}
+
+void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_)
+{
 	nCollision = nCollision_;
 	tolerance  = tolerance_;
 	e          = NaN;
-	ip2        = nullptr;
-	if (!(tolerance > 0)) return;
-	for (const auto& eng : scene->engines) {
-		const auto* loop = dynamic_cast<const InteractionLoop*>(eng.get());
-		if (!loop || eng->dead) continue;
-		for (const auto& f : loop->physDispatcher->functors)
-			if (dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(f.get()) || dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(f.get())) {
-				ip2 = f.get();
-				return;
-			}
-	}
+	engines.update(scene);
+	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
+	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
+	gravity = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
 }
 
 Real CollisionSteps::fromModel(Real e_, Real xi)
 {
-	e = e_;
-	return math::max(nCollision, Real(nsd::collisionStepsForTolerance(reserve ? SHARE * tolerance : tolerance, e_, xi)));
+	e              = e_;
+	const Real tol = reserve ? SHARE * tolerance : tolerance;
+	for (const auto& k : nMemo)
+		if (k[0] == tol && k[1] == e_ && k[2] == xi) return math::max(nCollision, k[3]);
+	if (nMemo.size() >= 64) nMemo.clear(); // a scene whose speeds spread e over many bins: start again
+	const Real n = nsd::collisionStepsForTolerance(tol, e_, xi);
+	nMemo.push_back({ tol, e_, xi, n });
+	return math::max(nCollision, n);
 }
 
 Real CollisionSteps::fluctuationSpeed2(Real Kn, Real mr) const { return gravity > 0 ? 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2)) : 0; }
 
-bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const { return gravity > 0 && v * v < fluctuationSpeed2(Kn, mr); }
+// v^2 < 2 g (m_r g/Kn)^(2/3), cubed: no root to take (it is asked for every contact in an impact phase)
+bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
+{
+	if (!(gravity > 0)) return false;
+	const Real h = v * v / (2 * gravity), w = mr * gravity / Kn;
+	return h * h * h < w * w;
+}
 
 Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 {
@@ -90,14 +144,14 @@ Real CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Rea
 {
 	e = NaN;
 	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return nCollision;
-	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(ip2)) {
+	if (const auto* f = nsdIp2) {
 		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
 		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
 		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi);
 		const Real Pi = memo.damping(en, f->xi) * std::pow(v / f->vRef, (4 * f->xi - 1) / 5);
 		return fromModel(memo.restitution(Pi, f->xi), f->xi);
 	}
-	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(ip2)) {
+	if (const auto* f = mindlinIp2) {
 		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
 		if (f->en) return fromModel((*f->en)(m1->id, m2->id), f->vn ? 0.5 : 0.25);
 		if (f->betan) return fromModel(memo.restitution(2 * std::sqrt(1.5) * (*f->betan)(m1->id, m2->id), 0.25), 0.25);
@@ -109,8 +163,7 @@ Real CollisionSteps::upper(const Scene* scene, Real vMax)
 {
 	if (!(tolerance > 0)) return nCollision;
 	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
-	if (const auto* f = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(ip2))
-		if (f->xi < 0.25) return std::numeric_limits<Real>::infinity();
+	if (nsdIp2 && nsdIp2->xi < 0.25) return std::numeric_limits<Real>::infinity();
 	Real n = nCollision;
 	for (const auto& m1 : scene->materials)
 		for (const auto& m2 : scene->materials)
@@ -122,18 +175,41 @@ namespace {
 	enum class Kind : unsigned char { NONE, SPHERE, WALL };
 
 	// What the criterion reads of a body, in one pass per update: its shape kind, material, dofs' mass and
-	// motion, and whether a collision of it could bind at all (cand, fast: per-body skip bounds).
+	// motion, and whether a collision of it could bind at all (cand, fast: per-body skip bounds). Kept between
+	// updates (OnsetTable): the kind and material while the body's shape and material objects are the same,
+	// and its worst partner's terms while the body's radius, mass and modulus and the scene's extremes are.
 	struct Row {
 		const Body*     b   = nullptr;
 		const ElastMat* mat = nullptr;
-		Vector3r        pos, vel;
-		Real            r = 0, m = 0, s = 0; // sphere radius, dofMass, speed
-		int             axis = 0;            // a wall's
+		// the objects b, the kind and mat were read from, held: an address is not reused while it is compared
+		shared_ptr<Body>     heldBody;
+		shared_ptr<Shape>    shape;
+		shared_ptr<Material> material;
+		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
+		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
+		int             axis = 0;                    // a wall's
 		Kind            kind = Kind::NONE;
 		bool            dyn = false, covered = false; // isDynamic; a sphere's collider bound covers its motion
 		bool            cand = false, fast = false;
+		// the worst partner's terms (worstPartner) for r, m, ep of generation gen of the extremes: Hertz
+		// coefficient, effective mass, q = C^5 (m_r/Kn)^2 and the load-fluctuation speed (0: none)
+		Real            keyR = NaN, keyM = NaN, keyE = NaN;
+		long            gen = -1;
+		bool            partner = false;
+		Real            Kn = 0, mr = 0, q = 0, vf = 0;
 	};
+}
 
+// collisionOnset's table of the bodies (CollisionSteps::table) and the extremes its partner terms were
+// computed for (a new generation when they change)
+struct OnsetTable {
+	std::vector<Row>           rows;
+	std::vector<unsigned char> flag;
+	std::array<Real, 9>        key {};
+	long                       gen = 0;
+};
+
+namespace {
 	// dynamic_cast remembered per dynamic type: a cast per body and update was a good part of the criterion's
 	// cost. Exact: a cast's result depends on the dynamic type only (static_cast then is the same pointer, no
 	// base of these classes being virtual).
@@ -159,11 +235,10 @@ namespace {
 	};
 
 	// The worst partner of body w (fastest head on, lightest, largest radius - a wall: R_r = R -, stiffest):
-	// its Hertz coefficient, effective mass and approach speed bound those of every real partner (t_c falls
-	// with Kn and u, grows with m_r), and are those of an 'unseen' sphere's collision. False: no partner.
-	bool worstPartner(const Row& w, long id, const Extremes& x, Real& Kn, Real& mr, Real& u)
+	// its Hertz coefficient and effective mass bound those of every real partner (t_c falls with Kn, grows with
+	// m_r), and are those of an 'unseen' sphere's collision. False: no partner.
+	bool worstPartner(const Row& w, long id, const Extremes& x, Real& Kn, Real& mr)
 	{
-		u             = w.s + (id == x.fastest ? x.s2 : x.s1);
 		const Real mp = id == x.lightest ? x.mMin2 : x.mMin;
 		Real       Rr;
 		if (w.kind == Kind::WALL) Rr = x.rMax; // a wall's partner is a sphere
@@ -174,9 +249,11 @@ namespace {
 		// an immovable body's partner moves (pairs of two immovable ones are not collisions)
 		mr = w.m > 0 ? (mp < INF ? nsd::effectiveMass(w.m, mp) : w.m) : mp;
 		if (!(Rr > 0 && mr > 0 && mr < INF)) return false;
-		Kn = nsd::hertzCoefficient(1 / (1 / planeModulus(w.mat) + 1 / x.eMax), Rr);
+		Kn = nsd::hertzCoefficient(1 / (1 / w.ep + 1 / x.eMax), Rr);
 		return true;
 	}
+	// its approach speed: the fastest other body's, head on
+	Real worstSpeed(const Row& w, long id, const Extremes& x) { return w.s + (id == x.fastest ? x.s2 : x.s1); }
 
 	// Relative margin of the skip bounds: they are computed in another order than the pairs' own values.
 	const Real MARGIN = 1e-6;
@@ -185,7 +262,7 @@ namespace {
 CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
 {
 	CollisionOnset out;
-	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !hertzianScene(scene)) return out;
+	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !steps.engines.hertzian) return out;
 	auto top2 = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
 		if (larger ? x > first : x < first) {
 			second  = first;
@@ -197,9 +274,11 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	auto mine = [&](const Body* b) { return !dist || dist->owns(b->id); };
 	// one pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its
 	// own bodies are its to scan), the extremes over its own bodies
-	thread_local std::vector<Row> rows;
-	const auto&                   B = scene->bodies->body;
-	rows.assign(B.size(), Row());
+	if (!steps.table) steps.table = std::make_shared<OnsetTable>();
+	OnsetTable&       T = *steps.table;
+	std::vector<Row>& rows = T.rows;
+	const auto&       B    = scene->bodies->body;
+	rows.resize(B.size());
 	Extremes x;
 	for (size_t k = 0; k < B.size(); ++k) {
 		// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
@@ -213,20 +292,32 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			__builtin_prefetch(B[k + 8]->bound.get());
 		}
 		const Body* b = B[k].get();
-		if (!b || b->isClump()) continue;
-		const auto* mat = cachedCast<ElastMat>(b->material.get());
-		if (!mat) continue;
-		Row& w = rows[size_t(b->id)];
-		if (const auto* sph = cachedCast<Sphere>(b->shape.get())) {
-			w.kind = Kind::SPHERE;
-			w.r    = sph->radius;
-		} else if (const auto* wl = cachedCast<Wall>(b->shape.get())) {
-			w.kind = Kind::WALL;
-			w.axis = wl->axis;
-		} else
+		Row&        w = rows[k];
+		w.cand = w.fast = false;
+		if (!b || b->isClump() || size_t(b->id) != k) { // (a body's id is its index in the container)
+			w = Row();
 			continue;
-		w.b   = b;
-		w.mat = mat;
+		}
+		if (w.b != b || w.shape != b->shape || w.material != b->material) {
+			w.heldBody = B[k];
+			w.b        = b;
+			w.shape    = b->shape;
+			w.material = b->material;
+			w.mat      = cachedCast<ElastMat>(w.material.get());
+			w.kind     = Kind::NONE;
+			if (cachedCast<Sphere>(w.shape.get())) w.kind = Kind::SPHERE;
+			else if (const auto* wl = cachedCast<Wall>(w.shape.get())) {
+				w.kind = Kind::WALL;
+				w.axis = wl->axis;
+			}
+			if (!w.mat) w.kind = Kind::NONE;
+			w.gen = -1;
+		}
+		if (w.kind == Kind::NONE) continue;
+		if (w.kind == Kind::SPHERE) w.r = static_cast<const Sphere*>(w.shape.get())->radius;
+		else
+			w.axis = static_cast<const Wall*>(w.shape.get())->axis;
+		w.ep  = planeModulus(w.mat);
 		w.pos = b->state->pos;
 		w.vel = b->state->vel;
 		w.m   = dofMass(b, scene);
@@ -239,7 +330,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w.covered          = bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength;
 		}
 		if (!mine(b)) continue;
-		x.eMax  = math::max(x.eMax, planeModulus(mat));
+		x.eMax  = math::max(x.eMax, w.ep);
 		x.walls = x.walls || w.kind == Kind::WALL;
 		if (w.kind == Kind::SPHERE) top2(w.r, b->id, x.rMax, x.rMax2, x.largest, true);
 		if (w.m > 0) top2(w.m, b->id, x.mMin, x.mMin2, x.lightest, false);
@@ -284,8 +375,27 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	// one of them 'fast' (s > U/2: s_i + s_j > max(U_i, U_j) >= (U_i + U_j)/2). Only the pairs of fast bodies
 	// are looked at, and only the cand ones evaluated: the smallest t_c/n below dtCandidate and its pair
 	// are exactly those of the full scan (steps.reference), whatever is found above it may differ.
-	const Real C5 = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
-	auto       den = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
+	// The worst partner's terms depend on the body's radius, mass and modulus and on the extremes other than
+	// the speeds (and gravity): computed again only when one of them changed (a settled bed: never).
+	const std::array<Real, 9> key { x.mMin, x.mMin2, Real(x.lightest), x.eMax, x.rMax, x.rMax2, Real(x.largest), Real(x.walls), steps.fluctuationSpeed2(1, 1) };
+	if (key != T.key) {
+		T.key = key;
+		++T.gen;
+	}
+	const Real C5    = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
+	auto       terms = [&](Row& w, long id) { // false: no partner
+		if (w.gen != T.gen || w.keyR != w.r || w.keyM != w.m || w.keyE != w.ep) {
+			w.gen     = T.gen;
+			w.keyR    = w.r;
+			w.keyM    = w.m;
+			w.keyE    = w.ep;
+			w.partner = worstPartner(w, id, x, w.Kn, w.mr);
+			w.q       = C5 * (w.mr / w.Kn) * (w.mr / w.Kn);
+			w.vf      = std::sqrt(steps.fluctuationSpeed2(w.Kn, w.mr)) * (1 - MARGIN);
+		}
+		return w.partner;
+	};
+	auto       den   = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
 	const Real denUp = den(nUp), denC = den(steps.nCollision);
 	size_t     nFast = 0;
 	for (size_t id = 0; id < rows.size(); ++id) {
@@ -295,17 +405,12 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w.cand = w.fast = true;
 			continue;
 		}
-		Real Kn, mr, u;
-		if (!worstPartner(w, long(id), x, Kn, mr, u)) continue;
-		const Real q   = C5 * (mr / Kn) * (mr / Kn);
-		const Real Uup = denUp > 0 ? q / denUp : INF;
+		if (!terms(w, long(id))) continue;
+		const Real Uup = denUp > 0 ? w.q / denUp : INF;
 		Real       Ui  = Uup;
-		if (nUp > steps.nCollision) {
-			const Real Vf = std::sqrt(steps.fluctuationSpeed2(Kn, mr)) * (1 - MARGIN);
-			if (Uup < Vf) Ui = math::min(denC > 0 ? q / denC : INF, Vf);
-		}
+		if (nUp > steps.nCollision && Uup < w.vf) Ui = math::min(denC > 0 ? w.q / denC : INF, w.vf);
 		Ui *= 1 - MARGIN;
-		w.cand = u > Ui;
+		w.cand = worstSpeed(w, long(id), x) > Ui;
 		w.fast = w.cand && 2 * w.s > Ui;
 		nFast += w.fast;
 	}
@@ -324,10 +429,10 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	};
 	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
 	for (size_t id = 0; id < rows.size(); ++id) {
-		const Row& w = rows[id];
+		Row& w = rows[id];
 		if (!w.cand || w.kind != Kind::SPHERE || !w.dyn || !mine(w.b) || !(w.s > 0) || w.covered) continue;
-		Real Kn, mr, u;
-		if (!worstPartner(w, long(id), x, Kn, mr, u)) continue; // no other sphere nor wall: nothing to collide with
+		if (!terms(w, long(id))) continue; // no other sphere nor wall: nothing to collide with
+		const Real Kn = w.Kn, mr = w.mr, u = worstSpeed(w, long(id), x);
 		// and the most damped material partner (the most steps)
 		Real n = steps.nCollision, e = NaN;
 		if (steps.tolerance > 0)
@@ -403,7 +508,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 					cache[k] = { C[k], ids };
 			}
 		// cand and fast of every body in a byte: the first test of every entry reads only these (L1-sized)
-		thread_local std::vector<unsigned char> flag;
+		std::vector<unsigned char>& flag = T.flag;
 		flag.resize(rows.size());
 		for (size_t id = 0; id < rows.size(); ++id)
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0);

@@ -21,6 +21,7 @@
 #include <core/Scene.hpp>
 #include <array>
 #include <map>
+#include <memory>
 #include <vector>
 #include <string>
 
@@ -28,6 +29,32 @@ namespace yade {
 
 class Material;
 class IPhysFunctor;
+class NewtonIntegrator;
+class GravityEngine;
+class InteractionLoop;
+class Ip2_FrictMat_FrictMat_NSDPhys;
+class Ip2_FrictMat_FrictMat_MindlinPhys;
+
+// What the collision criterion reads of the scene's engines - gravity (NewtonIntegrator, GravityEngine), the
+// Ip2 functor, whether the contacts are Hertzian - looked up again only when the engine list changes (the
+// engines, their dead flags, the physics functors of each InteractionLoop): the dynamic_casts and class
+// names of a lookup at every update were a good part of a checked update's cost on a settled bed
+// (docs/accuracy.md). Gravity itself is read at every call (it may be changed between steps).
+class SceneEngines {
+	std::vector<const void*>             signature, scratch;
+	std::vector<const InteractionLoop*>  loops;
+	std::vector<const NewtonIntegrator*> newtons;
+	std::vector<const GravityEngine*>    gravities;
+	void                                 rescan(const Scene* scene);
+
+public:
+	// the first Ip2_FrictMat_FrictMat_NSDPhys or _MindlinPhys of a live loop (at most one of them set)
+	const Ip2_FrictMat_FrictMat_NSDPhys*     nsdIp2     = nullptr;
+	const Ip2_FrictMat_FrictMat_MindlinPhys* mindlinIp2 = nullptr;
+	bool                hertzian = false;   // a live loop has an NSD or Hertz-Mindlin physics functor
+	void                update(const Scene* scene);
+	Vector3r            gravity() const; // the sum of the live engines' gravity
+};
 
 // Steps per collision time a collision needs: nCollision, or more where collisionTolerance asks for them,
 // n(tolerance, e, xi) of the error model (CollisionErrorModel.hpp) from the pair's own restitution e at its
@@ -37,13 +64,21 @@ class IPhysFunctor;
 // with d_w = (m_r g/Kn)^(2/3), is a load fluctuation of a bed, not a binary collision: its restitution
 // does not matter (its energy is below m_r g d_w) and it keeps nCollision (a settled bed is unaffected).
 class CollisionSteps {
-	const IPhysFunctor*  ip2 = nullptr; // the scene's Ip2_FrictMat_FrictMat_NSDPhys or _MindlinPhys
+	// the scene's Ip2_FrictMat_FrictMat_NSDPhys or _MindlinPhys (null without a tolerance)
+	const Ip2_FrictMat_FrictMat_NSDPhys*     nsdIp2     = nullptr;
+	const Ip2_FrictMat_FrictMat_MindlinPhys* mindlinIp2 = nullptr;
 	nsd::RestitutionMemo memo;          // kept between updates: e per bin of dimensionless damping
 	Real                 gravity = 0;    // |g| of the scene
-	Real                 fromModel(Real e, Real xi);
-	bool                 loadFluctuation(Real Kn, Real mr, Real v) const;
+	// the error model's n per (tolerance asked, e, xi), kept between updates: the same few values recur
+	// (e is binned or a material's en), and each evaluation interpolates four table nodes through logs
+	std::vector<std::array<Real, 4>> nMemo;
+	Real                             fromModel(Real e, Real xi);
+	bool                             loadFluctuation(Real Kn, Real mr, Real v) const;
 
 public:
+	SceneEngines engines; // the scene's engines as configure last saw them
+	// collisionOnset's table of the bodies, kept between updates (CollisionOnset.cpp)
+	std::shared_ptr<struct OnsetTable> table;
 	Real nCollision = 0, tolerance = 0;
 	// Whether another collision may change the step while one lasts (more than one pair of bodies can
 	// touch): then the model is asked for SHARE x tolerance. Even with StepChange (no first-order kick), a
@@ -57,7 +92,8 @@ public:
 	// brought up to date by pointer comparison (held: an entry's address is not reused while it is compared)
 	std::vector<std::pair<shared_ptr<Interaction>, std::array<Body::id_t, 2>>> pairs;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
-	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real gravity_);
+	// gravity (|g|) is read from the engines only with a tolerance (the load-fluctuation floor needs it)
+	void configure(const Scene* scene, Real nCollision_, Real tolerance_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Real ofContact(const Interaction* I, Real mr, Real v);

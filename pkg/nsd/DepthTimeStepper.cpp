@@ -82,17 +82,10 @@ bool DepthTimeStepper::autoDue()
 	return !(scene->dt <= safety * limit);
 }
 
-Vector3r DepthTimeStepper::sceneGravity() const
+Vector3r DepthTimeStepper::sceneGravity()
 {
-	Vector3r g = Vector3r::Zero();
-	for (const auto& e : scene->engines) {
-		if (!e->dead) {
-			if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get())) g += n->gravity;
-			else if (const auto* ge = dynamic_cast<const GravityEngine*>(e.get()))
-				g += ge->gravity;
-		}
-	}
-	return g;
+	steps.engines.update(scene); // NewtonIntegrator's and any GravityEngine's (SceneEngines)
+	return steps.engines.gravity();
 }
 
 void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
@@ -463,7 +456,7 @@ bool DepthTimeStepper::severalPairs() const
 
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
-	steps.configure(scene, nCollision, collisionTolerance, collisionTolerance > 0 ? Real(sceneGravity().norm()) : 0);
+	steps.configure(scene, nCollision, collisionTolerance);
 	steps.reserve = collisionTolerance > 0 && severalPairs();
 	steps.reference = collisionReference;
 	if (!steps.on()) {

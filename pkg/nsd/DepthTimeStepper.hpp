@@ -26,7 +26,7 @@ class DepthTimeStepper : public TimeStepper {
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
-	Vector3r             sceneGravity() const;
+	Vector3r             sceneGravity();
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         gatherContacts();
 	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
