@@ -5,6 +5,7 @@ of it and under every policy of the benchmark suite; error against cost (CPU s p
 
     scripts/yade-nsd -n -x scripts/accuracy.py [--quick|--full] --out DIR [--problems collision,pulse]
     scripts/yade-nsd -n -x scripts/accuracy.py --fit --out DIR [--header pkg/nsd/CollisionErrorModelTable.hpp]
+    scripts/yade-nsd -n -x scripts/accuracy.py --check-model --out DIR
 
 Writes cost.csv (cost.COST_COLUMNS), to_reach.csv, scaling.csv, cost_<problem>.png, pareto.png and summary.md;
 with the collision problem also collisions.csv, steps_needed.csv, convergence_order.csv and
@@ -12,7 +13,9 @@ collision_errors.png; with the pulse problem pulse.csv (errors against the chain
 energy-balance and pour problems order_energy.csv and order_pour.csv (their observed orders). With
 --fit: the error model of DepthTimeStepper.collisionTolerance instead, error_model_sweep.csv (its data),
 error_model.csv (the monotone table), error_model_tail.csv (the tail orders and their residuals) and, with
---header, the C++ table. The logic is in py/yade_nsd/ (cost.py, accuracy.py, accuracy_column.py,
+--header, the C++ table. With --check-model: error_model_check.csv, the worst error DepthTimeStepper's
+collisionTolerance realises in binary collisions at and between the fit's nodes, against the tolerance
+(accuracy.model_check_rows; its largest ratio sets the model's margin). The logic is in py/yade_nsd/ (cost.py, accuracy.py, accuracy_column.py,
 accuracy_beds.py); this
 script only chooses and writes. Run it at -j1: the costs are CPU times of one thread.
 """
@@ -41,10 +44,12 @@ def main(argv):
     g.add_argument("--quick", dest="grid", action="store_const", const="quick")
     g.add_argument("--full", dest="grid", action="store_const", const="full")
     g.add_argument("--fit", dest="grid", action="store_const", const="fit")
+    g.add_argument("--check-model", dest="grid", action="store_const", const="check")
     p.set_defaults(grid="quick")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--problems", default="all", help=f"comma-separated, of {', '.join(cost.PROBLEMS)} (default all)")
     p.add_argument("--header", metavar="FILE", help="with --fit: write the C++ table there")
+    p.add_argument("--check-seed", type=int, default=11, help="with --check-model: seed of its random points")
     a = p.parse_args(argv)
     try:
         names = cost.parse_problems(a.problems)
@@ -54,6 +59,8 @@ def main(argv):
     t0, c0 = time.time(), time.process_time()
     if a.grid == "fit":
         return fit(a, t0)
+    if a.grid == "check":
+        return check_model(a, t0)
     rows, details = [], {}
     for name in names:
         fn = cost.problem(name)
@@ -133,6 +140,17 @@ def fit(a, t0):
     if a.header:
         with open(a.header, "w") as f:
             f.write(accuracy.error_model_header(table, tails))
+    print(f"done in {report.fmt_seconds(time.time() - t0)}; output in {os.path.abspath(a.out)}", flush=True)
+
+
+def check_model(a, t0):
+    points = accuracy.check_points(seed=a.check_seed)
+    prog = report.Progress("check", -(-len(points) // 25))
+    rows = accuracy.model_check_rows(points, progress=prog)
+    report.write_csv(os.path.join(a.out, "error_model_check.csv"), accuracy.CHECK_COLUMNS, rows)
+    worst = max(rows, key=lambda r: r["ratio"])
+    print(f"largest error / tolerance {worst['ratio']:.4f} (en {worst['en']:g}, xi {worst['xi']:g}, tol {worst['tolerance']:g});"
+          f" {sum(r['ratio'] > 1 for r in rows)} of {len(rows)} above 1", flush=True)
     print(f"done in {report.fmt_seconds(time.time() - t0)}; output in {os.path.abspath(a.out)}", flush=True)
 
 

@@ -32,8 +32,9 @@ def steps_needed(en, xi=0.25, tol=TOL):
 
 def test_error_model_matches_the_studys_independent_bisections():
     """docs/data/steps_needed.csv (the earlier study's bisections, not used in the fit): the model asks for at
-    least 0.9x the steps they found and at most 1.4x (measured: 0.93-1.32; below 1 only where the error
-    falls steeply between two measured n, or within the bisection's 2 % width)."""
+    least 0.95x the steps they found (the bisection's 2 % width) and at most 1.6x (measured: 1.02-1.51; the
+    model's margin of 1.2 in the tolerance and the envelope over the error's sawtooth in n, which a
+    bisection crosses at one of its teeth, ask for more: CollisionErrorModel.hpp)."""
     K = kernels()
     rows = list(csv.DictReader(open(os.path.join(ROOT, "docs", "data", "steps_needed.csv"))))
     checked = 0
@@ -42,7 +43,7 @@ def test_error_model_matches_the_studys_independent_bisections():
         if not math.isfinite(n) or n <= 3:  # inf: beyond the study's 2000; <= 3: below the model's first node
             continue
         m = K.collisionStepsForTolerance(float(r["tolerance"]), float(r["en"]), float(r["xi"]))
-        assert 0.9 * n <= m <= 1.4 * n, (r, m)
+        assert 0.95 * n <= m <= 1.6 * n, (r, m)
         checked += 1
     assert checked >= 30
 
@@ -50,10 +51,10 @@ def test_error_model_matches_the_studys_independent_bisections():
 @pytest.mark.parametrize("en,xi", [(0.3, 0.25), (0.7, 0.25), (0.5, 0.375)])
 def test_error_model_predicts_fresh_measurements_between_its_nodes(yade, en, xi):
     """en = 0.3, 0.7 and xi = 3/8 are not nodes of the fit: its interpolation must still ask for enough
-    steps (>= 0.9x, as against the study's bisections) and not many more (<= 1.4x)."""
+    steps (>= 0.95x, as against the study's bisections) and not many more (<= 1.6x)."""
     n = steps_needed(en, xi)
     m = kernels().collisionStepsForTolerance(TOL, en, xi)
-    assert 0.9 * n <= m <= 1.4 * n, (n, m)
+    assert 0.95 * n <= m <= 1.6 * n, (n, m)
 
 
 def test_error_model_is_monotone():
@@ -122,3 +123,14 @@ def test_a_settled_bed_is_not_changed_by_the_tolerance(yade):
     assert "collision" not in s.governing and s.collisionSource == ""
     off, _ = _dt_sequence(yade, 7)
     assert on == pytest.approx(off, rel=1e-12, abs=0)
+
+
+def test_tolerance_holds_between_the_models_nodes(yade):
+    """Random (en, xi, tol) off the fit's nodes (another seed than docs/data/error_model_check.csv's) and the
+    worst point of the check without the model's margin (1.141 tol there: en 0.8399, xi 0.2706, tol 0.003466;
+    38 of its 405 points exceeded tol): the stepper keeps every binary collision's worst-phase error within
+    tol (CollisionErrorModel.hpp's MODEL_MARGIN)."""
+    pts = [(0.8399, 0.2706, 0.003466)] + accuracy.check_points(ens=(), xis=(), tols=(), samples=30, seed=99)
+    rows = accuracy.model_check_rows(pts, nphases=20)
+    worst = max(rows, key=lambda r: r["ratio"])
+    assert worst["ratio"] <= 1, worst

@@ -31,6 +31,13 @@ inline double nodeLogSteps(double tol, int a, int k)
 	return std::log(N[NN - 1]) + std::log(err[NN - 1] / tol) / TAIL[k][a];
 }
 
+// The table is an envelope measured at its nodes; between them (in n, en and xi) the worst-phase error that
+// DepthTimeStepper realises may exceed it, because the error is a sawtooth in n whose teeth move with en and
+// xi: the table is asked for tol / MODEL_MARGIN. Without a margin, 38 of 405 checked points realised more
+// than tol, at most 1.141 tol (docs/data/error_model_check_nomargin.csv); with 1.2, none of 810 others, at
+// most 0.924 tol (docs/data/error_model_check.csv; scripts/accuracy.py --check-model, docs/accuracy.md).
+constexpr double MODEL_MARGIN = 1.2;
+
 // Steps per collision time n(tol, en, xi) at which the worst-phase restitution error is <= tol (0 < tol < 1)
 // for a realised restitution en in (0, 1] and damping exponent xi. log n is interpolated linearly in en
 // between the nodes (extrapolated below the first) and in xi between the measured exponents (clamped
@@ -38,6 +45,7 @@ inline double nodeLogSteps(double tol, int a, int k)
 inline double collisionStepsForTolerance(double tol, double en, double xi)
 {
 	using namespace errormodel;
+	tol /= MODEL_MARGIN;
 	en             = std::min(en, 1.);
 	const double x = std::min(std::max(xi, XI[0]), XI[NXI - 1]);
 	int          j = 0;

@@ -351,10 +351,12 @@ def order_rows(rows, n_from=10.0):
 # against fresh measurements (tests/test_collision_tolerance.py).
 FIT_ENS = (0.05, 0.1, 0.2, 0.4, 0.5, 0.6, 0.8, 0.9, 0.95, 1.0)
 FIT_XIS = (0.25, 0.5)
-FIT_NS = (3, 4, 5, 7, 10, 14, 20, 28, 40, 56, 80, 113, 160, 226, 320, 450, 640, 900)
+# n every quarter step up to 20, then 5 % apart: the error is a sawtooth in n at small n (a contact's end
+# moves across a step boundary as n grows), whose teeth a coarser grid interpolates across (model_check_rows)
+FIT_NS = tuple([3 + 0.25 * k for k in range(69)] + [round(20 * 1.05 ** k, 2) for k in range(1, 79)])
 FIT_PHASES = 24
 FIT_SMALLEST_ERROR = 1e-4  # a node's sweep stops below this error (smaller tolerances: its tail law)
-TAIL_POINTS = 4  # the order beyond the largest measured n: fitted over the last points of the node
+TAIL_POINTS = 21  # the order beyond the largest measured n: fitted over the last points of the node (a span of 2.8x in n)
 FIT_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "e_err_mean")
 MODEL_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "envelope")
 TAIL_COLUMNS = ("en", "xi", "tail_order", "tail_points", "rms_log10_residual", "max_log10_residual")
@@ -437,6 +439,52 @@ def error_model_header(table, tails):
         "{ " + ", ".join(f"{tail[(e, x)]:.4g}" for e in ens) + " }" for x in xis) + " };")
     lines += ["}} // namespace nsd::errormodel", ""]
     return "\n".join(lines)
+
+
+# The model's check under the stepper: the worst-phase error DepthTimeStepper(collisionTolerance=tol) realises
+# in binary collisions, at the fit's nodes and between them (en, xi and n), against tol. The table is an
+# envelope measured at its nodes only; between them the realised error may exceed it, by what this measures:
+# its largest ratio sets the model's margin (MODEL_MARGIN in pkg/nsd/CollisionErrorModel.hpp, which asks the
+# table for tol / MODEL_MARGIN). docs/data/error_model_check.csv, docs/accuracy.md.
+CHECK_ENS = (0.1, 0.3, 0.5, 0.7, 0.9, 0.95, 1.0)
+CHECK_XIS = (0.25, 0.375, 0.5)
+CHECK_TOLS = (0.1, 0.03, 0.01, 0.003, 0.001)
+CHECK_PHASES = 20
+CHECK_COLUMNS = ("en", "xi", "tolerance", "steps_model", "steps_per_contact", "e_err_worst", "ratio")
+
+
+CHECK_SAMPLES = 300  # and as many random points: en in [0.1, 1), xi in [1/4, 1/2], tol log-uniform in [1e-3, 0.1]
+
+
+def check_points(ens=CHECK_ENS, xis=CHECK_XIS, tols=CHECK_TOLS, samples=CHECK_SAMPLES, seed=11):
+    """The model check's (en, xi, tol): the grid, then `samples` random points (the sawtooth of the error in
+    n puts its worst cases between any grid's points)."""
+    pts = [(en, xi, tol) for en in ens for xi in xis for tol in tols]
+    rnd = random.Random(seed)
+    pts += [(round(rnd.uniform(0.1, 1.0), 4), round(rnd.uniform(0.25, 0.5), 4), round(10 ** rnd.uniform(-3, -1), 6))
+            for _ in range(samples)]
+    return pts
+
+
+def model_check_rows(points=None, nphases=CHECK_PHASES, seed=3, progress=None):
+    """Per (en, xi, tol) of points (default check_points()): the model's n (with its margin), the steps the
+    stepper's contacts lasted and the worst-phase error it realised (sphere-sphere of radii 1 and 0.5 mm at
+    0.5 m/s, nphases onset phases of another seed than the fit's), and ratio = error / tol (<= 1: the
+    promise kept)."""
+    import _nsd_kernels
+    rows = []
+    points = check_points() if points is None else points
+    for k, (en, xi, tol) in enumerate(points):
+        if progress and k % 25 == 0:
+            progress.start(f"model check points {k + 1}-{min(k + 25, len(points))} of {len(points)}")
+        d = depth_stepper_collision("sphere-sphere", 0.5, en, xi, nphases=nphases, seed=seed, collisionTolerance=tol)
+        rows.append({"en": en, "xi": xi, "tolerance": tol,
+                     "steps_model": _nsd_kernels.collisionStepsForTolerance(tol, en, xi),
+                     "steps_per_contact": d["steps_per_contact"], "e_err_worst": d["e_err_worst"],
+                     "ratio": d["e_err_worst"] / tol})
+        if progress and (k % 25 == 24 or k == len(points) - 1):
+            progress.done()
+    return rows
 
 
 # --- the cost of collisionTolerance: a small granular gas (scripts/bench_collision_tolerance.py) -----------
