@@ -35,7 +35,7 @@ void SceneEngines::update(const Scene* scene)
 		scratch.push_back(e.get());
 		scratch.push_back(e->dead ? &scratch : nullptr);
 	}
-	const bool sameEngines = scratch.size() <= signature.size() && std::equal(scratch.begin(), scratch.end(), signature.begin());
+	const bool sameEngines = scratch.size() == engineEntries && std::equal(scratch.begin(), scratch.end(), signature.begin());
 	if (sameEngines)
 		for (const InteractionLoop* loop : loops) {
 			scratch.push_back(nullptr); // separator: a functor moved between loops changes the signature
@@ -55,6 +55,8 @@ void SceneEngines::rescan(const Scene* scene)
 	mindlinIp2 = nullptr;
 	hertzian   = false;
 	signature.clear();
+	heldEngines = scene->engines;
+	heldFunctors.clear();
 	for (const auto& e : scene->engines) {
 		signature.push_back(e.get());
 		signature.push_back(e->dead ? &scratch : nullptr);
@@ -64,10 +66,12 @@ void SceneEngines::rescan(const Scene* scene)
 		else if (const auto* g = dynamic_cast<const GravityEngine*>(e.get()))
 			gravities.push_back(g);
 	}
+	engineEntries = signature.size();
 	for (const InteractionLoop* loop : loops) {
 		signature.push_back(nullptr);
 		for (const auto& f : loop->physDispatcher->functors) {
 			signature.push_back(f.get());
+			heldFunctors.push_back(f);
 			if (loop->dead) continue;
 			const std::string n = f->getClassName();
 			hertzian            = hertzian || n.find("NSDPhys") != std::string::npos || n.find("MindlinPhys") != std::string::npos;

@@ -42,6 +42,11 @@ class Ip2_FrictMat_FrictMat_MindlinPhys;
 // (docs/accuracy.md). Gravity itself is read at every call (it may be changed between steps).
 class SceneEngines {
 	std::vector<const void*>             signature, scratch;
+	size_t                               engineEntries = 0; // the signature's part of the engines
+	// the engines and physics functors the signature and pointers below were read from, held: an address is
+	// not reused while it is compared (nor read through after the user dropped the engine)
+	std::vector<shared_ptr<Engine>>       heldEngines;
+	std::vector<shared_ptr<IPhysFunctor>> heldFunctors;
 	std::vector<const InteractionLoop*>  loops;
 	std::vector<const NewtonIntegrator*> newtons;
 	std::vector<const GravityEngine*>    gravities;

@@ -356,7 +356,8 @@ FIT_XIS = (0.25, 0.5)
 FIT_NS = tuple([3 + 0.25 * k for k in range(69)] + [round(20 * 1.05 ** k, 2) for k in range(1, 79)])
 FIT_PHASES = 24
 FIT_SMALLEST_ERROR = 1e-4  # a node's sweep stops below this error (smaller tolerances: its tail law)
-TAIL_POINTS = 21  # the order beyond the largest measured n: fitted over the last points of the node (a span of 2.8x in n)
+FIT_BELOW_RUN = 8  # ... once that many consecutive n are below it (the sawtooth dips below it early)
+TAIL_POINTS = 21  # the order beyond the largest measured n: fitted over the last points of the node (a span of 2.65x in n where they are 5 % apart)
 FIT_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "e_err_mean")
 MODEL_COLUMNS = ("en", "xi", "steps_per_contact", "e_err_worst", "envelope")
 TAIL_COLUMNS = ("en", "xi", "tail_order", "tail_points", "rms_log10_residual", "max_log10_residual")
@@ -364,8 +365,8 @@ TAIL_COLUMNS = ("en", "xi", "tail_order", "tail_points", "rms_log10_residual", "
 
 def fit_sweep_rows(ens=FIT_ENS, xis=FIT_XIS, ns=FIT_NS, nphases=FIT_PHASES, progress=None):
     """The error model's data: worst and mean relative restitution error over nphases onset phases for each
-    (en, xi) node and steps per contact n (sphere-wall, 0.5 m/s), up to the first n whose error is below
-    FIT_SMALLEST_ERROR (at least TAIL_POINTS points below it are kept for the tail)."""
+    (en, xi) node and steps per contact n (sphere-wall, 0.5 m/s), until FIT_BELOW_RUN consecutive n have
+    errors below FIT_SMALLEST_ERROR (a single dip of the sawtooth does not end it)."""
     rows = []
     for en in ens:
         for xi in xis:
@@ -376,8 +377,8 @@ def fit_sweep_rows(ens=FIT_ENS, xis=FIT_XIS, ns=FIT_NS, nphases=FIT_PHASES, prog
                 r = errors("sphere-wall", 0.5, n, en=en, xi=xi, nphases=nphases)
                 rows.append({"en": en, "xi": xi, "steps_per_contact": n, "e_err_worst": r["e_err_worst"],
                              "e_err_mean": r["e_err_mean"]})
-                below += r["e_err_worst"] < FIT_SMALLEST_ERROR
-                if below >= 2:
+                below = below + 1 if r["e_err_worst"] < FIT_SMALLEST_ERROR else 0
+                if below >= FIT_BELOW_RUN:
                     break
             if progress:
                 progress.done()
@@ -398,11 +399,14 @@ def fit_error_model(rows, tail_points=TAIL_POINTS):
         es = np.array([p[1] for p in pts], float)
         env = np.maximum.accumulate(es[::-1])[::-1]
         p, C = convergence_order(ns[-tail_points:], es[-tail_points:])
+        # the tail's line raised through its highest point (an upper envelope of the oscillating error, not
+        # a fit through its middle)
+        C_up = float(np.max(es[-tail_points:] * ns[-tail_points:] ** p))
         table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": float(e), "envelope": float(v)}
                   for n, e, v in zip(ns, es, env)]
         # the grid's larger n (the sweep stopped below FIT_SMALLEST_ERROR): the tail law, not measured
         table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": math.nan,
-                   "envelope": float(env[-1] * (n / ns[-1]) ** -p)} for n in grid if n > ns[-1]]
+                   "envelope": float(max(env[-1] * (n / ns[-1]) ** -p, C_up * n ** -p))} for n in grid if n > ns[-1]]
         res = np.log10(es[-tail_points:] / (C * ns[-tail_points:] ** -p))
         tails.append({"en": en, "xi": xi, "tail_order": p, "tail_points": tail_points,
                       "rms_log10_residual": float(np.sqrt(np.mean(res ** 2))),
@@ -460,6 +464,8 @@ def check_points(ens=CHECK_ENS, xis=CHECK_XIS, tols=CHECK_TOLS, samples=CHECK_SA
     """The model check's (en, xi, tol): the grid, then `samples` random points (the sawtooth of the error in
     n puts its worst cases between any grid's points)."""
     pts = [(en, xi, tol) for en in ens for xi in xis for tol in tols]
+    # and 1e-4 where it costs few steps (nearly elastic: the model's tail, beyond the measured n, is used there)
+    pts += [(en, xi, 1e-4) for en in ens if en >= 0.9 for xi in xis]
     rnd = random.Random(seed)
     pts += [(round(rnd.uniform(0.1, 1.0), 4), round(rnd.uniform(0.25, 0.5), 4), round(10 ** rnd.uniform(-3, -1), 6))
             for _ in range(samples)]
@@ -470,14 +476,14 @@ def model_check_rows(points=None, nphases=CHECK_PHASES, seed=3, progress=None):
     """Per (en, xi, tol) of points (default check_points()): the model's n (with its margin), the steps the
     stepper's contacts lasted and the worst-phase error it realised (sphere-sphere of radii 1 and 0.5 mm at
     0.5 m/s, nphases onset phases of another seed than the fit's), and ratio = error / tol (<= 1: the
-    promise kept)."""
+    promise kept). nCollision = 0: the model's own n, not the default floor of 7 steps."""
     import _nsd_kernels
     rows = []
     points = check_points() if points is None else points
     for k, (en, xi, tol) in enumerate(points):
         if progress and k % 25 == 0:
             progress.start(f"model check points {k + 1}-{min(k + 25, len(points))} of {len(points)}")
-        d = depth_stepper_collision("sphere-sphere", 0.5, en, xi, nphases=nphases, seed=seed, collisionTolerance=tol)
+        d = depth_stepper_collision("sphere-sphere", 0.5, en, xi, nphases=nphases, seed=seed, collisionTolerance=tol, nCollision=0)
         rows.append({"en": en, "xi": xi, "tolerance": tol,
                      "steps_model": _nsd_kernels.collisionStepsForTolerance(tol, en, xi),
                      "steps_per_contact": d["steps_per_contact"], "e_err_worst": d["e_err_worst"],
