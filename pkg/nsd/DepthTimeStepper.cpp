@@ -393,7 +393,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #else
 		watch->reset(1);
 #endif
-		watch->bulk = 1 + checkTolerance / 2;
+		watch->bulk       = 1 + checkTolerance / 2;
+		watch->turnAsNew2 = tolerance * tolerance;
 	}
 	armCollector();
 }

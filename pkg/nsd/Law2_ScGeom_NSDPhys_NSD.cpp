@@ -99,10 +99,11 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
                         in = centred ? im : im + rot;
                         is = phys->isFrictional() ? 2 * (im + rot) : 0; // two shear directions
 		};
-		if (phys->knRef > 0) { // ks ~ sqrt(d) as kn: its ratio is kn's
+		const Real turn = phys->knRef > 0 ? Real((geom->normal - phys->nRef).squaredNorm()) : Real(0);
+		if (phys->knRef > 0 && !(turn > watch->turnAsNew2)) { // ks ~ sqrt(d) as kn: its ratio is kn's
 			const Real rk = f.kt / phys->knRef, rc = phys->cnRef > 0 ? Real(f.c / phys->cnRef) : Real(0);
 			w.ratio       = math::max(w.ratio, math::max(rk, rc));
-			w.turn        = math::max(w.turn, Real((geom->normal - phys->nRef).squaredNorm()));
+			w.turn        = math::max(w.turn, turn);
 			if (rk > watch->bulk || rc > watch->bulk) {
 				if (!bounded) ++w.fresh;
 				else {
@@ -112,7 +113,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 					w.freshC += math::max(Real(0), f.c - watch->bulk * phys->cnRef) * in;
 				}
 			}
-		} else if (bounded) { // a new contact: all of its terms
+		} else if (bounded) { // a new contact, or one whose normal turned beyond the watch's limit: all of its terms
 			weights();
 			w.freshK += f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is;
 			w.freshC += f.c * in;

@@ -59,6 +59,10 @@ public:
 	// ratio up to which a contact's stiffening counts in r (the bulk of K, r K); above, its excess over
 	// bulk x its reference is bounded by its own terms (set by the stepper: 1 + tolerance/2)
 	double bulk = 1;
+	// squared turn of a normal above which a contact counts as a new one, its own terms added instead
+	// (K' <= r K + k' w' w'^T: the turned contact's old term dropped from K' only lowers it); below it the
+	// turn is recorded in Slot::turn (set by the stepper: its tolerance squared)
+	double turnAsNew2 = 0;
 
 private:
 	std::vector<Slot> slots;
