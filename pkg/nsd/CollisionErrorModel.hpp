@@ -34,8 +34,9 @@ inline double nodeLogSteps(double tol, int a, int k)
 // The table is an envelope measured at its nodes; between them (in n, en and xi) the worst-phase error that
 // DepthTimeStepper realises may exceed it, because the error is a sawtooth in n whose teeth move with en and
 // xi: the table is asked for tol / MODEL_MARGIN. Without a margin, 38 of 405 checked points realised more
-// than tol, at most 1.141 tol (docs/data/error_model_check_nomargin.csv); with 1.2, none of 810 others, at
-// most 0.924 tol (docs/data/error_model_check.csv; scripts/accuracy.py --check-model, docs/accuracy.md).
+// than tol, at most 1.141 tol (docs/data/error_model_check_nomargin.csv); with 1.2, none of the 414 points of
+// either of two other seeds, at most 0.992 tol (docs/data/error_model_check.csv; scripts/accuracy.py
+// --check-model, docs/accuracy.md).
 constexpr double MODEL_MARGIN = 1.2;
 
 // Steps per collision time n(tol, en, xi) at which the worst-phase restitution error is <= tol (0 < tol < 1)

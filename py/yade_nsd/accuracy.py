@@ -406,7 +406,7 @@ def fit_error_model(rows, tail_points=TAIL_POINTS):
                   for n, e, v in zip(ns, es, env)]
         # the grid's larger n (the sweep stopped below FIT_SMALLEST_ERROR): the tail law, not measured
         table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": math.nan,
-                   "envelope": float(max(env[-1] * (n / ns[-1]) ** -p, C_up * n ** -p))} for n in grid if n > ns[-1]]
+                   "envelope": float(C_up * n ** -p)} for n in grid if n > ns[-1]]
         res = np.log10(es[-tail_points:] / (C * ns[-tail_points:] ** -p))
         tails.append({"en": en, "xi": xi, "tail_order": p, "tail_points": tail_points,
                       "rms_log10_residual": float(np.sqrt(np.mean(res ** 2))),
