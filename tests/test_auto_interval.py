@@ -44,9 +44,9 @@ def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few
     assert rest[1] * 5 <= pour[1]
 
 
-def settled_column(yade, interval):
+def settled_column(yade, interval, en=0.5):
     from yade_nsd import scenes
-    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    scenes.column_1d(20, radius=R, en=en, preloaded=True)
     yade.O.dt = 1e-9
     yade.O.step()
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval))
@@ -90,3 +90,58 @@ def test_small_stiffening_is_followed_by_the_check(yade):
     assert 1 < ts.checkRatio <= 1 + 0.5 * ts.checkTolerance
     assert O.dt < dt  # lowered by 1/r
     assert O.dt <= stability.scene_critical_dt(O)
+
+
+@pytest.mark.parametrize("interval", [1, 0])
+def test_creeping_stiffening_is_caught_by_the_check(yade, interval):
+    """Every contact 0.95 % stiffer at every step (below the ratio the check counts as the bulk, per step):
+    the check compares with the last full estimate's contacts, so the ratio accumulates and a full estimate
+    follows before the step exceeds the exact limit. (References taken again by a later checked update
+    would see 0.8 % at every step and never fail: the stiffness doubles within refreshInterval.)"""
+    from yade_nsd import stability
+    O = yade.O
+    ts = settled_column(yade, interval, en=0.9)  # little damping: the limit follows the stiffness closely
+    assert ts.refreshInterval >= 90
+    worst, full = 0.0, ts.fullUpdates
+    for _ in range(90):
+        for I in O.interactions:
+            if I.isReal:
+                I.phys.kno *= 1.0095
+        O.step()
+        worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    print(f"full estimates {ts.fullUpdates - full} in 90 steps, worst dt/exact {worst:.3f}")
+    assert ts.fullUpdates > full
+    assert worst <= 1.0
+
+
+@pytest.mark.parametrize("n_collision", [7, 0])
+def test_impact_under_its_collision_step_is_checked(yade, n_collision):
+    """A sphere falls at 0.5 m/s onto a settled column. Its new contact's own terms lower the check's bound by more
+    than checkTolerance, but the collision criterion (nCollision 7) sets a step far below the bound through the
+    impact: the updates stay checked ones (a full estimate, never below the bound, would give the same step),
+    below the exact limit. The failing side: without the collision criterion (nCollision 0) the same impact
+    makes full estimates ('stiffer', then 'last estimate not checkable' while the new spectrum converges)."""
+    from yade import utils, Vector3
+    from yade_nsd import scenes, stability
+    O = yade.O
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    top = max((b for b in O.bodies if type(b.shape).__name__ == "Sphere"), key=lambda b: b.state.pos[2])
+    s = utils.sphere(top.state.pos + Vector3(0, 0, 2 * R + 1.6e-3), R, material=top.material)
+    s.state.blockedDOFs, s.state.vel = top.state.blockedDOFs, (0, 0, -0.5)
+    falling = O.bodies.append(s)
+    O.dt = 1e-9
+    O.step()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, nCollision=n_collision))
+    while O.bodies[falling].state.pos[2] - top.state.pos[2] - 2 * R > 0:
+        O.step()
+    full, worst, governing = ts.fullUpdates, 0.0, set()
+    for _ in range(10):  # the first part of the impact (its contact lasts about 13 steps of 1.65e-5 s)
+        O.step()
+        assert any(I.isReal for I in O.interactions.withBody(falling))
+        governing.add(ts.governing)
+        worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    if n_collision:
+        assert ts.fullUpdates == full and governing == {"collision"}
+    else:
+        assert ts.fullUpdates - full >= 5  # (9 when measured: the first step still within the bound)
+    assert worst <= 1.0

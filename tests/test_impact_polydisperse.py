@@ -145,7 +145,10 @@ def test_automatic_interval_impact_stays_below_exact_limit_and_does_not_gain_ene
 
 
 def test_fixed_interval_100_misses_the_same_impact(yade):
-    """The failing side of the automatic interval: the same impact at a fixed interval of 100 gains more energy
-    than the bound the stable runs keep (0.20 of the impact energy when measured)."""
-    _, growth = impact_run(yade, interval=100)
-    assert growth > 0.05
+    """The failing side of the automatic interval: at a fixed interval of 100 the step is not revised when the
+    impactor's contacts form, and exceeds their exact limit (1.26 times it when measured). Its energy gain over
+    the 100 steps depends on the settled bed (chaotic): 0.20 of the impact energy on an earlier bed, 0.038 on
+    today's, ten times the automatic interval's 0.0038 - not a reliable failing side of the 0.05 bound, which
+    test_same_impact_above_the_exact_limit_gains_energy gives."""
+    worst, _ = impact_run(yade, interval=100)
+    assert worst > 1.0

@@ -44,7 +44,7 @@ namespace {
 }
 
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact, bool& watched)
+                                ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target)
 {
 	impact  = ContactImpact();
 	watched = false;
@@ -136,9 +136,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 		// a clump member's lever arm turns with its clump, an off-centre force's with its body: not watched
 		auto* np = static_cast<NSDPhys*>(I->phys.get());
 		watched  = b1 == own1 && b2 == own2 && !turns(b1, a1, geom->normal) && !turns(b2, a2, geom->normal);
-		np->knRef = watched ? c.kn : 0;
-		np->cnRef = c.cn;
-		np->nRef  = geom->normal;
+		np->ref[target.slot & 1] = NSDPhys::Reference { watched ? c.kn : 0, c.cn, geom->normal, target.epoch };
 	}
 	return ContactStatus::LOADED;
 }
@@ -167,6 +165,7 @@ IntrCallback::FuncPtr ContactCollector::stepInit()
 		p.batch = ContactBatch();
 	}
 	collectedIter = scene->iter;
+	collected     = target;
 	fresh         = true;
 	return &ContactCollector::collect;
 }
@@ -186,7 +185,7 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	auto&                part = me->perThread[t];
 	ContactBatch&        b    = part.batch;
 	bool                 watched;
-	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact, watched)) {
+	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact, watched, me->collected)) {
 		case ContactStatus::SKIPPED: return;
 		case ContactStatus::INVALID:
 			if (!b.invalid++) b.firstInvalid = why;
@@ -205,6 +204,7 @@ ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact
 	fresh = false; // consumed: never handed out twice
 	for (const auto& p : perThread)
 		all.merge(p.batch);
+	all.target = collected;
 	// the buffers as they are (the spectrum orders the contacts); out's old ones are reused next time
 	out.resize(perThread.size());
 	for (size_t t = 0; t < perThread.size(); ++t)

@@ -5,6 +5,7 @@
 #pragma once
 #include "BodyDofs.hpp"
 #include "ContactSpectrum.hpp"
+#include "StiffnessWatch.hpp"
 #include <array>
 #include <atomic>
 #include <limits>
@@ -48,11 +49,12 @@ struct ContactImpact {
 // (peak stiffness and its dashpot, LoadingContact.hpp); impact is filled when the contact is in the impact
 // phase of a collision.
 // A LOADED NSDPhys contact of two bodies that move by themselves, with no off-centre normal force, gets c's
-// stiffness, dashpot and normal as its reference (NSDPhys.knRef...) and watched = true: its law then
-// compares its own with them until the next update (nsd::StiffnessWatch); any other loaded contact is not watched.
+// stiffness, dashpot and normal as its reference in target's slot and epoch (NSDPhys::ref) and watched =
+// true: once a full estimate has used this reading, its law compares its own with them (nsd::StiffnessWatch);
+// any other loaded contact is not watched.
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact, bool& watched);
+                                ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target);
 
 // The contacts of one pass (the loop's or a scan), with what is needed to judge them.
 struct ContactBatch {
@@ -61,6 +63,7 @@ struct ContactBatch {
 	std::string   firstInvalid;     // description of one of them
 	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)
 	long          unwatched = 0;    // loaded contacts that got no reference (see linearisedContact)
+	nsd::ReferenceTarget target;    // where the references of these contacts were written
 	void          merge(const ContactBatch& o);
 };
 
@@ -83,6 +86,9 @@ public:
 	long     collectAt     = -1;
 	long     collectedIter = -1;
 	bool     fresh         = false;
+	// where the collection writes the contacts' references (set by the stepper with collectAt), and where
+	// the one held wrote them
+	nsd::ReferenceTarget target, collected;
 	FuncPtr  stepInit() override;
 	// Move the collection into out, one part per thread, in the scheduling's order (consumed).
 	ContactBatch take(std::vector<std::vector<nsd::SpectralContact>>& out);

@@ -168,14 +168,9 @@ bool DepthTimeStepper::beforeCollectingLoop() const
 	return true;
 }
 
-ContactBatch DepthTimeStepper::gatherContacts()
+ContactBatch DepthTimeStepper::scanContacts()
 {
-	auto&        parts = spectrum.contactParts();
-	ContactBatch taken;
-	if (takeCollected(taken)) {
-		contactSource = "loop";
-		return taken;
-	}
+	auto& parts   = spectrum.contactParts();
 	contactSource = "scan";
 	parts.resize(1);
 	auto& rec = parts[0];
@@ -186,9 +181,10 @@ ContactBatch DepthTimeStepper::gatherContacts()
 	std::string          why;
 	ContactImpact        imp;
 	bool                 watched;
+	batch.target = referenceTarget();
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp, watched)) {
+		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp, watched, batch.target)) {
 			case ContactStatus::SKIPPED: break;
 			case ContactStatus::INVALID:
 				if (!batch.invalid++) batch.firstInvalid = why;
@@ -215,6 +211,12 @@ bool DepthTimeStepper::takeCollected(ContactBatch& batch)
 	}
 	collector->fresh = false; // whatever it holds is not for this update
 	return false;
+}
+
+nsd::ReferenceTarget DepthTimeStepper::referenceTarget() const
+{
+	// never the slot the law reads: a reading for a checked update must not move the references
+	return watch ? watch->pending() : nsd::ReferenceTarget { 0, nsd::StiffnessWatch::newEpoch() };
 }
 
 void DepthTimeStepper::installWatch()
@@ -245,6 +247,7 @@ void DepthTimeStepper::armCollector()
 	                                : timeStepUpdateInterval == 0 ? scene->iter + horizon
 	                                                              : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
 	collector->collectAt    = beforeCollectingLoop() ? next - 1 : next;
+	collector->target       = referenceTarget();
 }
 
 void DepthTimeStepper::gatherBodies(bool rot)
@@ -320,7 +323,7 @@ void DepthTimeStepper::contactCriterion()
 	newDt = dt;
 }
 
-bool DepthTimeStepper::checkedUpdate()
+bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 {
 	Real limit;
 	// (an iteration before the last estimate's: O.resetTime(), the contacts may have been changed meanwhile)
@@ -329,25 +332,36 @@ bool DepthTimeStepper::checkedUpdate()
 		fullReason = "refresh";
 		return false;
 	}
-	if (!(limit * (1 + checkTolerance) >= fullDt)) {
+	if (collected && collected->invalid) return false; // the full estimate reports them
+	// the collector's contacts, if it collected, for the impacts only
+	impacts   = collected ? collected->impacts : std::vector<ContactImpact>();
+	newDt     = limit;
+	governing = fullGoverning + "+check";
+	const Real dt = proposedStep();
+	// A bound more than checkTolerance below the last estimate: a full estimate may allow a larger step -
+	// unless the growth cap or a collision cuts the step below safety x the bound anyway: the estimate is
+	// never below the bound, so it would give the same step (a bed at rest whose rattlers set the step).
+	if (!(limit * (1 + checkTolerance) >= fullDt) && !(checkTolerance > 0 && dt < safety * limit)) {
 		fullReason = "stiffer";
+		resetCollisionReport(); // the full estimate's criterion reports again
 		return false;
 	}
-	ContactBatch batch; // the collector's contacts, if it collected, for the impacts only
-	if (takeCollected(batch)) contactSource = "loop";
-	if (batch.invalid) return false; // the full estimate reports them
-	impacts = batch.impacts;
 	checked = true;
-	newDt   = limit;
-	governing  = fullGoverning + "+check";
-	applyStep();
+	setSceneStep(dt);
 	return true;
+}
+
+void DepthTimeStepper::resetCollisionReport()
+{
+	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN;
+	collisionPair   = Vector2i(-1, -1);
+	collisionSource = "";
 }
 
 void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	++updates;
-	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN; collisionPair = Vector2i(-1, -1); collisionSource = "";
+	resetCollisionReport();
 	checked = false; checkRatio = NaN; newDt = NaN; fullReason = "";
 	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
 	else change.clear();
@@ -358,7 +372,11 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		horizon         = calm ? std::min(2 * horizon, long(refreshInterval)) : 1;
 	}
 	lastIter = scene->iter;
-	if (checkedUpdate()) {
+	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
+	ContactBatch collected;
+	const bool   fromLoop = takeCollected(collected);
+	if (fromLoop) contactSource = "loop";
+	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
 		armCollector();
 		return;
 	}
@@ -366,7 +384,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
 	installWatch();
-	const ContactBatch batch = gatherContacts();
+	const ContactBatch batch = fromLoop ? std::move(collected) : scanContacts();
 	impacts                  = batch.impacts;
 	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
 	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
@@ -395,6 +413,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #endif
 		watch->bulk       = 1 + checkTolerance / 2;
 		watch->turnAsNew2 = tolerance * tolerance;
+		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	armCollector();
 }
@@ -423,7 +442,9 @@ void DepthTimeStepper::setStep()
 	applyStep();
 }
 
-void DepthTimeStepper::applyStep()
+void DepthTimeStepper::applyStep() { setSceneStep(proposedStep()); }
+
+Real DepthTimeStepper::proposedStep()
 {
 	Real dt = safety * newDt;
 	if (std::isfinite(previousDt) && dt > maxGrowth * previousDt) {
@@ -437,6 +458,11 @@ void DepthTimeStepper::applyStep()
 		dt        = dtAll;
 		governing = "collision(subdomain)";
 	}
+	return dt;
+}
+
+void DepthTimeStepper::setSceneStep(Real dt)
+{
 	if (collisionTolerance > 0 && dt != scene->dt) change.record(scene, hold.bodies(scene), scene->dt, dt);
 	scene->dt    = dt;
 	previousDt   = dt;

@@ -99,9 +99,10 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
                         in = centred ? im : im + rot;
                         is = phys->isFrictional() ? 2 * (im + rot) : 0; // two shear directions
 		};
-		const Real turn = phys->knRef > 0 ? Real((geom->normal - phys->nRef).squaredNorm()) : Real(0);
-		if (phys->knRef > 0 && !(turn > watch->turnAsNew2)) { // ks ~ sqrt(d) as kn: its ratio is kn's
-			const Real rk = f.kt / phys->knRef, rc = phys->cnRef > 0 ? Real(f.c / phys->cnRef) : Real(0);
+		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
+		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
+		if (ref && !(turn > watch->turnAsNew2)) { // ks ~ sqrt(d) as kn: its ratio is kn's
+			const Real rk = f.kt / ref->kn, rc = ref->cn > 0 ? Real(f.c / ref->cn) : Real(0);
 			w.ratio       = math::max(w.ratio, math::max(rk, rc));
 			w.turn        = math::max(w.turn, turn);
 			if (rk > watch->bulk || rc > watch->bulk) {
@@ -110,7 +111,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 					weights();
 					const Real ek = math::max(Real(0), 1 - watch->bulk / rk); // excess share of k (and ks)
 					w.freshK += ek * (f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is);
-					w.freshC += math::max(Real(0), f.c - watch->bulk * phys->cnRef) * in;
+					w.freshC += math::max(Real(0), f.c - watch->bulk * ref->cn) * in;
 				}
 			}
 		} else if (bounded) { // a new contact, or one whose normal turned beyond the watch's limit: all of its terms

@@ -25,7 +25,7 @@ class Law2_ScGeom_NSDPhys_NSD : public LawFunctor {
 	int                     registerEnergy(int which);
 
 public:
-	// set by DepthTimeStepper (null: nothing watched): each contact's stiffness and normal against NSDPhys.knRef...
+	// set by DepthTimeStepper (null: nothing watched): each contact's stiffness and normal against its NSDPhys::reference
 	shared_ptr<nsd::StiffnessWatch> watch;
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	FUNCTOR2D(ScGeom, NSDPhys);

@@ -8,9 +8,18 @@
 // estimate that costs one comparison per contact in the law. Removed contacts only lower K.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <vector>
 
 namespace nsd {
+
+// Where a reading of the contacts stores each contact's reference: which of its two slots, tagged with
+// which epoch. A contact keeps the values of the last full estimate in the slot the law reads, while
+// readings for later updates (checked ones, which must not move the references) go to the other slot.
+struct ReferenceTarget {
+	int  slot  = 0;
+	long epoch = -1; // unique per reading (StiffnessWatch::newEpoch); -1: none
+};
 
 class StiffnessWatch {
 public:
@@ -56,6 +65,24 @@ public:
 		return m;
 	}
 	bool empty() const { return slots.empty(); }
+	// The references the law compares with: the slot and epoch of the reading the last full estimate used
+	// (a contact whose slot carries another epoch was not in it: a new contact)
+	int  refSlot  = 0;
+	long refEpoch = -1;
+	// where the next reading must put its references: the other slot, a new epoch
+	ReferenceTarget pending() const { return ReferenceTarget { 1 - refSlot, newEpoch() }; }
+	// the estimate from that reading is the new reference
+	void adopt(const ReferenceTarget& t)
+	{
+		refSlot  = t.slot;
+		refEpoch = t.epoch;
+	}
+	// unique over the process (several scenes, watches replaced): a stale tag never matches
+	static long newEpoch()
+	{
+		static std::atomic<long> next { 0 };
+		return next.fetch_add(1, std::memory_order_relaxed);
+	}
 	// ratio up to which a contact's stiffening counts in r (the bulk of K, r K); above, its excess over
 	// bulk x its reference is bounded by its own terms (set by the stepper: 1 + tolerance/2)
 	double bulk = 1;
