@@ -122,6 +122,30 @@ def test_contacts_read_in_the_loop_equal_the_scan(yade):
     assert scan[1:] == pytest.approx(loop[1:], rel=1e-4)
 
 
+def test_a_scan_sees_moving_spheres_centred(yade):
+    """A scan reads the positions a step after the loop computed the geometry, so a moving sphere's lever arm
+    is off its normal by that step's motion. A sphere is centred by its shape (as the law decides): a
+    frictionless bed in motion, read by scans only, keeps 3 dofs per body (no rotational terms) and estimates
+    the checks can follow, as the loop's reading does. (Judged by the lever arm, 'turned' by 1e-4 of a radius,
+    every update had rotations and an unwatched estimate: 'last estimate not checkable'.)"""
+    import random
+    from yade_nsd import scenes
+    O = yade.O
+    ids = scenes.bed_3d(4, 5, radius=R, material=scenes.Material(friction=0.0), en=0.5, damping=0.5)
+    settle(yade, 1e-3)
+    rnd = random.Random(1)
+    for i in ids:
+        O.bodies[i].state.vel = (rnd.gauss(0, 0.01), rnd.gauss(0, 0.01), rnd.gauss(0, 0.01))
+    ts = add_stepper(yade, collect=False)
+    reasons = set()
+    for _ in range(30):
+        O.step()
+        assert ts.contactSource == "scan" or ts.checked
+        assert not ts.rotations
+        reasons.add("checked" if ts.checked else ts.fullReason)
+    assert "checked" in reasons, reasons
+
+
 def test_impact_on_a_settled_bed_stays_below_exact_limit(yade):
     """A sphere hitting a settled bed at 2 m/s creates a new stiff, localised mode that a warm-started power
     iteration hardly sees: at every update during the impact the step stays below the exact limit."""

@@ -49,7 +49,8 @@ def test_a_criterion_that_cannot_be_computed_is_reported_and_dt_kept(yade):
     from yade_nsd import scenes
     settled_bed(yade)
     O = yade.O
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, collect=False))
+    # every update a full estimate (refreshInterval 1): a scan reads the NaN (a checked update reads no kn)
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, collect=False, refreshInterval=1))
     O.run(5, True)
     assert ts.contactError == ""
     dt = O.dt
@@ -60,6 +61,28 @@ def test_a_criterion_that_cannot_be_computed_is_reported_and_dt_kept(yade):
     assert ts.governing == "" and O.dt == dt  # not replaced by Rayleigh or anything else
     O.step()  # the law has recomputed kn: the report clears
     assert ts.contactError == "" and contact_governed(ts)
+
+
+def test_a_non_finite_stiffness_the_law_computes_ends_the_checks(yade):
+    """Between full estimates the law's check reads each contact's stiffness: one that is not finite (a NaN
+    Hertz coefficient here) bounds nothing, so the next update is a full estimate, which reports it and
+    keeps O.dt. The failing side: with the NaN dropped by the check's max(), the update would stay a
+    checked one and report nothing."""
+    from yade_nsd import scenes
+    settled_bed(yade)
+    O = yade.O
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    O.run(30, True)
+    assert ts.checked and ts.contactError == ""
+    bad = next(I for I in O.interactions if I.isReal)
+    kno, bad.phys.kno = bad.phys.kno, float("nan")
+    O.step()  # the update (before the loop) as before; then the loop computes a NaN kn
+    dt = O.dt
+    O.step()  # the update sees it
+    assert not ts.checked and ts.fullReason == "new contacts"
+    assert "kn" in ts.contactError and f"{bad.id1}-{bad.id2}" in ts.contactError
+    assert O.dt == dt
+    bad.phys.kno = kno
 
 
 def column_with_stepper(yade, position, interval):

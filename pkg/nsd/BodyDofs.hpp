@@ -6,8 +6,13 @@
 #include <core/Body.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
+#include <pkg/common/Sphere.hpp>
 
 namespace yade {
+
+// A sphere: its contact points lie on the normals through its centre (ScGeom), so a normal force has no torque
+// on it - whatever its position has done since the geometry was computed (a scan between two loops).
+inline bool isSphere(const Body* b) { return b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
 
 // The body whose State carries the dofs b moves with (its clump for a clump member).
 inline const Body* dofBody(const Body* b, const Scene* scene) { return b->isClumpMember() ? (*scene->bodies)[b->clumpId].get() : b; }

@@ -34,11 +34,12 @@ namespace {
 }
 
 namespace {
-	// Whether a force along n at lever arm a has a torque that can turn body b (a sphere's contact
-	// point lies on the normal through its centre, up to rounding: no rotational dofs needed for it).
+	// Whether a force along n at lever arm a has a torque that can turn body b: never a sphere's (isSphere:
+	// by its shape, as the law decides - a scan reads positions a step later than the geometry, whose lever
+	// arms are off the normal by that step's motion); another body's if a is off n beyond rounding.
 	bool turns(const Body* b, const Vector3r& a, const Vector3r& n)
 	{
-		return b->isDynamic() && (b->state->blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ
+		return b->isDynamic() && !isSphere(b) && (b->state->blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ
 		        && a.cross(n).squaredNorm() > 1e-12 * a.squaredNorm();
 	}
 }
@@ -102,12 +103,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 				c.ks *= f; // the Mindlin shear spring k_s ~ sqrt(d) stiffens with it
 				dMax = lc.dMax;
 			}
-			if (nsd::inImpactPhase(lc)) {
-				impact.tc  = nsd::hertzCollisionTime(Kn, mr, lc.v);
-				impact.v   = lc.v;
-				impact.id1 = c.body1;
-				impact.id2 = c.body2;
-			}
+			impact = nsd::impactOf(lc, Kn, mr, c.body1, c.body2);
 		}
 	}
 	if (pk & ContactKinds::NSD) {

@@ -5,6 +5,7 @@
 #pragma once
 #include "BodyDofs.hpp"
 #include "ContactSpectrum.hpp"
+#include "LoadingContact.hpp"
 #include "StiffnessWatch.hpp"
 #include <array>
 #include <atomic>
@@ -32,13 +33,7 @@ private:
 	static unsigned classify(const Serializable* s);
 };
 
-// A contact in the impact phase of a collision (LoadingContact.hpp): its collision time t_c at the
-// equivalent impact speed v, and its bodies; tc = +inf when the contact is not in an impact phase.
-struct ContactImpact {
-	double tc = std::numeric_limits<double>::infinity(), v = 0;
-	long   id1 = -1, id2 = -1;
-	bool found() const { return tc < std::numeric_limits<double>::infinity(); }
-};
+using ContactImpact = nsd::ContactImpact; // a contact in the impact phase of a collision (LoadingContact.hpp)
 
 // Fill c from a real interaction. LOADED: a loaded NormShearPhys contact of spheres-like geometry
 // (rotational: whether it needs rotational dofs - its tangential spring is active, or its normal force

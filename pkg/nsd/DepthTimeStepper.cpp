@@ -69,6 +69,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	checkRatio   = m.ratio;
 	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / fullDt + 2 * m.freshC;
 	limit        = 8 / (b + std::sqrt(b * b + 16 * m.freshK));
+	checkLimit   = limit;
 	return std::isfinite(limit);
 }
 
@@ -156,6 +157,15 @@ void DepthTimeStepper::installCollector()
 	}
 }
 
+long DepthTimeStepper::latestLoopIter() const
+{
+	for (const auto& e : scene->engines) {
+		if (e.get() == this) return scene->iter - 1;
+		if (dynamic_cast<const InteractionLoop*>(e.get())) return scene->iter;
+	}
+	return scene->iter - 1;
+}
+
 bool DepthTimeStepper::beforeCollectingLoop() const
 {
 	// read from the engine list, not inferred from iteration numbers
@@ -237,8 +247,10 @@ void DepthTimeStepper::installWatch()
 void DepthTimeStepper::armCollector()
 {
 	if (!collector) return;
-	if (!collect) {
-		collector->collectAt = -1; // switched off: collect nothing
+	// switched off: collect nothing; after a checked update the next one is expected to be checked too, which
+	// reads the law's impacts only (a full estimate then scans)
+	if (!collect || (computedOnce && checked)) {
+		collector->collectAt = -1;
 		return;
 	}
 	// the next update: isActivated's next multiple of the interval, or the next step while none has set dt
@@ -333,21 +345,29 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 		return false;
 	}
 	if (collected && collected->invalid) return false; // the full estimate reports them
-	// the collector's contacts, if it collected, for the impacts only
-	impacts   = collected ? collected->impacts : std::vector<ContactImpact>();
-	newDt     = limit;
-	governing = fullGoverning + "+check";
-	const Real dt = proposedStep();
-	// A bound more than checkTolerance below the last estimate: a full estimate may allow a larger step -
-	// unless the growth cap or a collision cuts the step below safety x the bound anyway: the estimate is
-	// never below the bound, so it would give the same step (a bed at rest whose rattlers set the step).
-	if (!(limit * (1 + checkTolerance) >= fullDt) && !(checkTolerance > 0 && dt < safety * limit)) {
+	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop
+	if (collected) impacts = collected->impacts;
+	else if (!watch->impactsOf(latestLoopIter(), impacts)) {
+		fullReason = "last loop not seen";
+		return false;
+	}
+	// The step a full estimate would take: safety x its limit (the last one's stands for it), cut by the
+	// growth cap and the collision criterion. The check takes it if the bound allows it, else the bound's
+	// step if that is within checkTolerance of it (a collision may set a step far below the last estimate:
+	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
+	newDt           = fullDt;
+	governing       = fullGoverning + "+check";
+	const Real cut  = proposedStep();
+	const Real safe = safety * limit;
+	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut)) {
 		fullReason = "stiffer";
 		resetCollisionReport(); // the full estimate's criterion reports again
 		return false;
 	}
+	newDt = limit;
+	if (!(cut <= safe)) governing = fullGoverning + "+check"; // the bound sets the step, below any collision's
 	checked = true;
-	setSceneStep(dt);
+	setSceneStep(math::min(cut, safe));
 	return true;
 }
 
@@ -362,7 +382,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	++updates;
 	resetCollisionReport();
-	checked = false; checkRatio = NaN; newDt = NaN; fullReason = "";
+	checked = false; checkRatio = checkLimit = NaN; newDt = NaN; fullReason = "";
 	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
 	else change.clear();
 	distribute();

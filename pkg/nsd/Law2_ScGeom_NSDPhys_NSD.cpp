@@ -1,4 +1,6 @@
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
+#include "BodyDofs.hpp"
+#include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -12,7 +14,6 @@ namespace yade {
 YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
 
 namespace {
-	bool              isSphere(const Body* b) { return b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
 	const char* const energyName[]  = { "elastPotential", "viscDissip", "plastDissip" };
 	const bool        energyReset[] = { true, false, false };
 }
@@ -83,21 +84,35 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		nsd::StiffnessWatch::Slot& w = watch->slot(0);
 #endif
 		nsd::StiffnessWatch::begin(w, scene->iter);
-		// upper bound of the largest eigenvalue of a contact's terms per unit stiffness, |S w|^2 summed over
-		// its directions: 1/m of each translating body, + |a|^2/I_min of each turning one (normal: off centre)
-		Real       in = -1, is = 0;
+		// a stiffness or dashpot that is not finite bounds nothing (max() would drop it): a full estimate reports it
+		if (!(std::isfinite(f.kt) && std::isfinite(f.c))) ++w.fresh;
+		{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
+			const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
+			if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
+				const Real               mr  = nsd::effectiveMass(m1, m2);
+				const nsd::ContactImpact imp = nsd::impactOf(nsd::loadingContact(f.kt, phys->kno, mr, ddot), phys->kno, mr,
+				                                             dofBody(b1, scene)->id, dofBody(b2, scene)->id);
+				if (imp.found()) w.impacts.push_back(imp);
+			}
+		}
+		// per body, a bound of |s_i|^2 of a contact direction's mass-scaled map (StiffnessWatch: block Gershgorin
+		// over the bodies): 1/m of a translating body, + |a|^2/I_min of a turning one (the normal: off centre)
+		Real       qn1 = 0, qn2 = 0, qs1 = 0, qs2 = 0;
 		const bool bounded = !(b1->isClumpMember() || b2->isClumpMember()) && (centred || !(b1->isDynamic() && b2->isDynamic()));
 		auto       weights = [&]() {
-                        Real im = 0, rot = 0;
-                        auto add = [&](const Body* b, const State* st, const Vector3r& a) {
+                        auto q = [&](const Body* b, const State* st, const Vector3r& a, Real& qn, Real& qs) {
                                 if (!b->isDynamic()) return;
-                                im += 1 / st->mass;
-                                rot += a.squaredNorm() / st->inertia.minCoeff();
+                                const Real im = 1 / st->mass, rot = a.squaredNorm() / st->inertia.minCoeff();
+                                qn            = centred ? im : im + rot;
+                                qs            = im + rot;
                         };
-                        add(b1, s1, geom->contactPoint - s1->se3.position);
-                        add(b2, s2, geom->contactPoint - s2->se3.position - shift2);
-                        in = centred ? im : im + rot;
-                        is = phys->isFrictional() ? 2 * (im + rot) : 0; // two shear directions
+                        q(b1, s1, geom->contactPoint - s1->se3.position, qn1, qs1);
+                        q(b2, s2, geom->contactPoint - s2->se3.position - shift2, qn2, qs2);
+		};
+		// a term of normal stiffness kn, dashpot cn and (frictional) shear stiffness ks in its two directions
+		auto term = [&](Real kn, Real cn, Real ks) {
+			nsd::StiffnessWatch::add(w, id1, id2, qn1, qn2, kn, cn);
+			if (phys->isFrictional() && ks > 0) nsd::StiffnessWatch::add(w, id1, id2, qs1, qs2, 2 * ks, 0);
 		};
 		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
 		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
@@ -110,14 +125,12 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 				else {
 					weights();
 					const Real ek = math::max(Real(0), 1 - watch->bulk / rk); // excess share of k (and ks)
-					w.freshK += ek * (f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is);
-					w.freshC += math::max(Real(0), f.c - watch->bulk * ref->cn) * in;
+					term(ek * f.kt, math::max(Real(0), f.c - watch->bulk * ref->cn), ek * nsd::tangentialStiffness(phys->kso, sqrtD));
 				}
 			}
 		} else if (bounded) { // a new contact, or one whose normal turned beyond the watch's limit: all of its terms
 			weights();
-			w.freshK += f.kt * in + nsd::tangentialStiffness(phys->kso, sqrtD) * is;
-			w.freshC += f.c * in;
+			term(f.kt, f.c, nsd::tangentialStiffness(phys->kso, sqrtD));
 		} else
 			++w.fresh; // no bound of its terms here: a full estimate is needed
 	}

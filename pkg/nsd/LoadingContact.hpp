@@ -1,6 +1,6 @@
 // A Hertz contact that is still being loaded, and a collision about to start, free of YADE
-// (docs/physics.md §4; issue 9 item 2b). Used by ContactCollector (peak stiffness, impact phase) and by
-// DepthTimeStepper (collision onset).
+// (docs/physics.md §4; issue 9 item 2b). Used by ContactCollector (peak stiffness, impact phase), the NSD law
+// (impact phase, for checked updates) and DepthTimeStepper (collision onset).
 //
 // A contact at overlap d closing at speed u (relative normal velocity at the contact point, > 0 approaching)
 // keeps loading until its kinetic energy m_r u^2/2 is stored as 2/5 Kn d^(5/2) (elastic estimate; a dashpot
@@ -11,7 +11,9 @@
 // The same energy gives the contact's equivalent impact speed v = sqrt(u^2 + 4/5 Kn d^(5/2)/m_r), the speed
 // of the elastic collision it is a moment of, hence its duration t_c(v) (eq. 9).
 #pragma once
+#include "NSDKernels.hpp"
 #include <cmath>
+#include <limits>
 
 namespace nsd {
 
@@ -51,6 +53,36 @@ inline LoadingContact loadingContact(double kt, double Kn, double mr, double u)
 // does: a first-order error the collision step must resolve as well). A contact of a settled bed carries a
 // static load at a speed that is nearly zero: its share is ~0, it is never in an impact phase.
 inline bool inImpactPhase(const LoadingContact& c) { return c.share > 0.5; }
+
+// A contact in the impact phase of a collision: its collision time t_c at the equivalent impact speed v, and
+// the bodies that carry its dofs; tc = +inf when the contact is not in an impact phase.
+struct ContactImpact {
+	double tc = std::numeric_limits<double>::infinity(), v = 0;
+	long   id1 = -1, id2 = -1;
+	bool   found() const { return tc < std::numeric_limits<double>::infinity(); }
+};
+
+// The impact of a loading contact c of Hertz coefficient Kn and effective mass mr (none if not in the phase).
+inline ContactImpact impactOf(const LoadingContact& c, double Kn, double mr, long id1, long id2)
+{
+	ContactImpact i;
+	if (!inImpactPhase(c)) return i;
+	i.tc  = hertzCollisionTime(Kn, mr, c.v);
+	i.v   = c.v;
+	i.id1 = id1;
+	i.id2 = id2;
+	return i;
+}
+
+// False only where inImpactPhase(loadingContact(1.5 Kn sqrt(d), Kn, m_r, u)) is false, without a root or a
+// division (for every contact at every step, in the law): share > 1/2 <=> 5/4 m_r u^2 > Kn d^(5/2), with
+// m_r = m1 m2 / (m1 + m2) (m = 0: immovable) and a margin for the rounding of the overlap kt gives back.
+inline bool mayBeInImpactPhase(double d, double sqrtD, double Kn, double m1, double m2, double u)
+{
+	const bool   both = m1 > 0 && m2 > 0;
+	const double mm = both ? m1 * m2 : m1 > 0 ? m1 : m2, msum = both ? m1 + m2 : 1.;
+	return mm > 0 && 1.25 * mm * u * u > (1 - 1e-9) * Kn * d * d * sqrtD * msum;
+}
 
 // A pair of bodies not yet in contact, at gap g (< 0: already overlapping but not yet a real contact)
 // closing at speed u > 0, may start a collision before the step chosen now is next revised, which is after

@@ -1,14 +1,23 @@
 // What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
 // per thread of the loop (one cache line each: every thread writes its own), the largest ratio of a
 // contact's current stiffness or dashpot to the value the last full estimate was computed with, the largest
-// turn of a normal since then, bounds of the terms of the contacts that estimate did not contain (new ones),
-// and the number of those it cannot bound. For the same contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio
-// (each term is positive semi-definite), so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's
-// limit is at least dt_last / r (B(theta dt) <= theta B(dt) for theta <= 1): a bound relative to the last
-// estimate that costs one comparison per contact in the law. Removed contacts only lower K.
+// turn of a normal since then, the terms of the contacts that estimate did not contain (new ones, turned
+// ones, the excess of stiffened ones) per body, and the number of those it cannot bound. For the same
+// contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio (each term is positive semi-definite),
+// so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's limit is at least dt_last / r
+// (B(theta dt) <= theta B(dt) for theta <= 1): a bound relative to the last estimate that costs one
+// comparison per contact in the law. Removed contacts only lower K.
+//
+// The other terms dB (lambda(B + dB) <= lambda(B) + lambda(dB)) are bounded by block Gershgorin over the
+// bodies: lambda_max(dB) <= max_i sum_j ||dB_ij|| <= max_i sum_{c at i} k_c (|s_ci|^2 + |s_ci| |s_cj|), s_c the
+// mass-scaled map of contact c (|s_ci|^2 <= 1/m_i + |a_i|^2/I_min,i), a sum over the contacts of one body,
+// not over the scene's (a relaxing bed has new contacts everywhere, few at each body) - or by the sum over
+// the scene of each term's own k |s_c|^2, whichever is smaller (a few new contacts of unequal masses).
 #pragma once
+#include "LoadingContact.hpp"
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <vector>
 
 namespace nsd {
@@ -23,48 +32,112 @@ struct ReferenceTarget {
 
 class StiffnessWatch {
 public:
+	struct Row {
+		long   body;
+		double k, c; // the body's share of a term's block-Gershgorin row: stiffness and dashpot parts
+	};
 	struct alignas(64) Slot {
 		double ratio = 0; // largest k/k_ref, c/c_ref
 		double turn  = 0; // largest |n - n_ref|^2
 		long   fresh = 0; // contacts without a reference whose own terms the law cannot bound
-		// new contacts' own terms and the excess of the others over bulk x their reference: sums of upper
-		// bounds of their largest eigenvalues, of K~ and of C~ (lambda(B + dB) <= lambda(B) + lambda(dB),
-		// lambda of a sum <= the sum)
+		// the rows of new contacts' own terms and of the excess of the others over bulk x their reference,
 		// of the loop of iteration iter only (a later loop starts them again: they bound the current terms)
+		std::vector<Row> rows;
+		double           totalK = 0, totalC = 0; // the same terms summed over the scene: (q1 + q2) k, one contact's exact
+		long             iter = -1;
+		long             loops = 0; // loops begun (merged()'s memo: nothing changed if none began since)
+		// the contacts of that loop in an impact phase: a checked update's collision criterion reads them
+		// (a full one, the collector's or scan's)
+		std::vector<ContactImpact> impacts;
+		// merged(): upper bounds of the largest eigenvalues of those terms' K~ and C~ (max over the bodies)
 		double freshK = 0, freshC = 0;
-		long   iter   = -1;
 	};
 	// all slots cleared, one per thread
-	void reset(int threads) { slots.assign(std::size_t(std::max(threads, 1)), Slot()); }
+	void reset(int threads)
+	{
+		slots.assign(std::size_t(std::max(threads, 1)), Slot());
+		memoLoops = -1;
+	}
 	Slot& slot(int thread) { return slots[std::size_t(thread) < slots.size() ? std::size_t(thread) : 0]; }
 	// the loop of iteration it begins for this slot (the thread's first contact in it)
 	static void begin(Slot& s, long it)
 	{
 		if (s.iter == it) return;
-		s.iter   = it;
-		s.freshK = s.freshC = 0;
+		s.iter = it;
+		++s.loops;
+		s.rows.clear();
+		s.totalK = s.totalC = 0;
+		s.impacts.clear();
 	}
-	Slot merged() const
+	// a term of stiffness k and dashpot c on bodies 1 and 2 (q: |s_i|^2 bound of each, 0 for an immovable
+	// body), per direction of the contact
+	static void add(Slot& s, long id1, long id2, double q1, double q2, double k, double c)
 	{
+		const double x = std::sqrt(q1 * q2);
+		s.totalK += k * (q1 + q2);
+		s.totalC += c * (q1 + q2);
+		if (q1 > 0) s.rows.push_back({ id1, k * (q1 + x), c * (q1 + x) });
+		if (q2 > 0) s.rows.push_back({ id2, k * (q2 + x), c * (q2 + x) });
+	}
+	// (remembered until a loop begins or reset: the stepper asks more than once per update)
+	Slot merged()
+	{
+		long loops = 0;
+		for (const Slot& s : slots)
+			loops += s.loops;
+		if (memoLoops == loops) return memo;
 		Slot m;
-		for (const Slot& s : slots) // the sums of the latest loop only (a thread without contacts in it is stale)
+		for (const Slot& s : slots) // the rows of the latest loop only (a thread without contacts in it is stale)
 			m.iter = std::max(m.iter, s.iter);
 		for (const Slot& s : slots) {
-			if (s.iter != m.iter) {
-				m.ratio = std::max(m.ratio, s.ratio);
-				m.turn  = std::max(m.turn, s.turn);
-				m.fresh += s.fresh;
-				continue;
-			}
 			m.ratio = std::max(m.ratio, s.ratio);
 			m.turn  = std::max(m.turn, s.turn);
 			m.fresh += s.fresh;
-			m.freshK += s.freshK;
-			m.freshC += s.freshC;
+			if (s.iter != m.iter) continue;
+			for (const Row& r : s.rows) {
+				if (std::size_t(r.body) >= sumK.size()) {
+					sumK.resize(std::size_t(r.body) + 1, 0.);
+					sumC.resize(std::size_t(r.body) + 1, 0.);
+				}
+				sumK[std::size_t(r.body)] += r.k;
+				sumC[std::size_t(r.body)] += r.c;
+			}
 		}
+		double totalK = 0, totalC = 0;
+		for (const Slot& s : slots) { // the largest row sums, and the scratch zeroed again where it was used
+			if (s.iter != m.iter) continue;
+			totalK += s.totalK;
+			totalC += s.totalC;
+			for (const Row& r : s.rows) {
+				m.freshK = std::max(m.freshK, sumK[std::size_t(r.body)]);
+				m.freshC = std::max(m.freshC, sumC[std::size_t(r.body)]);
+			}
+		}
+		// both bound lambda_max: the rows' where many bodies have terms, the sum's where few have (a row's
+		// k (q_i + sqrt(q_i q_j)) exceeds a lone contact's exact k (q_i + q_j) when the masses differ)
+		m.freshK = std::min(m.freshK, totalK);
+		m.freshC = std::min(m.freshC, totalC);
+		for (const Slot& s : slots)
+			if (s.iter == m.iter)
+				for (const Row& r : s.rows)
+					sumK[std::size_t(r.body)] = sumC[std::size_t(r.body)] = 0;
+		memo      = m;
+		memoLoops = loops;
 		return m;
 	}
 	bool empty() const { return slots.empty(); }
+	// the impacts of the loop of iteration it, if that is the latest loop (else false: not seen)
+	bool impactsOf(long it, std::vector<ContactImpact>& out) const
+	{
+		out.clear();
+		long latest = -1;
+		for (const Slot& s : slots)
+			latest = std::max(latest, s.iter);
+		if (latest != it) return false;
+		for (const Slot& s : slots)
+			if (s.iter == it) out.insert(out.end(), s.impacts.begin(), s.impacts.end());
+		return true;
+	}
 	// The references the law compares with: the slot and epoch of the reading the last full estimate used
 	// (a contact whose slot carries another epoch was not in it: a new contact)
 	int  refSlot  = 0;
@@ -92,7 +165,10 @@ public:
 	double turnAsNew2 = 0;
 
 private:
-	std::vector<Slot> slots;
+	std::vector<Slot>   slots;
+	std::vector<double> sumK, sumC; // merged()'s per-body scratch, zero between calls
+	Slot                memo;
+	long                memoLoops = -1;
 };
 
 } // namespace nsd
