@@ -104,7 +104,7 @@ def test_creeping_stiffening_is_caught_by_the_check(yade, interval):
     from yade_nsd import stability
     O = yade.O
     ts = settled_column(yade, interval, en=0.9)  # little damping: the limit follows the stiffness closely
-    assert ts.refreshInterval >= 90
+    ts.refreshInterval = 1000  # no refresh in the window: only the check can make the full estimates
     worst, full = 0.0, ts.fullUpdates
     for _ in range(90):
         for I in O.interactions:

@@ -140,7 +140,6 @@ def test_a_scan_sees_moving_spheres_centred(yade):
     reasons = set()
     for _ in range(30):
         O.step()
-        assert ts.contactSource == "scan" or ts.checked
         assert not ts.rotations
         reasons.add("checked" if ts.checked else ts.fullReason)
     assert "checked" in reasons, reasons

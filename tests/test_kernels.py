@@ -95,6 +95,26 @@ def test_peak_overlap_of_a_loading_contact_against_scipy(d, u):
     assert impact == (share > 0.5)
 
 
+@pytest.mark.parametrize("m1,m2", [(3.3e-7, 5.1e-7), (2e-6, 0.0), (0.0, 4e-7)])
+def test_the_laws_root_free_forms_bound_the_loading_contact(m1, m2):
+    """The NSD law's check counts a closing contact at peakStiffening (interval > 1) and records impacts where
+    mayBeInImpactPhase holds: over closing and opening speeds from 1e-4 to 10 m/s and overlaps from 1e-9 to 1e-5,
+    peakStiffening is at least loadingContact's stiffening (the full estimate's) and within 1e-3 of it, and the
+    prefilter never drops a contact in an impact phase (and passes the ones far outside it for none)."""
+    Kn = 1.2e5
+    mr = K.effectiveMass(m1, m2)
+    for d in (1e-9, 1e-8, 1e-7, 1e-6, 1e-5):
+        for u in (-10.0, -0.1, 0.0, 1e-4, 1e-3, 0.01, 0.1, 1.0, 10.0):
+            kt = 1.5 * Kn * math.sqrt(d)
+            _, _, share, _, stiff, impact = K.loadingContact(kt, Kn, mr, u)
+            s = K.peakStiffening(d, math.sqrt(d), Kn, m1, m2, u)
+            assert stiff * (1 - 1e-12) <= s <= stiff * (1 + 1e-3)
+            if impact:
+                assert K.mayBeInImpactPhase(d, math.sqrt(d), Kn, m1, m2, u)
+            if share < 0.4:
+                assert not K.mayBeInImpactPhase(d, math.sqrt(d), Kn, m1, m2, u)
+
+
 def test_an_opening_or_standing_contact_is_not_stiffened():
     Kn, mr, d = 1.2e5, 3.3e-7, 1e-6
     kt = 1.5 * Kn * math.sqrt(d)

@@ -57,6 +57,9 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 		return false;
 	};
 	if (!watch) return no("no NSD law");
+	if (otherLaws) return no("other laws");
+	// the law's slots must be of the loop this update follows (a law replaced, a loop made dead: stale)
+	if (watch->merged().iter != latestLoopIter()) return no("last loop not seen");
 	if (distribution) return no("distributed");
 	if (!watchAll) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
@@ -231,8 +234,10 @@ nsd::ReferenceTarget DepthTimeStepper::referenceTarget() const
 
 void DepthTimeStepper::installWatch()
 {
-	// one watch shared by every NSD law of the loop (null if there is none: nothing is checked)
+	// one watch shared by every NSD law of the loop (null if there is none: nothing is checked); another law's
+	// contacts, which may form after the estimate, are seen by no watch (otherLaws: no check)
 	watch.reset();
+	otherLaws = false;
 	for (const auto& e : scene->engines) {
 		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
 		if (!loop || e->dead || !loop->lawDispatcher) continue;
@@ -240,7 +245,8 @@ void DepthTimeStepper::installWatch()
 			if (auto* law = dynamic_cast<Law2_ScGeom_NSDPhys_NSD*>(f.get())) {
 				if (!watch) watch = law->watch ? law->watch : shared_ptr<nsd::StiffnessWatch>(new nsd::StiffnessWatch);
 				law->watch = watch;
-			}
+			} else
+				otherLaws = true;
 	}
 }
 
@@ -344,7 +350,10 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 		fullReason = "refresh";
 		return false;
 	}
-	if (collected && collected->invalid) return false; // the full estimate reports them
+	if (collected && collected->invalid) {
+		fullReason = "invalid contacts"; // the full estimate reports them
+		return false;
+	}
 	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop
 	if (collected) impacts = collected->impacts;
 	else if (!watch->impactsOf(latestLoopIter(), impacts)) {
@@ -401,6 +410,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		return;
 	}
 	++fullUpdates;
+	newDt      = NaN; // a failed check's candidate must not stand for this estimate
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
 	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
 	installWatch();
@@ -433,6 +443,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #endif
 		watch->bulk       = 1 + checkTolerance / 2;
 		watch->turnAsNew2 = tolerance * tolerance;
+		watch->lookAhead  = timeStepUpdateInterval > 1;
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	armCollector();

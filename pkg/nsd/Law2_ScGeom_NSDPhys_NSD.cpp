@@ -84,10 +84,16 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		nsd::StiffnessWatch::Slot& w = watch->slot(0);
 #endif
 		nsd::StiffnessWatch::begin(w, scene->iter);
-		// a stiffness or dashpot that is not finite bounds nothing (max() would drop it): a full estimate reports it
-		if (!(std::isfinite(f.kt) && std::isfinite(f.c))) ++w.fresh;
+		// data that is not finite bounds nothing (max() would drop it): a full estimate reports it
+		if (!(std::isfinite(f.kt) && std::isfinite(f.c) && std::isfinite(ddot) && geom->normal.allFinite())) ++w.fresh;
+		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
+		// Looking ahead, a closing contact counts at the stiffness (and dashpot) of the overlap it will reach, as a
+		// full estimate linearises it (ContactCollector; its reference is that one too); c ~ d^xi grows as
+		// k ~ sqrt(d) at most for xi <= 1/2
+		const Real sk = watch->lookAhead ? nsd::peakStiffening(d, sqrtD, phys->kno, m1, m2, ddot) : Real(1);
+		const Real kt = f.kt * sk, ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
+		const Real c  = f.c * (phys->xi <= 0.5 ? sk : std::pow(sk, 2 * phys->xi));
 		{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
-			const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
 			if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
 				const Real               mr  = nsd::effectiveMass(m1, m2);
 				const nsd::ContactImpact imp = nsd::impactOf(nsd::loadingContact(f.kt, phys->kno, mr, ddot), phys->kno, mr,
@@ -117,7 +123,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
 		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
 		if (ref && !(turn > watch->turnAsNew2)) { // ks ~ sqrt(d) as kn: its ratio is kn's
-			const Real rk = f.kt / ref->kn, rc = ref->cn > 0 ? Real(f.c / ref->cn) : Real(0);
+			const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0);
 			w.ratio       = math::max(w.ratio, math::max(rk, rc));
 			w.turn        = math::max(w.turn, turn);
 			if (rk > watch->bulk || rc > watch->bulk) {
@@ -125,12 +131,12 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 				else {
 					weights();
 					const Real ek = math::max(Real(0), 1 - watch->bulk / rk); // excess share of k (and ks)
-					term(ek * f.kt, math::max(Real(0), f.c - watch->bulk * ref->cn), ek * nsd::tangentialStiffness(phys->kso, sqrtD));
+					term(ek * kt, math::max(Real(0), c - watch->bulk * ref->cn), ek * ks);
 				}
 			}
 		} else if (bounded) { // a new contact, or one whose normal turned beyond the watch's limit: all of its terms
 			weights();
-			term(f.kt, f.c, nsd::tangentialStiffness(phys->kso, sqrtD));
+			term(kt, c, ks);
 		} else
 			++w.fresh; // no bound of its terms here: a full estimate is needed
 	}

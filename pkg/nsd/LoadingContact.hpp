@@ -84,6 +84,19 @@ inline bool mayBeInImpactPhase(double d, double sqrtD, double Kn, double m1, dou
 	return mm > 0 && 1.25 * mm * u * u > (1 - 1e-9) * Kn * d * d * sqrtD * msum;
 }
 
+// At least stiffening() of loadingContact(1.5 Kn sqrt(d), Kn, m_r, u): ((d^(5/2) + kin) / d^(5/2))^(1/5), 1
+// when opening. For the law's check: a closing contact is bounded at the stiffness it will reach, as the
+// collector linearises it for a full estimate. (1 + x)^(1/5) <= 1 + x/5, within 1e-3 of it for x <= 0.1:
+// no power for the many slowly closing contacts of a bed.
+inline double peakStiffening(double d, double sqrtD, double Kn, double m1, double m2, double u)
+{
+	const bool   both = m1 > 0 && m2 > 0;
+	const double mm = both ? m1 * m2 : m1 > 0 ? m1 : m2, msum = both ? m1 + m2 : 1.;
+	if (!(u > 0 && mm > 0)) return 1.;
+	const double d52 = Kn * d * d * sqrtD * msum, kin = 1.25 * mm * u * u; // both times Kn (m1 + m2)
+	return kin <= 0.1 * d52 ? 1. + kin / (5. * d52) : std::pow(1. + kin / d52, 0.2);
+}
+
 // A pair of bodies not yet in contact, at gap g (< 0: already overlapping but not yet a real contact)
 // closing at speed u > 0, may start a collision before the step chosen now is next revised, which is after
 // `horizon` = (update interval) x (candidate step) of simulated time, if g < 2 u horizon. Why 2: a contact

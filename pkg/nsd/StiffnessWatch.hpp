@@ -163,6 +163,10 @@ public:
 	// (K' <= r K + k' w' w'^T: the turned contact's old term dropped from K' only lowers it); below it the
 	// turn is recorded in Slot::turn (set by the stepper: its tolerance squared)
 	double turnAsNew2 = 0;
+	// whether the bound must hold beyond the next step (update interval > 1): a closing contact then counts at
+	// the stiffness of the overlap it will reach, as a full estimate linearises it (set by the stepper). At
+	// every step's check (interval 1, automatic) the current stiffness is the one the next step is taken with.
+	bool lookAhead = false;
 
 private:
 	std::vector<Slot>   slots;

@@ -34,6 +34,10 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("dampingForRestitution", nsd::dampingForRestitution, (py::arg("e"), "xi"), "dimensionless damping Pi realising restitution e");
 	py::def("contactDurationOfDamping", nsd::contactDurationOfDamping, (py::arg("Pi"), "xi"), "dimensionless contact duration");
 	py::def("etaForRestitution", nsd::etaForRestitution, (py::arg("e"), "xi", "Kn", "mr", "vRef"), "eta realising e at impact speed vRef");
+	py::def("peakStiffening", nsd::peakStiffening, (py::arg("d"), "sqrtD", "Kn", "m1", "m2", "u"),
+	        "the law's bound (>= 1) of loadingContact's stiffening, from the masses (0: immovable), without a root for slow closing");
+	py::def("mayBeInImpactPhase", nsd::mayBeInImpactPhase, (py::arg("d"), "sqrtD", "Kn", "m1", "m2", "u"),
+	        "False only where loadingContact's contact is not in an impact phase (the law's root-free prefilter)");
 	py::def("loadingContact", loadingContact, (py::arg("kt"), "Kn", "mr", "u"),
 	        "(overlap, peak overlap, kinetic share, equivalent impact speed, peak/current stiffness, in impact phase) of a Hertz contact of tangent stiffness kt closing at u");
 	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
