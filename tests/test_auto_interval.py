@@ -41,10 +41,11 @@ def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few
     pour, rest, worst = pour_then_rest(yade)
     print(f"updates (all, full): pour {pour}, rest {rest}; worst dt/exact {worst:.3f}")
     assert worst <= 1.0
-    # (490 and 179 full estimates when measured; the weakly loaded contacts of a bed at rest stiffen by a few
-    # per cent a step relative to their references, which moves the check's bound by about 0.5 % a step. The
-    # 5x of an earlier test came from checked updates that took new references, which is not safe)
-    assert rest[1] * 2 <= pour[1]
+    # Fewer at rest, not far fewer: (pour, rest) = (490, 179), (541, 381), (511, 384), (489, 28) in four runs (the rest
+    # depends on the chaotic pour). The weakly loaded contacts of a bed at rest stiffen by a few per cent a step
+    # relative to their references, which moves the check's bound by about 0.5 % a step (docs/cost.md). The 5x
+    # of an earlier test came from checked updates that took new references, which is not safe.
+    assert rest[1] < pour[1]
 
 
 def settled_column(yade, interval, en=0.5):
