@@ -58,12 +58,12 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	};
 	if (!watch) return no("no NSD law");
 	if (otherLaws) return no("other laws");
+	const nsd::StiffnessWatch::Slot m = watch->merged();
 	// the law's slots must be of the loop this update follows (a law replaced, a loop made dead: stale)
-	if (watch->merged().iter != latestLoopIter()) return no("last loop not seen");
+	if (m.iter != latestLoopIter()) return no("last loop not seen");
 	if (distribution) return no("distributed");
 	if (!watchAll) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
-	const nsd::StiffnessWatch::Slot m = watch->merged();
 	if (m.fresh > 0) return no("new contacts");
 	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
 	// K' <= r K + dK (r = min(largest ratio, bulk); dK: new contacts and the excess of those above bulk), so
@@ -354,12 +354,10 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 		fullReason = "invalid contacts"; // the full estimate reports them
 		return false;
 	}
-	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop
+	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop (the
+	// one this update follows: watchHolds)
 	if (collected) impacts = collected->impacts;
-	else if (!watch->impactsOf(latestLoopIter(), impacts)) {
-		fullReason = "last loop not seen";
-		return false;
-	}
+	else watch->latestImpacts(impacts);
 	// The step a full estimate would take: safety x its limit (the last one's stands for it), cut by the
 	// growth cap and the collision criterion. The check takes it if the bound allows it, else the bound's
 	// step if that is within checkTolerance of it (a collision may set a step far below the last estimate:

@@ -77,11 +77,20 @@ inline ContactImpact impactOf(const LoadingContact& c, double Kn, double mr, lon
 // False only where inImpactPhase(loadingContact(1.5 Kn sqrt(d), Kn, m_r, u)) is false, without a root or a
 // division (for every contact at every step, in the law): share > 1/2 <=> 5/4 m_r u^2 > Kn d^(5/2), with
 // m_r = m1 m2 / (m1 + m2) (m = 0: immovable) and a margin for the rounding of the overlap kt gives back.
+// m_r = product / sum of two masses (m = 0: immovable), without the division; product 0: both immovable
+struct MassPair {
+	double product, sum;
+	MassPair(double m1, double m2)
+	        : product(m1 > 0 && m2 > 0 ? m1 * m2 : m1 > 0 ? m1 : m2)
+	        , sum(m1 > 0 && m2 > 0 ? m1 + m2 : 1.)
+	{
+	}
+};
+
 inline bool mayBeInImpactPhase(double d, double sqrtD, double Kn, double m1, double m2, double u)
 {
-	const bool   both = m1 > 0 && m2 > 0;
-	const double mm = both ? m1 * m2 : m1 > 0 ? m1 : m2, msum = both ? m1 + m2 : 1.;
-	return mm > 0 && 1.25 * mm * u * u > (1 - 1e-9) * Kn * d * d * sqrtD * msum;
+	const MassPair m(m1, m2);
+	return m.product > 0 && 1.25 * m.product * u * u > (1 - 1e-9) * Kn * d * d * sqrtD * m.sum;
 }
 
 // At least stiffening() of loadingContact(1.5 Kn sqrt(d), Kn, m_r, u): ((d^(5/2) + kin) / d^(5/2))^(1/5), 1
@@ -90,10 +99,9 @@ inline bool mayBeInImpactPhase(double d, double sqrtD, double Kn, double m1, dou
 // no power for the many slowly closing contacts of a bed.
 inline double peakStiffening(double d, double sqrtD, double Kn, double m1, double m2, double u)
 {
-	const bool   both = m1 > 0 && m2 > 0;
-	const double mm = both ? m1 * m2 : m1 > 0 ? m1 : m2, msum = both ? m1 + m2 : 1.;
-	if (!(u > 0 && mm > 0)) return 1.;
-	const double d52 = Kn * d * d * sqrtD * msum, kin = 1.25 * mm * u * u; // both times Kn (m1 + m2)
+	const MassPair m(m1, m2);
+	if (!(u > 0 && m.product > 0)) return 1.;
+	const double d52 = Kn * d * d * sqrtD * m.sum, kin = 1.25 * m.product * u * u; // both times Kn (m1 + m2)
 	return kin <= 0.1 * d52 ? 1. + kin / (5. * d52) : std::pow(1. + kin / d52, 0.2);
 }
 

@@ -126,17 +126,15 @@ public:
 		return m;
 	}
 	bool empty() const { return slots.empty(); }
-	// the impacts of the loop of iteration it, if that is the latest loop (else false: not seen)
-	bool impactsOf(long it, std::vector<ContactImpact>& out) const
+	// the impacts of the latest loop (merged().iter)
+	void latestImpacts(std::vector<ContactImpact>& out) const
 	{
 		out.clear();
 		long latest = -1;
 		for (const Slot& s : slots)
 			latest = std::max(latest, s.iter);
-		if (latest != it) return false;
 		for (const Slot& s : slots)
-			if (s.iter == it) out.insert(out.end(), s.impacts.begin(), s.impacts.end());
-		return true;
+			if (s.iter == latest) out.insert(out.end(), s.impacts.begin(), s.impacts.end());
 	}
 	// The references the law compares with: the slot and epoch of the reading the last full estimate used
 	// (a contact whose slot carries another epoch was not in it: a new contact)
