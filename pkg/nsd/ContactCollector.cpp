@@ -80,7 +80,8 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 	const Vector3r a2     = geom->contactPoint - (b2->state->pos + shift2);
 	c.a1                  = { a1[0], a1[1], a1[2] };
 	c.a2                  = { a2[0], a2[1], a2[2] };
-	rotational            = frictional || turns(b1, a1, geom->normal) || turns(b2, a2, geom->normal);
+	const bool turns1 = turns(b1, a1, geom->normal), turns2 = turns(b2, a2, geom->normal);
+	rotational        = frictional || turns1 || turns2;
 	// A Hertz contact that is closing is linearised at the overlap it will reach (issue 9, 2b): its current
 	// small overlap's stiffness is far above the collision's own limit. Opening contacts as they are.
 	Real dMax = NaN; // overlap the dashpot is evaluated at (NaN: the current one, as the law stored it)
@@ -131,7 +132,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 	if (pk & ContactKinds::NSD) {
 		// a clump member's lever arm turns with its clump, an off-centre force's with its body: not watched
 		auto* np = static_cast<NSDPhys*>(I->phys.get());
-		watched  = b1 == own1 && b2 == own2 && !turns(b1, a1, geom->normal) && !turns(b2, a2, geom->normal);
+		watched  = b1 == own1 && b2 == own2 && !turns1 && !turns2;
 		np->ref[target.slot & 1] = NSDPhys::Reference { watched ? c.kn : 0, c.cn, geom->normal, target.epoch };
 	}
 	return ContactStatus::LOADED;

@@ -62,57 +62,48 @@ void ContactSpectrum::setFrame(int body, const std::array<double, 9>& Rt)
 	frames.push_back(Rt);
 }
 
-template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool rows)
+template <int D> void ContactSpectrum::buildT()
 {
+	// Each direction's S w (the mass scaling applied to the map w) is the same in every sweep: built once
+	// per estimate, with the Gershgorin rows, so that a sweep streams over the terms (no tangents, crosses
+	// or frames recomputed). The same operations in the same order as a sweep that built them itself.
 	const size_t n = s.size();
-	yK.assign(n, 0.);
-	yC.assign(n, 0.);
-	if (rows) {
-		rowK.assign(n, 0.);
-		rowC.assign(n, 0.);
-	}
+	rowK.assign(n, 0.);
+	rowC.assign(n, 0.);
+	std::vector<Term<D>>& terms = termsOf<D>();
+	terms.clear();
 	for (const SpectralContact& k : c) {
 		const double* s1 = &s[size_t(k.body1) * D];
 		const double* s2 = &s[size_t(k.body2) * D];
-		const double* x1 = &x[size_t(k.body1) * D];
-		const double* x2 = &x[size_t(k.body2) * D];
 		const double* R1 = nullptr;
 		const double* R2 = nullptr;
 		if (D == 6 && !frameOf.empty()) {
 			if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
 			if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
 		}
-		// S w for one direction, projected on x, scattered back with stiffness and damping coefficients
 		auto add = [&](const W<D>& w, double kk, double cc) {
-			double sw1[D], sw2[D], p = 0., q = 0.;
+			Term<D> t;
+			t.o1 = k.body1 * D;
+			t.o2 = k.body2 * D;
+			t.kk = kk;
+			t.cc = cc;
+			double q = 0.;
 			for (int a = 0; a < D; ++a) {
-				sw1[a] = s1[a] * w.w1[a];
-				sw2[a] = s2[a] * w.w2[a];
-				p += sw1[a] * x1[a] + sw2[a] * x2[a];
-				if (rows) q += std::fabs(sw1[a]) + std::fabs(sw2[a]);
+				t.sw1[a] = s1[a] * w.w1[a];
+				t.sw2[a] = s2[a] * w.w2[a];
+				q += std::fabs(t.sw1[a]) + std::fabs(t.sw2[a]);
 			}
-			double* k1 = &yK[size_t(k.body1) * D];
-			double* k2 = &yK[size_t(k.body2) * D];
-			double* c1 = &yC[size_t(k.body1) * D];
-			double* c2 = &yC[size_t(k.body2) * D];
+			double* g1 = &rowK[size_t(t.o1)];
+			double* g2 = &rowK[size_t(t.o2)];
+			double* h1 = &rowC[size_t(t.o1)];
+			double* h2 = &rowC[size_t(t.o2)];
 			for (int a = 0; a < D; ++a) {
-				k1[a] += kk * p * sw1[a];
-				k2[a] += kk * p * sw2[a];
-				c1[a] += cc * p * sw1[a];
-				c2[a] += cc * p * sw2[a];
+				g1[a] += kk * q * std::fabs(t.sw1[a]);
+				g2[a] += kk * q * std::fabs(t.sw2[a]);
+				h1[a] += cc * q * std::fabs(t.sw1[a]);
+				h2[a] += cc * q * std::fabs(t.sw2[a]);
 			}
-			if (rows) {
-				double* g1 = &rowK[size_t(k.body1) * D];
-				double* g2 = &rowK[size_t(k.body2) * D];
-				double* h1 = &rowC[size_t(k.body1) * D];
-				double* h2 = &rowC[size_t(k.body2) * D];
-				for (int a = 0; a < D; ++a) {
-					g1[a] += kk * q * std::fabs(sw1[a]);
-					g2[a] += kk * q * std::fabs(sw2[a]);
-					h1[a] += cc * q * std::fabs(sw1[a]);
-					h2[a] += cc * q * std::fabs(sw2[a]);
-				}
-			}
+			terms.push_back(t);
 		};
 		add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
 		if constexpr (D == 6) {
@@ -121,6 +112,34 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 			tangents(k.n, t1, t2);
 			add(W<D>(k, t1, R1, R2), k.ks, k.cs);
 			add(W<D>(k, t2, R1, R2), k.ks, k.cs);
+		}
+	}
+}
+
+template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x)
+{
+	const size_t n = s.size();
+	yK.assign(n, 0.);
+	yC.assign(n, 0.);
+	// S w projected on x, scattered back with the stiffness and damping coefficients
+	for (const Term<D>& t : termsOf<D>()) {
+		const double* x1 = &x[size_t(t.o1)];
+		const double* x2 = &x[size_t(t.o2)];
+		double        p  = 0.;
+		for (int a = 0; a < D; ++a)
+			p += t.sw1[a] * x1[a] + t.sw2[a] * x2[a];
+		// (kk p) sw, as a sweep that computed sw itself: the same roundings; hoisted, as the stores into
+		// yK and yC may alias the term for all the compiler knows
+		const double kp = t.kk * p, cp = t.cc * p;
+		double*      k1 = &yK[size_t(t.o1)];
+		double*      k2 = &yK[size_t(t.o2)];
+		double*      c1 = &yC[size_t(t.o1)];
+		double*      c2 = &yC[size_t(t.o2)];
+		for (int a = 0; a < D; ++a) {
+			k1[a] += kp * t.sw1[a];
+			k2[a] += kp * t.sw2[a];
+			c1[a] += cp * t.sw1[a];
+			c2[a] += cp * t.sw2[a];
 		}
 	}
 }
@@ -186,17 +205,25 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	double sums[2] = { nv, nOwn };
 	if (dist) dist->sum(sums, 2);
 	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
+	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry was ~1 % of a step)
+		floorSign.resize(n);
+		for (size_t i = 0; i < n; ++i)
+			floorSign[i] = std::sin(1.0 + 2.3999632 * double(i)) >= 0.;
+	}
 	nv                 = 0.;
 	for (size_t i = 0; i < n; ++i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
 		else if (std::fabs(v[i]) < floor)
-			v[i] = floor * std::sin(1.0 + 2.3999632 * double(i)) >= 0. ? floor : -floor;
+			v[i] = floorSign[i] ? floor : -floor;
 		if (owned(i)) nv += v[i] * v[i];
 	}
 	nv = std::sqrt(reducedSum(nv));
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
+	if (dofs == 6) buildT<6>();
+	else
+		buildT<3>();
 	std::vector<double>& y = yB;
 	y.resize(n);
 	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
@@ -205,9 +232,9 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
 		if (dist) dist->exchange(v, dofs);
-		if (dofs == 6) sweepT<6>(v, first);
+		if (dofs == 6) sweepT<6>(v);
 		else
-			sweepT<3>(v, first);
+			sweepT<3>(v);
 		if (first) {
 			// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
 			double m[3] = { 0., 0., 0. };

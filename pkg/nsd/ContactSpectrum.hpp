@@ -1,9 +1,10 @@
 // Largest eigenvalue of the linearised contact stiffness A = M^-1/2 K M^-1/2 of a DEM scene, free of YADE:
 // a guaranteed upper bound (Gershgorin) and a near-exact estimate (power iteration, warm-started).
 // Matrix-free: each contact contributes k*w*w^T per direction, with w the map from the two bodies'
-// generalised displacements to the relative displacement at the contact along that direction. One fused
-// pass over the contacts gives K~x, C~x and the Gershgorin row sums; without rotations (frictionless
-// scenes of spheres) a 3-dof pass of the normal direction alone is used.
+// generalised displacements to the relative displacement at the contact along that direction. Each
+// direction's mass-scaled S w is built once per estimate, with the Gershgorin row sums; every sweep then
+// streams over them for K~x and C~x. Without rotations (frictionless scenes of spheres) the 3 dofs of the
+// normal direction alone are used.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -99,9 +100,28 @@ private:
 	std::vector<std::array<double, 9>>        frames;
 	std::vector<double>                       v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
 	std::vector<std::size_t>                  bucket;                    // scratch of orderContacts
+	std::vector<char>                         floorSign;                 // per dof: the sign an entry below the floor takes
 	void                                      orderContacts();
-	// one pass: yK = K~x, yC = C~x and, if rows, the Gershgorin row sums of K~ and C~
-	template <int D> void sweepT(const std::vector<double>& x, bool rows);
+	// One direction of one contact: its S w over the D dofs of each body (offsets o1, o2 into the dof
+	// arrays) with its stiffness and dashpot coefficients. Built once per estimate (buildT), streamed by
+	// every sweep: no per-contact allocation, no geometry recomputed per sweep.
+	template <int D> struct Term {
+		int    o1, o2;
+		double kk, cc;
+		double sw1[D], sw2[D];
+	};
+	std::vector<Term<3>> terms3;
+	std::vector<Term<6>> terms6;
+	template <int D> std::vector<Term<D>>& termsOf()
+	{
+		if constexpr (D == 6) return terms6;
+		else
+			return terms3;
+	}
+	// the terms of the ordered contacts and the Gershgorin row sums of K~ and C~
+	template <int D> void buildT();
+	// one pass: yK = K~x, yC = C~x
+	template <int D> void sweepT(const std::vector<double>& x);
 };
 
 } // namespace nsd

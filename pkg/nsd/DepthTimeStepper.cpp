@@ -526,7 +526,9 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 		const Body* b1 = (*scene->bodies)[c.id1].get();
 		const Body* b2 = (*scene->bodies)[c.id2].get();
 		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
-		const Real  n  = steps.ofContact(scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)).get(), mr, c.v);
+		// (the contact's physics matter only to a tolerance: the lookup, a map search per contact, is skipped without)
+		const auto  I  = steps.tolerance > 0 ? scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)) : shared_ptr<Interaction>();
+		const Real  n  = steps.ofContact(I.get(), mr, c.v);
 		if (c.tc / n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time);
 		// a binary collision (not a load fluctuation) that does not bind: kept for StepChange only
 		else if (collisionTolerance > 0 && std::isfinite(steps.e)) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time, false);
@@ -539,7 +541,12 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
 	// only a pair shorter than both the step and the held collisions can bind: the tighter its skip bounds
-	const CollisionOnset near = collisionOnset(scene, steps, math::min(dt, on.dt), horizonSteps() * dt, distribution.get());
+	const Real candidate = math::min(dt, on.dt), ahead = horizonSteps() * dt;
+	// A failed check and the full estimate after it ask in the same update, often for the same step (a
+	// collision or the growth cap sets it): the scene has not moved in between, so the answer is the same.
+	if (!(onsetMemo.update == updates && onsetMemo.candidate == candidate && onsetMemo.ahead == ahead) || distribution)
+		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, candidate, ahead, distribution.get()) };
+	const CollisionOnset& near = onsetMemo.onset;
 	if (near.dt < on.dt) on = near;
 	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
 	dtCollision          = on.dt;

@@ -68,6 +68,11 @@ class DepthTimeStepper : public TimeStepper {
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
 	StepChange           change;        // the kick of a step change to the collisions in progress, undone
 	Real                 collisionCriterion(Real dt, Real dtFree); // dt lowered to dtCollision where a collision needs it
+	struct OnsetMemo {
+		long           update = -1; // the value of updates it was computed in
+		Real           candidate = NaN, ahead = NaN;
+		CollisionOnset onset;
+	} onsetMemo; // collisionOnset's last answer (collisionCriterion)
 	bool                 severalPairs() const; // whether more than one pair of bodies can touch (CollisionSteps::reserve)
 	// the scene's subdomains under yade.mpy with parallelMode (else null): every criterion reduced over them
 	std::unique_ptr<SubdomainDistribution> distribution;
