@@ -4,10 +4,12 @@
     scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py --quick      # a tiny bed: checks that it runs
 
 The bed: yade_nsd.scenes.bed_3d, compacted by inflating the radii 3 % so that every sphere has several
-contacts from the start, NewtonIntegrator's damping 0.8, warmed up. Four YADE scenes (O.addScene) hold it
-frictionless and frictional (--friction), each at rest and in motion ("motion": every batch starts by
-giving every sphere a random velocity of rms --kick, the same in every batch of a round: impacts and
-closing contacts everywhere).
+contacts from the start, NewtonIntegrator's damping 0.8, settled for --settle steps (the bed at rest; saved
+under ~/.cache/yade-nsd/beds/ on first use, about 5 min per friction on one thread; --settle 0: the compacted
+bed as built, which relaxes throughout the timing - the "rest" of this script's runs before 2026-12-20),
+then --warmup steps at the interval measured. Four YADE scenes (O.addScene) hold it frictionless and
+frictional (--friction), each at rest and in motion ("motion": every batch starts by giving every sphere a
+random velocity of rms --kick, the same in every batch of a round: impacts and closing contacts everywhere).
 
 The stepper's whole cost is its engine time plus what its ContactCollector adds to InteractionLoop (it
 reads the contacts there, in the step before each update). Rounds run, for every scene and thread count,
@@ -31,6 +33,7 @@ buffers of its start-up thread count at 1 thread too.
 Instructions instead of time (independent of the load, one thread):
     scripts/callgrind-yade out.callgrind 'yade::Scene::moveToNextTimeStep*' -j1 -n -x \
         scripts/bench_stepper_overhead.py --n 10 --layers 8 --warmup 100 --steps 100 --profile 1 [--friction 0]
+(run it once without callgrind first, so that the settled bed is cached, or add --settle 0)
 then callgrind_annotate --inclusive=yes: the stepper's share is the inclusive count of
 DepthTimeStepper::computeTimeStep plus ContactCollector::collect and stepInit over moveToNextTimeStep's
 (warm-up included: all steps at the profiled interval).
@@ -43,7 +46,7 @@ import random
 import statistics
 import sys
 
-from yade import O
+from yade import O, utils
 from yade.wrapper import DepthTimeStepper, InteractionLoop
 
 from yade_nsd import scenes
@@ -53,7 +56,10 @@ p.add_argument("--n", type=int, default=22, help="spheres per layer side")
 p.add_argument("--layers", type=int, default=21, help="layers")
 p.add_argument("--rounds", type=int, default=6)
 p.add_argument("--steps", type=int, default=20, help="steps per batch (rounded up to whole update intervals)")
-p.add_argument("--warmup", type=int, default=300, help="steps before timing (the compacted bed calms down)")
+p.add_argument("--settle", type=int, default=10000,
+               help="steps the compacted bed settles first (at update interval 10; cached: yade_nsd.scenes.settled_compacted_bed;"
+                    " 0: the compacted bed as built, relaxing throughout)")
+p.add_argument("--warmup", type=int, default=200, help="steps at the stepper's interval before timing")
 p.add_argument("--friction", type=float, default=0.5, help="friction angle [rad] of the frictional scenes")
 p.add_argument("--kick", type=float, default=0.05, help="rms speed [m/s] given at the start of a batch in motion")
 p.add_argument("--max-sweeps", type=int, default=None, help="DepthTimeStepper.maxSweeps (default: its own)")
@@ -65,7 +71,7 @@ p.add_argument("--profile", type=int, default=None, metavar="INTERVAL",
                help="only build the bed of --friction and run --steps steps at this interval (no timing), for callgrind")
 a = p.parse_args(sys.argv[1:])
 if a.quick:
-    a.n, a.layers, a.rounds, a.steps, a.warmup = 4, 3, 1, 4, 20
+    a.n, a.layers, a.rounds, a.steps, a.warmup, a.settle = 4, 3, 1, 4, 20, 100
 
 gomp = ctypes.CDLL("libgomp.so.1")
 THREADS = (1, 2) if gomp.omp_get_max_threads() >= 2 else (1,)
@@ -85,16 +91,22 @@ def label(interval):
 
 
 def build(friction, interval=1):
-    ids = scenes.compacted_bed(a.n, a.layers, friction=friction)
-    ts = DepthTimeStepper(timeStepUpdateInterval=interval, label="stepper")
+    if a.settle > 0:
+        ids = scenes.settled_compacted_bed(a.n, a.layers, friction=friction, steps=a.settle, cache=not a.quick,
+                                           progress=lambda i: print(f"  settling, friction {friction:g}: {i}/{a.settle} steps",
+                                                                    flush=True))
+        ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
+        ts.timeStepUpdateInterval = interval
+    else:
+        ids = scenes.compacted_bed(a.n, a.layers, friction=friction)
+        ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=interval, label="stepper"))
     if a.max_sweeps:
         ts.maxSweeps = a.max_sweeps
     ts.collect = not a.scan
-    scenes.add_stepper(ts)
     if a.warmup > 0:
-        O.run(a.warmup, True)  # let the compacted bed calm down
-    print(f"friction {friction:g}: {len(ids)} spheres, {sum(1 for i in O.interactions if i.isReal)} contacts, dt = {O.dt:.3e} s",
-          flush=True)
+        O.run(a.warmup, True)  # at this interval
+    print(f"friction {friction:g}: {len(ids)} spheres, {sum(1 for i in O.interactions if i.isReal)} contacts, dt = {O.dt:.3e} s,"
+          f" kinetic energy {utils.kineticEnergy():.2e} J, unbalancedForce {utils.unbalancedForce():.2e}", flush=True)
     return O.sceneToString(), ids
 
 

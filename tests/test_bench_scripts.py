@@ -40,3 +40,27 @@ def test_openmp_quick_prints_a_result_line():
     res = result(run("bench_openmp.py", "--n", "4", "--layers", "3", "--rounds", "1", "--steps", "2", "--warmup", "5"))
     assert set(res) == {"speedup_nsd", "speedup_nsd_stepper", "speedup_hm"}
     assert all(math.isfinite(v) and v > 0 for v in res.values())
+
+
+def test_a_settled_bed_is_saved_once_and_loaded_as_it_was(yade, tmp_path, monkeypatch):
+    """scenes.settled_compacted_bed (the benchmark's bed at rest): settled, the compacted bed has far less kinetic
+    energy than while it relaxes; the second call loads the cached scene, the same bodies where they were."""
+    import pytest
+    from yade import utils
+    from yade_nsd import scenes
+    O = yade.O
+    monkeypatch.setenv("YADE_NSD_CACHE", str(tmp_path))
+    scenes.compacted_bed(3, 2)
+    scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10))
+    O.run(30, True)
+    relaxing = utils.kineticEnergy()
+    ids = scenes.settled_compacted_bed(3, 2, steps=1600)
+    settled, pos = utils.kineticEnergy(), [O.bodies[i].state.pos for i in ids]
+    assert O.iter == 1600 and len(ids) == 18
+    assert settled < 1e-2 * relaxing
+    assert [p.name for p in (tmp_path / "beds").iterdir()] == ["compacted-3x3x2-friction0-settled1600.yade.gz"]
+    O.reset()
+    assert scenes.settled_compacted_bed(3, 2, steps=1600) == ids
+    assert O.iter == 1600 and [O.bodies[i].state.pos for i in ids] == pos
+    with pytest.raises(ValueError, match="steps"):
+        scenes.settled_compacted_bed(3, 2, steps=0)

@@ -4,6 +4,7 @@ Convention: a floor is a YADE Wall seen through Ig2_Wall_Sphere_ScGeom(hertzian=
 surface (R_r = R), with its own material (by default the particles' one: Y_r = E/(2(1-nu^2))).
 """
 import math
+import os
 
 from yade import O, utils
 from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, FrictMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom,
@@ -222,6 +223,38 @@ def compacted_bed(n, layers, friction=0.0, law=None, inflate=COMPACTION):
     for i in ids:
         O.bodies[i].shape.radius *= inflate
     return ids
+
+
+def cache_dir():
+    """Where the project keeps what it computed once (the YADE build too): $YADE_NSD_CACHE, else
+    ~/.cache/yade-nsd, as scripts/common.sh."""
+    return os.environ.get("YADE_NSD_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "yade-nsd")
+
+
+def settled_compacted_bed(n, layers, friction=0.0, steps=10000, cache=True, progress=None):
+    """Reset O and load compacted_bed(n, layers, friction) after `steps` steps under a DepthTimeStepper at update
+    interval 10 (labelled "stepper"; O.dynDt on): the compacted bed at rest (its relaxation takes thousands of
+    steps: 10^4 spheres, 22 x 22 x 21, at 10000 steps kinetic energy ~1e-7 J, unbalancedForce ~0.01). With cache,
+    the settled scene is saved in cache_dir()/beds/ on first use and loaded from there later (delete it to settle
+    again). progress(iter) is called every 1000 steps. Returns the sphere ids (in both cases: the spheres of O)."""
+    from yade.wrapper import DepthTimeStepper, Sphere
+    validate.positive("steps", steps)
+    path = os.path.join(cache_dir(), "beds", f"compacted-{n}x{n}x{layers}-friction{friction:g}-settled{steps}.yade.gz")
+    if cache and os.path.exists(path):
+        O.load(path)
+    else:
+        compacted_bed(n, layers, friction=friction)
+        add_stepper(DepthTimeStepper(timeStepUpdateInterval=10, label="stepper"))
+        while O.iter < steps:
+            O.run(min(1000, steps - O.iter), True)
+            if progress:
+                progress(O.iter)
+        if cache:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            tmp = path + f".{os.getpid()}.tmp.yade.gz"  # whole or not at all: another run may read it
+            O.save(tmp)
+            os.replace(tmp, path)
+    return [b.id for b in O.bodies if isinstance(b.shape, Sphere)]
 
 
 def add_stepper(stepper):
