@@ -5,9 +5,10 @@
 
 The bed: yade_nsd.scenes.bed_3d, compacted by inflating the radii 3 % so that every sphere has several
 contacts from the start, NewtonIntegrator's damping 0.8, settled for --settle steps (the bed at rest; saved
-under ~/.cache/yade-nsd/beds/ on first use, about 5 min per friction on one thread; --settle 0: the compacted
-bed as built, which relaxes throughout the timing - the "rest" of this script's runs before 2026-12-20),
-then --warmup steps at the interval measured. Four YADE scenes (O.addScene) hold it frictionless and
+by yade_nsd.scenes.settled_compacted_bed under $YADE_NSD_CACHE/beds/, default ~/.cache/yade-nsd, on first use:
+about 10 min per friction on one thread; --settle 0: the compacted bed as built, which relaxes throughout the
+timing - with --warmup 300, the "rest" of this script's runs before 2026-12-20), then --warmup steps at update
+interval 1. Four YADE scenes (O.addScene) hold it frictionless and
 frictional (--friction), each at rest and in motion ("motion": every batch starts by giving every sphere a
 random velocity of rms --kick, the same in every batch of a round: impacts and closing contacts everywhere).
 
@@ -33,7 +34,8 @@ buffers of its start-up thread count at 1 thread too.
 Instructions instead of time (independent of the load, one thread):
     scripts/callgrind-yade out.callgrind 'yade::Scene::moveToNextTimeStep*' -j1 -n -x \
         scripts/bench_stepper_overhead.py --n 10 --layers 8 --warmup 100 --steps 100 --profile 1 [--friction 0]
-(run it once without callgrind first, so that the settled bed is cached, or add --settle 0)
+(run it once without callgrind first with the same --n, --layers, --friction and --settle, so that the settled
+bed is cached, or add --settle 0; --profile warms up at its own interval)
 then callgrind_annotate --inclusive=yes: the stepper's share is the inclusive count of
 DepthTimeStepper::computeTimeStep plus ContactCollector::collect and stepInit over moveToNextTimeStep's
 (warm-up included: all steps at the profiled interval).
@@ -59,14 +61,14 @@ p.add_argument("--steps", type=int, default=20, help="steps per batch (rounded u
 p.add_argument("--settle", type=int, default=10000,
                help="steps the compacted bed settles first (at update interval 10; cached: yade_nsd.scenes.settled_compacted_bed;"
                     " 0: the compacted bed as built, relaxing throughout)")
-p.add_argument("--warmup", type=int, default=200, help="steps at the stepper's interval before timing")
+p.add_argument("--warmup", type=int, default=200, help="steps at update interval 1 before timing (--profile: at its interval)")
 p.add_argument("--friction", type=float, default=0.5, help="friction angle [rad] of the frictional scenes")
 p.add_argument("--kick", type=float, default=0.05, help="rms speed [m/s] given at the start of a batch in motion")
 p.add_argument("--max-sweeps", type=int, default=None, help="DepthTimeStepper.maxSweeps (default: its own)")
 p.add_argument("--scan", action="store_true", help="DepthTimeStepper.collect=False: scan all interactions")
 p.add_argument("--collision-tolerance", type=float, default=0.0,
                help="also run every batch with this collisionTolerance (not in RESULT)")
-p.add_argument("--quick", action="store_true", help="tiny bed, 1 round, few steps: checks that the script runs")
+p.add_argument("--quick", action="store_true", help="tiny bed, 1 round, few steps, settled 100 steps, nothing cached: checks that the script runs")
 p.add_argument("--profile", type=int, default=None, metavar="INTERVAL",
                help="only build the bed of --friction and run --steps steps at this interval (no timing), for callgrind")
 a = p.parse_args(sys.argv[1:])

@@ -44,7 +44,8 @@ def test_openmp_quick_prints_a_result_line():
 
 def test_a_settled_bed_is_saved_once_and_loaded_as_it_was(yade, tmp_path, monkeypatch):
     """scenes.settled_compacted_bed (the benchmark's bed at rest): settled, the compacted bed has far less kinetic
-    energy than while it relaxes; the second call loads the cached scene, the same bodies where they were."""
+    energy than while it relaxes; the second call loads the cached scene (building the bed again is not allowed),
+    the same bodies where they were. Bad arguments name themselves."""
     import pytest
     from yade import utils
     from yade_nsd import scenes
@@ -58,9 +59,18 @@ def test_a_settled_bed_is_saved_once_and_loaded_as_it_was(yade, tmp_path, monkey
     settled, pos = utils.kineticEnergy(), [O.bodies[i].state.pos for i in ids]
     assert O.iter == 1600 and len(ids) == 18
     assert settled < 1e-2 * relaxing
-    assert [p.name for p in (tmp_path / "beds").iterdir()] == ["compacted-3x3x2-friction0-settled1600.yade.gz"]
+    path = scenes.settled_bed_path(3, 2, 0.0, 1600)
+    assert [p.name for p in (tmp_path / "beds").iterdir()] == [os.path.basename(path)]  # no temporary file left
     O.reset()
-    assert scenes.settled_compacted_bed(3, 2, steps=1600) == ids
+
+    def no_building(*args, **kw):
+        raise AssertionError("the bed was built again")
+    monkeypatch.setattr(scenes, "compacted_bed", no_building)
+    assert scenes.settled_compacted_bed(3.0, 2, steps=1600) == ids
     assert O.iter == 1600 and [O.bodies[i].state.pos for i in ids] == pos
-    with pytest.raises(ValueError, match="steps"):
-        scenes.settled_compacted_bed(3, 2, steps=0)
+    for bad, name in ((dict(steps=0), "steps"), (dict(steps=1.5), "steps"), (dict(steps=True), "steps"),
+                      (dict(friction="x"), "friction"), (dict(friction=2.0), "friction")):
+        with pytest.raises(ValueError, match=name):
+            scenes.settled_compacted_bed(3, 2, **bad)
+    with pytest.raises(ValueError, match="layers"):
+        scenes.settled_compacted_bed(3, 0)

@@ -3,6 +3,7 @@
 Convention: a floor is a YADE Wall seen through Ig2_Wall_Sphere_ScGeom(hertzian=True), i.e. a flat
 surface (R_r = R), with its own material (by default the particles' one: Y_r = E/(2(1-nu^2))).
 """
+import hashlib
 import math
 import os
 
@@ -231,29 +232,59 @@ def cache_dir():
     return os.environ.get("YADE_NSD_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "yade-nsd")
 
 
+# What a cached settled bed depends on besides its arguments: this format, and the declarations of the plugin's
+# saved classes (a binary archive of other attributes is misread, not refused).
+BED_FORMAT = 1
+SAVED_CLASSES = ("NSDPhys.hpp", "DepthTimeStepper.hpp", "ContactCollector.hpp", "Ip2_FrictMat_FrictMat_NSDPhys.hpp",
+                 "Law2_ScGeom_NSDPhys_NSD.hpp")
+
+
+def _bed_key():
+    h = hashlib.sha256(f"{BED_FORMAT} {COMPACTION}".encode())
+    pkg = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "pkg", "nsd")
+    for name in SAVED_CLASSES:
+        with open(os.path.join(pkg, name), "rb") as f:
+            h.update(f.read())
+    return h.hexdigest()[:10]
+
+
+def settled_bed_path(n, layers, friction=0.0, steps=10000):
+    """The file settled_compacted_bed caches this bed in: cache_dir()/beds/, named by the arguments and by a key of
+    what else the bed depends on (BED_FORMAT, COMPACTION, the plugin's saved classes)."""
+    n, layers, steps = validate.count("n", n), validate.count("layers", layers), validate.count("steps", steps)
+    friction = validate.in_range("friction", friction, 0.0, math.pi / 2, lo_open=False)
+    return os.path.join(cache_dir(), "beds", f"compacted-{n}x{n}x{layers}-friction{friction!r}-settled{steps}-{_bed_key()}.yade.gz")
+
+
 def settled_compacted_bed(n, layers, friction=0.0, steps=10000, cache=True, progress=None):
     """Reset O and load compacted_bed(n, layers, friction) after `steps` steps under a DepthTimeStepper at update
     interval 10 (labelled "stepper"; O.dynDt on): the compacted bed at rest (its relaxation takes thousands of
-    steps: 10^4 spheres, 22 x 22 x 21, at 10000 steps kinetic energy ~1e-7 J, unbalancedForce ~0.01). With cache,
-    the settled scene is saved in cache_dir()/beds/ on first use and loaded from there later (delete it to settle
-    again). progress(iter) is called every 1000 steps. Returns the sphere ids (in both cases: the spheres of O)."""
+    steps: 10^4 spheres, 22 x 22 x 21, at 10000 steps kinetic energy ~1e-8 J, unbalancedForce ~0.005). With cache,
+    the settled scene is saved in settled_bed_path() on first use and loaded from there, the first time too (a
+    run starts from the saved state, whether it settled the bed or not; delete the file to settle again).
+    progress(iter) is called every 1000 steps. Returns the sphere ids (the spheres of O)."""
     from yade.wrapper import DepthTimeStepper, Sphere
-    validate.positive("steps", steps)
-    path = os.path.join(cache_dir(), "beds", f"compacted-{n}x{n}x{layers}-friction{friction:g}-settled{steps}.yade.gz")
-    if cache and os.path.exists(path):
-        O.load(path)
-    else:
-        compacted_bed(n, layers, friction=friction)
+    path = settled_bed_path(n, layers, friction, steps)  # (validates)
+    n, layers, steps = int(n), int(layers), int(steps)
+    if not (cache and os.path.exists(path)):
+        if cache:
+            os.makedirs(os.path.dirname(path), exist_ok=True)  # before minutes of settling, not after
+        compacted_bed(n, layers, friction=float(friction))
         add_stepper(DepthTimeStepper(timeStepUpdateInterval=10, label="stepper"))
         while O.iter < steps:
             O.run(min(1000, steps - O.iter), True)
             if progress:
                 progress(O.iter)
         if cache:
-            os.makedirs(os.path.dirname(path), exist_ok=True)
             tmp = path + f".{os.getpid()}.tmp.yade.gz"  # whole or not at all: another run may read it
-            O.save(tmp)
-            os.replace(tmp, path)
+            try:
+                O.save(tmp)
+                os.replace(tmp, path)
+            finally:
+                if os.path.exists(tmp):
+                    os.remove(tmp)
+    if cache:
+        O.load(path)
     return [b.id for b in O.bodies if isinstance(b.shape, Sphere)]
 
 

@@ -19,6 +19,15 @@ def positive(name, x):
     return x
 
 
+def count(name, x):
+    """A whole number >= 1 (not a bool; 3.0 is 3), as an int."""
+    if isinstance(x, bool) or not (isinstance(x, int) or (isinstance(x, float) and x.is_integer())):
+        raise ValueError(f"{name} must be a whole number >= 1, got {x!r}")
+    if not x >= 1:
+        raise ValueError(f"{name} must be >= 1, got {x!r}")
+    return int(x)
+
+
 def in_range(name, x, lo, hi, lo_open=True, hi_open=True):
     x = _finite(name, x)
     ok = (x > lo if lo_open else x >= lo) and (x < hi if hi_open else x <= hi)
