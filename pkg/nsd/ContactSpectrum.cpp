@@ -72,8 +72,9 @@ template <int D> void ContactSpectrum::buildT()
 	rowC.assign(n, 0.);
 	std::vector<Term<D>>& terms = termsOf<D>();
 	terms.clear();
-	for (const SpectralContact& k : c) {
-		const double* s1 = &s[size_t(k.body1) * D];
+	for (const SpectralContact* kp : c) {
+		const SpectralContact& k  = *kp;
+		const double*          s1 = &s[size_t(k.body1) * D];
 		const double* s2 = &s[size_t(k.body2) * D];
 		const double* R1 = nullptr;
 		const double* R2 = nullptr;
@@ -168,12 +169,14 @@ void ContactSpectrum::orderContacts()
 			++bucket[size_t(k.body1) + 1];
 	for (size_t i = 0; i < nb; ++i)
 		bucket[i + 1] += bucket[i];
+	// the contacts stay where the parts hold them: only pointers are sorted (a copy of every contact, and
+	// swaps of whole contacts, cost more than the sweeps on a large bed at rest)
 	c.resize(bucket[nb]);
 	for (const auto& p : parts)
 		for (const SpectralContact& k : p)
-			c[bucket[size_t(k.body1)]++] = k;
+			c[bucket[size_t(k.body1)]++] = &k;
 	for (size_t i = 1; i < c.size(); ++i)
-		for (size_t j = i; j > 0 && before(c[j], c[j - 1]); --j)
+		for (size_t j = i; j > 0 && before(*c[j], *c[j - 1]); --j)
 			std::swap(c[j], c[j - 1]);
 }
 

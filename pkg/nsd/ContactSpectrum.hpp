@@ -51,10 +51,9 @@ public:
 	int                  dofsPerBody() const { return dofs; }
 	std::vector<double>& scale() { return s; }
 	// The contacts, in any number of parts and any order (e.g. one part per thread that collected them,
-	// swapped in without a copy); powerIteration gathers them into contacts() in a fixed order.
+	// swapped in without a copy); powerIteration orders them in a fixed order.
 	std::vector<std::vector<SpectralContact>>& contactParts() { return parts; }
 	std::size_t                                contactCount() const;
-	const std::vector<SpectralContact>&        contacts() const { return c; } // as the last powerIteration ordered them
 
 	// The leapfrog's exact limit is the dt at which lambda_max(dt^2 K~ + 2 dt C~) = 4 (K~, C~ the mass-scaled
 	// stiffness and dashpot matrices; yade_nsd.stability), for any mix of damping. The iteration works on
@@ -95,7 +94,7 @@ private:
 	int                          dofs = 3;
 	std::vector<double>          s;
 	std::vector<std::vector<SpectralContact>> parts;
-	std::vector<SpectralContact>              c;                         // parts, ordered
+	std::vector<const SpectralContact*>       c;                         // the parts' contacts, ordered (into parts: valid until they change)
 	std::vector<int>                          frameOf; // per body: index into frames, -1 none (empty: no body has one)
 	std::vector<std::array<double, 9>>        frames;
 	std::vector<double>                       v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
