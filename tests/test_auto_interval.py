@@ -37,15 +37,16 @@ def pour_then_rest(yade, friction=0.0):
     return counts[0], counts[2], worst
 
 
-def test_auto_interval_pour_then_rest_stays_below_exact_limit_and_rests_with_few_full_estimates(yade):
+def test_auto_interval_pour_then_rest_stays_below_exact_limit(yade):
     pour, rest, worst = pour_then_rest(yade)
     print(f"updates (all, full): pour {pour}, rest {rest}; worst dt/exact {worst:.3f}")
     assert worst <= 1.0
-    # Fewer at rest, not far fewer: (pour, rest) = (490, 179), (541, 381), (511, 384), (489, 28) in four runs (the rest
-    # depends on the chaotic pour). The weakly loaded contacts of a bed at rest stiffen by a few per cent a step
-    # relative to their references, which moves the check's bound by about 0.5 % a step (docs/cost.md). The 5x
-    # of an earlier test came from checked updates that took new references, which is not safe.
-    assert rest[1] < pour[1]
+    # No assertion on the full estimates at rest: the automatic interval does not make fewer of them at rest than
+    # in the pour. (pour, rest) = (490, 179), (541, 381), (511, 384), (489, 28) and (480, 577) in five runs (the
+    # rest depends on the chaotic pour; the threads' sums differ from run to run). The weakly loaded contacts of a
+    # bed at rest stiffen by several per cent a step relative to their references, which moves the check's bound
+    # faster than checkTolerance allows (docs/cost.md, scripts/check_bound_at_rest.py). The 5x of an earlier test
+    # came from checked updates that took new references, which is not safe.
 
 
 def settled_column(yade, interval, en=0.5):
