@@ -1,6 +1,7 @@
 """DepthTimeStepper's check against its last full estimate (NSD laws' StiffnessWatch) and the automatic update
 interval (timeStepUpdateInterval = 0): the step never exceeds the exact limit of the linearised leapfrog
-(yade_nsd.stability) of the current contacts, and a bed at rest needs far fewer updates than a pour."""
+(yade_nsd.stability) of the current contacts. (How many updates it saves is measured, not asserted: at rest about
+as many as in a pour, docs/cost.md.)"""
 import pytest
 
 from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/run-tests)

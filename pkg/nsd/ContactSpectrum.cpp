@@ -72,6 +72,7 @@ template <int D> void ContactSpectrum::buildT()
 	rowC.assign(n, 0.);
 	std::vector<Term<D>>& terms = termsOf<D>();
 	terms.clear();
+	if constexpr (D == 3) std::vector<Term<6>>().swap(terms6); // back to 3 dofs: the 6-dof terms' memory goes
 	for (const SpectralContact* kp : c) {
 		const SpectralContact& k  = *kp;
 		const double*          s1 = &s[size_t(k.body1) * D];
@@ -148,6 +149,8 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x)
 namespace {
 	// root h > 0 of a h^2 + 2 c h = 4, written without cancellation (a > 0 or c > 0)
 	double dampedRoot(double a, double c) { return 4. / (c + std::sqrt(c * c + 4. * a)); }
+	// a fixed, sign-varying sequence over the dofs: the cold-start vector, and the floor's signs
+	double coldStartEntry(size_t i) { return std::sin(1.0 + 2.3999632 * double(i)); }
 }
 
 std::size_t ContactSpectrum::contactCount() const
@@ -195,7 +198,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	if (est.coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
-			v[i] = std::sin(1.0 + 2.3999632 * double(i));
+			v[i] = coldStartEntry(i);
 	}
 	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
 	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
@@ -211,7 +214,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry was ~1 % of a step)
 		floorSign.resize(n);
 		for (size_t i = 0; i < n; ++i)
-			floorSign[i] = std::sin(1.0 + 2.3999632 * double(i)) >= 0.;
+			floorSign[i] = coldStartEntry(i) >= 0.;
 	}
 	nv                 = 0.;
 	for (size_t i = 0; i < n; ++i) {

@@ -4,6 +4,7 @@
 #include "NSDKernels.hpp"
 #include "TimeStepCriteria.hpp"
 #include <core/Scene.hpp>
+#include <exception>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/common/GravityEngines.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -185,30 +186,67 @@ ContactBatch DepthTimeStepper::scanContacts()
 {
 	auto& parts   = spectrum.contactParts();
 	contactSource = "scan";
-	parts.resize(1);
-	auto& rec = parts[0];
-	rec.clear();
 	ContactBatch batch;
-	nsd::SpectralContact c;
-	bool                 frict;
-	std::string          why;
-	ContactImpact        imp;
-	bool                 watched;
 	batch.target = referenceTarget();
-	for (const auto& I : *scene->interactions) {
-		if (!I->isReal()) continue;
-		switch (linearisedContact(I.get(), scene, kinds, c, frict, why, imp, watched, batch.target)) {
-			case ContactStatus::SKIPPED: break;
-			case ContactStatus::INVALID:
-				if (!batch.invalid++) batch.firstInvalid = why;
-				break;
-			case ContactStatus::LOADED:
-				batch.friction = batch.friction || frict;
-				batch.unwatched += !watched;
-				if (imp.found()) batch.impacts.push_back(imp);
-				rec.push_back(c);
+	// Split over the threads in contiguous chunks (static schedule), each into its own part and batch: the
+	// spectrum orders the contacts, so the estimate is the serial scan's to the last bit, and the batches merged
+	// in thread order give the serial one's first invalid contact and order of impacts.
+	InteractionContainer& intrs = *scene->interactions;
+	const long            n     = long(intrs.size());
+#ifdef YADE_OPENMP
+	const int threads = std::max(1, std::min(omp_get_max_threads(), int(n / 1024) + 1)); // a small scene: one
+#else
+	const int threads = 1;
+#endif
+	parts.resize(size_t(threads));
+	for (auto& p : parts) // all of them: the team may be smaller than asked for
+		p.clear();
+	std::vector<ContactBatch>       batches(static_cast<size_t>(threads));
+	std::vector<std::exception_ptr> failed(static_cast<size_t>(threads)); // rethrown after the region
+#ifdef YADE_OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+#endif
+	{
+#ifdef YADE_OPENMP
+		const int t = omp_get_thread_num();
+#else
+		const int t = 0;
+#endif
+		auto&                rec = parts[size_t(t)];
+		ContactBatch&        b   = batches[size_t(t)];
+		nsd::SpectralContact c;
+		bool                 frict;
+		std::string          why;
+		ContactImpact        imp;
+		bool                 watched;
+#ifdef YADE_OPENMP
+#pragma omp for schedule(static)
+#endif
+		for (long i = 0; i < n; ++i) {
+			if (failed[size_t(t)]) continue;
+			try {
+				Interaction* I = intrs[size_t(i)].get();
+				if (!I->isReal()) continue;
+				switch (linearisedContact(I, scene, kinds, c, frict, why, imp, watched, batch.target)) {
+					case ContactStatus::SKIPPED: break;
+					case ContactStatus::INVALID:
+						if (!b.invalid++) b.firstInvalid = why;
+						break;
+					case ContactStatus::LOADED:
+						b.friction = b.friction || frict;
+						b.unwatched += !watched;
+						if (imp.found()) b.impacts.push_back(imp);
+						rec.push_back(c);
+				}
+			} catch (...) { // (an exception may not leave the region: it would terminate the process)
+				failed[size_t(t)] = std::current_exception();
+			}
 		}
 	}
+	for (const auto& e : failed)
+		if (e) std::rethrow_exception(e);
+	for (const ContactBatch& b : batches)
+		batch.merge(b);
 	return batch;
 }
 
@@ -219,6 +257,7 @@ bool DepthTimeStepper::takeCollected(ContactBatch& batch)
 	// the loop whose data this update may use: the previous step's if the stepper runs before it
 	const long expected = beforeCollectingLoop() ? scene->iter - 1 : scene->iter;
 	if (collect && collector->fresh && collector->collectedIter == expected) {
+		++collections;
 		batch = collector->take(spectrum.contactParts());
 		return true;
 	}
@@ -253,17 +292,18 @@ void DepthTimeStepper::installWatch()
 void DepthTimeStepper::armCollector()
 {
 	if (!collector) return;
-	// switched off: collect nothing; after a checked update the next one is expected to be checked too, which
-	// reads the law's impacts only (a full estimate then scans)
-	if (!collect || (computedOnce && checked)) {
-		collector->collectAt = -1;
-		return;
-	}
 	// the next update: isActivated's next multiple of the interval, or the next step while none has set dt
 	// (automatic interval: the end of the horizon; an earlier update scans)
 	const long next = !computedOnce ? scene->iter + 1
 	                                : timeStepUpdateInterval == 0 ? scene->iter + horizon
 	                                                              : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
+	// Switched off, or the next update predicted to be checked (it reads the law's impacts only; a full estimate
+	// then scans): collect nothing. Certainly full: no checkable estimate, or a refresh due.
+	const bool full = !computedOnce || !watchAll || next - fullIter >= long(refreshInterval) || predictor.fullNext();
+	if (!collect || !full) {
+		collector->collectAt = -1;
+		return;
+	}
 	collector->collectAt    = beforeCollectingLoop() ? next - 1 : next;
 	collector->target       = referenceTarget();
 }
@@ -373,7 +413,8 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 	}
 	newDt = limit;
 	if (!(cut <= safe)) governing = fullGoverning + "+check"; // the bound sets the step, below any collision's
-	checked = true;
+	checked     = true;
+	checkMargin = safe * (1 + checkTolerance) / cut - 1;
 	setSceneStep(math::min(cut, safe));
 	return true;
 }
@@ -389,7 +430,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	++updates;
 	resetCollisionReport();
-	checked = false; checkRatio = checkLimit = NaN; newDt = NaN; fullReason = "";
+	checked = false; checkRatio = checkLimit = checkMargin = NaN; newDt = NaN; fullReason = "";
 	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
 	else change.clear();
 	distribute();
@@ -404,6 +445,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	const bool   fromLoop = takeCollected(collected);
 	if (fromLoop) contactSource = "loop";
 	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
+		predictor.observe(false, governing == "collision", checkMargin);
 		armCollector();
 		return;
 	}
@@ -444,6 +486,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		watch->lookAhead  = timeStepUpdateInterval > 1;
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
+	predictor.observe(true, governing == "collision", checkTolerance);
 	armCollector();
 }
 
