@@ -167,6 +167,27 @@ IntrCallback::FuncPtr ContactCollector::stepInit()
 	return &ContactCollector::collect;
 }
 
+void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const nsd::ReferenceTarget& target, ContactBatch& b,
+                 std::vector<nsd::SpectralContact>& out)
+{
+	nsd::SpectralContact c;
+	bool                 frict;
+	std::string          why;
+	ContactImpact        impact;
+	bool                 watched;
+	switch (linearisedContact(I, scene, kinds, c, frict, why, impact, watched, target)) {
+		case ContactStatus::SKIPPED: return;
+		case ContactStatus::INVALID:
+			if (!b.invalid++) b.firstInvalid = why;
+			return;
+		case ContactStatus::LOADED:
+			out.push_back(c);
+			b.friction = b.friction || frict;
+			b.unwatched += !watched;
+			if (impact.found()) b.impacts.push_back(impact);
+	}
+}
+
 void ContactCollector::collect(IntrCallback* self, Interaction* I)
 {
 	auto* me = static_cast<ContactCollector*>(self);
@@ -175,24 +196,8 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 #else
 	const int t = 0;
 #endif
-	nsd::SpectralContact c;
-	bool                 frict;
-	std::string          why;
-	ContactImpact        impact;
-	auto&                part = me->perThread[t];
-	ContactBatch&        b    = part.batch;
-	bool                 watched;
-	switch (linearisedContact(I, me->scene, me->kinds, c, frict, why, impact, watched, me->collected)) {
-		case ContactStatus::SKIPPED: return;
-		case ContactStatus::INVALID:
-			if (!b.invalid++) b.firstInvalid = why;
-			return;
-		case ContactStatus::LOADED:
-			part.contacts.push_back(c);
-			b.friction = b.friction || frict;
-			b.unwatched += !watched;
-			if (impact.found()) b.impacts.push_back(impact);
-	}
+	auto& part = me->perThread[t];
+	readContact(I, me->scene, me->kinds, me->collected, part.batch, part.contacts);
 }
 
 ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact>>& out)

@@ -62,6 +62,12 @@ struct ContactBatch {
 	void          merge(const ContactBatch& o);
 };
 
+// Read a real interaction (linearisedContact) into a batch and its contacts: a loaded contact appended to out, an
+// invalid one counted (the first one described), impacts and the unwatched ones recorded. The one rule of the
+// collector's and the scan's readings.
+void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const nsd::ReferenceTarget& target, ContactBatch& b,
+                 std::vector<nsd::SpectralContact>& out);
+
 class ContactCollector : public IntrCallback {
 	static void collect(IntrCallback* self, Interaction* I);
 

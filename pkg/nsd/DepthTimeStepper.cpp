@@ -212,13 +212,6 @@ ContactBatch DepthTimeStepper::scanContacts()
 #else
 		const int t = 0;
 #endif
-		auto&                rec = parts[size_t(t)];
-		ContactBatch&        b   = batches[size_t(t)];
-		nsd::SpectralContact c;
-		bool                 frict;
-		std::string          why;
-		ContactImpact        imp;
-		bool                 watched;
 #ifdef YADE_OPENMP
 #pragma omp for schedule(static)
 #endif
@@ -226,18 +219,7 @@ ContactBatch DepthTimeStepper::scanContacts()
 			if (failed[size_t(t)]) continue;
 			try {
 				Interaction* I = intrs[size_t(i)].get();
-				if (!I->isReal()) continue;
-				switch (linearisedContact(I, scene, kinds, c, frict, why, imp, watched, batch.target)) {
-					case ContactStatus::SKIPPED: break;
-					case ContactStatus::INVALID:
-						if (!b.invalid++) b.firstInvalid = why;
-						break;
-					case ContactStatus::LOADED:
-						b.friction = b.friction || frict;
-						b.unwatched += !watched;
-						if (imp.found()) b.impacts.push_back(imp);
-						rec.push_back(c);
-				}
+				if (I->isReal()) readContact(I, scene, kinds, batch.target, batches[size_t(t)], parts[size_t(t)]);
 			} catch (...) { // (an exception may not leave the region: it would terminate the process)
 				failed[size_t(t)] = std::current_exception();
 			}
@@ -299,7 +281,7 @@ void DepthTimeStepper::armCollector()
 	                                                              : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
 	// Switched off, or the next update predicted to be checked (it reads the law's impacts only; a full estimate
 	// then scans): collect nothing. Certainly full: no checkable estimate, or a refresh due.
-	const bool full = !computedOnce || !watchAll || next - fullIter >= long(refreshInterval) || predictor.fullNext();
+	const bool full = !computedOnce || !watchAll || refreshDue(next) || predictor.fullNext();
 	if (!collect || !full) {
 		collector->collectAt = -1;
 		return;
@@ -384,9 +366,8 @@ void DepthTimeStepper::contactCriterion()
 bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 {
 	Real limit;
-	// (an iteration before the last estimate's: O.resetTime(), the contacts may have been changed meanwhile)
 	if (!watchHolds(limit, &fullReason)) return false;
-	if (scene->iter < fullIter || scene->iter - fullIter >= refreshInterval) {
+	if (refreshDue(scene->iter)) {
 		fullReason = "refresh";
 		return false;
 	}

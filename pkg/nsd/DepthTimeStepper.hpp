@@ -24,6 +24,9 @@ class DepthTimeStepper : public TimeStepper {
 	bool                         beforeCollectingLoop() const; // whether this stepper runs before the collector's loop
 	void                         armCollector();               // ask the collector for the next update's loop
 	nsd::UpdatePredictor         predictor;                    // whether the next update is a full estimate (armCollector)
+	// an update at iteration it must be a full estimate: refreshInterval steps after the last one, or before it
+	// (O.resetTime(): the contacts may have been changed meanwhile)
+	bool refreshDue(long it) const { return it < fullIter || it - fullIter >= long(refreshInterval); }
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
