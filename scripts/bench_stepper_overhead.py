@@ -12,11 +12,13 @@ interval 1. Four YADE scenes (O.addScene) hold it frictionless and
 frictional (--friction), each at rest and in motion ("motion": every batch starts by giving every sphere a
 random velocity of rms --kick, the same in every batch of a round: impacts and closing contacts everywhere).
 
-The stepper's whole cost is its engine time plus what its ContactCollector adds to InteractionLoop (it
-reads the contacts there, in the step before each update). Rounds run, for every scene and thread count,
+The stepper's whole cost is its engine time plus what it adds to InteractionLoop: its ContactCollector (it
+reads the contacts there, in the step before each update) and the NSD law's watch of the contacts for the check
+(in every loop up to the next update, DepthTimeStepper.watchUntil; before 2026-12-20 the dead batch still ran it,
+so that these fractions left it out). Rounds run, for every scene and thread count,
 batches of --steps steps (rounded up to whole update intervals; auto: at least 100) with the stepper at update intervals 1, 10, 100
 and auto (timeStepUpdateInterval=0, if this build accepts it) and one batch with the stepper dead (O.dt
-fixed: no engine time, no collector). In every batch, from the engines' execTime (O.timingEnabled, wall
+fixed: no engine time, no collector, no watch). In every batch, from the engines' execTime (O.timingEnabled, wall
 ns, per batch):
 
     fraction = (stepper's execTime + InteractionLoop's execTime - InteractionLoop's in the dead batch of
@@ -38,7 +40,8 @@ Instructions instead of time (independent of the load, one thread):
 bed is cached, or add --settle 0; --profile warms up at its own interval)
 then callgrind_annotate --inclusive=yes: the stepper's share is the inclusive count of
 DepthTimeStepper::computeTimeStep plus ContactCollector::collect and stepInit over moveToNextTimeStep's
-(warm-up included: all steps at the profiled interval).
+(warm-up included: all steps at the profiled interval), plus the watch, which is inlined in
+Law2_ScGeom_NSDPhys_NSD::go: its inclusive count against a run without the stepper (docs/cost.md).
 The last line is `RESULT overhead_interval1=<max over the cases> overhead_auto=<max, nan if not available>`.
 """
 import argparse
@@ -136,8 +139,14 @@ def batch(slot, ids, motion, threads, interval, tol, seed):
     gomp.omp_set_num_threads(threads)
     ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
     loop = next(e for e in O.engines if isinstance(e, InteractionLoop))
-    ts.dead = interval is None
-    if interval is not None:
+    ts.dead = False
+    if interval is None:
+        # the baseline without the stepper's work in the law either: an update at interval 1 ends the law's watch
+        # with this step's loop (watchUntil), then the stepper is dead
+        ts.timeStepUpdateInterval = 1
+        O.step()
+        ts.dead = True
+    else:
         ts.timeStepUpdateInterval = interval
         ts.collisionTolerance = tol
     # Untimed: the step after an update, so that the collector is armed for the new interval's schedule
@@ -150,6 +159,8 @@ def batch(slot, ids, motion, threads, interval, tol, seed):
         s = a.kick / math.sqrt(3)
         for i in ids:
             O.bodies[i].state.vel = (rnd.gauss(0, s), rnd.gauss(0, s), rnd.gauss(0, s))
+    if interval is None and not O.iter > ts.watchUntil:
+        raise RuntimeError(f"the baseline's loops would still be watched (watchUntil {ts.watchUntil}, iteration {O.iter})")
     for e in O.engines:
         e.execTime = 0
     steps = max(a.steps, 100) if interval == 0 else -(-a.steps // (interval or 1)) * (interval or 1)

@@ -136,3 +136,28 @@ def test_update_after_reset_time_reads_the_current_contacts(yade, position):
     assert O.dt <= stability.scene_critical_dt(O)
     O.run(10, True)  # and the hand-over resumes
     assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O)
+
+
+def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):
+    """The law's watch (the check's side of the law, about a third of its work: docs/cost.md) runs only up to
+    the loop the stepper's next update follows (watchUntil), so a dead stepper's lapses within one update
+    interval. Revived after loops that were not watched, the stepper cannot check against its last estimate:
+    a full estimate ('last loop not seen'), then checks again. The failing side: with the watch running on
+    while the stepper is dead, the revived update of this frozen bed is a checked one."""
+    from yade_nsd import scenes
+    settled_bed(yade)
+    O = yade.O
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    O.run(30, True)
+    newton = next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator))
+    newton.dead = True  # frozen: the contacts stay as they are, so the check holds
+    O.run(3, True)
+    assert ts.checked, ts.fullReason
+    assert ts.watchUntil == O.iter - 1  # the stepper runs before the loop: its next update follows this loop
+    ts.dead = True
+    O.run(5, True)  # loops the stepper does not read: not watched
+    ts.dead = False
+    O.step()
+    assert not ts.checked and ts.fullReason == "last loop not seen"
+    O.step()
+    assert ts.checked, ts.fullReason

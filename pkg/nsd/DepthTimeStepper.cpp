@@ -271,14 +271,32 @@ void DepthTimeStepper::installWatch()
 	}
 }
 
+long DepthTimeStepper::nextUpdate() const
+{
+	// isActivated's next multiple of the interval, or the next step while none has set dt (automatic interval:
+	// the end of the horizon; an earlier update scans)
+	return !computedOnce ? scene->iter + 1
+	                     : timeStepUpdateInterval == 0 ? scene->iter + horizon
+	                                                   : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
+}
+
+void DepthTimeStepper::armWatch()
+{
+	// The law watches the loops the checks read (StiffnessWatch::from, until): the one the next update follows (at
+	// a fixed interval), every one up to it (automatic: autoDue checks at every step), no later one: a dead or
+	// removed stepper's watch lapses within an update interval. An update after a loop it did not watch (an
+	// interval changed meanwhile, the stepper dead for a while) finds the watch's last loop stale: a full estimate.
+	const long loop = latestLoopIter();
+	watchUntil      = watch ? nextUpdate() + (loop - scene->iter) : -1;
+	if (!watch) return;
+	watch->until = watchUntil;
+	watch->from  = computedOnce && timeStepUpdateInterval > 0 ? watchUntil : loop + 1;
+}
+
 void DepthTimeStepper::armCollector()
 {
 	if (!collector) return;
-	// the next update: isActivated's next multiple of the interval, or the next step while none has set dt
-	// (automatic interval: the end of the horizon; an earlier update scans)
-	const long next = !computedOnce ? scene->iter + 1
-	                                : timeStepUpdateInterval == 0 ? scene->iter + horizon
-	                                                              : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
+	const long next = nextUpdate();
 	// Switched off, or the next update predicted to be checked (it reads the law's impacts only; a full estimate
 	// then scans): collect nothing. Certainly full: no checkable estimate, or a refresh due.
 	const bool full = !computedOnce || !watchAll || refreshDue(next) || predictor.fullNext();
@@ -428,6 +446,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
 		predictor.observe(false, governing == "collision", checkMargin);
 		armCollector();
+		armWatch();
 		return;
 	}
 	++fullUpdates;
@@ -469,6 +488,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	}
 	predictor.observe(true, governing == "collision", checkTolerance);
 	armCollector();
+	armWatch();
 }
 
 void DepthTimeStepper::setStep()

@@ -77,7 +77,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	if (watch) {
+	if (watch && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads
 #ifdef YADE_OPENMP
 		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
 #else
