@@ -16,6 +16,34 @@ YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
 namespace {
 	const char* const energyName[]  = { "elastPotential", "viscDissip", "plastDissip" };
 	const bool        energyReset[] = { true, false, false };
+
+	// Whether the law can bound a contact's own terms (StiffnessWatch::add): not a clump member's (its lever arm
+	// turns with the clump), not an off-centre force between two moving bodies.
+	bool boundedHere(const Body* b1, const Body* b2, bool centred)
+	{
+		return !(b1->isClumpMember() || b2->isClumpMember()) && (centred || !(b1->isDynamic() && b2->isDynamic()));
+	}
+
+	// A contact's own terms of stiffness kn, dashpot cn and (frictional) shear stiffness ks in its two directions,
+	// with per body a bound of |s_i|^2 of a direction's mass-scaled map (StiffnessWatch: block Gershgorin over the
+	// bodies): 1/m of a translating body, + |a|^2/I_min of a turning one (the normal: off centre). Out of line, for
+	// the few contacts that add them: as closures built for every contact they took 43 of the watch's 246
+	// instructions per contact (docs/cost.md).
+	void addOwnTerms(nsd::StiffnessWatch::Slot& w, const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& point,
+	                 const Vector3r& shift2, bool centred, bool frictional, Real kn, Real cn, Real ks)
+	{
+		Real qn1 = 0, qn2 = 0, qs1 = 0, qs2 = 0;
+		auto q   = [&](const Body* b, const State* st, const Vector3r& a, Real& qn, Real& qs) {
+                        if (!b->isDynamic()) return;
+                        const Real im = 1 / st->mass, rot = a.squaredNorm() / st->inertia.minCoeff();
+                        qn            = centred ? im : im + rot;
+                        qs            = im + rot;
+		};
+		q(b1, s1, point - s1->se3.position, qn1, qs1);
+		q(b2, s2, point - s2->se3.position - shift2, qn2, qs2);
+		nsd::StiffnessWatch::add(w, b1->id, b2->id, qn1, qn2, kn, cn);
+		if (frictional && ks > 0) nsd::StiffnessWatch::add(w, b1->id, b2->id, qs1, qs2, 2 * ks, 0);
+	}
 }
 
 int Law2_ScGeom_NSDPhys_NSD::registerEnergy(int which)
@@ -91,7 +119,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		// full estimate linearises it (ContactCollector; its reference is that one too); c ~ d^xi grows as
 		// k ~ sqrt(d) at most for xi <= 1/2
 		const Real sk = watch->lookAhead ? nsd::peakStiffening(d, sqrtD, phys->kno, m1, m2, ddot) : Real(1);
-		const Real kt = f.kt * sk, ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
+		const Real kt = f.kt * sk;
 		const Real c  = f.c * (phys->xi <= 0.5 ? sk : std::pow(sk, 2 * phys->xi));
 		{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
 			if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
@@ -101,44 +129,29 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 				if (imp.found()) w.impacts.push_back(imp);
 			}
 		}
-		// per body, a bound of |s_i|^2 of a contact direction's mass-scaled map (StiffnessWatch: block Gershgorin
-		// over the bodies): 1/m of a translating body, + |a|^2/I_min of a turning one (the normal: off centre)
-		Real       qn1 = 0, qn2 = 0, qs1 = 0, qs2 = 0;
-		const bool bounded = !(b1->isClumpMember() || b2->isClumpMember()) && (centred || !(b1->isDynamic() && b2->isDynamic()));
-		auto       weights = [&]() {
-                        auto q = [&](const Body* b, const State* st, const Vector3r& a, Real& qn, Real& qs) {
-                                if (!b->isDynamic()) return;
-                                const Real im = 1 / st->mass, rot = a.squaredNorm() / st->inertia.minCoeff();
-                                qn            = centred ? im : im + rot;
-                                qs            = im + rot;
-                        };
-                        q(b1, s1, geom->contactPoint - s1->se3.position, qn1, qs1);
-                        q(b2, s2, geom->contactPoint - s2->se3.position - shift2, qn2, qs2);
-		};
-		// a term of normal stiffness kn, dashpot cn and (frictional) shear stiffness ks in its two directions
-		auto term = [&](Real kn, Real cn, Real ks) {
-			nsd::StiffnessWatch::add(w, id1, id2, qn1, qn2, kn, cn);
-			if (phys->isFrictional() && ks > 0) nsd::StiffnessWatch::add(w, id1, id2, qs1, qs2, 2 * ks, 0);
-		};
 		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
 		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
-		if (ref && !(turn > watch->turnAsNew2)) { // ks ~ sqrt(d) as kn: its ratio is kn's
+		// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks
+		bool own = true;
+		Real kn = kt, cn = c, ksShare = 1;
+		if (ref && !(turn > watch->turnAsNew2)) {
 			const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0);
 			w.ratio       = math::max(w.ratio, math::max(rk, rc));
 			w.turn        = math::max(w.turn, turn);
-			if (rk > watch->bulk || rc > watch->bulk) {
-				if (!bounded) ++w.fresh;
-				else {
-					weights();
-					const Real ek = math::max(Real(0), 1 - watch->bulk / rk); // excess share of k (and ks)
-					term(ek * kt, math::max(Real(0), c - watch->bulk * ref->cn), ek * ks);
-				}
+			own           = rk > watch->bulk || rc > watch->bulk;
+			if (own) { // the excess over bulk x the reference (ks ~ sqrt(d) as kn: its ratio is kn's)
+				ksShare = math::max(Real(0), 1 - watch->bulk / rk);
+				kn      = ksShare * kt;
+				cn      = math::max(Real(0), c - watch->bulk * ref->cn);
 			}
-		} else if (bounded) { // a new contact, or one whose normal turned beyond the watch's limit: all of its terms
-			weights();
-			term(kt, c, ks);
-		} else
-			++w.fresh; // no bound of its terms here: a full estimate is needed
+		} // else a new contact, or one whose normal turned beyond the watch's limit: all of its terms
+		if (own) {
+			if (!boundedHere(b1, b2, centred)) ++w.fresh; // no bound of its terms here: a full estimate is needed
+			else {
+				const Real ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
+				addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks);
+			}
+		}
 	}
 	Vector3r force                = -phys->normalForce; // on body 1
 
