@@ -14,8 +14,8 @@ random velocity of rms --kick, the same in every batch of a round: impacts and c
 
 The stepper's whole cost is its engine time plus what it adds to InteractionLoop: its ContactCollector (it
 reads the contacts there, in the step before each update) and the NSD law's watch of the contacts for the check
-(in every loop up to the next update, DepthTimeStepper.watchUntil; before 2026-12-20 the dead batch still ran it,
-so that these fractions left it out). Rounds run, for every scene and thread count,
+(in the loops the checks read, DepthTimeStepper.watchUntil; before commit 3244598 the dead batch still ran it, so
+that these fractions left it out). Rounds run, for every scene and thread count,
 batches of --steps steps (rounded up to whole update intervals; auto: at least 100) with the stepper at update intervals 1, 10, 100
 and auto (timeStepUpdateInterval=0, if this build accepts it) and one batch with the stepper dead (O.dt
 fixed: no engine time, no collector, no watch). In every batch, from the engines' execTime (O.timingEnabled, wall

@@ -161,3 +161,74 @@ def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):
     assert not ts.checked and ts.fullReason == "last loop not seen"
     O.step()
     assert ts.checked, ts.fullReason
+
+
+def test_reset_time_right_after_an_estimate_at_iteration_0_is_not_checked(yade):
+    """O.resetTime() before any loop the check reads has been watched (interval 5, the stepper before the loop:
+    only the loop of iteration 4 is watched) finds the watch's slots empty, as fresh as the iteration: the
+    update at the new iteration 0 must not be checked against the estimate made at the old iteration 0 (the
+    contacts are made 100 times stiffer in between: a checked update would keep a step 10 times above the limit)."""
+    from yade_nsd import scenes, stability
+    settled_bed(yade)
+    O = yade.O
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=5))
+    O.run(50, True)  # converged
+    O.resetTime()
+    O.run(2, True)  # a full estimate at iteration 0 (before the last one's: refresh), checkable; then loop 1
+    assert ts.fullUpdates and ts.converged and ts.watchUntil == 4
+    for I in O.interactions:
+        if I.isReal:
+            I.phys.kno *= 100
+            I.phys.kn *= 100
+    O.resetTime()
+    O.step()
+    assert not ts.checked, ts.governing
+    assert O.dt <= stability.scene_critical_dt(O)
+
+
+@pytest.mark.parametrize("position", ["before", "after"])
+def test_at_interval_10_the_loop_before_each_update_is_watched_and_checks_pass(yade, position):
+    """At a fixed interval the law watches only the loop the next update follows (watchUntil: iteration
+    N - 1 with the stepper before InteractionLoop, N after it). On a frozen bed the checks then hold: an
+    off-by-one in that window would make every update a full estimate ('last loop not seen')."""
+    settled_bed(yade)
+    O = yade.O
+    newton = next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator))
+    newton.dead = True  # frozen: the contacts stay as they are
+    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10)
+    loop = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "InteractionLoop")
+    at = loop if position == "before" else loop + 1
+    O.engines = O.engines[:at] + [ts] + O.engines[at:]
+    O.dynDt = True
+    O.run(1, True)
+    updates, checked = ts.updates, 0
+    for _ in range(60):
+        O.step()
+        if ts.updates > updates:
+            updates = ts.updates
+            checked += ts.checked
+            nxt = (O.iter - 1) // 10 * 10 + 10  # the next update's iteration
+            assert ts.watchUntil == (nxt - 1 if position == "before" else nxt)
+    assert checked >= 4, ts.fullReason
+
+
+def test_raising_the_interval_above_1_makes_the_next_update_a_full_estimate(yade):
+    """At interval 1 the check's bound holds for the next step only (closing contacts at their current stiffness);
+    at a larger interval it must hold until the next update (closing contacts at the overlap they will reach,
+    lookAhead, set at a full estimate). Raised to an interval whose first update follows the one loop watched,
+    the check would pass without looking ahead: it is a full estimate ('interval changed'), then checks again."""
+    from yade_nsd import scenes
+    settled_bed(yade)
+    O = yade.O
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    O.run(30, True)
+    next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator)).dead = True  # frozen
+    O.run(3, True)
+    while O.iter % 10:
+        O.step()
+    assert ts.checked, ts.fullReason
+    ts.timeStepUpdateInterval = 10  # the next step's iteration is a multiple: an update there, after the loop watched
+    O.step()
+    assert not ts.checked and ts.fullReason == "interval changed"
+    O.run(10, True)
+    assert ts.checked, ts.fullReason

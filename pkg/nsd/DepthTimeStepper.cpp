@@ -60,8 +60,13 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	if (!watch) return no("no NSD law");
 	if (otherLaws) return no("other laws");
 	const nsd::StiffnessWatch::Slot m = watch->merged();
-	// the law's slots must be of the loop this update follows (a law replaced, a loop made dead: stale)
-	if (m.iter != latestLoopIter()) return no("last loop not seen");
+	// the law's slots must be of the loop this update follows, watched since the last estimate (a law replaced, a
+	// loop made dead, loops outside the watch's window: stale; after O.resetTime() the slots' -1 of no loop watched
+	// matches the loop before iteration 0)
+	if (m.iter != latestLoopIter() || m.iter < watch->from) return no("last loop not seen");
+	// the bound must hold until the next update: closing contacts at the overlap they will reach (lookAhead, set
+	// at the last estimate for its interval)
+	if (timeStepUpdateInterval > 1 && !watch->lookAhead) return no("interval changed");
 	if (distribution) return no("distributed");
 	if (!watchAll) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
@@ -258,17 +263,24 @@ void DepthTimeStepper::installWatch()
 	// one watch shared by every NSD law of the loop (null if there is none: nothing is checked); another law's
 	// contacts, which may form after the estimate, are seen by no watch (otherLaws: no check)
 	watch.reset();
-	otherLaws = false;
+	otherLaws  = false;
+	int nsdLoops = 0;
 	for (const auto& e : scene->engines) {
 		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
 		if (!loop || e->dead || !loop->lawDispatcher) continue;
+		bool nsd = false;
 		for (const auto& f : loop->lawDispatcher->functors)
 			if (auto* law = dynamic_cast<Law2_ScGeom_NSDPhys_NSD*>(f.get())) {
 				if (!watch) watch = law->watch ? law->watch : shared_ptr<nsd::StiffnessWatch>(new nsd::StiffnessWatch);
 				law->watch = watch;
+				nsd        = true;
 			} else
 				otherLaws = true;
+		nsdLoops += nsd;
 	}
+	// NSD laws in several loops share the watch, whose window is one loop's iterations (and each loop's first
+	// contact starts the slots again): not checked, as other laws
+	if (nsdLoops > 1) otherLaws = true;
 }
 
 long DepthTimeStepper::nextUpdate() const
@@ -284,8 +296,9 @@ void DepthTimeStepper::armWatch()
 {
 	// The law watches the loops the checks read (StiffnessWatch::from, until): the one the next update follows (at
 	// a fixed interval), every one up to it (automatic: autoDue checks at every step), no later one: a dead or
-	// removed stepper's watch lapses within an update interval. An update after a loop it did not watch (an
-	// interval changed meanwhile, the stepper dead for a while) finds the watch's last loop stale: a full estimate.
+	// removed stepper's watch lapses within an update interval (the horizon in automatic mode). An update that
+	// follows a loop it did not watch (the interval changed meanwhile, the stepper dead for a while, O.resetTime())
+	// finds the watch's last loop stale (watchHolds): a full estimate.
 	const long loop = latestLoopIter();
 	watchUntil      = watch ? nextUpdate() + (loop - scene->iter) : -1;
 	if (!watch) return;

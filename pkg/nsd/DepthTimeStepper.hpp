@@ -23,12 +23,12 @@ class DepthTimeStepper : public TimeStepper {
 	void                         installCollector();
 	bool                         beforeCollectingLoop() const; // whether this stepper runs before the collector's loop
 	void                         armCollector();               // ask the collector for the next update's loop
-	void                         armWatch();                   // the law watches the loops up to the next update's (watchUntil)
+	void                         armWatch();                   // the loops the law watches until the next update (watchUntil)
 	long                         nextUpdate() const;           // the iteration of the next update at the latest
 	nsd::UpdatePredictor         predictor;                    // whether the next update is a full estimate (armCollector)
-	// an update at iteration it must be a full estimate: refreshInterval steps after the last one, or before it
-	// (O.resetTime(): the contacts may have been changed meanwhile)
-	bool refreshDue(long it) const { return it < fullIter || it - fullIter >= long(refreshInterval); }
+	// an update at iteration it must be a full estimate: refreshInterval steps after the last one, or at or before
+	// it (O.resetTime(): the contacts may have been changed meanwhile)
+	bool refreshDue(long it) const { return it <= fullIter || it - fullIter >= long(refreshInterval); }
 	bool                 computedOnce = false;
 	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
@@ -61,7 +61,7 @@ class DepthTimeStepper : public TimeStepper {
 	long                 horizon  = 1;  // automatic interval: steps until the next update at the latest
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
-	// k/k_ref since the estimate and the new contacts' own terms)
+	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
 	bool                 watchHolds(Real& limit, std::string* why = nullptr);
 	nsd::ReferenceTarget referenceTarget() const; // where the next reading of the contacts writes their references
 	// O.dt from the check, if it is valid and its bound's step is within checkTolerance of the step a full
@@ -159,13 +159,13 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
 		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took the step from the check against the last full estimate (the class description, *Between full estimates*) rather than from a full estimate."))
-		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked): 'no NSD law', 'other laws' (the loop has other Law2 functors, whose contacts are not watched), 'distributed', 'invalid contacts' (non-finite data read), 'last estimate not checkable' (not converged, Rayleigh/depth, unwatched contacts), 'bodies', 'new contacts' (that the law cannot bound, or whose data is not finite), 'normal turned', 'refresh' (refreshInterval), 'last loop not seen' (the law's watch is not of the loop this update follows), 'stiffer' (the bound's step more than checkTolerance below the one a full estimate would take; always when checkTolerance is 0)."))
+		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked): 'no NSD law', 'other laws' (the loop has other Law2 functors, whose contacts are not watched, or NSD laws are in several loops), 'distributed', 'invalid contacts' (non-finite data read), 'last estimate not checkable' (not converged, Rayleigh/depth, unwatched contacts), 'bodies', 'new contacts' (that the law cannot bound, or whose data is not finite), 'normal turned', 'refresh' (refreshInterval), 'last loop not seen' (the law's watch is not of the loop this update follows: see :yref:`watchUntil<DepthTimeStepper.watchUntil>`), 'interval changed' (to one above 1 since the last estimate, which did not look ahead), 'stiffer' (the bound's step more than checkTolerance below the one a full estimate would take; always when checkTolerance is 0)."))
 		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio r of a contact's stiffness or dashpot to the one of the last full estimate, as the last update read it (NaN if the check was not valid)."))
 		((Real,checkLimit,NaN,(Attr::readonly|Attr::noSave),"The check's lower bound of the current limit (before safety) as the last update read it, from the last full estimate's and the terms of new and stiffened contacts (NaN if the check was not valid)."))
 		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: by how much the bound's step may still fall before the check fails, safety x :yref:`checkLimit<DepthTimeStepper.checkLimit>` x (1 + checkTolerance) / the step a full estimate would take, minus 1 (NaN otherwise). Its fall from update to update predicts the next full estimate, for which the loop collects (:yref:`collect<DepthTimeStepper.collect>`)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates (checked or full) since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
-		((long,watchUntil,-1,(Attr::readonly|Attr::noSave),"The last iteration whose :yref:`InteractionLoop` the NSD law watches for the check (the class description, *Between full estimates*): the loop the next update follows, set at every update (-1: no watch). The law watches only the loops the checks read - at a fixed interval that one, in automatic mode every one up to it - since its watch costs about a third of its work (docs/cost.md); so a dead or removed stepper leaves the law at its own cost within one update interval, and an update after a loop that was not watched (the interval changed meanwhile, the stepper dead for a while) is a full estimate ('last loop not seen')."))
+		((long,watchUntil,-1,(Attr::readonly|Attr::noSave),"The last iteration whose :yref:`InteractionLoop` the NSD law watches for the check (the class description, *Between full estimates*): the loop the next update follows, set at every update (-1: no watch). The law watches only the loops the checks read - at a fixed interval that one, in automatic mode every one up to it - since its watch costs about a third of its work (docs/cost.md); so a dead or removed stepper leaves the law at its own cost within one update interval (within the horizon in automatic mode), and an update that follows a loop that was not watched (the interval changed meanwhile, the stepper dead for a while, O.resetTime()) is a full estimate ('last loop not seen')."))
 		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of those updates for which the loop before them read the contacts (:yref:`collect<DepthTimeStepper.collect>`; used by a full estimate, wasted by a checked update)."))
 		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it; '+check' when the update was checked against the last full estimate, whose criterion it names (a checked update whose step a collision set says collision only)."))
 		,

@@ -1,7 +1,7 @@
 // What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
-// per thread of the loop (one cache line each: every thread writes its own), the largest ratio of a
-// contact's current stiffness or dashpot to the value the last full estimate was computed with, the largest
-// turn of a normal since then, the terms of the contacts that estimate did not contain (new ones, turned
+// per thread of the loop (one cache line each: every thread writes its own), over the loops watched since the
+// last full estimate (from, until below), the largest ratio of a contact's current stiffness or dashpot to the
+// value that estimate was computed with, the largest turn of a normal, the terms of the contacts that estimate did not contain (new ones, turned
 // ones, the excess of stiffened ones) per body, and the number of those it cannot bound. For the same
 // contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio (each term is positive semi-definite),
 // so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's limit is at least dt_last / r
@@ -168,7 +168,8 @@ public:
 	// The loops the law watches, of iterations from to until (set by the stepper at every update): those its
 	// checks read - at a fixed interval the one its next update follows, automatic every one up to it. The others
 	// skip the watch, which costs the law about a third of its work (docs/cost.md). The latest loop alone bounds
-	// the current contacts (each is compared with its own reference); the maxima over earlier ones add nothing.
+	// the current contacts (each is compared with its own reference); the maxima over the earlier watched loops
+	// (automatic mode) only make the bound more conservative.
 	long from = 0, until = -1;
 
 private:
