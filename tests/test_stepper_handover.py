@@ -92,12 +92,22 @@ def column_with_stepper(yade, position, interval):
     scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
     O = yade.O
     O.dt = 1e-9
-    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval)
+    return insert_stepper(yade, yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=interval), position)
+
+
+def insert_stepper(yade, ts, position):
+    """ts in O.engines right before ('before') or after ('after') InteractionLoop, O.dynDt on."""
+    O = yade.O
     loop = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "InteractionLoop")
     at = loop if position == "before" else loop + 1
     O.engines = O.engines[:at] + [ts] + O.engines[at:]
     O.dynDt = True
     return ts
+
+
+def freeze(yade):
+    """NewtonIntegrator dead: the bodies stay where they are, so do the contacts (the check holds)."""
+    next(e for e in yade.O.engines if isinstance(e, yade.wrapper.NewtonIntegrator)).dead = True
 
 
 @pytest.mark.parametrize("position", ["before", "after"])
@@ -149,8 +159,7 @@ def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):
     O = yade.O
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
     O.run(30, True)
-    newton = next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator))
-    newton.dead = True  # frozen: the contacts stay as they are, so the check holds
+    freeze(yade)
     O.run(3, True)
     assert ts.checked, ts.fullReason
     assert ts.watchUntil == O.iter - 1  # the stepper runs before the loop: its next update follows this loop
@@ -193,13 +202,8 @@ def test_at_interval_10_the_loop_before_each_update_is_watched_and_checks_pass(y
     off-by-one in that window would make every update a full estimate ('last loop not seen')."""
     settled_bed(yade)
     O = yade.O
-    newton = next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator))
-    newton.dead = True  # frozen: the contacts stay as they are
-    ts = yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10)
-    loop = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "InteractionLoop")
-    at = loop if position == "before" else loop + 1
-    O.engines = O.engines[:at] + [ts] + O.engines[at:]
-    O.dynDt = True
+    freeze(yade)
+    ts = insert_stepper(yade, yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10), position)
     O.run(1, True)
     updates, checked = ts.updates, 0
     for _ in range(60):
@@ -222,7 +226,7 @@ def test_raising_the_interval_above_1_makes_the_next_update_a_full_estimate(yade
     O = yade.O
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
     O.run(30, True)
-    next(e for e in O.engines if isinstance(e, yade.wrapper.NewtonIntegrator)).dead = True  # frozen
+    freeze(yade)
     O.run(3, True)
     while O.iter % 10:
         O.step()

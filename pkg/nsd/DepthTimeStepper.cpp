@@ -299,11 +299,10 @@ void DepthTimeStepper::armWatch()
 	// removed stepper's watch lapses within an update interval (the horizon in automatic mode). An update that
 	// follows a loop it did not watch (the interval changed meanwhile, the stepper dead for a while, O.resetTime())
 	// finds the watch's last loop stale (watchHolds): a full estimate.
-	const long loop = latestLoopIter();
-	watchUntil      = watch ? nextUpdate() + (loop - scene->iter) : -1;
 	if (!watch) return;
-	watch->until = watchUntil;
-	watch->from  = computedOnce && timeStepUpdateInterval > 0 ? watchUntil : loop + 1;
+	const long loop = latestLoopIter();
+	watch->until    = nextUpdate() + (loop - scene->iter);
+	watch->from     = computedOnce && timeStepUpdateInterval > 0 ? watch->until : loop + 1;
 }
 
 void DepthTimeStepper::armCollector()

@@ -90,6 +90,7 @@ class DepthTimeStepper : public TimeStepper {
 
 public:
 	unsigned getInterval() const { return timeStepUpdateInterval; }
+	long     getWatchUntil() const { return watch ? watch->until : -1; } // the watch's own, not a copy
 	void     setInterval(long i)
 	{
 		if (i < 0) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 0 (0: automatic), got " + std::to_string(i));
@@ -165,12 +166,12 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: by how much the bound's step may still fall before the check fails, safety x :yref:`checkLimit<DepthTimeStepper.checkLimit>` x (1 + checkTolerance) / the step a full estimate would take, minus 1 (NaN otherwise). Its fall from update to update predicts the next full estimate, for which the loop collects (:yref:`collect<DepthTimeStepper.collect>`)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates (checked or full) since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
-		((long,watchUntil,-1,(Attr::readonly|Attr::noSave),"The last iteration whose :yref:`InteractionLoop` the NSD law watches for the check (the class description, *Between full estimates*): the loop the next update follows, set at every update (-1: no watch). The law watches only the loops the checks read - at a fixed interval that one, in automatic mode every one up to it - since its watch costs about a third of its work (docs/cost.md); so a dead or removed stepper leaves the law at its own cost within one update interval (within the horizon in automatic mode), and an update that follows a loop that was not watched (the interval changed meanwhile, the stepper dead for a while, O.resetTime()) is a full estimate ('last loop not seen')."))
 		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of those updates for which the loop before them read the contacts (:yref:`collect<DepthTimeStepper.collect>`; used by a full estimate, wasted by a checked update)."))
 		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it; '+check' when the update was checked against the last full estimate, whose criterion it names (a checked update whose step a collision set says collision only)."))
 		,
 		/*ctor*/,
 		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0: automatic (the class description, *timeStepUpdateInterval = 0*): updates when the check against the last full estimate fails or its horizon ends.")
+		.add_property("watchUntil",&DepthTimeStepper::getWatchUntil,"The last iteration whose :yref:`InteractionLoop` the NSD law watches for the check (the class description, *Between full estimates*): the loop the next update follows, set at every update (-1: no watch). The law watches only the loops the checks read - at a fixed interval that one, in automatic mode every one up to it - since its watch costs about a third of its work (docs/cost.md); so a dead or removed stepper leaves the law at its own cost within one update interval (within the horizon in automatic mode), and an update that follows a loop that was not watched (the interval changed meanwhile, the stepper dead for a while, O.resetTime()) is a full estimate ('last loop not seen').")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
