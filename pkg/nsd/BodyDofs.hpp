@@ -14,6 +14,13 @@ namespace yade {
 // on it - whatever its position has done since the geometry was computed (a scan between two loops).
 inline bool isSphere(const Body* b) { return b->shape && b->shape->getClassIndex() == Sphere::getClassIndexStatic(); }
 
+// The body of an id held across steps, or null if it was erased since (O.bodies.erase, a DomainLimiter, a factory's
+// outflow): ids kept from one step to the next must be looked up through this, never dereferenced directly.
+inline Body* bodyAt(const Scene* scene, long id)
+{
+	return id >= 0 && id < long(scene->bodies->size()) ? (*scene->bodies)[Body::id_t(id)].get() : nullptr;
+}
+
 // The body whose State carries the dofs b moves with (its clump for a clump member).
 inline const Body* dofBody(const Body* b, const Scene* scene) { return b->isClumpMember() ? (*scene->bodies)[b->clumpId].get() : b; }
 

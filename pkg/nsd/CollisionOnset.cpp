@@ -592,7 +592,7 @@ std::vector<long> CollisionHold::bodies(const Scene* scene) const
 	std::vector<long> ids;
 	for (const auto& h : held)
 		for (long id : { h.first.first, h.first.second }) {
-			const Body* b = id >= 0 && id < long(scene->bodies->size()) ? (*scene->bodies)[id].get() : nullptr;
+			const Body* b = bodyAt(scene, id);
 			if (b && b->isDynamic() && !b->isClumpMember()) ids.push_back(id);
 		}
 	std::sort(ids.begin(), ids.end());
@@ -607,7 +607,7 @@ void StepChange::record(const Scene* scene, const std::vector<long>& ids, Real d
 	dtOld = dtOld_;
 	dtNew = dtNew_;
 	for (long id : ids) {
-		const Body* b = (*scene->bodies)[id].get();
+		const Body* b = bodyAt(scene, id);
 		if (b) kept.push_back({ id, b->state->vel, b->state->angVel });
 	}
 }
@@ -619,7 +619,7 @@ int StepChange::apply(Scene* scene)
 		// dv = a dtNew over the step just made; the variable-step leapfrog's increment is a (dtOld + dtNew)/2
 		const Real f = (dtOld - dtNew) / (2 * dtNew);
 		for (const auto& k : kept) {
-			Body* b = (*scene->bodies)[k.id].get();
+			Body* b = bodyAt(scene, k.id);
 			if (!b || !b->isDynamic()) continue;
 			State*         s   = b->state.get();
 			const Vector3r dv  = (s->vel - k.vel) * f;

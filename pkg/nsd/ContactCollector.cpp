@@ -5,6 +5,7 @@
 #include <core/Cell.hpp>
 #include <core/Omega.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
+#include <pkg/dem/ViscoelasticPM.hpp>
 #include <pkg/dem/ScGeom.hpp>
 #ifdef YADE_OPENMP
 #include <omp.h>
@@ -16,9 +17,14 @@ YADE_PLUGIN((ContactCollector));
 
 unsigned ContactKinds::classify(const Serializable* s)
 {
-	return KNOWN | (dynamic_cast<const NormShearPhys*>(s) ? NORMSHEAR : 0) | (dynamic_cast<const FrictPhys*>(s) ? FRICT : 0)
+	unsigned k = KNOWN | (dynamic_cast<const NormShearPhys*>(s) ? NORMSHEAR : 0) | (dynamic_cast<const FrictPhys*>(s) ? FRICT : 0)
 	        | (dynamic_cast<const NSDPhys*>(s) ? NSD : 0) | (dynamic_cast<const MindlinPhys*>(s) ? MINDLIN : 0)
-	        | (dynamic_cast<const GenericSpheresContact*>(s) ? SPHERES : 0) | (dynamic_cast<const ScGeom*>(s) ? SCGEOM : 0);
+	        | (dynamic_cast<const ViscElPhys*>(s) ? VISCEL : 0) | (dynamic_cast<const GenericSpheresContact*>(s) ? SPHERES : 0)
+	        | (dynamic_cast<const ScGeom*>(s) ? SCGEOM : 0);
+	// the plain linear classes have no dashpot; a subclass of them may have one the stepper does not know
+	const std::string name = s->getClassName();
+	if ((k & NORMSHEAR) && !(k & (NSD | MINDLIN | VISCEL)) && name != "NormShearPhys" && name != "FrictPhys") k |= UNREAD;
+	return k;
 }
 
 unsigned ContactKinds::of(Table& t, const Serializable* s, int classIndex)
@@ -123,6 +129,10 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 			c.cn         = A * c.kn;
 			if (frictional) c.cs = A * c.kn;
 		}
+	} else if (pk & ContactKinds::VISCEL) { // linear spring-dashpot: the law's own constants
+		const auto* vp = static_cast<const ViscElPhys*>(phys);
+		c.cn           = vp->cn;
+		if (frictional) c.cs = vp->cs;
 	}
 	if (!std::isfinite(c.kn)) return invalid("kn");
 	if (!std::isfinite(c.ks)) return invalid("ks");
@@ -142,6 +152,7 @@ void ContactBatch::merge(const ContactBatch& o)
 {
 	friction = friction || o.friction;
 	if (o.invalid && !invalid) firstInvalid = o.firstInvalid;
+	if (unreadPhys.empty()) unreadPhys = o.unreadPhys;
 	invalid += o.invalid;
 	unwatched += o.unwatched;
 	impacts.insert(impacts.end(), o.impacts.begin(), o.impacts.end());
@@ -181,6 +192,7 @@ void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const 
 			if (!b.invalid++) b.firstInvalid = why;
 			return;
 		case ContactStatus::LOADED:
+			if (b.unreadPhys.empty() && (kinds.ofPhys(I->phys.get()) & ContactKinds::UNREAD)) b.unreadPhys = I->phys->getClassName();
 			out.push_back(c);
 			b.friction = b.friction || frict;
 			b.unwatched += !watched;

@@ -21,7 +21,9 @@ namespace yade {
 // number their classes separately, hence one table each.
 class ContactKinds {
 public:
-	enum : unsigned { KNOWN = 1, NORMSHEAR = 2, FRICT = 4, NSD = 8, MINDLIN = 16, SPHERES = 32, SCGEOM = 64 };
+	// VISCEL: YADE's ViscElPhys (its cn, cs read); UNREAD: a NormShearPhys whose damping the stepper cannot read
+	// (a class other than NormShearPhys, FrictPhys and the three above), taken as undamped and reported
+	enum : unsigned { KNOWN = 1, NORMSHEAR = 2, FRICT = 4, NSD = 8, MINDLIN = 16, SPHERES = 32, SCGEOM = 64, VISCEL = 128, UNREAD = 256 };
 	unsigned ofPhys(const IPhys* p) { return of(phys, p, p->getClassIndex()); }
 	unsigned ofGeom(const IGeom* g) { return of(geom, g, g->getClassIndex()); }
 
@@ -46,7 +48,8 @@ using ContactImpact = nsd::ContactImpact; // a contact in the impact phase of a 
 // A LOADED NSDPhys contact of two bodies that move by themselves, with no off-centre normal force, gets c's
 // stiffness, dashpot and normal as its reference in target's slot and epoch (NSDPhys::ref) and watched =
 // true: once a full estimate has used this reading, its law compares its own with them (nsd::StiffnessWatch);
-// any other loaded contact is not watched.
+// any other loaded contact is not watched. Dashpots read: NSDPhys's, Hertz-Mindlin's (betan, betas, beta), ViscElPhys's
+// (cn, cs); any other class's damping is not (ContactKinds::UNREAD).
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
                                 ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target);
@@ -59,6 +62,7 @@ struct ContactBatch {
 	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)
 	long          unwatched = 0;    // loaded contacts that got no reference (see linearisedContact)
 	nsd::ReferenceTarget target;    // where the references of these contacts were written
+	std::string   unreadPhys;       // the class of a loaded contact whose damping is not read (ContactKinds::UNREAD), if any
 	void          merge(const ContactBatch& o);
 };
 

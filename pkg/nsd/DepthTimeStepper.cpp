@@ -468,6 +468,9 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	installWatch();
 	const ContactBatch batch = fromLoop ? std::move(collected) : scanContacts();
 	impacts                  = batch.impacts;
+	unreadDamping            = batch.unreadPhys;
+	if (!unreadDamping.empty() && warnedUnread.insert(unreadDamping).second)
+		LOG_WARN("DepthTimeStepper: the damping of " << unreadDamping << " contacts is not read; they are taken as undamped (their damped limit may be lower)");
 	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
 	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
 	contacts     = int(globalSum(Real(spectrum.contactCount())));
@@ -511,6 +514,8 @@ void DepthTimeStepper::setStep()
 		contactCriterion();
 		fromContacts = std::isfinite(newDt);
 	}
+	// the first step's growth reference (growthReference): what the stepper takes before contacts exist
+	if (fromContacts && !std::isfinite(previousDt)) rayleighAndDepth(sceneGravity());
 	if (!std::isfinite(newDt)) {
 		// before contacts exist (or none is loaded): the smaller of Rayleigh and depth bounds the step
 		rayleighAndDepth(sceneGravity());
@@ -531,9 +536,10 @@ void DepthTimeStepper::applyStep() { setSceneStep(proposedStep()); }
 
 Real DepthTimeStepper::proposedStep()
 {
-	Real dt = safety * newDt;
-	if (std::isfinite(previousDt) && dt > maxGrowth * previousDt) {
-		dt = maxGrowth * previousDt;
+	Real       dt  = safety * newDt;
+	const Real ref = growthReference();
+	if (std::isfinite(ref) && dt > maxGrowth * ref) {
+		dt = maxGrowth * ref;
 		governing += "+growth";
 	}
 	dt = collisionCriterion(dt, safety * newDt);
@@ -544,6 +550,16 @@ Real DepthTimeStepper::proposedStep()
 		governing = "collision(subdomain)";
 	}
 	return dt;
+}
+
+Real DepthTimeStepper::growthReference() const
+{
+	// The first update is capped like every other (docs/physics.md §11): contacts that no load has built up yet (a
+	// lattice just touching, read by a stepper after InteractionLoop) have almost no Hertz stiffness, so their
+	// criterion is no step at all; the step starts from the a-priori one, Rayleigh and depth, as before contacts.
+	if (std::isfinite(previousDt)) return previousDt;
+	const Real apriori = math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
+	return apriori < Mathr::MAX_REAL ? safety * apriori : NaN;
 }
 
 void DepthTimeStepper::setSceneStep(Real dt)
@@ -579,8 +595,9 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	// where the kinetic share is small, and the rebound); (b) pairs about to collide (collisionOnset). Each
 	// with its own steps per collision time (CollisionSteps: the error model reads the pair's damping).
 	for (const auto& c : impacts) {
-		const Body* b1 = (*scene->bodies)[c.id1].get();
-		const Body* b2 = (*scene->bodies)[c.id2].get();
+		const Body* b1 = bodyAt(scene, c.id1);
+		const Body* b2 = bodyAt(scene, c.id2);
+		if (!b1 || !b2) continue; // erased since the loop read it: no collision left
 		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
 		// (the contact's physics matter only to a tolerance: the lookup, a map search per contact, is skipped without)
 		const auto  I  = steps.tolerance > 0 ? scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)) : shared_ptr<Interaction>();

@@ -11,6 +11,7 @@
 #include "UpdatePredictor.hpp"
 #include <core/TimeStepper.hpp>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -43,6 +44,7 @@ class DepthTimeStepper : public TimeStepper {
 	void                 setStep(); // from the gathered contacts, or Rayleigh/depth before contacts exist
 	void                 applyStep(); // O.dt from newDt: safety, growth cap, collision criterion
 	Real                 proposedStep();          // that step (the criterion's report and holds updated)
+	Real                 growthReference() const; // the step the growth cap multiplies: the previous one, else the a-priori one
 	void                 setSceneStep(Real dt);   // O.dt = dt (StepChange recorded)
 	void                 resetCollisionReport();  // dtCollision, collisionPair... to none
 	// The check against the last full estimate (nsd::StiffnessWatch, filled by the NSD laws): valid while
@@ -70,6 +72,7 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 checkedUpdate(const ContactBatch* collected);
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
+	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
 	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
@@ -157,6 +160,7 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((Real,collisionSpeed,NaN,(Attr::readonly|Attr::noSave),"Speed $v$ of the collision that gave dtCollision [m/s]: a contact's equivalent impact speed, or a pair's approach speed."))
 		((Vector2i,collisionPair,Vector2i(-1,-1),(Attr::readonly|Attr::noSave),"Ids of the bodies of that collision (second -1: the partner of an 'unseen' sphere is not known)."))
 		((std::string,collisionSource,"",(Attr::readonly|Attr::noSave),"What gave dtCollision: 'contact' (a real contact in its impact phase), 'pair' (a potential interaction closing fast) or 'unseen' (a sphere whose collider bound lapses before the next update, against the worst partner of the scene)."))
+		((std::string,unreadDamping,"",(Attr::readonly|Attr::noSave),"Class of the contacts whose damping the last full estimate could not read (a NormShearPhys other than NSDPhys, MindlinPhys, ViscElPhys and the plain linear FrictPhys), taken as undamped - the step may then be above their damped limit; logged once per class. Empty if none."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
 		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took the step from the check against the last full estimate (the class description, *Between full estimates*) rather than from a full estimate."))

@@ -116,8 +116,9 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	for (const FrictMat* m : { m1, m2 }) {
 		// the message is built only when needed: this runs for every new contact
 		auto who = [m]() { return " (material " + std::to_string(m->id) + (m->label.empty() ? "" : " '" + m->label + "'") + ")"; };
-		if (!(m->young > 0 && std::isfinite(m->young)))
-			return reportInputError("FrictMat.young must be > 0, got " + std::to_string(m->young) + who(), I);
+		// young = 0: a contact without force, as YADE's own laws give it (materials used as decoration)
+		if (!(m->young >= 0 && std::isfinite(m->young)))
+			return reportInputError("FrictMat.young must be >= 0 (0: no contact force), got " + std::to_string(m->young) + who(), I);
 		if (!(m->poisson > -1 && m->poisson < 0.5))
 			return reportInputError("FrictMat.poisson must be in (-1, 0.5), got " + std::to_string(m->poisson) + who(), I);
 		if (!validFrictionAngle(m->frictionAngle))
@@ -148,7 +149,7 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 		}
 	if (!(e > 0 && e <= 1)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " + std::to_string(e), I);
 	const Real mr = nsd::effectiveMass(mass[0], mass[1]);
-	if (e < 1 && mr > 0) {
+	if (e < 1 && mr > 0 && phys->kno > 0) {
 		try {
 			phys->etan = nsd::etaOfDimensionless(dimensionlessDamping(e, xi), xi, phys->kno, mr, vRef);
 		} catch (const std::exception& err) { // nothing may leave the OpenMP loop
@@ -158,7 +159,7 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	const Real phi = frictAngle ? (*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle) : math::min(m1->frictionAngle, m2->frictionAngle);
 	if (!validFrictionAngle(phi)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.frictAngle must be in [0, pi/2), got " + std::to_string(phi), I);
 	phys->tangensOfFrictionAngle = std::tan(phi);
-	if (phys->isFrictional()) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
+	if (phys->isFrictional() && phys->kno > 0) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
 	I->phys = phys;
 }
 

@@ -1,0 +1,80 @@
+"""Erasing bodies the stepper has seen: a collision in progress, part of a bed, a factory's outflow through a
+DomainLimiter. The stepper keeps ids from one step to the next (collisions held, contacts read by the loop, the
+law's impacts, the kick correction's bodies); an erased body must leave no dangling id - YADE kept running, the
+step finite and positive."""
+import math
+
+import pytest
+
+from yade_nsd import scenes, startup
+
+
+def stepper_at(yade, placement, **kw):
+    ts = yade.wrapper.DepthTimeStepper(**kw)
+    yade.O.engines = startup.insert(list(yade.O.engines), ts, placement)
+    yade.O.dynDt = True
+    return ts
+
+
+def assert_running(yade, ts, steps=50):
+    yade.O.run(steps, True)
+    assert math.isfinite(yade.O.dt) and yade.O.dt > 0
+    assert ts.contactError == ""
+
+
+@pytest.mark.parametrize("law", ["nsd", "hm"])
+@pytest.mark.parametrize("collect", [True, False])
+@pytest.mark.parametrize("placement", ["before", "after"])
+def test_erasing_a_body_in_a_collision(yade, law, collect, placement):
+    """A 2 m/s binary collision held by the stepper (collisionSource 'contact'): one sphere erased mid-contact."""
+    O = yade.O
+    ids = scenes.binary_collision(2.0, law=scenes.law_functors(law, en=0.5))
+    ts = stepper_at(yade, placement, collect=collect, collisionTolerance=0.01)
+    while ts.collisionSource != "contact" and O.iter < 10**5:
+        O.step()
+    assert ts.collisionSource == "contact", "the collision never became the stepper's own"
+    O.bodies.erase(ids[1])
+    assert_running(yade, ts)
+
+
+@pytest.mark.parametrize("law", ["nsd", "hm"])
+@pytest.mark.parametrize("collect", [True, False])
+def test_erasing_part_of_a_loading_bed(yade, law, collect):
+    """A just-touching lattice loading under gravity (impacts everywhere), then 40 of its spheres erased."""
+    O = yade.O
+    startup.build("ortho", "walls", "before", law)
+    ts = next(e for e in O.engines if type(e).__name__ == "DepthTimeStepper")
+    ts.collect = collect
+    O.run(300, True)
+    spheres = [b.id for b in O.bodies if isinstance(b.shape, yade.wrapper.Sphere)]
+    for i in spheres[::max(1, len(spheres) // 40)][:40]:
+        O.bodies.erase(i)
+    assert_running(yade, ts, 200)
+
+
+@pytest.mark.parametrize("law", ["nsd", "hm"])
+@pytest.mark.parametrize("collect", [True, False])
+def test_a_factory_and_a_domain_limiter(yade, law, collect):
+    """YADE's inlet example shrunk: a BoxFactory shoots spheres at 20 m/s onto a facet floor, a DomainLimiter
+    erases those that leave the domain every 20 steps, the stepper before the loop."""
+    from yade import geom
+    from yade.wrapper import (BoxFactory, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, DomainLimiter, ForceResetter, FrictMat,
+                              Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider,
+                              InteractionLoop, NewtonIntegrator)
+    O = yade.O
+    shots = O.materials.append(FrictMat(young=5e8, density=6000, poisson=0.2, label="shots"))
+    steel = O.materials.append(FrictMat(young=2e9, density=7800, poisson=0.3, label="steel"))
+    O.bodies.append(geom.facetBox(center=(0, 0, 0), extents=(6e-3, 6e-3, 0), wallMask=32, material=steel))
+    ip2, law2 = scenes.law_functors(law, en=0.4)
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()], verletDist=0.05 * 0.29e-3),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [ip2], [law2]),
+                 NewtonIntegrator(damping=0, gravity=(0, 0, -9.81)),
+                 BoxFactory(maxParticles=400, extents=(2e-3, 2e-3, 2e-3), center=(0, -2e-3, 3e-3), rMin=0.28e-3, rMax=0.29e-3,
+                            vMin=20, vMax=20, vAngle=0, massFlowRate=0.2, normal=(0, 1.5, -1), materialId=shots, label="factory"),
+                 DomainLimiter(lo=(-6e-3, -6e-3, -1e-3), hi=(6e-3, 6e-3, 8e-3), iterPeriod=20)]
+    limiter = O.engines[-1]
+    O.dt = 1e-8
+    ts = stepper_at(yade, "before", collect=collect)
+    O.run(3000, True)
+    assert limiter.nDeleted > 0, "the limiter erased nothing: the test would not test erasing"
+    assert math.isfinite(O.dt) and O.dt > 0
