@@ -83,7 +83,8 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	ScGeom*    geom = static_cast<ScGeom*>(ig.get());
 	NSDPhys*   phys = static_cast<NSDPhys*>(ip.get());
 	const Real d    = geom->penetrationDepth;
-	if (d <= 0) return false;
+	// a contact separating may still act over part of this step (nsd::stepShare); none can at d <= -R_min/100
+	if (d <= 0 && !(phys->kno > 0 && d > -1e-2 * math::min(geom->refR1, geom->refR2))) return false;
 
 	const Body::id_t id1 = I->getId1(), id2 = I->getId2();
 	const Body*      b1 = Body::byId(id1, scene).get();
@@ -100,12 +101,16 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	if (!centred) dv += s1->angVel.cross(geom->contactPoint - s1->se3.position) - s2->angVel.cross(geom->contactPoint - s2->se3.position - shift2);
 	if (scene->isPeriodic) dv -= scene->cell->intrShiftVel(I->cellDist);
 	const Real              ddot  = geom->normal.dot(dv);
-	const Real              sqrtD = std::sqrt(d);
-	const nsd::NormalForce  f     = nsd::normalForce(d, sqrtD, ddot, phys->kno, phys->etan, phys->xi);
+	// a step the contact starts or ends within acts with its share of that step (docs/physics.md §2.1)
+	const nsd::StepShare    share = nsd::stepShare(d, ddot, scene->dt, phys->xi);
+	if (d <= 0 && !share.partial) return false;
+	const Real              sqrtD = d > 0 ? std::sqrt(d) : Real(0);
+	const nsd::NormalForce  f     = share.partial ? nsd::normalForce(share, d, ddot, phys->kno, phys->etan, phys->xi)
+	                                              : nsd::normalForce(d, sqrtD, ddot, phys->kno, phys->etan, phys->xi);
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	if (watch && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads
+	if (watch && d > 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
 #ifdef YADE_OPENMP
 		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
 #else
@@ -156,9 +161,15 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	Vector3r force                = -phys->normalForce; // on body 1
 
 	if (scene->trackEnergy) {
-		addEnergy(ELAST, nsd::elasticEnergy(d, phys->kno));
-		// work of the dashpot force actually applied (after clipping) over this step
-		if (phys->etan != 0) addEnergy(VISC, (f.total - f.elastic) * ddot * scene->dt);
+		if (d > 0) addEnergy(ELAST, nsd::elasticEnergy(d, phys->kno));
+		// work of the dashpot force actually applied (after clipping) over the leapfrog's step centred on it, at the
+		// pair's rate there: the lagged rate ddot minus this contact's own deceleration over half a step (the rate a
+		// step earlier overcounts the work where the force changes fast, a coarse-stepped damped contact)
+		if (phys->etan != 0) {
+			const Real mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
+			const Real h  = mr > 0 && std::isfinite(mr) ? scene->dt / (2 * mr) : Real(0);
+			addEnergy(VISC, (f.total - f.elastic) * (ddot - h * f.total) * scene->dt);
+		}
 	}
 	if (phys->isFrictional()) friction(geom, phys, sqrtD, f.total, force);
 	if (phys->isFrictional() || !centred) {

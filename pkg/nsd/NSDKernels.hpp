@@ -48,6 +48,48 @@ inline NormalForce normalForce(double d, double sqrtD, double ddot, double Kn, d
 	return f;
 }
 inline NormalForce normalForce(double d, double ddot, double Kn, double eta, double xi) { return normalForce(d, std::sqrt(d), ddot, Kn, eta, xi); }
+
+// A contact that starts or ends within a leapfrog step (docs/physics.md §2.1). The force at step t acts over
+// [t - dt/2, t + dt/2]; the overlap moves there as d + ddot s. Where the contact covers only part of that window,
+// the point force Kn d^(3/2) is a midpoint rule on a function that is zero on the rest: a collision started
+// between steps rebounds with spring energy it was never given, or keeps a force after it has ended. The
+// contact then acts with the force's mean over the window instead, from its onset (a contact whose overlap
+// at the previous step, d - ddot dt, was none: the missed part of the previous window included) or up to its
+// end (separating, d < |ddot| dt/2): elastic = mean of d^(3/2), damping = mean of d^xi, over dt. Elsewhere
+// partial = false (the point values stand).
+struct StepShare {
+	bool   partial = false;
+	double elastic = 0, damping = 0;
+};
+inline StepShare stepShare(double d, double ddot, double dt, double xi)
+{
+	StepShare    s;
+	const double w = std::abs(ddot) * dt; // the overlap's travel over a step
+	if (!(w > 0)) return s;
+	const bool onset = ddot > 0 && d > 0 && d <= w;
+	const bool end   = ddot < 0 && d < w / 2 && d + w / 2 > 0;
+	if (!(onset || end)) return s;
+	const double hi = d + w / 2; // the overlap at the window's end (onset) or start (end); zero at the other
+	s.partial       = true;
+	s.elastic       = hi * hi * std::sqrt(hi) / (2.5 * w);
+	s.damping       = std::pow(hi, 1 + xi) / ((1 + xi) * w);
+	return s;
+}
+
+// The normal force of such a step (share.partial): the same law on the window's means; kt and c as at d (0 for
+// d <= 0, a contact that has ended at the step itself).
+inline NormalForce normalForce(const StepShare& share, double d, double ddot, double Kn, double eta, double xi)
+{
+	const double s  = d > 0 ? std::sqrt(d) : 0.;
+	const double fe = Kn * share.elastic;
+	NormalForce  f { fe, fe, 1.5 * Kn * s, 0. };
+	if (eta != 0.) {
+		f.c     = d > 0 ? eta * overlapPower(d, s, xi) : 0.;
+		f.total = fe + eta * share.damping * ddot;
+		if (f.total < 0.) f.total = 0.;
+	}
+	return f;
+}
 inline double tangentialStiffness(double kso, double sqrtD) { return kso * sqrtD; } // Mindlin, no slip
 inline double elasticEnergy(double d, double Kn) { return 0.4 * Kn * d * d * std::sqrt(d); } // 2/5*Kn*d^(5/2)
 

@@ -1,0 +1,55 @@
+"""DepthTimeStepper() with no arguments from the start-up states users build (yade_nsd.startup): just-touching
+lattices, a 2-D hexagonal column, a falling cloud, a saved bed loaded back, an overlapping lattice - placed before
+InteractionLoop, after it (where YADE's examples place GlobalStiffnessTimeStepper) and after NewtonIntegrator, in
+walls, facets and boxes, with NSD and Hertz-Mindlin. Every sphere stays in its container, the step never exceeds
+the exact limit of the state the stepper read, and the energy balance holds."""
+import itertools
+import math
+
+import pytest
+
+from yade_nsd import startup, verdict
+
+CASES = [(s, p, startup.CONTAINERS[(i + j) % 3], startup.LAWS[(i + j) % 2])
+         for (i, s), (j, p) in itertools.product(enumerate(startup.STATES), enumerate(startup.PLACEMENTS))]
+
+
+# The tracker's balance of an NSD run: the law counts its dashpot's work at the pair's rate at the step's centre,
+# exact for one contact; with many contacts changing at once (a lattice collapsing or bursting) it is a few per
+# cent off at coarse steps (docs/physics.md §2.1). Hertz-Mindlin counts its dashpots' work at the previous half
+# step's rate: its balance drifts at any coarse step, the outcome (kinetic energy, work of gravity) being that of
+# a fine step; its balance is not asserted, the mechanical energy is.
+NSD_DRIFT = 0.1
+
+
+@pytest.mark.parametrize("state,placement,container,law", CASES)
+def test_start_up_is_safe_from_every_state_and_placement(yade, state, placement, container, law):
+    r = startup.run(state, container, placement, law, steps=600)
+    assert r.escaped == 0, r.row()
+    assert r.worst <= 1, r.row()
+    assert r.mech_gain <= 0.01, r.row()  # no energy beyond what the scene was given
+    if law == "nsd":
+        assert r.drift <= NSD_DRIFT, r.row()
+
+
+@pytest.mark.parametrize("container", ["walls", "facets"])
+def test_the_first_update_after_the_loop_is_capped_and_the_uncapped_step_drops_the_column(yade, container):
+    """The failing side: after InteractionLoop, the first update reads the just-touching column's contacts, whose
+    Hertz stiffness is almost zero; their criterion alone is a step orders of magnitude above the a-priori one,
+    and a run at that step drops the column through its floor. The stepper's first step is the a-priori one
+    (Rayleigh/depth) times at most maxGrowth, the same as placed before the loop."""
+    O = yade.O
+    ts, (lo, hi) = startup.build("column2d", container, "after", "nsd")
+    O.step()
+    contacts_alone = ts.safety * (ts.dtSpectral if ts.converged else ts.dtGershgorin) * ts.dampingFactor
+    assert ts.contacts > 0 and contacts_alone > 100 * O.dt, (contacts_alone, O.dt, ts.governing)
+    apriori = min(ts.dtRayleigh, ts.dtDepth)
+    assert O.dt <= ts.maxGrowth * ts.safety * apriori * (1 + 1e-12)
+    # the uncapped step, fixed
+    startup.build("column2d", container, "after", "nsd")
+    O.engines = [e for e in O.engines if type(e).__name__ != "DepthTimeStepper"]
+    O.dynDt = False
+    O.dt = contacts_alone
+    O.run(20, True)
+    bounds = ((lo[0] - 0.5 * startup.R, -1, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, 1, math.inf))
+    assert verdict.count_escaped(bounds) > 0
