@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-from yade_nsd import hard_cases, matrix, plots, policies, report
+from yade_nsd import hard_cases, matrix, plots, policies, report, verdict
 
 
 def parse_args(argv):
@@ -41,14 +41,24 @@ def parse_args(argv):
 
 def summarize(out, rows, wall, command):
     s = report.Summary("Stability matrix")
-    blown = [r for r in rows if r["verdict"] != "stable"]
+    unstable = [r for r in rows if r["verdict"] == verdict.UNSTABLE]
+    gain = [r for r in rows if r["verdict"] == verdict.ENERGY_GAIN]
     s.add("Command", f"`{command}` — {len(rows)} runs in {report.fmt_seconds(wall)} on this machine.")
-    s.add("Matrix", "Green: stable, red: blow-up (energy balance above 5 % of the energy put in beyond the model's "
-          "own drift at a tiny step, kinetic growth above 10x that run's, a NaN or an escaped body); the "
-          "numbers are the largest step over the exact linearised limit where it was computable.",
+    s.add("Matrix", f"Green: stable. Orange: energy_gain, the energy balance above "
+          f"{100 * verdict.ENERGY_DRIFT_UNSTABLE:g} % of the energy put in beyond the model's own drift at a tiny "
+          "step, with the step at or below the exact linearised limit (or the limit not computable) and "
+          "nothing growing without bound: energy created where coarse-step collisions start or end, not an "
+          "instability. Red: unstable, a NaN, an escaped body, kinetic energy "
+          f"{verdict.KINETIC_GROWTH:g}x the tiny step's, energy created beyond {verdict.ENERGY_RUNAWAY:g} x the "
+          "energy put in, or the balance above its allowance with the step above the limit. The numbers are "
+          "the largest step over the exact linearised limit where it was computable.",
           image="stability_matrix.png")
     cols = ("case", "law", "policy", "verdict", "dt_over_limit", "energy_drift", "drift_floor", "kinetic_growth", "note")
-    s.add("Blow-ups", f"{len(blown)} of {len(rows)} runs.", table=report.md_table(cols, blown) if blown else None)
+    sentences = lambda sub: " ".join(f"{r['case']} / {r['law']} / {r['policy']}: {matrix.describe(r)}." for r in sub)
+    s.add("Unstable", (f"{len(unstable)} of {len(rows)} runs. " + sentences(unstable)).strip(),
+          table=report.md_table(cols, unstable) if unstable else None)
+    s.add("Energy gain", (f"{len(gain)} of {len(rows)} runs. " + sentences(gain)).strip(),
+          table=report.md_table(cols, gain) if gain else None)
     s.add("All runs", "", table=report.md_table(cols, rows))
     s.write(os.path.join(out, "summary.md"))
 

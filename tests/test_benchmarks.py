@@ -134,9 +134,15 @@ def hm_column_rows():
     return rows
 
 
-def test_gsts_blows_up_the_damped_hertz_mindlin_column(yade, hm_column_rows):
-    assert hm_column_rows["gsts"]["verdict"] == "blowup"
-    assert hm_column_rows["fixed:1.2"]["verdict"] == "blowup"  # the failing side of the measured limit
+def test_gsts_is_unstable_on_the_damped_hertz_mindlin_column(yade, hm_column_rows):
+    """GSTS ignores the contacts' damping: its step is above the measured limit and the column creates energy,
+    as at 1.2 x the limit (the failing side of the measured limit): unstable, not energy_gain."""
+    from yade_nsd import benchmarks, verdict
+    for p in ("gsts", "fixed:1.2"):
+        r = hm_column_rows[p]
+        assert r["verdict"] == verdict.UNSTABLE, r
+        assert r["dt_over_limit"] > 1.0 or not r["energy_drift"] <= verdict.ENERGY_RUNAWAY, r
+        assert benchmarks.describe(r).startswith("unstable ("), r
 
 
 def test_depth_stepper_settles_the_damped_column(yade, hm_column_rows):
@@ -150,10 +156,10 @@ def test_depth_stepper_settles_the_damped_column(yade, hm_column_rows):
 
 
 def test_policy_rows_have_their_columns(yade, hm_column_rows):
-    from yade_nsd import benchmarks
+    from yade_nsd import benchmarks, verdict
     for r in hm_column_rows.values():
         assert tuple(r) == benchmarks.POLICY_COLUMNS
-        assert r["verdict"] in ("stable", "blowup")
+        assert r["verdict"] in verdict.VERDICTS
         assert math.isfinite(r["dt_over_limit"]) and math.isfinite(r["energy_drift"])
 
 
@@ -278,23 +284,125 @@ def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
         assert r["depth_over_rayleigh"] == pytest.approx(0.30 * (1e7 / (2500 * 9.81 * 0.5e-3 * r["N"])) ** (1 / 6), rel=0.02)
 
 
+def _policy_row(scene, policy, verdict, steps, dt_over_limit=0.9, drift=0.01):
+    return dict(scene=scene, law="nsd", N=100, en=0.5, policy=policy, verdict=verdict, steps_to_rest=steps,
+                dt_over_limit=dt_over_limit, energy_drift=drift)
+
+
 def test_goal_rows_compare_depth_with_the_oracle_gsts_and_rayleigh():
     """goal_rows on hand-made rows: the oracle is the fewest steps of a stable fixed fraction that came to
-    rest (a blown-up or unfinished one is no oracle), ratios as the steps' quotients, a stable run not at
-    rest within the budget a lower bound; a blown-up DepthTimeStepper gets no ratios."""
+    rest (an unstable, energy-gaining or unfinished one is no oracle), ratios as the steps' quotients, a
+    stable run not at rest within the budget a lower bound; a DepthTimeStepper that is not stable gets no
+    ratios, and the findings name its verdict with its numbers."""
     from yade_nsd import benchmarks
-    nan = math.nan
-
-    def row(scene, policy, verdict, steps, dt_over_limit=0.9):
-        return dict(scene=scene, law="nsd", N=100, en=0.5, policy=policy, verdict=verdict, steps_to_rest=steps,
-                    dt_over_limit=dt_over_limit)
-    rows = [row("a", "depth", "stable", 1000), row("a", "fixed:0.99", "blowup", nan), row("a", "fixed:0.9", "stable", 1100),
+    nan, row = math.nan, _policy_row
+    rows = [row("a", "depth", "stable", 1000), row("a", "fixed:0.99", "unstable", nan, 0.99, 3.0),
+            row("a", "fixed:0.9", "stable", 1100), row("a", "fixed:0.95", "energy_gain", 1050, 0.95, 0.07),
             row("a", "fixed:0.8", "stable", 1250), row("a", "gsts", "stable", 1500), row("a", "rayleigh:0.2", "stable", nan),
-            row("b", "depth", "blowup", nan, 1.3), row("b", "fixed:0.8", "stable", 900), row("b", "gsts", "stable", 800)]
-    a, b = benchmarks.goal_rows(benchmarks.sort_policy_rows(rows), max_steps=150_000)
+            row("b", "depth", "unstable", nan, 1.3, 0.2), row("b", "fixed:0.8", "stable", 900), row("b", "gsts", "stable", 800),
+            row("c", "depth", "energy_gain", 2000, 0.255, 0.0555), row("c", "gsts", "unstable", nan, 1.1, 0.4),
+            row("c", "rayleigh:0.2", "stable", 5000)]
+    a, b, c = benchmarks.goal_rows(benchmarks.sort_policy_rows(rows), max_steps=150_000)
     assert (a["oracle"], a["oracle_steps"], a["depth_over_oracle"]) == ("fixed:0.9", 1100, f"{1000 / 1100:.2f}")
     assert a["gsts_over_depth"] == "1.50" and a["rayleigh02_over_depth"] == ">150.00"
-    assert b["depth_verdict"] == "blowup" and b["depth_over_oracle"] == "–" and b["gsts_over_depth"] == "–"
-    text = " ".join(benchmarks.findings_goals([a, b]))
-    assert "stable on 1 of 2 scenes (blew up: b nsd N=100 en=0.5)" in text
-    assert "within 1.2 on 1 of 1" in text
+    assert b["depth_verdict"] == "unstable" and b["depth_over_oracle"] == "–" and b["gsts_over_depth"] == "–"
+    assert c["depth_verdict"] == "energy_gain" and c["depth_steps"] != c["depth_steps"] and c["gsts_over_depth"] == "–"
+    text = " ".join(benchmarks.findings_goals([a, b, c]))
+    assert ("stable on 1 of 3 scenes (otherwise: b nsd N=100 en=0.5 unstable (+20.0 % drift at 1.30 x the limit); "
+            "c nsd N=100 en=0.5 energy_gain (+5.5 % drift at 0.26 of the limit; not an instability))") in text, text
+    assert "within 1.2 on 1 of 1" in text and "blow" not in text
+
+
+def test_policy_findings_say_which_verdict_each_run_had():
+    """findings_policies: per scene, every run that is not stable with its verdict and numbers (an energy
+    gain below the limit is not called an instability), then the stable runs not at rest."""
+    from yade_nsd import benchmarks
+    nan, row = math.nan, _policy_row
+    rows = [row("pour_3d", "depth", "energy_gain", 4000, 0.255, 0.0555), row("pour_3d", "gsts", "unstable", nan, 1.08, 0.12),
+            row("pour_3d", "fixed:0.9", "unstable", nan, 0.9, 3.66), row("pour_3d", "rayleigh:0.2", "stable", nan),
+            row("column_1d", "depth", "stable", 900)]
+    a, b = benchmarks.findings_policies(rows)
+    assert a == ("pour_3d nsd N=100 en=0.5: depth energy_gain (+5.5 % drift at 0.26 of the limit; not an instability); "
+                 "gsts unstable (+12.0 % drift at 1.08 x the limit); fixed:0.9 unstable (energy created 3.66 x the "
+                 "energy put in, at 0.90 of the limit); the others stable; stable but not at rest within the budget: "
+                 "rayleigh:0.2."), a
+    assert b == "column_1d nsd N=100 en=0.5: stable under every policy.", b
+
+
+# --- verdicts ---------------------------------------------------------------------------------------
+
+def test_judge_separates_an_energy_gain_below_the_limit_from_an_instability():
+    """verdict.judge on synthetic outcomes: a drift above the allowance with the step below the limit (or the
+    limit unknown) and nothing growing is energy_gain; the same drift above the limit, or anything that grew
+    without bound (runaway), is unstable; no drift is stable whatever the step."""
+    from yade_nsd import verdict
+    nan = math.nan
+    assert verdict.judge(True, 0.255) == verdict.ENERGY_GAIN
+    assert verdict.judge(True, 1.0) == verdict.ENERGY_GAIN
+    assert verdict.judge(True, nan) == verdict.ENERGY_GAIN
+    assert verdict.judge(True, 1.01) == verdict.UNSTABLE
+    assert verdict.judge(True, 0.255, runaway=True) == verdict.UNSTABLE
+    assert verdict.judge(False, 0.5, runaway=True) == verdict.UNSTABLE
+    assert verdict.judge(False, 1.3) == verdict.STABLE
+    assert verdict.judge(False, 0.9) == verdict.STABLE
+    assert set(verdict.VERDICTS) == {"stable", "energy_gain", "unstable"}
+
+
+def test_describe_names_the_verdict_and_what_gave_it():
+    from yade_nsd import verdict
+    nan = math.nan
+    assert verdict.describe("energy_gain", 0.0555, 0.255) == \
+        "energy_gain (+5.5 % drift at 0.26 of the limit; not an instability)"
+    assert verdict.describe("energy_gain", 0.052, nan) == \
+        "energy_gain (+5.2 % drift, limit not known; nothing grew without bound)"
+    assert verdict.describe("unstable", 0.32, 1.26, floor=0.013) == \
+        "unstable (+32.0 % drift over a floor of +1.3 % at 1.26 x the limit)"
+    assert verdict.describe("unstable", 46.7, 0.54, 1.0, 0) == \
+        "unstable (energy created 46.7 x the energy put in, at 0.54 of the limit)"
+    assert verdict.describe("unstable", 0.0, 1.18, 1.1e4, 0) == \
+        "unstable (kinetic energy 1.1e+04 x the reference run's, at 1.18 x the limit)"
+    assert verdict.describe("unstable", 5e5, 2.36, 3e9, 10, "10 bodies escaped") == \
+        "unstable (10 bodies escaped, at 2.36 x the limit)"
+    assert verdict.describe("unstable", math.inf, 0.9) == "unstable (a NaN, at 0.90 of the limit)"
+    assert verdict.describe("stable", 0.01, 0.9) == "stable (at 0.90 of the limit)"
+
+
+@pytest.mark.parametrize("drifts,kinetic,dt_limit,want,rested", [
+    # drifting above the allowance, bounded, at rest: energy_gain below the limit, unstable above it
+    (lambda n: 0.08, 0.0, 2.0, "energy_gain", True),
+    (lambda n: 0.08, 0.0, 0.5, "unstable", False),
+    (lambda n: 0.08, 0.0, None, "energy_gain", True),
+    # the drift doubling every check: grows past ENERGY_RUNAWAY, unstable though below the limit
+    (lambda n: 0.08 * 2 ** n, 1.0, 2.0, "unstable", False),
+    # a NaN
+    (lambda n: 0.0 if n < 3 else math.nan, 1.0, 2.0, "unstable", False),
+    # within the allowance, or above it at a single check only
+    (lambda n: 0.04, 0.0, 2.0, "stable", True),
+    (lambda n: 0.08 if n == 2 else 0.0, 0.0, 2.0, "stable", True),
+])
+def test_settle_judges_drift_growth_and_the_limit(yade, monkeypatch, drifts, kinetic, dt_limit, want, rested):
+    """verdict.settle on a column at rest with a synthetic energy balance (its EnergyWatch replaced): the
+    verdict from the drift at each check, the kinetic energy and the step over dt_limit (given in units of
+    the step); an energy_gain run goes on to rest, an unstable one reports no rest."""
+    from yade_nsd import benchmarks, verdict
+
+    class Watch:
+        def __init__(self):
+            self.k_start, self.energy_in, self.max_drift, self.n = 0.0, 1.0, 0.0, 0
+
+        def kinetic(self):
+            return kinetic
+
+        def check(self):
+            self.n += 1
+            d = drifts(self.n)
+            self.max_drift = max(self.max_drift, d) if d == d else math.inf
+            return d
+    benchmarks.static_column("nsd", 5, 1e7, 0.5)
+    monkeypatch.setattr(verdict, "EnergyWatch", Watch)
+    dt = yade.O.dt
+    res = verdict.settle(max_steps=200, chunk=10, min_hold=6 * 10 * dt, dt_limit=None if dt_limit is None else dt_limit * dt)
+    assert res.verdict == want, res
+    assert math.isfinite(res.steps_to_rest) == rested, res
+    if want == "unstable" and kinetic:
+        assert res.steps < 200, res  # the growth stopped the run

@@ -101,12 +101,48 @@ def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
     dt_exact, why = matrix.exact_limit()
     assert dt_exact > 0, why
     duration = 2000 * dt_exact
-    below, _, blown_below = matrix.run_policy(info, "fixed:0.9", duration, dt_exact, "t.matrix", dt_exact)
-    above, _, blown_above = matrix.run_policy(info, "fixed:1.3", duration, dt_exact, "t.matrix", dt_exact)
+    below, k_below, blown_below = matrix.run_policy(info, "fixed:0.9", duration, dt_exact, "t.matrix", dt_exact)
+    above, k_above, blown_above = matrix.run_policy(info, "fixed:1.3", duration, dt_exact, "t.matrix", dt_exact)
     # the largest over samples of the state: a kicked bed's limit moves little
     assert below["dt_over_limit"] == pytest.approx(0.9, rel=0.02) and above["dt_over_limit"] == pytest.approx(1.3, rel=0.02)
     assert below["energy_drift"] < verdict.ENERGY_DRIFT_UNSTABLE and not blown_below
     assert above["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE or blown_above
+    # the verdicts, the run below the limit as the reference of kinetic growth
+    below.update(drift_floor=0.0, kinetic_growth=1.0)
+    above.update(drift_floor=0.0, kinetic_growth=k_above / k_below)
+    assert matrix.judge_row(below, blown_below) == verdict.STABLE
+    assert matrix.judge_row(above, blown_above) == verdict.UNSTABLE
+
+
+def _row(drift, dt_over_limit, growth=1.0, floor=0.0, escaped=0, note=""):
+    return dict(energy_drift=drift, dt_over_limit=dt_over_limit, kinetic_growth=growth, drift_floor=floor,
+                escaped=escaped, note=note)
+
+
+@pytest.mark.parametrize("row,blown,judge,want", [
+    # energy created at coarse-step collisions, the step below the limit, nothing growing: energy_gain
+    (_row(0.114, 0.74), False, "energy", "energy_gain"),
+    (_row(0.052, math.nan), False, "energy", "energy_gain"),          # the limit not computable (clumps)
+    (_row(0.06, 0.9, floor=0.013), False, "energy", "stable"),        # within the allowance over the floor
+    (_row(0.07, 0.9, floor=0.013), False, "energy", "energy_gain"),
+    # the same drift above the limit; growth without bound below it; a broken run
+    (_row(0.32, 1.26, floor=0.013), False, "energy", "unstable"),
+    (_row(46.7, 0.54), False, "energy", "unstable"),                   # energy created 46.7 x the energy put in
+    (_row(0.01, 0.9, growth=8.7e6), False, "energy", "unstable"),
+    (_row(0.0, 0.9, escaped=10, note="10 bodies escaped"), True, "energy", "unstable"),
+    # boundaries doing work the tracker does not count: growth only, never energy_gain
+    (_row(0.0, 1.18, growth=1.1e4), False, "kinetic", "unstable"),
+    (_row(14.6, 0.9, growth=1.12), False, "kinetic", "stable"),
+    (_row(0.0, 1.36, growth=0.94), False, "kinetic", "stable"),
+])
+def test_judge_row_tells_energy_gain_from_instability(row, blown, judge, want):
+    """matrix.judge_row on synthetic rows (the numbers of typical hard-case runs): a drift above the allowance
+    that stays bounded below the limit is energy_gain, a growing one or one above the limit unstable; the
+    row's sentence names its verdict."""
+    from yade_nsd import matrix
+    row = dict(row, verdict=matrix.judge_row(row, blown, judge))
+    assert row["verdict"] == want
+    assert matrix.describe(row).startswith(want + " (")
 
 
 def test_policy_names_with_intervals(yade):
@@ -129,4 +165,7 @@ def test_cli_writes_csv_png_summary(tmp_path):
     assert tuple(rows[0].keys()) == matrix.COLUMNS and len(rows) == 2
     assert {r["verdict"] for r in rows} == {"stable"}
     assert all(math.isfinite(float(r["energy_drift"])) and 0.5 < float(r["dt_over_limit"]) or r["policy"] != "depth" for r in rows)
-    assert (out / "stability_matrix.png").stat().st_size > 1000 and "Blow-ups" in (out / "summary.md").read_text()
+    summary = (out / "summary.md").read_text()
+    assert (out / "stability_matrix.png").stat().st_size > 1000
+    assert "## Unstable\n\n0 of 2 runs." in summary and "## Energy gain\n\n0 of 2 runs." in summary, summary
+    assert "blow" not in summary.lower()

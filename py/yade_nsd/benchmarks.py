@@ -10,7 +10,8 @@ Common protocol (all SI): spheres of radius R = 0.5 mm, nu = 0.3, rho = 2500 kg/
   bisects to 1 % (GROWTH: instability is kinetic energy above 1e4 x the kick's within `steps`).
 * Policy comparison: from one initial state (spheres just touching, or a loose lattice for the 3-D pour)
   the scene settles under each policy; rest = kinetic energy below REST_FRACTION of the potential
-  energy released, held (verdict.settle); stability by the energy balance. NewtonIntegrator's damping
+  energy released, held (verdict.settle); verdict by the energy balance and the final step over the
+  limit (verdict.judge: stable, energy_gain, unstable). NewtonIntegrator's damping
   SETTLE_DAMPING is on for everyone, so that the slow modes settle in a bounded number of steps.
 """
 import math
@@ -265,7 +266,8 @@ def policy_run(spec, policy, dt_limit, limit_kind, max_steps=200_000, max_wall=m
     spec.build()
     bounds = spec.bounds()
     pol.install(reference_dt=dt_limit)
-    res = verdict.settle(rest_fraction=REST_FRACTION, max_steps=max_steps, chunk=chunk, max_wall=max_wall, bounds=bounds)
+    res = verdict.settle(rest_fraction=REST_FRACTION, max_steps=max_steps, chunk=chunk, max_wall=max_wall, bounds=bounds,
+                         dt_limit=dt_limit)
     overlap = spec.overlap_error() if math.isfinite(res.steps_to_rest) else math.nan
     return dict(scene=spec.name, law=spec.law, N=spec.N, en=spec.en, policy=pol.name, dt=res.dt, dt_limit=dt_limit,
                 limit_kind=limit_kind, dt_over_limit=res.dt / dt_limit, steps_to_rest=res.steps_to_rest,
@@ -508,26 +510,33 @@ def sort_policy_rows(rows):
                                        r["policy"]))
 
 
+def describe(r):
+    """The verdict of a policies.csv row as a phrase with its drift and final step / limit (verdict.describe)."""
+    return verdict.describe(r["verdict"], r["energy_drift"], r["dt_over_limit"])
+
+
 def findings_policies(rows):
-    """Sentences with numbers from policies.csv rows: per scene, the policies that blew up and those not at
+    """Sentences with numbers from policies.csv rows: per scene, the policies that were unstable and those
+    that gained energy (each with its verdict, drift and final step / limit), and the stable ones not at
     rest within the budget (DepthTimeStepper's ratios: goal_rows)."""
     out = []
     for k in _scene_keys(rows or []):
         sub = {r["policy"]: r for r in rows if _key(r) == k}
-        blow = [p for p, r in sub.items() if r["verdict"] == "blowup"]
-        slow = [p for p, r in sub.items() if r["verdict"] == "stable" and not math.isfinite(r["steps_to_rest"])]
-        out.append(f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: blowup under {', '.join(blow) if blow else 'no policy'}"
-                   + (f"; not at rest within the budget: {', '.join(slow)}" if slow else "") + ".")
+        bad = [f"{p} {describe(r)}" for p, r in sub.items() if r["verdict"] != verdict.STABLE]
+        slow = [p for p, r in sub.items() if r["verdict"] == verdict.STABLE and not math.isfinite(r["steps_to_rest"])]
+        out.append(f"{k[0]} {k[1]} N={k[2]} en={k[3]:g}: " + ("; ".join(bad) + "; the others stable" if bad else "stable under every policy")
+                   + (f"; stable but not at rest within the budget: {', '.join(slow)}" if slow else "") + ".")
     return out
 
 
-GOAL_COLUMNS = ("scene", "law", "N", "en", "depth_verdict", "depth_dt_over_limit", "depth_steps", "oracle", "oracle_steps",
+GOAL_COLUMNS = ("scene", "law", "N", "en", "depth_verdict", "depth_dt_over_limit", "depth_energy_drift", "depth_steps",
+                "oracle", "oracle_steps",
                 "depth_over_oracle", "gsts_over_depth", "rayleigh02_over_depth")
 
 
 def _stable_steps(r):
     """Steps to rest of a stable run that came to rest, else None."""
-    return r["steps_to_rest"] if r and r["verdict"] == "stable" and math.isfinite(r["steps_to_rest"]) else None
+    return r["steps_to_rest"] if r and r["verdict"] == verdict.STABLE and math.isfinite(r["steps_to_rest"]) else None
 
 
 def goal_rows(rows, max_steps=None):
@@ -543,7 +552,7 @@ def goal_rows(rows, max_steps=None):
             continue
         ds = _stable_steps(d)
         g = dict(scene=k[0], law=k[1], N=k[2], en=k[3], depth_verdict=d["verdict"], depth_dt_over_limit=d["dt_over_limit"],
-                 depth_steps=ds if ds is not None else math.nan, oracle="–", oracle_steps=math.nan,
+                 depth_energy_drift=d["energy_drift"], depth_steps=ds if ds is not None else math.nan, oracle="–", oracle_steps=math.nan,
                  depth_over_oracle="–", gsts_over_depth="–", rayleigh02_over_depth="–")
         fixed = [r for p, r in sub.items() if p.startswith("fixed:") and _stable_steps(r) is not None]
         if fixed:
@@ -554,8 +563,8 @@ def goal_rows(rows, max_steps=None):
         if ds is not None:
             for col, pol in (("gsts_over_depth", "gsts"), ("rayleigh02_over_depth", "rayleigh:0.2")):
                 r = sub.get(pol)
-                if r is None or r["verdict"] != "stable":
-                    g[col] = "–" if r is None else "blowup"
+                if r is None or r["verdict"] != verdict.STABLE:
+                    g[col] = "–" if r is None else r["verdict"]
                 elif _stable_steps(r) is not None:
                     g[col] = f"{r['steps_to_rest'] / ds:.2f}"
                 elif max_steps:
@@ -575,10 +584,11 @@ def findings_goals(goals):
         return []
     name = lambda g: f"{g['scene']} {g['law']} N={g['N']} en={g['en']:g}"
     num = lambda v: float(v) if isinstance(v, str) and v[:1].isdigit() else math.nan
-    blown = [name(g) for g in goals if g["depth_verdict"] != "stable"]
-    out = [f"DepthTimeStepper is stable on {len(goals) - len(blown)} of {len(goals)} scenes"
-           + (f" (blew up: {'; '.join(blown)})." if blown else ".")]
-    ratios = [g["depth_dt_over_limit"] for g in goals if g["depth_verdict"] == "stable"]
+    other = [f"{name(g)} " + verdict.describe(g["depth_verdict"], g["depth_energy_drift"], g["depth_dt_over_limit"])
+             for g in goals if g["depth_verdict"] != verdict.STABLE]
+    out = [f"DepthTimeStepper is stable on {len(goals) - len(other)} of {len(goals)} scenes"
+           + (f" (otherwise: {'; '.join(other)})." if other else ".")]
+    ratios = [g["depth_dt_over_limit"] for g in goals if g["depth_verdict"] == verdict.STABLE]
     out.append(f"Its final step / the settled scene's limit: {_span(ratios, '.3f')}, at least 0.85 on "
                f"{sum(1 for v in ratios if v >= 0.85)} of {len(ratios)}.")
     o = [num(g["depth_over_oracle"]) for g in goals]
@@ -589,7 +599,7 @@ def findings_goals(goals):
     gs = [v for v in gs if math.isfinite(v)]
     out.append(f"GSTS's steps / DepthTimeStepper's where both came to rest: {_span(gs)} (DepthTimeStepper needs "
                f"no more on {sum(1 for v in gs if v >= 1)} of {len(gs)}).")
-    r2 = [(g, g["rayleigh02_over_depth"]) for g in goals if g["rayleigh02_over_depth"] not in ("–", "blowup")]
+    r2 = [(g, g["rayleigh02_over_depth"]) for g in goals if g["rayleigh02_over_depth"][:1] in tuple("0123456789>")]
     if r2:
         out.append("0.2 T_R's steps / DepthTimeStepper's: " + ", ".join(f"{name(g)} {v}" for g, v in r2) + ".")
     return out
@@ -627,14 +637,19 @@ def summarize(out, grid=None, wall=None, command=None):
         plots.policy_steps(pr, os.path.join(out, "policies.png"))
         cols = ("scene", "law", "N", "en", "policy", "dt_over_limit", "limit_kind", "steps_to_rest", "wall_s", "verdict",
                 "energy_drift", "overlap_error")
-        s.add("Policies compared", "Steps to rest from the same initial state per policy (x: blowup by the energy "
-              "balance). dt_over_limit is the step at the end of the run over the limit of the settled scene. "
+        s.add("Policies compared", "Steps to rest from the same initial state per policy (x: unstable, diamond: "
+              f"energy_gain, i.e. the energy balance above {100 * verdict.ENERGY_DRIFT_UNSTABLE:g} % of the energy put in "
+              "with the final step at or below the limit and nothing growing without bound; unstable: a NaN, an "
+              f"escaped body, energy created beyond {verdict.ENERGY_RUNAWAY:g} x the energy put in, or the balance "
+              "above its allowance with the final step above the limit). dt_over_limit is the step at the end of "
+              "the run over the limit of the settled scene. "
               + " ".join(findings_policies(pr)), report.md_table(cols, pr), "policies.png")
     if pr:
         goals = goal_rows(pr, max_steps=GRIDS[grid or "full"]["policy_max_steps"])
         s.add("DepthTimeStepper against the goals", "Per scene, DepthTimeStepper's verdict and final step / limit; "
               "its steps to rest over the oracle's (the fewest of a stable fixed fraction of the limit); GSTS's and "
-              "0.2 T_R's steps over DepthTimeStepper's ('>x': stable but not at rest within the budget). "
+              "0.2 T_R's steps over DepthTimeStepper's ('>x': stable but not at rest within the budget; a verdict: "
+              "that policy was not stable). "
               + " ".join(findings_goals(goals)), report.md_table(GOAL_COLUMNS, goals))
     cm = _read(out, "criteria")
     if cm:

@@ -77,7 +77,7 @@ def settle(max_steps, damping=0.4, rest=1e-4, chunk=200):
         O.run(chunk, True)
         k = kinetic_energy()
         if not math.isfinite(k):
-            raise RuntimeError("settling blew up")
+            raise RuntimeError("settling unstable: the kinetic energy is not finite")
         kmax = max(kmax, k)
         if kmax > 0 and k < rest * kmax:
             break

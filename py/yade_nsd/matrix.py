@@ -5,15 +5,20 @@ Protocol for one (case, law): the case is built once and saved (O.saveTmp); ever
 state and runs for the same simulated time T = case steps x the step the settling left (a safe step);
 runs are capped at MAX_STEPS steps (a policy whose step is that small is stable in the time it covers).
 
+Verdicts (verdict.judge; verdict.describe gives the sentence):
 * Energy-tracked cases: YADE's energy tracker's total (kinetic + elastic + gravity work + dissipation)
-  must not grow by more than verdict.ENERGY_DRIFT_UNSTABLE (5 %) of the energy put in (the kick's or the
-  impactor's kinetic energy plus the work of gravity) above the model's own drift: the incremental
-  Mindlin-type shear spring (k_s ~ sqrt(delta)) is not conservative, so the same case run at a tiny
-  fixed step (FLOOR_FRACTION of the settling step) gives the floor, reported as drift_floor.
+  may grow by verdict.ENERGY_DRIFT_UNSTABLE (5 %) of the energy put in (the kick's or the impactor's
+  kinetic energy plus the work of gravity) above the model's own drift: the incremental Mindlin-type
+  shear spring (k_s ~ sqrt(delta)) is not conservative, so the same case run at a tiny fixed step
+  (FLOOR_FRACTION of the settling step) gives the floor, reported as drift_floor. A larger drift is
+  'unstable' with the step above the exact limit (dt_over_limit > 1), 'energy_gain' at or below it (or
+  where the limit is not computable): energy created where coarse-step collisions start or end, an
+  accuracy effect.
 * Cases whose boundaries do work the tracker does not count (a periodic cell compressed by its velocity
-  gradient, a moving facet plate): the largest kinetic energy must stay below KINETIC_GROWTH x the tiny
-  step's (an unstable step boils: its kinetic energy grows by orders of magnitude).
-* Any NaN, or a body leaving the case's box, is a blow-up.
+  gradient, a moving facet plate): 'unstable' when the largest kinetic energy reaches KINETIC_GROWTH x the
+  tiny step's (an unstable step boils: its kinetic energy grows by orders of magnitude); no energy_gain.
+* 'unstable' in any case: a NaN, a body leaving the case's box, kinetic energy KINETIC_GROWTH x the tiny
+  step's, or energy created beyond verdict.ENERGY_RUNAWAY x the energy put in.
 
 dt_over_limit: the largest ratio of the step to the exact leapfrog limit of the linearised scene
 (yade_nsd.stability) over samples taken where a stepper takes its own reference: right after the stepper
@@ -34,7 +39,7 @@ COLUMNS = ("case", "law", "policy", "verdict", "dt_over_limit", "energy_drift", 
            "dt_first", "dt_min", "dt_max", "dt_exact", "steps", "sim_time", "wall_s", "escaped", "note")
 POLICIES = ("depth", "depth@10", "depth@100", "gsts", "pwave:0.3", "rayleigh:0.2")
 FLOOR_FRACTION = 0.2
-KINETIC_GROWTH = 10.0
+KINETIC_GROWTH = verdict.KINETIC_GROWTH
 # steps per run at most, by quick: --quick keeps the matrix a README command, --full the issue's grid
 MAX_STEPS = {True: 6000, False: 40000}
 CHUNK = 50
@@ -70,8 +75,8 @@ def run_policy(info, name, duration, dt_exact, slot, reference_dt, sample=True, 
                samples=EXACT_SAMPLES[False]):
     """Run one policy from the saved state for `duration` of simulated time (at most max_steps steps);
     returns a row (without the case, law and floor columns), the largest kinetic energy seen and whether it
-    blew up. sample: compute dt_over_limit (module docstring; needs dt_exact > 0), from the first step and
-    `samples` more."""
+    broke (a NaN, an escaped body). sample: compute dt_over_limit (module docstring; needs dt_exact > 0),
+    from the first step and `samples` more."""
     from yade import O
     from yade.wrapper import PyRunner
     from .measure import kinetic_energy
@@ -153,18 +158,32 @@ def run_case(case_name, law, names=POLICIES, quick=True, progress=None, slot="ma
         if n is None:
             n = EXACT_SAMPLES[bool(quick)] if policies.parse(name).is_stepper or not quick else 0
         row, kmax, blown = run_policy(info, name, duration, dt_exact, slot, settle_dt, max_steps=cap, samples=n)
-        growth = kmax / floor_kmax
-        if judge == "energy":
-            unstable = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, floor)
-        else:
-            unstable = not (growth < KINETIC_GROWTH)
-        row.update(case=case_name, law=law, drift_floor=floor, kinetic_growth=growth,
-                   verdict=verdict.BLOWUP if (blown or unstable) else verdict.STABLE)
+        row.update(case=case_name, law=law, drift_floor=floor, kinetic_growth=kmax / floor_kmax)
+        row["verdict"] = judge_row(row, blown, judge)
         row["note"] = "; ".join(n for n in (row["note"], floor_note, why) if n)
         rows.append(row)
         if progress:
             progress.done()
     return rows
+
+
+def judge_row(row, broke=False, judge="energy"):
+    """The verdict of a matrix row (module docstring) from its energy_drift, drift_floor, kinetic_growth and
+    dt_over_limit; broke: the run broke (a NaN, an escaped body); judge: 'energy' (the balance) or
+    'kinetic' (growth only, for boundaries doing work the tracker does not count)."""
+    drift, growth = row["energy_drift"], row["kinetic_growth"]
+    runaway = broke or not growth < KINETIC_GROWTH
+    gain = False
+    if judge == "energy":
+        runaway = runaway or not drift <= verdict.ENERGY_RUNAWAY
+        gain = drift > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, row["drift_floor"])
+    return verdict.judge(gain, row["dt_over_limit"], runaway)
+
+
+def describe(row):
+    """The verdict of a matrix row as a phrase with its numbers (verdict.describe)."""
+    return verdict.describe(row["verdict"], row["energy_drift"], row["dt_over_limit"], row["kinetic_growth"],
+                            row["escaped"], row["note"], row["drift_floor"])
 
 
 def grid(cases=None, laws=("nsd", "hm")):

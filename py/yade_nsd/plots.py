@@ -4,7 +4,13 @@ import math
 
 import numpy as np
 
+from .verdict import ENERGY_GAIN, STABLE, UNSTABLE
+
 DPI = 72
+# verdict styles (yade_nsd.verdict): a red x only for unstable, an open black diamond for energy_gain
+UNSTABLE_STYLE = dict(marker="x", color="C3", ms=7, mew=2, ls="none")
+ENERGY_GAIN_STYLE = dict(marker="D", color="k", mfc="none", ms=6, mew=1.5, ls="none")
+CELL_COLOURS = {STABLE: "#8fd18f", ENERGY_GAIN: "#f5c26b", UNSTABLE: "#f08080"}
 
 
 def _plt():
@@ -58,7 +64,8 @@ def critical_curves(rows, path, x="N", title="1-D column"):
 
 
 def policy_steps(rows, path):
-    """Steps to rest per policy (bars) for each scene, blow-ups marked with an x at the bottom."""
+    """Steps to rest per policy (bars) for each scene; an unstable run is a red x at the bottom, an energy_gain
+    run an open black diamond at its steps to rest (at the bottom if it did not come to rest)."""
     plt = _plt()
     scenes = []
     for r in rows:
@@ -71,19 +78,32 @@ def policy_steps(rows, path):
             pols.append(r["policy"])
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(pols) + 2), 3.8))
     w = 0.8 / max(1, len(scenes))
+    seen = set()
+
+    def once(v, text):  # one legend entry per verdict
+        if v in seen:
+            return None
+        seen.add(v)
+        return text
     for j, sc in enumerate(scenes):
         for i, p in enumerate(pols):
             r = next((r for r in rows if (r["scene"], r["law"], r["N"], r["en"]) == sc and r["policy"] == p), None)
             if r is None:
                 continue
             xpos = i + (j - (len(scenes) - 1) / 2) * w
-            if r["verdict"] == "blowup":
-                ax.plot(xpos, 1, "x", color="C3", ms=7, mew=2)
+            if r["verdict"] == ENERGY_GAIN:
+                ax.plot(xpos, r["steps_to_rest"] if _finite(r["steps_to_rest"]) else 1, **ENERGY_GAIN_STYLE,
+                        label=once(ENERGY_GAIN, "energy_gain (drift above the allowance, step below the limit)"))
+            elif r["verdict"] == UNSTABLE:
+                ax.plot(xpos, 1, **UNSTABLE_STYLE, label=once(UNSTABLE, "unstable"))
+            elif r["verdict"] != STABLE:  # a verdict this module does not know: named in the legend
+                ax.plot(xpos, 1, "+", color="0.4", ms=7, mew=2, label=once(r["verdict"], str(r["verdict"])))
             elif _finite(r["steps_to_rest"]):
                 ax.bar(xpos, r["steps_to_rest"], width=w, color=f"C{j % 10}",
                        label=f"{sc[0]} {sc[1]} N={sc[2]} en={sc[3]:g}" if i == next(
                            k for k, q in enumerate(pols) if any((s["scene"], s["law"], s["N"], s["en"]) == sc and s["policy"] == q
-                                                               and _finite(s["steps_to_rest"]) for s in rows)) else None)
+                                                               and s["verdict"] == STABLE and _finite(s["steps_to_rest"])
+                                                               for s in rows)) else None)
             else:
                 ax.plot(xpos, 1, "o", mfc="none", color=f"C{j % 10}", ms=5)
     ax.set_yscale("log")
@@ -91,7 +111,7 @@ def policy_steps(rows, path):
     ax.set_xticklabels(pols, rotation=45, ha="right", fontsize=7)
     ax.set_ylabel("steps to rest")
     ax.set_ylim(bottom=0.7)
-    ax.set_title("steps to rest per policy (x: blowup, o: not at rest within budget)", fontsize=9)
+    ax.set_title("steps to rest per policy (x: unstable, diamond: energy_gain, o: not at rest)", fontsize=9)
     ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
@@ -130,7 +150,8 @@ def criteria_map(map_rows, measured_rows, path):
 
 def stability_matrix(rows, path, policies=None):
     """The stability matrix as a coloured table: a row per (case, law), a column per policy; green stable,
-    red blow-up; the text is the largest step over the exact limit where it was computable."""
+    orange energy_gain, red unstable; the text is the largest step over the exact limit where it was
+    computable, '–' where not."""
     plt = _plt()
     pairs = []
     for r in rows:
@@ -144,17 +165,18 @@ def stability_matrix(rows, path, policies=None):
             r = cell.get((c, l, p))
             if r is None:
                 continue
-            color = "#8fd18f" if r["verdict"] == "stable" else "#f08080"
+            color = CELL_COLOURS.get(r["verdict"], "#c8c8c8")  # grey: a verdict this module does not know
             ax.add_patch(plt.Rectangle((j, i), 1, 1, color=color, ec="white"))
             v = r["dt_over_limit"]
-            ax.text(j + 0.5, i + 0.5, f"{v:.2f}" if _finite(v) else r["verdict"][:6], ha="center", va="center", fontsize=7)
+            ax.text(j + 0.5, i + 0.5, f"{v:.2f}" if _finite(v) else "–", ha="center", va="center", fontsize=7)
     ax.set_xlim(0, len(policies))
     ax.set_ylim(len(pairs), 0)
     ax.set_xticks([j + 0.5 for j in range(len(policies))])
     ax.set_xticklabels(policies, fontsize=7, rotation=30, ha="right")
     ax.set_yticks([i + 0.5 for i in range(len(pairs))])
     ax.set_yticklabels([f"{c} / {l}" for c, l in pairs], fontsize=7)
-    ax.set_title("stability matrix: green stable, red blow-up; numbers: largest dt / exact limit", fontsize=8)
+    ax.set_title("stability matrix: green stable, orange energy_gain, red unstable; numbers: largest dt / exact limit",
+                 fontsize=8)
     ax.tick_params(length=0)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)

@@ -13,10 +13,20 @@ times the perturbation's speed, which is unstable too):
   of the bisection, while an unstable mode grows without bound (by |lambda|^n, e.g. 1.2 per step at
   1 % above an undamped limit) until the contacts clip.
 * energy balance (EnergyWatch, settle): YADE's energy tracker's total (kinetic + elastic + work of
-  gravity + dissipated) must not grow by more than ENERGY_DRIFT_UNSTABLE of the energy put in (here the
-  work of gravity, the potential energy released): an unstable step creates energy.
+  gravity + dissipated) of a stable run grows by at most ENERGY_DRIFT_UNSTABLE of the energy put in (here
+  the work of gravity, the potential energy released): an unstable step creates energy, and so does a step
+  below the limit that takes the start or end of a collision in too few steps (an accuracy effect).
 
-Verdict strings: 'stable' or 'blowup'.
+Verdicts of a run that settles or runs for a fixed time (judge; describe gives the sentence):
+
+* 'unstable' (UNSTABLE): something grew without bound or the run broke: a NaN, a body out of the box,
+  energy created beyond ENERGY_RUNAWAY x the energy put in, kinetic energy grown by KINETIC_GROWTH x
+  (an order of magnitude) over a reference, or the balance drifting above its allowance with the step
+  above the (measured or exact) stability limit.
+* 'energy_gain' (ENERGY_GAIN): the balance drifted above its allowance (ENERGY_DRIFT_UNSTABLE, plus the
+  model's own drift where a reference run gives one) while the step stayed at or below the limit, or
+  the limit is not known, and nothing grew without bound: an accuracy effect, not an instability.
+* 'stable' (STABLE): neither.
 """
 import math
 import time
@@ -24,8 +34,11 @@ import time
 import numpy as np
 
 GROWTH_UNSTABLE = 1e4
-ENERGY_DRIFT_UNSTABLE = 0.05
-STABLE, BLOWUP = "stable", "blowup"
+ENERGY_DRIFT_UNSTABLE = 0.05   # the balance's allowance: energy created, as a fraction of the energy put in
+ENERGY_RUNAWAY = 1.0           # energy created beyond the energy put in: grown without bound, whatever the step
+KINETIC_GROWTH = 10.0          # kinetic energy over a reference run's (an order of magnitude): grown without bound
+STABLE, ENERGY_GAIN, UNSTABLE = "stable", "energy_gain", "unstable"
+VERDICTS = (STABLE, ENERGY_GAIN, UNSTABLE)
 
 
 def _O():
@@ -240,8 +253,9 @@ class EnergyWatch:
 
 
 class SettleResult:
-    """Outcome of settle(): verdict, steps_to_rest (NaN if not at rest within the budget), wall_s to rest,
-    sim_time to rest, dt at the end, max_drift of the energy balance, energy_in, steps run, escaped bodies."""
+    """Outcome of settle(): verdict, steps_to_rest (NaN if not at rest within the budget, or unstable),
+    wall_s to rest, sim_time to rest, dt at the end, max_drift of the energy balance, energy_in, steps run,
+    escaped bodies."""
 
     def __init__(self, **kw):
         self.__dict__.update(kw)
@@ -251,36 +265,41 @@ class SettleResult:
 
 
 def settle(rest_fraction=1e-3, max_steps=10**6, chunk=100, min_hold=0.0, hold_factor=0.5, max_wall=math.inf,
-           bounds=None, sustained=3):
+           bounds=None, sustained=3, dt_limit=None):
     """Run the current scene from its initial state until it is at rest, or the budget is spent, judging
-    stability by the energy balance.
+    stability by the energy balance (judge).
 
     Rest: kinetic energy below rest_fraction x the energy put in (EnergyWatch.energy_in), at every check
     (each `chunk` steps) over a hold of max(min_hold, hold_factor x the time to rest) of simulated time,
     so that the turning points of a slow oscillation are not taken for rest. steps_to_rest counts the
-    steps up to the start of the hold. Blow-up: the energy balance drifts up by more than
+    steps up to the start of the hold. Gain: the energy balance drifts up by more than
     ENERGY_DRIFT_UNSTABLE of the energy put in at `sustained` consecutive checks or at the end (energy
-    created stays in the total, while the half-step kinetic energy's error of a stable run passes), a
-    NaN, or a body outside `bounds` ((lo, hi) corners).
+    created stays in the total, while the half-step kinetic energy's error of a stable run passes); the
+    run goes on, to rest or to the end of the budget, to see whether it stays bounded. Unstable: a NaN, a
+    body outside `bounds` ((lo, hi) corners) or energy created beyond ENERGY_RUNAWAY x the energy put in
+    (these stop the run), or a gain with the step at the end above dt_limit (the stability limit of the
+    settled scene, which a loose scene's step may exceed on the way; None: not known, a bounded gain is
+    then energy_gain).
     max_wall: seconds of wall time at most (the run stops unrested). Returns a SettleResult."""
     O = _O()
     watch = EnergyWatch()
     t_wall0 = time.time()
     start_iter, start_time = O.iter, O.time
     rest_iter = rest_time = rest_wall = None
-    verdict, escaped, over = STABLE, 0, 0
+    runaway, gain, escaped, over = False, False, 0, 0
     while O.iter - start_iter < max_steps:
         O.run(chunk, True)
         drift = watch.check()
         k = watch.kinetic()
         over = over + 1 if drift > ENERGY_DRIFT_UNSTABLE else 0
-        if not math.isfinite(k) or not math.isfinite(drift) or over >= sustained:
-            verdict = BLOWUP
+        gain = gain or over >= sustained
+        if not math.isfinite(k) or not math.isfinite(drift) or drift > ENERGY_RUNAWAY:
+            runaway = True
             break
         if bounds is not None:
             escaped = count_escaped(bounds)
             if escaped:
-                verdict = BLOWUP
+                runaway = True
                 break
         at_rest = k < rest_fraction * watch.energy_in and watch.energy_in > watch.k_start
         if not at_rest:
@@ -291,13 +310,81 @@ def settle(rest_fraction=1e-3, max_steps=10**6, chunk=100, min_hold=0.0, hold_fa
             break
         if time.time() - t_wall0 > max_wall:
             break
-    if over:  # drifting up at the end
-        verdict = BLOWUP
-    rested = verdict == STABLE and rest_iter is not None and O.time - rest_time >= max(min_hold, hold_factor * (rest_time - start_time))
+    gain = gain or over > 0  # drifting up at the end
+    verdict = judge(gain, O.dt / dt_limit if dt_limit is not None else math.nan, runaway)
+    rested = verdict != UNSTABLE and rest_iter is not None and \
+        O.time - rest_time >= max(min_hold, hold_factor * (rest_time - start_time))
     return SettleResult(verdict=verdict, steps_to_rest=(rest_iter - start_iter) if rested else math.nan,
                         wall_s=rest_wall if rested else math.nan, sim_time=(rest_time - start_time) if rested else math.nan,
                         dt=O.dt, max_drift=watch.max_drift, energy_in=watch.energy_in, steps=O.iter - start_iter,
                         escaped=escaped, wall_total=time.time() - t_wall0)
+
+
+# ---------------------------------------------------------------------------------------------------
+# verdicts
+
+def judge(gain, dt_over_limit=math.nan, runaway=False):
+    """The verdict of a run from what it showed (module docstring).
+
+    gain: the energy balance drifted above its allowance; dt_over_limit: the step over the stability limit
+    (NaN: not known); runaway: something grew without bound or the run broke (a NaN, a body out of the
+    box, energy created beyond ENERGY_RUNAWAY x the energy put in, kinetic energy beyond KINETIC_GROWTH x
+    a reference's). Returns UNSTABLE, ENERGY_GAIN or STABLE."""
+    if runaway:
+        return UNSTABLE
+    if gain:
+        return UNSTABLE if dt_over_limit > 1.0 else ENERGY_GAIN
+    return STABLE
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _drift(d):
+    if not _finite(d):
+        return "a NaN in the energy balance"
+    if abs(d) >= ENERGY_RUNAWAY:
+        return f"energy created {d:.3g} x the energy put in"
+    return f"{100 * d:+.1f} % drift"
+
+
+def _at(r):
+    """' at 0.26 of the limit', ' at 1.30 x the limit' or ', limit not known' (to follow a drift)."""
+    if not _finite(r):
+        return ", limit not known"
+    return f" at {r:.2f} of the limit" if r <= 1.0 else f" at {r:.2f} x the limit"
+
+
+def describe(verdict, energy_drift, dt_over_limit, kinetic_growth=math.nan, escaped=None, note="", floor=0.0):
+    """The verdict as a phrase with the numbers that gave it, e.g. 'energy_gain (+5.5 % drift at 0.26 of the
+    limit; not an instability)'. energy_drift: the balance's largest drift (fraction of the energy put
+    in; inf after a NaN); dt_over_limit (NaN: not known); kinetic_growth over a reference run (NaN: none);
+    escaped: bodies out of the box (None: not recorded); note: the run's note (a 'NaN' in it is named);
+    floor: the model's own drift added to the allowance."""
+    over_floor = f" over a floor of {100 * floor:+.1f} %" if _finite(floor) and floor > 0 else ""
+    if verdict == STABLE:
+        return f"stable ({_at(dt_over_limit).lstrip(', ')})"
+    if verdict == ENERGY_GAIN:
+        tail = "; not an instability" if _finite(dt_over_limit) else "; nothing grew without bound"
+        return f"energy_gain ({_drift(energy_drift)}{over_floor}{_at(dt_over_limit)}{tail})"
+    if verdict != UNSTABLE:  # a verdict of another judge: named as it is, with the numbers
+        return f"{verdict} ({_drift(energy_drift)}{over_floor}{_at(dt_over_limit)})"
+    if "NaN" in (note or "") or not _finite(energy_drift):
+        why = "a NaN"
+    elif escaped:
+        why = f"{escaped} bodies escaped"
+    elif _finite(kinetic_growth) and kinetic_growth >= KINETIC_GROWTH:
+        why = f"kinetic energy {kinetic_growth:.3g} x the reference run's"
+    elif energy_drift > ENERGY_RUNAWAY:
+        why = _drift(energy_drift)
+    elif _finite(dt_over_limit) and dt_over_limit > 1.0:
+        return f"unstable ({_drift(energy_drift)}{over_floor}{_at(dt_over_limit)})"
+    elif escaped is None:
+        why = "a body out of the box"
+    else:
+        why = note or "see the run's note"
+    return f"unstable ({why}, {_at(dt_over_limit).lstrip(', ')})"
 
 
 def count_escaped(bounds):
