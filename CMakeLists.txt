@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 # yade-nsd: a plugin for YADE 2025.2.0, built out of tree against an installed YADE.
 #   cmake -S . -B build -DYADE_BUILD_INFO=<dir with the YADE build's flags.make and CMakeCache.txt>
 #         -DYADE_SRC=<YADE source root> -DYADE_LIBDIR=<YADE's lib/x86_64-linux-gnu/yade-2025.2.0>

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """What accuracy costs in time (issue 9): the registered problems of yade_nsd.cost (binary collisions, a
 settled column, a pulse in a loaded column, the energy balance of an elastic bed, a frictional pour's
 trajectory), each at fixed steps from its stability limit down to 1/100

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Updates and CPU time of DepthTimeStepper over a pour-then-rest run, automatic interval against interval 1.
 
     scripts/yade-nsd -j1 -n -x scripts/bench_auto_interval.py [--n 6 --layers 6] [--friction 0.5] [--intervals 0 1]

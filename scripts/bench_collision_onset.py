@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Cost of DepthTimeStepper's collision criterion on the ~10^4-sphere compacted bed of
 scripts/bench_stepper_overhead.py, at interval 1: the stepper's own time with the criterion on (nCollision 7,
 collisionTolerance 0 and 0.01) and off (nCollision 0), over the other engines' time, in alternating batches.

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """CPU time of DepthTimeStepper's contact criterion per step, on the ~10^4-sphere bed of bench_stepper_overhead.py.
 
     scripts/yade-nsd -j1 -n -x scripts/bench_contact_criterion.py [--friction 0.5] [--motion 0.05] [--interval 1]

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Contact creation on 1 and 2 threads: Ip2_FrictMat_FrictMat_NSDPhys when a bed creates all its contacts at once.
 
     scripts/yade-nsd -j2 -n -x scripts/bench_ip2_creation.py [--n 22 --layers 21] [--rounds 10]

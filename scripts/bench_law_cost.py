@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Cost per contact of the NSD contact law, compared with YADE's Hertz-Mindlin law.
 
 Run:  scripts/yade-nsd -n -x scripts/bench_law_cost.py [--spheres 3000] [--rounds 80] [--steps 15] [--threads 1]

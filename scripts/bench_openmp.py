@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Speed-up of a whole step from 1 to 2 OpenMP threads: NSD and Hertz-Mindlin on the same 3-D bed, one run.
 
     scripts/yade-nsd -j2 -n -x scripts/bench_openmp.py [--n 22 --layers 21] [--rounds 8] [--steps 20] [--friction 0.5]

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The whole cost of DepthTimeStepper as a fraction of a step, on a ~10^4-sphere bed (issue 10 item 5).
 
     scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py [--n 22 --layers 21] [--rounds 6] [--steps 40]

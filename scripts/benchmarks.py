@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Column benchmarks (issue 8): critical-step curves of the 1-D and 2-D columns, every time-step policy
 compared on the same scenes, the criteria map; CSVs, PNGs and summary.md in --out.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Main job (for now): a 1-D column of N spheres settles under the NSD law; the measured contact overlaps
 are printed beside the analytic static ones (i m g / Kn)^(2/3) and plotted.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 # Shared settings for the yade-nsd scripts (sourced, not run).
 # Everything a user may override is an environment variable named YADE_NSD_*.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper under YADE's MPI module: one frictional NSD bed, serial or split into subdomains.
 
     scripts/yade-nsd -n -x scripts/mpi_bed.py --out DIR [--n 2000] [--steps 200] [--impact V]

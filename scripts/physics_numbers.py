@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Recompute every number quoted in docs/physics.md from the project's own functions and scipy.
 
     PYTHONPATH=py /usr/bin/python3 scripts/physics_numbers.py        (numpy/scipy only, no YADE; ~10 s)

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Realised restitution of binary head-on collisions in YADE: NSD (xi = 1/4 at several impact speeds,
 xi = 1/2 at its reference speed) beside YADE's Hertz-Mindlin with the same en, on the same scene and dt.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Stability matrix (issue 7): hard cases x laws x time-step policies, judged by YADE's energy tracker
 (or kinetic-energy growth where boundaries do work the tracker does not count); CSV, PNG, summary.md.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """pytest setup: YADE (with the plugin) is importable only through scripts/run-tests, which sets
 YADE_PREFIX to the shadow prefix and PYTHONPATH to YADE's py/, the project's py/ and build/python."""
 import os

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Accuracy of binary collisions against the number of steps per contact (yade_nsd.accuracy).
 
 Predictions tested: dimensional analysis (a Hertz collision resolved with n steps is the same

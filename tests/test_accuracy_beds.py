@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The 3-D problems of the accuracy study (yade_nsd.accuracy_beds), quick sizes.
 
 Predictions tested:

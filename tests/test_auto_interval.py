@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper's check against its last full estimate (NSD laws' StiffnessWatch) and the automatic update
 interval (timeStepUpdateInterval = 0): the step never exceeds the exact limit of the linearised leapfrog
 (yade_nsd.stability) of the current contacts. (How many updates it saves is measured, not asserted: at rest about

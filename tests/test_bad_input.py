@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Bad input gives a Python exception naming the attribute: no crash, no NaN."""
 import math
 

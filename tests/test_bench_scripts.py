@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The cost benchmarks run and print what the README quotes (no timing is checked: a test may not time
 things on a shared machine)."""
 import math

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Which updates DepthTimeStepper has its ContactCollector read the contacts for (nsd::UpdatePredictor): only those
 predicted to be full estimates. A collection for an update that is then checked is wasted (a third of a step at
 rest: docs/cost.md); a full estimate without one scans."""

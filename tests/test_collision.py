@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Binary head-on collisions under the NSD law against eq. 9 and the restitution calibration."""
 import pytest
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper's default must not create energy in a collision (issue 9 item 2b; issue 7's 10 m/s impact).
 
 Loading Hertz contacts are linearised at the overlap they will reach (their peak stiffness), and the step is

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper.collisionTolerance (issue 9 items 2 and 3): the step is also capped at t_c(v)/n(tol, e, xi)
 per collision, n from the error model fitted to binary collisions (pkg/nsd/CollisionErrorModel.hpp, fit in
 yade_nsd.accuracy, docs/accuracy.md). Before it, the only collision criterion was nCollision (7 steps per

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Settled 1-D columns: static overlaps, and YADE's GlobalStiffnessTimeStepper reading NSD's tangent kn."""
 import math
 

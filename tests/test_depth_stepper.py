@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper: criteria before contacts (Rayleigh, gravity depth), attributes, bad input, and the
 column on which YADE's GlobalStiffnessTimeStepper blows up."""
 import math

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper against the exact stability limit of the linearised leapfrog (yade_nsd.stability)."""
 import math
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The law's energy-tracker indices: set up once, by one thread, for the tracker in use."""
 import pytest
 

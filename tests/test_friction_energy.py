@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Friction is computed only when the scene calls for it; energies are reported with O.trackEnergy."""
 import math
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """A heavy, fast impactor on a polydisperse frictional bed: localised stiff modes (small spheres caught between
 stiff, heavy neighbours) that a warm-started power iteration hardly sees. The step stays below the exact
 limit of the linearised leapfrog (yade_nsd.stability) at every update, and YADE's energy total does not grow."""

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Ip2_FrictMat_FrictMat_NSDPhys's restitution calibration when InteractionLoop creates many contacts at once
 on two threads (issue 10 item 3: the calibrated damping is looked up without a lock).
 

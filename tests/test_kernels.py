@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The C++ physics kernels alone (module _nsd_kernels) against independent scipy computations."""
 import math
 

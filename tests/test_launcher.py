@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The launchers open no network port by default, and with --remote listen on 127.0.0.1 only.
 
 Each run starts in its own session; while its script waits, every process of that session (launcher,

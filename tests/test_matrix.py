@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The stability matrix's protocol (yade_nsd.matrix) on small hard cases: the energy balance closes at a
 small step for both laws, the verdict sees both sides of the exact limit, the CLI writes its outputs."""
 import csv

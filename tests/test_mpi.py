@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper under YADE's MPI module (yade.mpy; issue 11): one global step, identical on every
 process, the serial run's step, never above the exact global limit.
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The plugin's classes behave like YADE's own: help(), class hierarchy, engines, save/load."""
 import math
 

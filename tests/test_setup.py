@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Setup on a machine that lacks things, proved without root and without touching the machine.
 
 scripts/setup-yade runs with a PATH that holds only the tools it needs plus stand-ins for dpkg-query,

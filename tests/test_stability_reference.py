@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Exact leapfrog stability limit (yade_nsd.stability): closed forms, brute force, and YADE columns.
 
 Single dof, YADE's leapfrog with the dashpot seeing v_{n-1/2} (x'' = -w^2 x - 2 z w x'):

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper reads the current contacts in every situation: after O.load (no penetration depth yet),
 with the stepper before or after InteractionLoop, at iteration 0 and after O.resetTime(); a criterion that
 cannot be computed is reported, never silently replaced."""

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper's step does not depend on the number of threads (issue 7, defect 8).
 
 InteractionLoop's OpenMP schedule decides which thread collects which contact; the stepper's sums over

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """YADE's own check suite (yade --check: scripts/checks-and-tests/checks) passes with the plugin loaded."""
 import os
 import subprocess

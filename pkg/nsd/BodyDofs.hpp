@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // The degrees of freedom a body moves with, in one place for Ip2's calibration, the contact collector,
 // the collision criterion and DepthTimeStepper: NewtonIntegrator integrates a clump only and moves its
 // members with it (Clump::moveMembers), and a member's force f acts on the clump as f and

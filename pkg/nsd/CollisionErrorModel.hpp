@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Error model of a binary Hertz collision integrated by the leapfrog, free of YADE (issue 9 item 2,
 // docs/accuracy.md "error model"): the worst relative error of the realised restitution over the onset
 // phases falls as A(en, xi) n^-p(en, xi) with n = t_c/dt the steps per (elastic) collision time, fitted per

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "CollisionOnset.hpp"
 #include "ContactCollector.hpp"
 #include "SubdomainDistribution.hpp"

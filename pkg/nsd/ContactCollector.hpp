@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Linearised contact data (normal, tangent stiffnesses, dashpots, lever arms) read from YADE interactions,
 // for DepthTimeStepper. Either by a scan of the interaction container, or - without scanning the many
 // virtual interactions - by an IntrCallback that InteractionLoop calls for every real interaction it

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Largest eigenvalue of the linearised contact stiffness A = M^-1/2 K M^-1/2 of a DEM scene, free of YADE:
 // a guaranteed upper bound (Gershgorin) and a near-exact estimate (power iteration, warm-started).
 // Matrix-free: each contact contributes k*w*w^T per direction, with w the map from the two bodies'

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "DepthTimeStepper.hpp"
 #include "CollisionOnset.hpp"
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // A TimeStepper setting O.dt to safety x the smallest stability criterion that the scene calls for:
 // Rayleigh and the gravity-depth criterion of Huang, Nydal & Yao (2014) before contacts exist, then the
 // contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog

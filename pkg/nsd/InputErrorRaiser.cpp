@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "InputErrorRaiser.hpp"
 #include <core/Scene.hpp>
 #include <chrono>

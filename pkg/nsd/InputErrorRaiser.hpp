@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Bad input met inside InteractionLoop's OpenMP loop, which no exception may leave, is recorded there and
 // raised from outside it: an engine put first for the next step (through Scene::_nextEngines, YADE's way of
 // changing engines during a step) throws it, so that O.run(n, True) / O.step() raise it in Python.

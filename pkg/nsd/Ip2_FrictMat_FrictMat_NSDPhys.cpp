@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
 #include "BodyDofs.hpp"
 #include "InputErrorRaiser.hpp"

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Creates NSDPhys from two FrictMats: Hertz coefficient, Mindlin shear coefficient (frictional pairs
 // only) and the damping coefficient that realises the requested restitution under the clipped law.
 #pragma once

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
 #include "BodyDofs.hpp"
 #include "LoadingContact.hpp"

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Nonlinear spring-dashpot contact law: Hertz spring, dashpot eta*d^xi, no attraction; Coulomb
 // friction with a Mindlin-type tangential spring, computed only for frictional pairs.
 #pragma once

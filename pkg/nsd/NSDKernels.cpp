@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Restitution calibration of the clipped NSD law: the dimensionless collision is integrated with
 // Boost.Odeint (Dormand-Prince with dense output) and inverted with Boost.Math's TOMS 748 root finder.
 #include "NSDKernels.hpp"

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Physics of the nonlinear spring-dashpot (NSD) normal contact, free of YADE:
 //   F = Kn*d^(3/2) + eta*d^xi*ddot  (d > 0, F clipped at 0: no attraction).
 // The YADE classes (Ip2_FrictMat_FrictMat_NSDPhys, Law2_ScGeom_NSDPhys_NSD) are thin adapters over

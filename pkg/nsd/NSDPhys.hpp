@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Interaction physics of the NSD contact. Derived from FrictPhys so that YADE's time steppers and
 // utilities see kn/ks: the law keeps them equal to the current tangent stiffnesses.
 #pragma once

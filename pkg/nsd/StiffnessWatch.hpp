@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
 // per thread of the loop (one cache line each: every thread writes its own), over the loops watched since the
 // last full estimate (from, until below), the largest ratio of a contact's current stiffness or dashpot to the

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // DepthTimeStepper under YADE's MPI module (yade.mpy): the criteria of a scene split into subdomains, one per
 // process, reduced over the processes so that every one takes the same, globally safe step (parallelMode).
 // Without YADE_MPI there is no distributed scene: distributedScene() is false and nothing is reduced.

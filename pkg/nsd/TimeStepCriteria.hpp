@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Closed-form time-step criteria, free of YADE (docs/physics.md §5 Rayleigh, §6 depth, §9 damping).
 #pragma once
 #include <cmath>

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Whether DepthTimeStepper's next update will be a full estimate, free of YADE: its ContactCollector reads the
 // contacts in the loop before an update only if one is predicted. A full estimate needs every contact read;
 // a collection for an update that then is checked is wasted (about 700 instructions per contact, a third of a

@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
 #include "CollisionErrorModel.hpp"
 #include "LoadingContact.hpp"

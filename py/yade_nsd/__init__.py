@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """yade-nsd: nonlinear spring-dashpot (NSD) contact and depth-aware time steps for YADE.
 
 Modules (each one concept):

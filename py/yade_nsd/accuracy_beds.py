@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """What accuracy costs in time, the two 3-D problems of issue 9's study: the energy balance of an elastic bed
 in motion, and the trajectory error of a frictional pour. Rows in the study's format (COST_COLUMNS, one per run
 of a case under a policy or a fixed step).

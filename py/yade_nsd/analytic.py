@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Closed-form formulas of docs/physics.md (§1 Kn, §4 collision time, §5 Rayleigh, §6 column). SI units throughout."""
 import math
 

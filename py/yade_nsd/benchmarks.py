@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The column benchmarks of issue 8: critical-step curves (1-D, 2-D), the policy comparison and the criteria
 map. Each benchmark is a function of small, explicit parameters returning rows (dicts with the fixed
 columns declared here), so that tests run reduced versions and scripts/benchmarks.py (the CLI) runs the

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The untidy scenes that break time steppers (issue 7's stability matrix), as builders.
 
 Each case builds a scene ready to be run from t = 0 (settled first where the case is about a bed at

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Run YADE's own launcher (``yade`` or ``yade-batch``) without opening the machine to the network.
 
 YADE 2025.2.0's launcher starts, in every non-MPI run, a Python prompt on 0.0.0.0:9000 (guarded by a

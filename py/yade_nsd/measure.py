@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Measurements on running YADE scenes."""
 from yade import O
 

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """A frictional NSD bed split into subdomains under YADE's MPI module (yade.mpy), for DepthTimeStepper's
 parallelMode: the same scene runs serially (one process) or with mpy (master + workers), and each run
 writes what the comparison needs: the step of every iteration on every process, and the final positions.

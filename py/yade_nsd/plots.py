@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Plots of the benchmark suite (matplotlib, Agg backend, small PNGs). Each takes rows as written to the
 CSVs (report.read_csv) and a file name, so that a merged CSV is plotted the same way."""
 import math

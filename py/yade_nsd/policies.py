@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Time-step policies: named objects that install themselves on the current YADE scene.
 
 A policy is what a user chooses to set O.dt: a time stepper engine (DepthTimeStepper, YADE's

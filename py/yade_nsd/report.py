@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Benchmark output: CSV files with fixed columns, progress lines with ETA, yade-batch job tables, merging,
 and summary.md. Pure Python (no yade import), so it also serves outside YADE.
 

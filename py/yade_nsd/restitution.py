@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Independent (scipy) reference for the restitution of the clipped NSD law.
 
 Dimensionless collision x'' = -x^(3/2) - Pi x^xi x', x(0)=0, x'(0)=1; the contact ends when the

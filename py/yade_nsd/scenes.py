@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """YADE scene builders for the NSD law (run inside scripts/yade-nsd, or python with the plugin loaded).
 
 Convention: a floor is a YADE Wall seen through Ig2_Wall_Sphere_ScGeom(hertzian=True), i.e. a flat

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Exact stability limit of YADE's leapfrog for a linearised scene (independent numpy/scipy reference).
 
 The linearised equations of motion are M x'' = -K x - C x' (M mass, K tangent stiffness, C dashpot

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Input checks shared by the scene builders: a clear ValueError that names the attribute."""
 import math
 

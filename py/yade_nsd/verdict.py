@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Stability verdicts by growth, and the measured stability limit (bisection on a fixed step).
 
 Two ways to judge a run, both by growth, never by a NaN/explosion threshold alone (a clipped Hertz
