@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What accuracy costs in time (issue 9): the registered problems of yade_nsd.cost (binary collisions, a
+"""What accuracy costs in time: the registered problems of yade_nsd.cost (binary collisions, a
 settled column, a pulse in a loaded column, the energy balance of an elastic bed, a frictional pour's
 trajectory), each at fixed steps from its stability limit down to 1/100
 of it and under every policy of the benchmark suite; error against cost (CPU s per simulated s).

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What DepthTimeStepper.collisionTolerance costs in a granular gas (issue 9 item 2's goal): for each tolerance T
+"""What DepthTimeStepper.collisionTolerance costs in a granular gas (goal: <= 1.3x the best fixed step): for each tolerance T
 and gas seed, the worst realised restitution error under collisionTolerance=T against the best fixed step that
 reaches T (the largest of a geometric grid, ratio 1.1, found by a bracketing search), in CPU time.
 

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The whole cost of DepthTimeStepper as a fraction of a step, on a ~10^4-sphere bed (issue 10 item 5).
+"""The whole cost of DepthTimeStepper as a fraction of a step, on a ~10^4-sphere bed.
 
     scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py [--n 22 --layers 21] [--rounds 6] [--steps 40]
     scripts/yade-nsd -j2 -n -x scripts/bench_stepper_overhead.py --quick      # a tiny bed: checks that it runs
@@ -8,15 +8,15 @@ The bed: yade_nsd.scenes.bed_3d, compacted by inflating the radii 3 % so that ev
 contacts from the start, NewtonIntegrator's damping 0.8, settled for --settle steps (the bed at rest; saved
 by yade_nsd.scenes.settled_compacted_bed under $YADE_NSD_CACHE/beds/, default ~/.cache/yade-nsd, on first use:
 about 10 min per friction on one thread; --settle 0: the compacted bed as built, which relaxes throughout the
-timing - with --warmup 300, the "rest" of this script's runs before 2026-12-20), then --warmup steps at update
+timing - with --warmup 300, the "rest" of the relaxing-bed tables in docs/cost.md), then --warmup steps at update
 interval 1. Four YADE scenes (O.addScene) hold it frictionless and
 frictional (--friction), each at rest and in motion ("motion": every batch starts by giving every sphere a
 random velocity of rms --kick, the same in every batch of a round: impacts and closing contacts everywhere).
 
 The stepper's whole cost is its engine time plus what it adds to InteractionLoop: its ContactCollector (it
 reads the contacts there, in the step before each update) and the NSD law's watch of the contacts for the check
-(in the loops the checks read, DepthTimeStepper.watchUntil; before commit 3244598 the dead batch still ran it, so
-that these fractions left it out). Rounds run, for every scene and thread count,
+(in the loops the checks read, DepthTimeStepper.watchUntil; the dead batch runs no watch, so these fractions
+include it). Rounds run, for every scene and thread count,
 batches of --steps steps (rounded up to whole update intervals; auto: at least 100) with the stepper at update intervals 1, 10, 100
 and auto (timeStepUpdateInterval=0, if this build accepts it) and one batch with the stepper dead (O.dt
 fixed: no engine time, no collector, no watch). In every batch, from the engines' execTime (O.timingEnabled, wall

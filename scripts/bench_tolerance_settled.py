@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What DepthTimeStepper.collisionTolerance costs on a settled bed (issue 9 item 2's goal: < 2 % of a step):
+"""What DepthTimeStepper.collisionTolerance costs on a settled bed (goal: < 2 % of a step):
 hard_cases' quick settled bed (130 bodies), the stepper at interval 1 with collisionTolerance 0 and 0.01 in
 alternating batches of --steps steps on the same scene, from the engines' execTime (wall ns, O.timingEnabled).
 

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""How fast DepthTimeStepper's check bound moves on the settled 10^4-sphere bed (issue 10; docs/cost.md).
+"""How fast DepthTimeStepper's check bound moves on the settled 10^4-sphere bed (docs/cost.md).
 
     scripts/yade-nsd -j1 -n -x scripts/check_bound_at_rest.py [--friction 0] [--steps 40]
 

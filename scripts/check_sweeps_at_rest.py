@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""How far DepthTimeStepper's full estimate moves from step to step on a settled bed (issue 10; docs/cost.md).
+"""How far DepthTimeStepper's full estimate moves from step to step on a settled bed (docs/cost.md).
 
     scripts/yade-nsd -j1 -n -x scripts/check_sweeps_at_rest.py [N LAYERS] [--friction 0] [--updates 200]
 

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Main job (for now): a 1-D column of N spheres settles under the NSD law; the measured contact overlaps
+"""A 1-D column of N spheres settles under the NSD law; the measured contact overlaps
 are printed beside the analytic static ones (i m g / Kn)^(2/3) and plotted.
 
     scripts/yade-nsd -n -x scripts/column_demo.py [--N 100] [--E 1e7] [--en 0.5] [--out out/column_demo.png]

@@ -105,7 +105,7 @@ def test_cli_names_a_bad_problem(tmp_path):
 
 
 def test_depth_stepper_collisions_do_not_create_energy(yade):
-    """issue 9, item 2b (was a strict xfail: e up to 1.04 when loading contacts were linearised at their current
-    small overlap and a collision started at the step chosen before it existed)."""
+    """No energy from a collision (e up to 1.04 if loading contacts were linearised at their current small
+    overlap and a collision started at the step chosen before it existed)."""
     r = accuracy.depth_stepper_collision("sphere-sphere", 0.5, 1.0, 0.25, nphases=20)
     assert r["e_worst"] <= 1.01

@@ -30,7 +30,7 @@ def test_stepper_overhead_quick_prints_a_result_line():
     assert math.isfinite(res["overhead_interval1"])
     # auto is either measured or announced as not available
     assert math.isfinite(res["overhead_auto"]) != ("auto: not available" in out)
-    # every case of issue 10 item 1: rest and motion, frictionless and frictional, 1 and 2 threads
+    # every case: rest and motion, frictionless and frictional, 1 and 2 threads
     for state in ("rest", "motion"):
         for friction in ("friction 0 ", "friction 0.5 "):
             for threads in ("1 thread ", "2 threads"):

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Clumps (issue 7, defect 1): a clump's dofs are its own mass and principal inertia; its members' contacts
+"""Clumps: a clump's dofs are its own mass and principal inertia; its members' contacts
 act on them through the lever arm to the clump's centre - in Ip2's damping calibration, in DepthTimeStepper
 and in the exact reference yade_nsd.stability. A body whose translations are blocked is a wall."""
 import math

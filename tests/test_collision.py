@@ -19,7 +19,7 @@ def collide(yade):
 @pytest.mark.parametrize("v", [0.05, 0.5, 5.0])
 def test_elastic_collision_time_matches_eq9(collide, v):
     """Eq. 9 with the exact constant 3.2181 (docs/physics.md §4). The measured duration is a whole number of
-    steps of dt = t_c/2000, so the tolerance is 1.5 steps (7.5e-4): the previously used 3.2145 (-0.11 %) fails."""
+    steps of dt = t_c/2000, so the tolerance is 1.5 steps (7.5e-4): the rounded 3.2145 (-0.11 %) would fail."""
     from yade_nsd.scenes import Material
     mat = Material(young=1e7, poisson=0.3, density=2500)
     e, tc = collide(v, material=mat, en=1.0)

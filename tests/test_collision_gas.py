@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""collisionTolerance in a gas (issue 9): a collision must stay within the tolerance while another collision
+"""collisionTolerance in a gas: a collision must stay within the tolerance while another collision
 elsewhere changes the step. YADE's leapfrog takes v += a dt_new across a change of the step (the variable-step
 leapfrog: a (dt_old + dt_new)/2), so each change kicks the collision in progress by a (dt_new - dt_old)/2;
 a slow collision (0.009 m/s, its step t_c/37 for 1 % at en = 0.5) whose step a fast one (1 m/s) cuts to

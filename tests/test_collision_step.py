@@ -1,10 +1,10 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""DepthTimeStepper's default must not create energy in a collision (issue 9 item 2b; issue 7's 10 m/s impact).
+"""DepthTimeStepper's default must not create energy in a collision (binary ones, and the stability matrix's 10 m/s impact).
 
 Loading Hertz contacts are linearised at the overlap they will reach (their peak stiffness), and the step is
 capped at t_c(v)/nCollision (default 7) for contacts in an impact phase and pairs about to collide (pkg/nsd/
-LoadingContact.hpp, CollisionOnset.hpp). Before that change: an elastic collision realised e up to 1.05 at
-0.5 m/s, 1.6-1.8 at 10 m/s and up to 8 for en = 0.1; the 10 m/s impact onto a settled bed gained 13 % of
+LoadingContact.hpp, CollisionOnset.hpp). Without them an elastic collision realises e up to 1.05 at
+0.5 m/s, 1.6-1.8 at 10 m/s and up to 8 for en = 0.1; the 10 m/s impact onto a settled bed gains 13 % of
 the impactor's energy.
 """
 import pytest
@@ -87,7 +87,7 @@ def test_collision_attributes_are_readable_and_validated(yade):
 
 
 def test_an_impact_at_10ms_onto_a_settled_bed_stays_stable(yade):
-    """issue 7's matrix case: the step stays below the exact limit of the state the stepper read through the
+    """The stability matrix's case: the step stays below the exact limit of the state the stepper read through the
     impact (12 samples over the run, the quick grid takes 1) and the energy tracker's total does not grow
     by more than 5 % of the impactor's kinetic energy above the model's own drift."""
     from yade_nsd import matrix

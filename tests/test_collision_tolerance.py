@@ -1,8 +1,8 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""DepthTimeStepper.collisionTolerance (issue 9 items 2 and 3): the step is also capped at t_c(v)/n(tol, e, xi)
+"""DepthTimeStepper.collisionTolerance: the step is also capped at t_c(v)/n(tol, e, xi)
 per collision, n from the error model fitted to binary collisions (pkg/nsd/CollisionErrorModel.hpp, fit in
-yade_nsd.accuracy, docs/accuracy.md). Before it, the only collision criterion was nCollision (7 steps per
-collision): a collision of en = 0.3 realised e up to ~2x en, of en = 0.9 within 2-3 %.
+yade_nsd.accuracy, docs/accuracy.md). Without it the only collision criterion is nCollision (7 steps per
+collision): a collision of en = 0.3 realises e up to ~2x en, of en = 0.9 within 2-3 %.
 """
 import csv
 import math

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The accuracy-vs-cost study (issue 9, item 1): the generic layer (yade_nsd.cost) on hand-made rows whose
+"""The accuracy-vs-cost study: the generic layer (yade_nsd.cost) on hand-made rows whose
 answer is known, the policy spelling of DepthTimeStepper with a collision tolerance, and two problems of the
 study checked against physics: a settled column is exact to its settling tolerance at any stable step (a
 static state of the discrete equations is the continuous one's), and a pulse arrives at the bottom of a

@@ -131,8 +131,8 @@ def test_same_impact_above_the_exact_limit_gains_energy(yade):
 
 
 def test_heavy_fast_impact_energy_total_does_not_grow(yade):
-    """Was a strict xfail (+5.3 % of the impact energy with every step below the linear limit): the energy
-    came from contacts created at a coarse step; the collision criterion (nCollision) resolves them."""
+    """Without the collision criterion the total grows by 5.3 % of the impact energy with every step below the
+    linear limit: the energy comes from contacts created at a coarse step; the criterion (nCollision) resolves them."""
     _, growth = impact_run(yade)
     assert growth <= 0.05
 
@@ -160,8 +160,8 @@ def test_fixed_interval_10_impact_stays_below_exact_limit_and_does_not_gain_ener
 def test_fixed_interval_100_misses_the_same_impact(yade):
     """The failing side of the automatic interval: at a fixed interval of 100 the step is not revised when the
     impactor's contacts form, and exceeds their exact limit (1.26 times it when measured). Its energy gain over
-    the 100 steps depends on the settled bed (chaotic): 0.20 of the impact energy on an earlier bed, 0.038 on
-    today's, ten times the automatic interval's 0.0038 - not a reliable failing side of the 0.05 bound, which
+    the 100 steps depends on the settled bed (chaotic): 0.20 of the impact energy on one settled bed, 0.038 on
+    another, ten times the automatic interval's 0.0038 - not a reliable failing side of the 0.05 bound, which
     test_same_impact_above_the_exact_limit_gains_energy gives."""
     worst, _ = impact_run(yade, interval=100)
     assert worst > 1.0

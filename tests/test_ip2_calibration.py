@@ -1,6 +1,6 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Ip2_FrictMat_FrictMat_NSDPhys's restitution calibration when InteractionLoop creates many contacts at once
-on two threads (issue 10 item 3: the calibrated damping is looked up without a lock).
+on two threads (the calibrated damping is looked up without a lock).
 
 Each run is a YADE process (scripts/yade-nsd -j2): a compact block of spheres of 12 materials, every pair of
 materials with its own restitution (78 values, more than the lock-free table holds: the rest go to its

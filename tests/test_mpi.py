@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""DepthTimeStepper under YADE's MPI module (yade.mpy; issue 11): one global step, identical on every
+"""DepthTimeStepper under YADE's MPI module (yade.mpy): one global step, identical on every
 process, the serial run's step, never above the exact global limit.
 
 Runs scripts/mpi_bed.py serially and with `mpiexec -np 3` (master + 2 subdomains) on the MPI variant of

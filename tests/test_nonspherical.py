@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Moving non-spherical bodies (issue 7, defect 3): a box or facet is pushed at the contact point (torque
+"""Moving non-spherical bodies: a box or facet is pushed at the contact point (torque
 (cp - pos) x F), its spin enters the approach rate, and DepthTimeStepper and yade_nsd.stability see its
 rotations with its inertia principal in its own frame."""
 import math

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""DepthTimeStepper's step does not depend on the number of threads (issue 7, defect 8).
+"""DepthTimeStepper's step does not depend on the number of threads.
 
 InteractionLoop's OpenMP schedule decides which thread collects which contact; the stepper's sums over
 contacts must not depend on it (ContactSpectrum orders the contacts by their bodies). Each run is a

@@ -1,5 +1,5 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-// Collisions about to start, for DepthTimeStepper's collision criterion (issue 9 item 2b): a collision
+// Collisions about to start, for DepthTimeStepper's collision criterion: a collision
 // must not start at a coarse step, because its onset overlap, anywhere in (0, u dt], is a first-order error
 // of the realised restitution (energy creation when dt is a good part of the collision time).
 //

@@ -1,6 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // A Hertz contact that is still being loaded, and a collision about to start, free of YADE
-// (docs/physics.md §4; issue 9 item 2b). Used by ContactCollector (peak stiffness, impact phase), the NSD law
+// (docs/physics.md §4). Used by ContactCollector (peak stiffness, impact phase), the NSD law
 // (impact phase, for checked updates) and DepthTimeStepper (collision onset).
 //
 // A contact at overlap d closing at speed u (relative normal velocity at the contact point, > 0 approaching)

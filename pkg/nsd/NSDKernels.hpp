@@ -67,7 +67,7 @@ double etaForRestitution(double e, double xi, double Kn, double mr, double vRef)
 double contactDurationOfDamping(double Pi, double xi);
 
 // Elastic Hertz collision time, eq. 9 with its exact constant (docs/physics.md §4; eq. 9 prints 2.87 in
-// R_r, Y_r form, +0.06 %; the 3.2145 used before was -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
+// R_r, Y_r form, +0.06 %; the rounded 3.2145 is -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
 double hertzCollisionTime(double Kn, double mr, double v);
 
 } // namespace nsd

@@ -10,7 +10,7 @@ converge like 1/n at worst over the phases, faster on average (the onset errors 
 partly cancel). The study measures that, at every phase, against the law's own target (calibration of
 Ip2_FrictMat_FrictMat_NSDPhys, exact to 1e-6: restitution.py) and eq. 9's elastic collision time.
 
-Scenes (no gravity, E = 5e7 Pa by default as in issue 9):
+Scenes (no gravity, E = 5e7 Pa by default):
 * ``sphere-sphere``: radii 1 mm and 0.5 mm (unequal masses), head on;
 * ``sphere-wall``: a 1 mm sphere onto a fixed flat wall (Ig2_Wall_Sphere_ScGeom(hertzian=True)).
 

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What accuracy costs in time, the two 3-D problems of issue 9's study: the energy balance of an elastic bed
+"""What accuracy costs in time, the two 3-D problems of the study: the energy balance of an elastic bed
 in motion, and the trajectory error of a frictional pour. Rows in the study's format (COST_COLUMNS, one per run
 of a case under a policy or a fixed step).
 
@@ -39,7 +39,7 @@ from . import analytic, benchmarks, policies, scenes, validate, verdict
 
 try:
     from .cost import COST_COLUMNS
-except ImportError:  # cost.py (the study helper's) not merged yet: the schema's columns, same order
+except ImportError:  # without cost.py (the study helper's): the schema's columns, same order
     COST_COLUMNS = ("problem", "case", "policy", "dt", "dt_over_limit", "steps", "sim_time", "cpu_s", "cpu_per_sim_s",
                     "error", "error_kind", "stable")
 
@@ -57,8 +57,8 @@ CHECKS = 200            # energy checks per run, evenly spaced in simulated time
 RUN_MIN = 1000          # fewer steps are taken by O.step() in a loop: O.run(k, True) costs ~250 us of CPU per
 #                         call (measured at -j1 on 48 and 216 spheres, 7.5 and 30 us per step), O.step() ~1 us
 STEPPERS = ("depth", "gsts", "rayleigh:0.2")
-# DepthTimeStepper(collisionTolerance=0.01): policies.parse reads 'depthtol:T' once the study helper's spelling is
-# merged; until then install() builds it directly
+# DepthTimeStepper(collisionTolerance=0.01), policies.parse's 'depthtol:T'; install() builds it directly where
+# parse does not read that spelling
 TOLERANCE = 0.01
 TOLERANCE_POLICY = f"depthtol:{TOLERANCE:g}"
 
@@ -73,7 +73,7 @@ GRIDS = {
         energy=[dict(n=8, layers=6, T=0.05)],
         # T_error = 0.01: the error converges at first order there (fitted order 1.01 over 1 .. 0.02 of the
         # limit), at 0.02 s and 0.03 s chaos has begun to decorrelate the runs (orders 0.59 and 0.38, the finest
-        # pairs 0.33 and 0.15): measured by the --full run of commit 5c69a27
+        # pairs 0.33 and 0.15): measured by a --full run (docs/accuracy.md)
         pour=[dict(n=5, layers=5, T=0.03, samples=(0.005, 0.01, 0.02, 0.03), T_error=0.01)],
         fractions=(1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01),
         policies=STEPPERS + (TOLERANCE_POLICY,),
@@ -135,7 +135,7 @@ def install(policy, limit):
     if policy == TOLERANCE_POLICY:
         try:
             policies.parse(policy).install(reference_dt=limit)
-        except ValueError:  # not spelled in policies.py (yet): install it directly
+        except ValueError:  # not spelled in policies.py: install it directly
             from yade.wrapper import DepthTimeStepper
             scenes.add_stepper(DepthTimeStepper(collisionTolerance=TOLERANCE))
         return

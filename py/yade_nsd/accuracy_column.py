@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What accuracy costs in time (issue 9), the loaded 1-D column: a settled column's overlaps, and the arrival
+"""What accuracy costs in time, the loaded 1-D column: a settled column's overlaps, and the arrival
 of a small velocity pulse at the bottom. Rows of cost.COST_COLUMNS (cost.py); the scene is that of the
 benchmark suite (benchmarks.py: R = 0.5 mm, nu = 0.3, rho = 2500 kg/m^3, g = 9.81 m/s^2, NSD law, floor of
 the particles' material seen as a flat wall), Young's modulus E = 1e7 Pa.

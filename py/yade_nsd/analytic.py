@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 # eq. 9 in the (m_r/Kn)^(2/5) v^(-1/5) form, exact: 2 (5/4)^(2/5) (2/5) B(2/5, 1/2) (docs/physics.md §4;
-# eq. 9 prints 2.87 (m_r^2/(R_r Y_r^2 v))^(1/5), +0.06 %; the 3.2145 used before was -0.11 %)
+# eq. 9 prints 2.87 (m_r^2/(R_r Y_r^2 v))^(1/5), +0.06 %; the rounded 3.2145 is -0.11 %)
 HERTZ_TC = 3.2180654597190
 
 

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""What accuracy costs in time (issue 9, item 1): the generic layer of the study, for rows of any problem.
+"""What accuracy costs in time: the generic layer of the study, for rows of any problem.
 
 A problem is a function ``<problem>_cost_rows(grid, progress=None) -> list[dict]`` (grid "quick" or "full",
 progress a report.Progress or None) returning one row per run (a case of the problem under a policy or a

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The untidy scenes that break time steppers (issue 7's stability matrix), as builders.
+"""The untidy scenes that break time steppers (the stability matrix's hard cases), as builders.
 
 Each case builds a scene ready to be run from t = 0 (settled first where the case is about a bed at
 rest, with a fixed safe step and numerical damping that are then removed), with one law ('nsd': this

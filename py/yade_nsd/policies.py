@@ -7,19 +7,18 @@ utils.PWaveTimeStep, or of a given reference step). Names, as parse() reads them
 
     depth            DepthTimeStepper at its default safety     depth:S   ... at safety S (e.g. depth:0.8)
     depthtol:T       DepthTimeStepper(collisionTolerance=T), default safety: each collision's realised
-                     restitution within the relative error T (e.g. depthtol:0.01; issue 9)
+                     restitution within the relative error T (e.g. depthtol:0.01)
     gsts             GlobalStiffnessTimeStepper, default safety  gsts:S    ... at timestepSafetyCoefficient S
     rayleigh:F       F x utils.RayleighWaveTimeStep()            pwave:F   F x utils.PWaveTimeStep()
     fixed:F          F x a reference step passed to install() (e.g. the measured stability limit)
     ...@K            a stepper updated every K steps (timeStepUpdateInterval=K, default 1): depth@10,
-                     depth:0.95@100, gsts@10, depthtol:0.01@10 (for the stability matrix of issue 7)
+                     depth:0.95@100, gsts@10, depthtol:0.01@10 (for the stability matrix)
 
 Steppers run at every step (timeStepUpdateInterval, default 1) and are placed by scenes.add_stepper.
 install() returns the policy's step just after installation (for a stepper: the step it takes at its
 first update, which needs a step of the scene: it is taken by the caller's run, so install() returns NaN).
 
-Used by the benchmark suite (issue 8) and meant for the stability matrix (issue 7) and the accuracy study
-(issue 9): policy.install(reference_dt=...) on a built scene, then run.
+Used by the benchmark suite, the stability matrix and the accuracy study: policy.install(reference_dt=...) on a built scene, then run.
 """
 import math
 
@@ -231,10 +230,10 @@ def parse_list(names):
     return [parse(n) for n in names]
 
 
-# The comparison of issue 8, item 2
+# The benchmark suite's policy comparison
 STANDARD = ("depth", "depth:0.95", "depth:0.8", "gsts", "gsts:0.5", "rayleigh:1", "rayleigh:0.4", "rayleigh:0.2",
             "pwave:1", "pwave:0.5", "pwave:0.3")
-# DepthTimeStepper asked for an accuracy (issue 9): collisionTolerance 0.1, 0.01, 0.001
+# DepthTimeStepper asked for an accuracy: collisionTolerance 0.1, 0.01, 0.001
 TOLERANCES = ("depthtol:0.1", "depthtol:0.01", "depthtol:0.001")
 # fixed fractions of the measured limit: the oracle ("fewest steps any stable fixed step needs")
 ORACLE = ("fixed:0.99", "fixed:0.9", "fixed:0.8")
