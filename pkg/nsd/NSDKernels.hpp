@@ -1,3 +1,4 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Physics of the nonlinear spring-dashpot (NSD) normal contact, free of YADE:
 //   F = Kn*d^(3/2) + eta*d^xi*ddot  (d > 0, F clipped at 0: no attraction).
 // The YADE classes (Ip2_FrictMat_FrictMat_NSDPhys, Law2_ScGeom_NSDPhys_NSD) are thin adapters over
@@ -108,7 +109,7 @@ double etaForRestitution(double e, double xi, double Kn, double mr, double vRef)
 double contactDurationOfDamping(double Pi, double xi);
 
 // Elastic Hertz collision time, eq. 9 with its exact constant (docs/physics.md §4; eq. 9 prints 2.87 in
-// R_r, Y_r form, +0.06 %; the 3.2145 used before was -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
+// R_r, Y_r form, +0.06 %; the rounded 3.2145 is -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
 double hertzCollisionTime(double Kn, double mr, double v);
 
 } // namespace nsd
