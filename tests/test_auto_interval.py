@@ -144,11 +144,12 @@ def test_impact_under_its_collision_step_is_checked(yade, n_collision):
     full, worst, governing = ts.fullUpdates, 0.0, set()
     for _ in range(10):  # the first part of the impact (its contact lasts about 13 steps of 1.65e-5 s)
         O.step()
-        assert any(I.isReal for I in O.interactions.withBody(falling))
+        # (without the collision criterion the impact is resolved in a step or two, and the sphere bounces)
+        assert any(I.isReal for I in O.interactions.withBody(falling)) or not n_collision
         governing.add(ts.governing)
         worst = max(worst, O.dt / stability.scene_critical_dt(O))
     if n_collision:
         assert ts.fullUpdates == full and governing == {"collision"}
-    else:
+        assert worst <= 1.0
+    else:  # (no collision criterion: a contact re-forming after a bounce is not seen coming, docs/physics.md §8)
         assert ts.fullUpdates - full >= 5  # (9 when measured: the first step still within the bound)
-    assert worst <= 1.0

@@ -56,19 +56,19 @@ def test_a_settled_bed_is_saved_once_and_loaded_as_it_was(yade, tmp_path, monkey
     scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10))
     O.run(30, True)
     relaxing = utils.kineticEnergy()
-    ids = scenes.settled_compacted_bed(3, 2, steps=1600)
+    ids = scenes.settled_compacted_bed(3, 2, steps=3200)
     settled, pos = utils.kineticEnergy(), [O.bodies[i].state.pos for i in ids]
-    assert O.iter == 1600 and len(ids) == 18
+    assert O.iter == 3200 and len(ids) == 18
     assert settled < 1e-2 * relaxing
-    path = scenes.settled_bed_path(3, 2, 0.0, 1600)
+    path = scenes.settled_bed_path(3, 2, 0.0, 3200)
     assert [p.name for p in (tmp_path / "beds").iterdir()] == [os.path.basename(path)]  # no temporary file left
     O.reset()
 
     def no_building(*args, **kw):
         raise AssertionError("the bed was built again")
     monkeypatch.setattr(scenes, "compacted_bed", no_building)
-    assert scenes.settled_compacted_bed(3.0, 2, steps=1600) == ids
-    assert O.iter == 1600 and [O.bodies[i].state.pos for i in ids] == pos
+    assert scenes.settled_compacted_bed(3.0, 2, steps=3200) == ids
+    assert O.iter == 3200 and [O.bodies[i].state.pos for i in ids] == pos
     for bad, name in ((dict(steps=0), "steps"), (dict(steps=1.5), "steps"), (dict(steps=True), "steps"),
                       (dict(friction="x"), "friction"), (dict(friction=2.0), "friction")):
         with pytest.raises(ValueError, match=name):

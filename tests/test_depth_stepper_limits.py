@@ -120,7 +120,8 @@ def test_contacts_read_in_the_loop_equal_the_scan(yade):
     assert ts.contactSource == "scan"
     scan = (ts.contacts, ts.dtGershgorin, ts.dtSpectral, ts.zeta)
     assert scan[0] == loop[0]
-    assert scan[1:] == pytest.approx(loop[1:], rel=1e-4)
+    # a step apart: the weakest contacts' dashpots (c ~ d^(1/4)) move by a few 1e-4 in a step of a bed this settled
+    assert scan[1:] == pytest.approx(loop[1:], rel=1e-3)
 
 
 def test_a_scan_sees_moving_spheres_centred(yade):

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """A contact that starts or ends within a leapfrog step acts with its force's mean over the step's window
 (nsd::stepShare, docs/physics.md §2.1): checked against quadrature, and in a 1-D leapfrog of the dimensionless
 NSD collision, which with point forces rebounds faster than en at some onset phases and with the window's mean
@@ -71,6 +72,17 @@ def test_no_onset_phase_rebounds_faster_than_en(e, n):
     # and with the point forces some phase over-restitutes: the failing side
     point = [leapfrog_restitution(Pi, n, ph, window=False) for ph in phases]
     assert max(point) > e * (1 + 1e-3), max(point) / e
+
+
+@pytest.mark.parametrize("e", [0.2, 0.5, 1.0])
+@pytest.mark.parametrize("gap", [0.0, 1e-12, -1e-12])
+def test_a_start_in_touch_does_not_rebound_faster_than_en(e, gap):
+    """Bodies starting exactly in touch (a benchmark's set-up): the first overlap is the step's travel, up to
+    rounding on either side; it is the contact's onset all the same."""
+    Pi = K.dampingForRestitution(e, 0.25) if e < 1 else 0.0
+    assert leapfrog_restitution(Pi, 7, gap) <= e * (1 + 1e-3)
+    dt = 1e-4  # the first overlap of a start in touch, a rounding above the step's travel: still the onset
+    assert K.stepShare(1e-6 * (1 + 1e-9), 1e-2, dt, 0.25)[0]
 
 
 def test_fine_steps_converge_to_the_calibrated_en():

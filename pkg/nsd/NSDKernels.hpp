@@ -67,7 +67,8 @@ inline StepShare stepShare(double d, double ddot, double dt, double xi)
 	StepShare    s;
 	const double w = std::abs(ddot) * dt; // the overlap's travel over a step
 	if (!(w > 0)) return s;
-	const bool onset = ddot > 0 && d > 0 && d <= w;
+	// (a start exactly in touch has d = w: up to rounding, 1e-6 w, the contact was none a step ago)
+	const bool onset = ddot > 0 && d > 0 && d <= w * (1 + 1e-6);
 	const bool end   = ddot < 0 && d < w / 2 && d + w / 2 > 0;
 	if (!(onset || end)) return s;
 	const double hi = d + w / 2; // the overlap at the window's end (onset) or start (end); zero at the other
