@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Column benchmarks (issue 8): critical-step curves of the 1-D and 2-D columns, every time-step policy
+"""Column benchmarks: critical-step curves of the 1-D and 2-D columns, every time-step policy
 compared on the same scenes, the criteria map; CSVs, PNGs and summary.md in --out.
 
     scripts/yade-nsd -n -x scripts/benchmarks.py [--quick|--full] [--only NAME[,NAME]] --out DIR
@@ -78,7 +78,7 @@ def main(argv):
             path = os.path.join(a.refresh_steppers, B.CSV_NAMES[name])
             rows = B.refresh_steppers(name, report.read_csv(path)[1])
             report.write_csv(os.path.join(a.out, B.CSV_NAMES[name]), B.COLUMNS[name], rows)
-            print(f"[{name}] {len(rows)} rows with today's steppers -> {os.path.join(a.out, B.CSV_NAMES[name])}", flush=True)
+            print(f"[{name}] {len(rows)} rows with the current steppers -> {os.path.join(a.out, B.CSV_NAMES[name])}", flush=True)
         return
     if a.merge:
         out = a.out or a.merge

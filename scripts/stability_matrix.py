@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Stability matrix (issue 7): hard cases x laws x time-step policies, judged by YADE's energy tracker
+"""Stability matrix: hard cases x laws x time-step policies, judged by YADE's energy tracker
 (or kinetic-energy growth where boundaries do work the tracker does not count); CSV, PNG, summary.md.
 
     scripts/yade-nsd -n -x scripts/stability_matrix.py [--quick|--full] [--cases A,B] [--laws nsd,hm]

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The benchmark layer of issue 8 (py/yade_nsd: policies, verdict, report, benchmarks, plots) on reduced
+"""The benchmark layer (py/yade_nsd: policies, verdict, report, benchmarks, plots) on reduced
 cases: measured limits against the exact linearised limit, verdicts on both sides, CSV columns, the
 yade-batch table path. The --quick/--full grids themselves are run by scripts/benchmarks.py, not here."""
 import math

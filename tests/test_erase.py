@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Erasing bodies the stepper has seen: a collision in progress, part of a bed, a factory's outflow through a
 DomainLimiter. The stepper keeps ids from one step to the next (collisions held, contacts read by the loop, the
 law's impacts, the kick correction's bodies); an erased body must leave no dangling id - YADE kept running, the

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper() with no arguments from the start-up states users build (yade_nsd.startup): just-touching
 lattices, a 2-D hexagonal column, a falling cloud, a saved bed loaded back, an overlapping lattice - placed before
 InteractionLoop, after it (where YADE's examples place GlobalStiffnessTimeStepper) and after NewtonIntegrator, in

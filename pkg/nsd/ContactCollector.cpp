@@ -89,7 +89,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 	c.a2                  = { a2[0], a2[1], a2[2] };
 	const bool turns1 = turns(b1, a1, geom->normal), turns2 = turns(b2, a2, geom->normal);
 	rotational        = frictional || turns1 || turns2;
-	// A Hertz contact that is closing is linearised at the overlap it will reach (issue 9, 2b): its current
+	// A Hertz contact that is closing is linearised at the overlap it will reach: its current
 	// small overlap's stiffness is far above the collision's own limit. Opening contacts as they are.
 	Real dMax = NaN; // overlap the dashpot is evaluated at (NaN: the current one, as the law stored it)
 	Real Kn   = 0;

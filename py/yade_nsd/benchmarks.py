@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The column benchmarks of issue 8: critical-step curves (1-D, 2-D), the policy comparison and the criteria
+"""The column benchmarks: critical-step curves (1-D, 2-D), the policy comparison and the criteria
 map. Each benchmark is a function of small, explicit parameters returning rows (dicts with the fixed
 columns declared here), so that tests run reduced versions and scripts/benchmarks.py (the CLI) runs the
 --quick/--full grids of GRIDS, in one process or as yade-batch jobs.
@@ -541,7 +541,7 @@ def _stable_steps(r):
 
 
 def goal_rows(rows, max_steps=None):
-    """Per scene of policies.csv, DepthTimeStepper ('depth') against issue 8's goals: its verdict and final
+    """Per scene of policies.csv, DepthTimeStepper ('depth') against the benchmark's goals: its verdict and final
     dt / limit; its steps to rest over the fewest of a stable fixed fraction of the limit (the oracle),
     GSTS's and 0.2 T_R's steps over its own (where those are stable). A stable run not at rest within
     max_steps gives a bound: '>x' (or '<x' for depth_over_oracle when depth did not come to rest)."""
@@ -580,7 +580,7 @@ def _span(vals, fmt=".2f"):
 
 
 def findings_goals(goals):
-    """Sentences with numbers on issue 8's goals for DepthTimeStepper from goal_rows."""
+    """Sentences with numbers on the benchmark's goals for DepthTimeStepper from goal_rows."""
     if not goals:
         return []
     name = lambda g: f"{g['scene']} {g['law']} N={g['N']} en={g['en']:g}"
@@ -609,7 +609,7 @@ def findings_goals(goals):
 def summarize(out, grid=None, wall=None, command=None):
     """Plots and summary.md from the CSVs found in `out`."""
     from . import plots
-    s = report.Summary("Column benchmarks (issue 8)")
+    s = report.Summary("Column benchmarks")
     head = []
     if command:
         head.append(f"Command: `scripts/yade-nsd -n -x {command}`")

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The stability matrix (issue 7): every hard case (yade_nsd.hard_cases) x law x time-step policy, each run
+"""The stability matrix: every hard case (yade_nsd.hard_cases) x law x time-step policy, each run
 judged by growth, never by an explosion threshold alone.
 
 Protocol for one (case, law): the case is built once and saved (O.saveTmp); every policy starts from that

@@ -2,8 +2,8 @@
 """Benchmark output: CSV files with fixed columns, progress lines with ETA, yade-batch job tables, merging,
 and summary.md. Pure Python (no yade import), so it also serves outside YADE.
 
-Conventions shared by the benchmark suite (issue 8), the stability matrix (issue 7) and the accuracy
-study (issue 9): one CSV per benchmark, its columns fixed by a tuple declared next to the code that
+Conventions shared by the benchmark suite, the stability matrix and the accuracy
+study: one CSV per benchmark, its columns fixed by a tuple declared next to the code that
 fills it (write_csv refuses a row with other keys), floats written with repr precision, NaN as 'nan'.
 """
 import csv

@@ -1,3 +1,4 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Start-up states a YADE user builds, with DepthTimeStepper placed where users place it.
 
 A start-up run builds one initial state in one container with one law, inserts `DepthTimeStepper()` (no
