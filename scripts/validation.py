@@ -7,7 +7,8 @@
 nsd-default and nsd-tol0.01 (and test 4's fine-step NSD reference); --full: both materials of each test, en in
 {0.2, 0.4, 0.6, 0.8, 1}, 5-85 deg by 5, every configuration of yade_nsd.validation.RUN_CONFIGS (and both laws'
 references, whose own error it estimates: test4_reference.csv). Writes test1.csv ... test4.csv (one row per run:
-yade_nsd.validation's columns), cost.csv (steps per contact and wall time per test and configuration),
+yade_nsd.validation's columns), cost.csv (steps per contact and wall time per test and configuration), with --full
+in_touch.csv (the start in touch against starts just apart),
 test1_force_overlap.png, test2_force_overlap.png, test3_restitution.png, test4_oblique.png and summary.md. The
 set-ups, measurements and analytic values are in py/yade_nsd/validation.py; this script only chooses and writes.
 """
@@ -66,8 +67,11 @@ def main(argv):
     rows[4] = V.test4_rows(configs, grid["angles"], mats, progress=True)
     report.write_csv(out("test4.csv"), V.COLUMNS[4], rows[4])
     V.plot_oblique(rows[4], out("test4_oblique.png"))
-    ref_err = None
+    ref_err = touch = None
     if a.grid == "full":
+        print("[in touch] phase 0 against starts 1e-9 and 1e-6 of a step apart", flush=True)
+        touch = V.in_touch_rows(configs, grid["ens"], mats)
+        report.write_csv(out("in_touch.csv"), V.IN_TOUCH_COLUMNS, touch)
         print("[test 4] the references' own error (each at 3x its step)", flush=True)
         laws = sorted({V.CONFIGS[c][0] for c in configs})
         ref_err = V.reference_error_rows(grid["angles"], mats, laws)
@@ -75,12 +79,12 @@ def main(argv):
     cost = V.cost_rows([r for t in (1, 2, 3, 4) for r in rows[t]])
     report.write_csv(out("cost.csv"), V.COST_COLUMNS, cost)
     wall, cpu = time.time() - t0, time.process_time() - c0
-    write_summary(a, argv, rows, cost, ref_err, wall, cpu)
+    write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu)
     print(f"done in {report.fmt_seconds(wall)} (CPU {report.fmt_seconds(cpu)}); output in {os.path.abspath(a.out)} "
           "(test1.csv ... test4.csv, cost.csv, PNGs, summary.md)", flush=True)
 
 
-def write_summary(a, argv, rows, cost, ref_err, wall, cpu):
+def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu):
     s = report.Summary("Chung & Ooi's impact benchmark: NSD, DepthTimeStepper, Hertz-Mindlin")
     s.add("Command", f"`scripts/yade-nsd -n -x scripts/validation.py {' '.join(argv)}`: wall {report.fmt_seconds(wall)}, "
           f"CPU {report.fmt_seconds(cpu)} ({os.cpu_count()} cores). Configurations: hm, nsd at "
@@ -121,6 +125,18 @@ def write_summary(a, argv, rows, cost, ref_err, wall, cpu):
               "order: difference / 2); the worst over the angles: " + ", ".join(
                   f"{q[4:]} {(deg if q == 'err_rebound' else pct)(w[q])} ({w['config']}, {w['material']}, {w['angle']:g} deg)"
                   for q, w in worst.items()) + ". All: test4_reference.csv.")
+    if touch:
+        piv = []
+        for key in dict.fromkeys((r["test"], r["config"], r["en"]) for r in touch):
+            sub = [r for r in touch if (r["test"], r["config"], r["en"]) == key]
+            row = {"test": key[0], "config": key[1], "en": key[2]}
+            for off in dict.fromkeys(r["offset"] for r in sub):
+                vals = [r["err_e"] for r in sub if r["offset"] == off]
+                row[f"offset {off:g}"] = f"{pct(min(vals))} ... {pct(max(vals))}"
+            piv.append(row)
+        s.add("Bodies in touch at the start", "Realised e/en - 1 with the bodies in touch (offset 0, phase 0) and "
+              "offset x u x the first step apart, the range over the materials (in_touch.csv).",
+              table=report.md_table(tuple(piv[0]), piv, {k: str for k in piv[0] if k.startswith("offset")}))
     s.add("Steps per contact and wall time", "steps: the steps during which the contact existed (over the runs: "
           "mean, min, max); wall time of a run: scene built, steps, measurements.",
           table=report.md_table(V.COST_COLUMNS, cost, {"steps_mean": ".1f", "wall_mean_s": lambda v: f"{1e3 * v:.2f} ms",

@@ -420,6 +420,25 @@ def test4_rows(configs, angles=TEST4_ANGLES, materials=1, phases=PHASES, progres
     return rows
 
 
+IN_TOUCH_COLUMNS = ("test", "material", "config", "en", "offset", "steps", "e", "err_e")
+
+
+def in_touch_rows(configs, ens=TEST3_ENS, materials=2, offsets=(0.0, 1e-9, 1e-6)):
+    """How the start in touch (phase 0) differs from starts just apart: the realised e of test 3 (each en) and of
+    test 1 (elastic) with the bodies offset x u x the first step apart, per configuration (IN_TOUCH_COLUMNS)."""
+    rows = []
+    cases = [(3, m, en) for m in _materials(3, materials) for en in ens] + [(1, m, 1.0) for m in _materials(1, materials)]
+    for test, m, en in cases:
+        imp = Impact(test, m, en=en)
+        for c in configs:
+            dt1 = first_step(imp, c)
+            for off in offsets:
+                r = run_impact(imp, c, off * imp.vn * dt1)
+                rows.append({"test": test, "material": m, "config": c, "en": en, "offset": off, "steps": r["steps"],
+                             "e": r["e"], "err_e": r["e"] / en - 1})
+    return rows
+
+
 # --- summaries -------------------------------------------------------------------------------------------------
 
 def worst_errors(rows, test, where=None):
