@@ -108,16 +108,7 @@ def test_sliding_spin_deficit_is_the_wall_contact_points_lever_arm(quick):
         assert abs(r["err_et_an"]) <= 1e-4, r["angle"]
 
 
-# Bodies created exactly in touch (phase 0, the benchmark's own start): the first overlap is the step's travel u dt
-# up to rounding. Where rounding puts it above u dt, the NSD law's onset share (nsd::stepShare, for d <= |ddot| dt)
-# is not applied, while the step before found no contact (zero overlap): the force of the first half step is lost
-# and the collision gains energy. Measured with DepthTimeStepper() (7-10 steps per contact) on test 3: e/en - 1 =
-# +5.4 % at en = 0.2, +3.3 % at 0.6, +1.2 % at 1 (and -13 % at en = 0.2 for a gap of 1e-9 u dt).
-IN_TOUCH = pytest.mark.xfail(strict=True, reason="a contact starting exactly in touch misses its onset share when "
-                             "rounding puts the first overlap above u dt")
-
-
-@pytest.mark.parametrize("phase", [pytest.param(p, marks=IN_TOUCH) if p == 0.0 else p for p in V.phase_grid(V.PHASES)])
+@pytest.mark.parametrize("phase", V.phase_grid(V.PHASES))  # phase 0: created exactly in touch, as the benchmark
 def test_default_stepper_never_over_restitutes(quick, phase):
     rows = _rows(quick[3], "nsd-default", phase=phase)
     assert len(rows) == len(QUICK["ens"])
