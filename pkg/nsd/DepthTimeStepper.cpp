@@ -11,6 +11,7 @@
 #include <pkg/common/Sphere.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
+#include <pkg/dem/ViscoelasticPM.hpp>
 #ifdef YADE_OPENMP
 #include <omp.h>
 #endif
@@ -522,6 +523,8 @@ void DepthTimeStepper::setStep()
 		rayleighAndDepth(sceneGravity());
 		if (std::isfinite(dtRayleigh)) { newDt = dtRayleigh; governing = "rayleigh"; }
 		if (std::isfinite(dtDepth) && !(dtDepth >= newDt)) { newDt = dtDepth; governing = "depth"; }
+		const Real tcStep = materialContactStep();
+		if (std::isfinite(tcStep) && !(tcStep >= newDt)) { newDt = tcStep; governing = "contact time"; }
 	}
 	if (!(std::isfinite(newDt) && newDt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
 		if (std::isfinite(newDt)) LOG_ERROR("criterion " << governing << " gave dt=" << newDt << "; O.dt kept at " << scene->dt);
@@ -553,13 +556,25 @@ Real DepthTimeStepper::proposedStep()
 	return dt;
 }
 
+Real DepthTimeStepper::materialContactStep() const
+{
+	// (nCollision 0: the collision criterion is off; tc/pi stays below the undamped limit 2 tc/pi of such a contact)
+	const Real n  = nCollision > 0 ? Real(nCollision) : Mathr::PI;
+	Real       tc = std::numeric_limits<Real>::infinity();
+	for (const auto& m : scene->materials)
+		if (const auto* v = dynamic_cast<const ViscElMat*>(m.get()))
+			if (v->tc > 0) tc = math::min(tc, Real(v->tc));
+	return tc / n;
+}
+
 Real DepthTimeStepper::growthReference() const
 {
 	// The first update is capped like every other (docs/physics.md §11): contacts that no load has built up yet (a
 	// lattice just touching, read by a stepper after InteractionLoop) have almost no Hertz stiffness, so their
 	// criterion is no step at all; the step starts from the a-priori one, Rayleigh and depth, as before contacts.
 	if (std::isfinite(previousDt)) return previousDt;
-	const Real apriori = math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
+	Real apriori = math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
+	apriori      = math::min(apriori, materialContactStep());
 	return apriori < Mathr::MAX_REAL ? safety * apriori : NaN;
 }
 
@@ -609,6 +624,7 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	}
 	CollisionOnset on = hold.current(scene);
 	on.source         = on.dt < std::numeric_limits<Real>::infinity() ? "contact" : "";
+
 	// while a collision in progress is resolved with fewer than 1.5 n steps the step does not grow:
 	// a leapfrog whose step changes during a contact does not conserve its energy (5 % per update over a
 	// 6-step collision gave e = 1.02). Finer-resolved ones let it grow up to 1/1.5 of their collision step

@@ -79,6 +79,9 @@ class DepthTimeStepper : public TimeStepper {
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
 	StepChange           change;        // the kick of a step change to the collisions in progress, undone
 	Real                 collisionCriterion(Real dt, Real dtFree); // dt lowered to dtCollision where a collision needs it
+	// A-priori step of a linear viscoelastic material given by its contact time (ViscElMat.tc: YADE's Ip2 makes every
+	// collision of it last tc, whatever the speed and the young it does not use): tc / nCollision, over the materials
+	Real                 materialContactStep() const;
 	struct OnsetMemo {
 		long           update = -1; // the value of updates it was computed in
 		Real           candidate = NaN, ahead = NaN;
@@ -174,7 +177,7 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates (checked or full) since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
 		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of those updates for which the loop before them read the contacts (:yref:`collect<DepthTimeStepper.collect>`; used by a full estimate, wasted by a checked update)."))
-		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it; '+check' when the update was checked against the last full estimate, whose criterion it names (a checked update whose step a collision set says collision only)."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, contact time (before contacts exist: the shortest :yref:`ViscElMat.tc` of the materials over nCollision, docs/physics.md §11), spectral or gershgorin ('+damping' when the damping factor applied; '+growth' when capped by maxGrowth), or collision when the collision criterion lowered it; '+check' when the update was checked against the last full estimate, whose criterion it names (a checked update whose step a collision set says collision only)."))
 		,
 		/*ctor*/,
 		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0: automatic (the class description, *timeStepUpdateInterval = 0*): updates when the check against the last full estimate fails or its horizon ends.")
