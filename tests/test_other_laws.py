@@ -48,9 +48,19 @@ def test_viscel_contact_time_is_the_a_priori_step_and_its_collision_rebounds_at_
     yade.O.step()
     assert ts.governing == "contact time"
     assert yade.O.dt == pytest.approx(ts.safety * TC / ts.nCollision, rel=1e-9)
-    assert ts.dtRayleigh > 5 * TC / ts.nCollision  # the young the law does not use: no step to go by
+    assert math.isnan(ts.dtRayleigh)  # the young its law does not use gives no step to go by
     v = rebound(yade, s)
-    assert v == pytest.approx(EN, rel=0.05)
+    # YADE's viscoelastic law realises e above its en (0.41 at tc/100: its dashpot is calibrated without the clip),
+    # more at coarse steps; the stepper's rebound is no faster than at the step YADE's examples take (0.2 tc)
+    fine, shipped = fixed_step_rebound(yade, TC / 100), fixed_step_rebound(yade, 0.2 * TC)
+    assert fine < v <= shipped, (fine, v, shipped)
+
+
+def fixed_step_rebound(yade, dt):
+    yade.O.reset()
+    s, _ = viscel_drop(yade, stepper=False)
+    yade.O.dt = dt
+    return rebound(yade, s)
 
 
 def test_viscel_damping_is_read(yade):
@@ -79,7 +89,8 @@ def test_a_class_whose_damping_is_not_read_is_named(yade):
                                  [Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
                  NewtonIntegrator(gravity=(0, 0, 0))]
     O.dt, O.dynDt = 1e-9, True
-    O.run(3, True)
+    O.step()
+    O.step()  # the stepper, before the loop, reads the first loop's contact
     assert ts.contacts == 1 and ts.unreadDamping == "CohFrictPhys"
 
 

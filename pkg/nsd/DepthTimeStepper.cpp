@@ -113,6 +113,9 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 		const auto* sph = dynamic_cast<const Sphere*>(b->shape.get());
 		const auto* mat = dynamic_cast<const ElastMat*>(b->material.get());
 		if (!sph || !mat) continue;
+		// a material given by its contact time: its law uses neither young nor Hertz (materialContactStep instead)
+		if (const auto* v = dynamic_cast<const ViscElMat*>(mat))
+			if (v->tc > 0) continue;
 		tR = math::min(tR, Real(nsd::rayleighTime(sph->radius, mat->young, mat->poisson, mat->density)));
 		if (gNorm > 0) {
 			const Real p = b->state->pos.dot(down);
