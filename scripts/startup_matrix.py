@@ -32,7 +32,16 @@ def main(argv):
     p.add_argument("--placements", default="", help="subset of " + ",".join(startup.PLACEMENTS))
     p.add_argument("--containers", default="", help="subset of " + ",".join(startup.CONTAINERS))
     p.add_argument("--laws", default="", help="subset of " + ",".join(startup.LAWS))
+    p.add_argument("--from-csv", metavar="FILE", help="no runs: the verdicts and summary again from a startup.csv")
     a = p.parse_args(argv)
+    if a.from_csv:
+        with open(a.from_csv) as f:
+            rows = [{k: (v if k in TEXT else float(v) if k not in ("escaped", "steps") else int(v)) for k, v in r.items()}
+                    for r in csv.DictReader(f)]
+        for r in rows:
+            r["verdict"] = startup.verdict_of(r["escaped"], r["worst"], r["mech_gain"])
+        write(rows, a.out, rows[0]["steps"])
+        return
     grid = list(itertools.product(names(a.states, startup.STATES, "states"), names(a.placements, startup.PLACEMENTS, "placements"),
                                   names(a.containers, startup.CONTAINERS, "containers"), names(a.laws, startup.LAWS, "laws")))
     os.makedirs(a.out, exist_ok=True)
@@ -43,15 +52,24 @@ def main(argv):
         print(f"[{k + 1}/{len(grid)}] {s:8s} {pl:6s} {c:6s} {law:3s} {r['verdict']:11s} first dt {r['first_dt']:.3g} "
               f"({r['first_governing']})  worst dt/limit {r['worst']:.3f}  drift {r['drift']:+.3f}  mech {r['mech_gain']:+.3f}  "
               f"escaped {r['escaped']}", flush=True)
-    path = os.path.join(a.out, "startup.csv")
+    write(rows, a.out, a.steps)
+    print(f"done in {time.time() - t0:.0f} s; output in {a.out} (summary.md)", flush=True)
+
+
+TEXT = ("state", "container", "placement", "law", "verdict", "first_governing")
+
+
+def write(rows, out, steps):
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, "startup.csv")
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    bad = [r for r in rows if r["escaped"] or r["worst"] > 1 or r["mech_gain"] > 0.01]
-    with open(os.path.join(a.out, "summary.md"), "w") as f:
+    bad = [r for r in rows if r["escaped"] or r["worst"] > 1 or r["mech_gain"] > startup.MECH_GAIN]
+    with open(os.path.join(out, "summary.md"), "w") as f:
         f.write("# Start-up matrix\n\n")
-        f.write(f"{len(rows)} runs of {a.steps} steps (DepthTimeStepper() with no arguments): {len(bad)} with a sphere out of its "
+        f.write(f"{len(rows)} runs of {steps} steps (DepthTimeStepper() with no arguments): {len(bad)} with a sphere out of its "
                 f"container, a step above the exact limit of the state read, or mechanical energy above what the scene was "
                 f"given. Worst step / exact limit {max(r['worst'] for r in rows):.3f}; largest first step "
                 f"{max(r['first_dt'] for r in rows):.3g} s; largest tracker drift {max(r['drift'] for r in rows):+.3f} "
@@ -63,7 +81,6 @@ def main(argv):
         for r in rows:
             f.write(f"| {r['state']} | {r['placement']} | {r['container']} | {r['law']} | {r['verdict']} | {r['first_dt']:.3g} | "
                     f"{r['first_governing']} | {r['worst']:.3f} | {r['drift']:+.3f} | {r['mech_gain']:+.3f} | {r['escaped']} |\n")
-    print(f"done in {time.time() - t0:.0f} s; output in {a.out} (summary.md)", flush=True)
 
 
 main(sys.argv[1:])

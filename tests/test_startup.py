@@ -28,7 +28,7 @@ def test_start_up_is_safe_from_every_state_and_placement(yade, state, placement,
     r = startup.run(state, container, placement, law, steps=600)
     assert r.escaped == 0, r.row()
     assert r.worst <= 1, r.row()
-    assert r.mech_gain <= 0.01, r.row()  # no energy beyond what the scene was given
+    assert r.mech_gain <= startup.MECH_GAIN, r.row()  # no energy beyond what the scene was given
     if law == "nsd":
         assert r.drift <= NSD_DRIFT, r.row()
 

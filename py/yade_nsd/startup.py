@@ -29,8 +29,18 @@ LAWS = scenes.LAWS
 R = 0.5e-3
 MATERIAL = scenes.Material(young=1e7, poisson=0.3, density=2500.0, friction=0.4)
 EN = 0.4
+MECH_GAIN = 0.01  # of the energy put in: more mechanical energy than the scene was given is energy created
 # iterations (from the first) at which the step is compared with the exact limit of the state just read
 SAMPLES = (0, 1, 2, 3, 5, 10, 20, 50, 100, 200, 400, 800)
+
+
+def verdict_of(escaped, worst, mech_gain):
+    """The verdict of a run (Run): 'unstable', 'above_limit', 'energy_gain' or 'stable'."""
+    if escaped:
+        return "unstable"
+    if worst > 1 + 1e-9:
+        return "above_limit"
+    return "energy_gain" if mech_gain > MECH_GAIN else "stable"
 
 
 def dissipated():
@@ -52,8 +62,9 @@ class Run:
     gravity); mech_gain (the largest rise of the mechanical energy, kinetic + elastic - work of gravity, above its
     start, same fraction: what the scene holds beyond what it was given, whatever the dissipation's accounting);
     worst (largest O.dt / exact limit of the state read over the samples); steps; verdict ('unstable': a sphere
-    escaped or the energy is not finite; 'above_limit': a step above the exact limit; 'energy_gain': the drift or
-    the mechanical gain above verdict.ENERGY_DRIFT_UNSTABLE; else 'stable')."""
+    escaped or the energy is not finite; 'above_limit': a step above the exact limit; 'energy_gain': the mechanical
+    gain above MECH_GAIN; else 'stable'). The drift is reported, not judged here: it also measures how the laws count
+    their dashpots' work (docs/physics.md §2.1)."""
 
     def __init__(self, **kw):
         self.__dict__.update(kw)
@@ -215,13 +226,6 @@ def run(state, container, placement, law, steps=1000, samples=SAMPLES):
             break
     del builtins.yade_nsd_startup_probe
     worst = max(ratios) if ratios else math.nan
-    if escaped or not math.isfinite(drift):
-        v = "unstable"
-    elif worst > 1 + 1e-9:
-        v = "above_limit"
-    elif watch.max_drift > verdict.ENERGY_DRIFT_UNSTABLE or mech_gain > verdict.ENERGY_DRIFT_UNSTABLE:
-        v = "energy_gain"
-    else:
-        v = "stable"
+    v = verdict_of(escaped, worst, mech_gain) if math.isfinite(drift) else "unstable"
     return Run(state=state, container=container, placement=placement, law=law, verdict=v, worst=worst,
                drift=watch.max_drift, mech_gain=mech_gain, escaped=escaped, steps=O.iter - start, **first)
