@@ -27,9 +27,9 @@ def window_mean(d, ddot, dt, p, onset):
 @pytest.mark.parametrize("d,ddot", [(0.3e-6, 1e-2), (0.9e-6, 1e-2), (0.2e-6, -1e-2), (-0.3e-6, -1e-2), (0.49e-6, -1e-2)])
 def test_step_share_is_the_window_mean(d, ddot, xi):
     dt = 1e-4  # travel per step 1e-6
-    partial, elastic, damping = K.stepShare(d, ddot, dt, xi)
-    assert partial
     onset = ddot > 0
+    partial, elastic, damping = K.stepShare(d, ddot, dt, xi, onset)  # an onset is a fresh contact, an end not
+    assert partial
     assert elastic == pytest.approx(window_mean(d, ddot, dt, 1.5, onset), rel=1e-9)
     assert damping == pytest.approx(window_mean(d, ddot, dt, xi, onset), rel=1e-9)
 
@@ -37,7 +37,14 @@ def test_step_share_is_the_window_mean(d, ddot, xi):
 @pytest.mark.parametrize("d,ddot", [(1.5e-6, 1e-2), (0.6e-6, -1e-2), (-0.6e-6, -1e-2), (2e-6, 0.0), (-0.1e-6, 1e-2)])
 def test_no_share_where_the_contact_covers_the_window_or_none_of_it(d, ddot):
     """Deep in contact (the point force is the midpoint rule), out of reach, or at rest: the point values stand."""
-    assert not K.stepShare(d, ddot, 1e-4, 0.25)[0]
+    assert not K.stepShare(d, ddot, 1e-4, 0.25, ddot > 0)[0]
+
+
+@pytest.mark.parametrize("d,ddot,fresh", [(0.3e-6, 1e-2, False), (0.2e-6, -1e-2, True), (-0.3e-6, -1e-2, True)])
+def test_an_onset_only_for_a_fresh_contact_and_an_end_only_for_another(d, ddot, fresh):
+    """A contact that acted at the previous step has no onset (counted twice otherwise); one made real at this step
+    has no end (a pair that never touched would be pushed apart)."""
+    assert not K.stepShare(d, ddot, 1e-4, 0.25, fresh)[0]
 
 
 def leapfrog_restitution(Pi, n, phase, xi=0.25, window=True):
@@ -48,8 +55,8 @@ def leapfrog_restitution(Pi, n, phase, xi=0.25, window=True):
     x, v, touched = -phase * dt, 1.0, False
     for _ in range(100 * n):
         if window:
-            F, _, _, _ = K.stepForce(x, v, dt, 1.0, Pi, xi)
-            acts = x > 0 or K.stepShare(x, v, dt, xi)[0]
+            F, _, _, _ = K.stepForce(x, v, dt, 1.0, Pi, xi, not touched)
+            acts = x > 0 or K.stepShare(x, v, dt, xi, not touched)[0]
         else:
             acts = x > 0
             F = K.normalForce(x, v, 1.0, Pi, xi)[0] if acts else 0.0
@@ -80,9 +87,13 @@ def test_a_start_in_touch_does_not_rebound_faster_than_en(e, gap):
     """Bodies starting exactly in touch (a benchmark's set-up): the first overlap is the step's travel, up to
     rounding on either side; it is the contact's onset all the same."""
     Pi = K.dampingForRestitution(e, 0.25) if e < 1 else 0.0
-    assert leapfrog_restitution(Pi, 7, gap) <= e * (1 + 1e-3)
+    got = leapfrog_restitution(Pi, 7, gap)
+    assert got <= e * (1 + 1e-3)
+    # and not an onset counted twice, which loses energy (the lower side: at 7 steps the phases lose at most 0.7 %
+    # elastic, 5 % at en = 0.5)
+    assert got >= e * (1 - (0.01 if e == 1 else 0.06 if e == 0.5 else 0.2))
     dt = 1e-4  # the first overlap of a start in touch, a rounding above the step's travel: still the onset
-    assert K.stepShare(1e-6 * (1 + 1e-9), 1e-2, dt, 0.25)[0]
+    assert K.stepShare(1e-6 * (1 + 1e-9), 1e-2, dt, 0.25, True)[0]
 
 
 def test_fine_steps_converge_to_the_calibrated_en():

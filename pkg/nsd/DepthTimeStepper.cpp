@@ -115,7 +115,7 @@ void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
 		if (!sph || !mat) continue;
 		// a material given by its contact time: its law uses neither young nor Hertz (materialContactStep instead)
 		if (const auto* v = dynamic_cast<const ViscElMat*>(mat))
-			if (v->tc > 0) continue;
+			if (definedByContactTime(v)) continue;
 		tR = math::min(tR, Real(nsd::rayleighTime(sph->radius, mat->young, mat->poisson, mat->density)));
 		if (gNorm > 0) {
 			const Real p = b->state->pos.dot(down);
@@ -475,7 +475,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	impacts                  = batch.impacts;
 	unreadDamping            = batch.unreadPhys;
 	if (!unreadDamping.empty() && warnedUnread.insert(unreadDamping).second)
-		LOG_WARN("DepthTimeStepper: the damping of " << unreadDamping << " contacts is not read; they are taken as undamped (their damped limit may be lower)");
+		LOG_WARN("DepthTimeStepper: " << unreadDamping << " contacts: any dashpot of theirs is not read; they are taken as undamped (a damped limit may be lower)");
 	// every decision below is the same on all processes of a distributed scene (they meet in each reduction)
 	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
 	contacts     = int(globalSum(Real(spectrum.contactCount())));
@@ -563,11 +563,23 @@ Real DepthTimeStepper::materialContactStep() const
 {
 	// (nCollision 0: the collision criterion is off; tc/pi stays below the undamped limit 2 tc/pi of such a contact)
 	const Real n  = nCollision > 0 ? Real(nCollision) : Mathr::PI;
-	Real       tc = std::numeric_limits<Real>::infinity();
-	for (const auto& m : scene->materials)
-		if (const auto* v = dynamic_cast<const ViscElMat*>(m.get()))
-			if (v->tc > 0) tc = math::min(tc, Real(v->tc));
-	return tc / n;
+	Real       dt = std::numeric_limits<Real>::infinity();
+	for (const auto& m : scene->materials) {
+		const auto* v = dynamic_cast<const ViscElMat*>(m.get());
+		if (!v || !definedByContactTime(v)) continue;
+		// and within the leapfrog's damped limit of such a pair, dt^2 w0^2 + 2 dt g <= 4, at its most damped
+		// restitution (w0^2 = (pi^2 + ln^2 e)/tc^2, g = -2 ln e/tc: YADE's ViscEl calibration)
+		const Real l  = std::log(math::min(Real(v->en), Real(v->et)));
+		const Real w2 = (Mathr::PI * Mathr::PI + l * l) / (v->tc * v->tc), g = -2 * l / v->tc;
+		dt            = math::min(dt, math::min(Real(v->tc / n), Real(4 / (g + std::sqrt(g * g + 4 * w2)))));
+	}
+	return dt;
+}
+
+bool DepthTimeStepper::definedByContactTime(const ViscElMat* v)
+{
+	// as its Ip2 reads it: tc, en and et all given (else kn, cn... or young)
+	return v->tc > 0 && v->en > 0 && v->en <= 1 && v->et > 0 && v->et <= 1;
 }
 
 Real DepthTimeStepper::growthReference() const

@@ -18,6 +18,8 @@
 
 namespace yade {
 
+class ViscElMat;
+
 class DepthTimeStepper : public TimeStepper {
 	nsd::ContactSpectrum spectrum; // keeps the eigenvector estimate between updates (warm start)
 	ContactKinds                 kinds;     // for the scan
@@ -82,6 +84,7 @@ class DepthTimeStepper : public TimeStepper {
 	// A-priori step of a linear viscoelastic material given by its contact time (ViscElMat.tc: YADE's Ip2 makes every
 	// collision of it last tc, whatever the speed and the young it does not use): tc / nCollision, over the materials
 	Real                 materialContactStep() const;
+	static bool          definedByContactTime(const ViscElMat* v);
 	struct OnsetMemo {
 		long           update = -1; // the value of updates it was computed in
 		Real           candidate = NaN, ahead = NaN;
@@ -166,7 +169,7 @@ So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven to
 		((Real,collisionSpeed,NaN,(Attr::readonly|Attr::noSave),"Speed $v$ of the collision that gave dtCollision [m/s]: a contact's equivalent impact speed, or a pair's approach speed."))
 		((Vector2i,collisionPair,Vector2i(-1,-1),(Attr::readonly|Attr::noSave),"Ids of the bodies of that collision (second -1: the partner of an 'unseen' sphere is not known)."))
 		((std::string,collisionSource,"",(Attr::readonly|Attr::noSave),"What gave dtCollision: 'contact' (a real contact in its impact phase), 'pair' (a potential interaction closing fast) or 'unseen' (a sphere whose collider bound lapses before the next update, against the worst partner of the scene)."))
-		((std::string,unreadDamping,"",(Attr::readonly|Attr::noSave),"Class of the contacts whose damping the last full estimate could not read (a NormShearPhys other than NSDPhys, MindlinPhys, ViscElPhys and the plain linear FrictPhys), taken as undamped - the step may then be above their damped limit; logged once per class. Empty if none."))
+		((std::string,unreadDamping,"",(Attr::readonly|Attr::noSave),"Class of contacts whose dashpots, if they have any, the last full estimate cannot read (a NormShearPhys other than NSDPhys, MindlinPhys, ViscElPhys and the plain linear FrictPhys), taken as undamped - a damped one's limit may be lower than the step; logged once per class. Empty if none."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (contacts with non-finite stiffness, damping, normal or lever arm; logged as an error), empty if it could; O.dt is then kept, never replaced by another criterion."))
 		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took the step from the check against the last full estimate (the class description, *Between full estimates*) rather than from a full estimate."))

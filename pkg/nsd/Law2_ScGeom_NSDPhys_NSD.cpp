@@ -103,7 +103,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	if (scene->isPeriodic) dv -= scene->cell->intrShiftVel(I->cellDist);
 	const Real              ddot  = geom->normal.dot(dv);
 	// a step the contact starts or ends within acts with its share of that step (docs/physics.md §2.1)
-	const nsd::StepShare    share = nsd::stepShare(d, ddot, scene->dt, phys->xi);
+	const nsd::StepShare    share = nsd::stepShare(d, ddot, scene->dt, phys->xi, I->iterMadeReal == scene->iter);
 	if (d <= 0 && !share.partial) return false;
 	const Real              sqrtD = d > 0 ? std::sqrt(d) : Real(0);
 	const nsd::NormalForce  f     = share.partial ? nsd::normalForce(share, d, ddot, phys->kno, phys->etan, phys->xi)
@@ -111,7 +111,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	if (watch && d > 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
+	if (watch && d > 0 && phys->kno > 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
 #ifdef YADE_OPENMP
 		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
 #else

@@ -57,19 +57,21 @@ inline NormalForce normalForce(double d, double ddot, double Kn, double eta, dou
 // contact then acts with the force's mean over the window instead, from its onset (a contact whose overlap
 // at the previous step, d - ddot dt, was none: the missed part of the previous window included) or up to its
 // end (separating, d < |ddot| dt/2): elastic = mean of d^(3/2), damping = mean of d^xi, over dt. Elsewhere
-// partial = false (the point values stand).
+// partial = false (the point values stand). fresh: the contact did not act at the previous step (its interaction
+// made real at this one): only such a contact has an onset, and only another one an end (a pair that never
+// touched is not pushed apart).
 struct StepShare {
 	bool   partial = false;
 	double elastic = 0, damping = 0;
 };
-inline StepShare stepShare(double d, double ddot, double dt, double xi)
+inline StepShare stepShare(double d, double ddot, double dt, double xi, bool fresh)
 {
 	StepShare    s;
 	const double w = std::abs(ddot) * dt; // the overlap's travel over a step
 	if (!(w > 0)) return s;
 	// (a start exactly in touch has d = w: up to rounding, 1e-6 w, the contact was none a step ago)
-	const bool onset = ddot > 0 && d > 0 && d <= w * (1 + 1e-6);
-	const bool end   = ddot < 0 && d < w / 2 && d + w / 2 > 0;
+	const bool onset = fresh && ddot > 0 && d > 0 && d <= w * (1 + 1e-6);
+	const bool end   = !fresh && ddot < 0 && d < w / 2 && d + w / 2 > 0;
 	if (!(onset || end)) return s;
 	const double hi = d + w / 2; // the overlap at the window's end (onset) or start (end); zero at the other
 	s.partial       = true;

@@ -14,15 +14,15 @@ static py::tuple normalForce(double d, double ddot, double Kn, double eta, doubl
 	return py::make_tuple(f.total, f.elastic, f.kt, f.c);
 }
 
-static py::tuple stepShare(double d, double ddot, double dt, double xi)
+static py::tuple stepShare(double d, double ddot, double dt, double xi, bool fresh)
 {
-	const nsd::StepShare sh = nsd::stepShare(d, ddot, dt, xi);
+	const nsd::StepShare sh = nsd::stepShare(d, ddot, dt, xi, fresh);
 	return py::make_tuple(sh.partial, sh.elastic, sh.damping);
 }
 
-static py::tuple stepForce(double d, double ddot, double dt, double Kn, double eta, double xi)
+static py::tuple stepForce(double d, double ddot, double dt, double Kn, double eta, double xi, bool fresh)
 {
-	const nsd::StepShare   sh = nsd::stepShare(d, ddot, dt, xi);
+	const nsd::StepShare   sh = nsd::stepShare(d, ddot, dt, xi, fresh);
 	const nsd::NormalForce f  = sh.partial ? nsd::normalForce(sh, d, ddot, Kn, eta, xi) : nsd::normalForce(d, ddot, Kn, eta, xi);
 	return py::make_tuple(f.total, f.elastic, f.kt, f.c);
 }
@@ -44,9 +44,9 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("effectiveMass", nsd::effectiveMass, (py::arg("m1"), "m2"), "m_r; a mass <= 0 means immovable");
 	py::def("hertzCoefficient", nsd::hertzCoefficient, (py::arg("Yr"), "Rr"), "Kn = 4/3*Y_r*sqrt(R_r)");
 	py::def("normalForce", normalForce, (py::arg("d"), "ddot", "Kn", "eta", "xi"), "(total clipped force, elastic force, tangent stiffness, damping coefficient)");
-	py::def("stepShare", stepShare, (py::arg("d"), "ddot", "dt", "xi"),
+	py::def("stepShare", stepShare, (py::arg("d"), "ddot", "dt", "xi", "fresh"),
 	        "(partial, mean of d^(3/2), mean of d^xi) over a leapfrog step the contact starts or ends within (partial False: point values)");
-	py::def("stepForce", stepForce, (py::arg("d"), "ddot", "dt", "Kn", "eta", "xi"),
+	py::def("stepForce", stepForce, (py::arg("d"), "ddot", "dt", "Kn", "eta", "xi", "fresh"),
 	        "the law's normal force at a step of size dt: (total clipped force, elastic force, tangent stiffness, damping coefficient)");
 	py::def("restitutionOfDamping", nsd::restitutionOfDamping, (py::arg("Pi"), "xi"), "realised restitution of the clipped law for dimensionless damping Pi");
 	py::def("dampingForRestitution", nsd::dampingForRestitution, (py::arg("e"), "xi"), "dimensionless damping Pi realising restitution e");
