@@ -111,7 +111,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	if (watch && d > 0 && phys->kno > 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
+	if (watch && d > 0 && phys->kno != 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
 #ifdef YADE_OPENMP
 		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
 #else
