@@ -188,11 +188,10 @@ def run(state, container, placement, law, steps=1000, samples=SAMPLES):
     from yade.wrapper import PyRunner
     from . import stability
     validate.count("steps", steps)
-    ts, (lo, hi) = build("ortho" if state == "loaded" else state, container, placement, law)
+    _, (lo, hi) = build("ortho" if state == "loaded" else state, container, placement, law)
     if state == "loaded":
         O.run(steps // 2, True)
         _reload()
-        ts = _stepper()
     ratios = []
     start = O.iter
     targets = {start + s for s in samples}
@@ -201,7 +200,7 @@ def run(state, container, placement, law, steps=1000, samples=SAMPLES):
         if O.iter in targets and O.dt > 0:
             ratios.append(O.dt / stability.scene_critical_dt(O))
     # the probe runs right after the stepper: it sees the contacts the stepper just read
-    k = [i for i, e in enumerate(O.engines) if e is ts or type(e).__name__ == "DepthTimeStepper"][0]
+    k = next(i for i, e in enumerate(O.engines) if type(e).__name__ == "DepthTimeStepper")
     probe = PyRunner(command="yade_nsd_startup_probe()", iterPeriod=1)
     import builtins
     builtins.yade_nsd_startup_probe = sample
