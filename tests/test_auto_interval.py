@@ -76,7 +76,12 @@ def test_stiffened_contacts_get_a_full_estimate_below_the_exact_limit(yade, inte
             I.phys.kno *= 1.5
             I.phys.kn *= 1.5
     assert dt > stability.scene_critical_dt(O)  # the failing side: the step of before
-    O.run(2, True)  # the loop's stiffer contacts reach the watch, the next update sees them
+    # interval 1: the loop's stiffer contacts reach the watch, the next update sees them; automatic: a change made
+    # from Python between updates is seen at the next one (its window: at most refreshInterval steps)
+    updates = ts.updates
+    O.run(2, True)
+    while interval == 0 and ts.updates == updates and O.iter < 60 + 2 * ts.refreshInterval + 2:
+        O.step()
     assert ts.fullUpdates > full and not ts.checked
     assert O.dt <= stability.scene_critical_dt(O)
 
@@ -99,7 +104,41 @@ def test_small_stiffening_is_followed_by_the_check(yade):
     assert O.dt <= stability.scene_critical_dt(O)
 
 
-@pytest.mark.parametrize("interval", [1, 0])
+def creep(yade, ts, steps, rate=1.0095):
+    """Every contact `rate` times stiffer at each of `steps` steps; returns the worst O.dt / exact limit."""
+    from yade_nsd import stability
+    O, worst = yade.O, 0.0
+    for _ in range(steps):
+        for I in O.interactions:
+            if I.isReal:
+                I.phys.kno *= rate
+        O.step()
+        worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    return worst
+
+
+def test_automatic_interval_follows_a_stiffening_under_way(yade):
+    """Automatic interval, the contacts stiffening by 0.95 % a step from the stepper's first update (a compression
+    under way): the window follows the rate of the limit's fall and the step stays below the exact limit. The
+    failing side: the same stiffening started by hand after 60 calm steps (a window of 32) outruns the step within
+    that window - what starts between updates is seen at the next one (docs/physics.md §12)."""
+    from yade_nsd import scenes
+    O = yade.O
+    scenes.column_1d(20, radius=R, en=0.9, preloaded=True)
+    O.dt = 1e-9
+    O.step()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper())
+    assert ts.timeStepUpdateInterval == 0  # the default
+    worst = creep(yade, ts, 150)
+    print(f"under way: {ts.updates} updates in 150 steps, worst dt/exact {worst:.3f}")
+    assert ts.updates < 150 and worst <= 1.0
+    ts = settled_column(yade, 0, en=0.9)
+    late = creep(yade, ts, 90)
+    print(f"started after 60 calm steps: worst dt/exact {late:.3f}")
+    assert late > 1.0
+
+
+@pytest.mark.parametrize("interval", [1])
 def test_creeping_stiffening_is_caught_by_the_check(yade, interval):
     """Every contact 0.95 % stiffer at every step (below the ratio the check counts as the bulk, per step):
     the check compares with the last full estimate's contacts, so the ratio accumulates and a full estimate

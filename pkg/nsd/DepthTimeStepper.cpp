@@ -68,7 +68,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	if (m.iter != latestLoopIter() || m.iter < watch->from) return no("last loop not seen");
 	// the bound must hold until the next update: closing contacts at the overlap they will reach (lookAhead, set
 	// at the last estimate for its interval)
-	if (timeStepUpdateInterval > 1 && !watch->lookAhead) return no("interval changed");
+	if (timeStepUpdateInterval != 1 && !watch->lookAhead) return no("interval changed");
 	if (distribution) return no("distributed");
 	if (!watchAll) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
@@ -87,11 +87,14 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 bool DepthTimeStepper::autoDue()
 {
 	// distributed: every process must take the same decision, which would need a reduction per step
-	if (distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon) return true;
-	Real limit;
-	if (!watchHolds(limit)) return true;
-	// the current step may exceed safety x the limit bounded from the last estimate
-	return !(scene->dt <= safety * limit);
+	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon;
+}
+
+void DepthTimeStepper::planWindow(Real limit, Real dtBefore, bool restart)
+{
+	if (timeStepUpdateInterval != 0) return;
+	window.plan(scene->iter, std::isfinite(limit) ? double(limit) : NAN, double(dtBefore), long(refreshInterval), restart || distribution);
+	horizon = window.steps;
 }
 
 Vector3r DepthTimeStepper::sceneGravity()
@@ -300,14 +303,14 @@ long DepthTimeStepper::nextUpdate() const
 void DepthTimeStepper::armWatch()
 {
 	// The law watches the loops the checks read (StiffnessWatch::from, until): the one the next update follows (at
-	// a fixed interval), every one up to it (automatic: autoDue checks at every step), no later one: a dead or
+	// any interval), no later one: a dead or
 	// removed stepper's watch lapses within an update interval (the horizon in automatic mode). An update that
 	// follows a loop it did not watch (the interval changed meanwhile, the stepper dead for a while, O.resetTime())
 	// finds the watch's last loop stale (watchHolds): a full estimate.
 	if (!watch) return;
 	const long loop = latestLoopIter();
 	watch->until    = nextUpdate() + (loop - scene->iter);
-	watch->from     = computedOnce && timeStepUpdateInterval > 0 ? watch->until : loop + 1;
+	watch->from     = computedOnce ? watch->until : loop + 1;
 }
 
 void DepthTimeStepper::armCollector()
@@ -421,7 +424,7 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 	newDt           = fullDt;
 	governing       = fullGoverning + "+check";
 	const Real cut  = proposedStep();
-	const Real safe = safety * limit;
+	const Real safe = safety * limit * fallCut;
 	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut)) {
 		fullReason = "stiffer";
 		resetCollisionReport(); // the full estimate's criterion reports again
@@ -450,18 +453,20 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
 	else change.clear();
 	distribute();
-	if (timeStepUpdateInterval == 0) { // the horizon doubles after a calm update, else starts again at 1
-		Real       limit;
-		const bool calm = computedOnce && scene->iter - lastIter >= horizon && watchHolds(limit) && limit * (1 + checkTolerance) >= fullDt;
-		horizon         = calm ? std::min(2 * horizon, long(refreshInterval)) : 1;
-	}
-	lastIter = scene->iter;
+	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
+	const Real dtBefore = scene->dt;
+	horizon             = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval)) : 1;
+	fallCut             = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
+	const size_t bodiesBefore = fullBodies;
+	sinceLast           = lastIter >= 0 && scene->iter > lastIter ? scene->iter - lastIter : 1;
+	lastIter            = scene->iter;
 	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
 	ContactBatch collected;
 	const bool   fromLoop = takeCollected(collected);
 	if (fromLoop) contactSource = "loop";
 	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
 		predictor.observe(false, governing == "collision", checkMargin);
+		planWindow(checkLimit, dtBefore, false);
 		armCollector();
 		armWatch();
 		return;
@@ -503,10 +508,11 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 #endif
 		watch->bulk       = 1 + checkTolerance / 2;
 		watch->turnAsNew2 = tolerance * tolerance;
-		watch->lookAhead  = timeStepUpdateInterval > 1;
+		watch->lookAhead  = timeStepUpdateInterval != 1;
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, governing == "collision", checkTolerance);
+	planWindow(fromContacts || std::isfinite(newDt) ? newDt : NaN, dtBefore, !contactError.empty() || fullBodies != bodiesBefore);
 	armCollector();
 	armWatch();
 }
@@ -543,10 +549,12 @@ void DepthTimeStepper::applyStep() { setSceneStep(proposedStep()); }
 
 Real DepthTimeStepper::proposedStep()
 {
-	Real       dt  = safety * newDt;
-	const Real ref = growthReference();
-	if (std::isfinite(ref) && dt > maxGrowth * ref) {
-		dt = maxGrowth * ref;
+	Real       dt  = safety * newDt * fallCut;
+	// maxGrowth per step since the last update: updates every n steps grow as fast as updates at every step
+	const Real ref  = growthReference();
+	const Real grow = std::pow(maxGrowth, Real(std::min(sinceLast, 1000L)));
+	if (std::isfinite(ref) && dt > grow * ref) {
+		dt = grow * ref;
 		governing += "+growth";
 	}
 	dt = collisionCriterion(dt, safety * newDt);

@@ -167,7 +167,7 @@ public:
 	// every step's check (interval 1, automatic) the current stiffness is the one the next step is taken with.
 	bool lookAhead = false;
 	// The loops the law watches, of iterations from to until (set by the stepper at every update): those its
-	// checks read - at a fixed interval the one its next update follows, automatic every one up to it. The others
+	// checks read - the one the next update follows. The others
 	// skip the watch, which costs the law about a third of its work (docs/cost.md). The latest loop alone bounds
 	// the current contacts (each is compared with its own reference); the maxima over the earlier watched loops
 	// (automatic mode) only make the bound more conservative.
