@@ -7,6 +7,7 @@
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
 #include <algorithm>
+#include <boost/weak_ptr.hpp>
 #include <core/Cell.hpp>
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/ElastMat.hpp>
@@ -186,10 +187,14 @@ namespace {
 	struct Row {
 		const Body*     b   = nullptr;
 		const ElastMat* mat = nullptr;
-		// the objects b, the kind and mat were read from, held: an address is not reused while it is compared
-		shared_ptr<Body>     heldBody;
-		shared_ptr<Shape>    shape;
-		shared_ptr<Material> material;
+		const Shape*    shape    = nullptr;
+		const Material* material = nullptr;
+		// the objects b, the kind and mat were read from, watched (sameObject): weakly, as a body erased (its last
+		// owner O.bodies) must not be destroyed here - the criterion runs in the simulation thread, without the
+		// GIL, and an object made in Python is released through its Python object
+		boost::weak_ptr<Body>     heldBody;
+		boost::weak_ptr<Shape>    heldShape;
+		boost::weak_ptr<Material> heldMaterial;
 		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
 		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
 		int             axis = 0;                    // a wall's
@@ -262,6 +267,13 @@ namespace {
 
 	// Relative margin of the skip bounds: they are computed in another order than the pairs' own values.
 	const Real MARGIN = 1e-6;
+
+	// Whether p is still the object w was taken from: the same address and the same owner (a weak_ptr keeps its
+	// control block, so no later object has that one, even if it took the address of an expired one).
+	template <class T> bool sameObject(const void* raw, const boost::weak_ptr<T>& w, const shared_ptr<T>& p)
+	{
+		return raw == p.get() && !w.owner_before(p) && !p.owner_before(w);
+	}
 }
 
 CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
@@ -303,15 +315,18 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w = Row();
 			continue;
 		}
-		if (w.b != b || w.shape != b->shape || w.material != b->material) {
-			w.heldBody = B[k];
-			w.b        = b;
-			w.shape    = b->shape;
-			w.material = b->material;
-			w.mat      = cachedCast<ElastMat>(w.material.get());
-			w.kind     = Kind::NONE;
-			if (cachedCast<Sphere>(w.shape.get())) w.kind = Kind::SPHERE;
-			else if (const auto* wl = cachedCast<Wall>(w.shape.get())) {
+		if (!sameObject(w.b, w.heldBody, B[k]) || !sameObject(w.shape, w.heldShape, b->shape)
+		    || !sameObject(w.material, w.heldMaterial, b->material)) {
+			w.heldBody     = B[k];
+			w.b            = b;
+			w.heldShape    = b->shape;
+			w.shape        = b->shape.get();
+			w.heldMaterial = b->material;
+			w.material     = b->material.get();
+			w.mat          = cachedCast<ElastMat>(w.material);
+			w.kind         = Kind::NONE;
+			if (cachedCast<Sphere>(w.shape)) w.kind = Kind::SPHERE;
+			else if (const auto* wl = cachedCast<Wall>(w.shape)) {
 				w.kind = Kind::WALL;
 				w.axis = wl->axis;
 			}
@@ -319,9 +334,9 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w.gen = -1;
 		}
 		if (w.kind == Kind::NONE) continue;
-		if (w.kind == Kind::SPHERE) w.r = static_cast<const Sphere*>(w.shape.get())->radius;
+		if (w.kind == Kind::SPHERE) w.r = static_cast<const Sphere*>(w.shape)->radius;
 		else
-			w.axis = static_cast<const Wall*>(w.shape.get())->axis;
+			w.axis = static_cast<const Wall*>(w.shape)->axis;
 		w.ep  = planeModulus(w.mat);
 		w.pos = b->state->pos;
 		w.vel = b->state->vel;
