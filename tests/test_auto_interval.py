@@ -120,7 +120,7 @@ def creep(yade, ts, steps, rate=1.0095):
 def test_automatic_interval_follows_a_stiffening_under_way(yade):
     """Automatic interval, the contacts stiffening by 0.95 % a step from the stepper's first update (a compression
     under way): the window follows the rate of the limit's fall and the step stays below the exact limit. The
-    failing side: the same stiffening started by hand after 60 calm steps (a window of 32) outruns the step within
+    failing side: the same stiffening started by hand after 360 calm steps (a long window) outruns the step within
     that window - what starts between updates is seen at the next one (docs/physics.md §12)."""
     from yade_nsd import scenes
     O = yade.O
@@ -133,8 +133,9 @@ def test_automatic_interval_follows_a_stiffening_under_way(yade):
     print(f"under way: {ts.updates} updates in 150 steps, worst dt/exact {worst:.3f}")
     assert ts.updates < 150 and worst <= 1.0
     ts = settled_column(yade, 0, en=0.9)
+    yade.O.run(300, True)  # calm: the window grows to refreshInterval
     late = creep(yade, ts, 90)
-    print(f"started after 60 calm steps: worst dt/exact {late:.3f}")
+    print(f"started after 360 calm steps: worst dt/exact {late:.3f}")
     assert late > 1.0
 
 

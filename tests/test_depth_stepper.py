@@ -146,8 +146,10 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
 
 
 def test_growth_cap_limits_upward_jumps(yade):
-    """After an update that set a small step, the next may grow by maxGrowth at most."""
+    """After an update that set a small step, the next may grow by maxGrowth per step since it at most (an update
+    at every step here)."""
     ts = separated_column(yade, 20, 1e7, g=0.0)  # no gravity: nothing moves, the criterion stays put
+    ts.timeStepUpdateInterval = 1
     free = yade.O.dt
     ts.previousDt = free / 10  # as if the last update had needed a ten times smaller step
     yade.O.step()
@@ -156,3 +158,24 @@ def test_growth_cap_limits_upward_jumps(yade):
     for _ in range(60):
         yade.O.step()
     assert yade.O.dt == pytest.approx(free, rel=1e-6)  # 1.05^60 > 10: back to the criterion
+
+
+def test_growth_cap_over_a_window_is_per_update(yade):
+    """Automatic interval: an update n steps after the last grows the step by maxGrowth at most, as at interval 1."""
+    ts = separated_column(yade, 20, 1e7, g=0.0)
+    O = yade.O
+
+    def next_update():  # steps to the next update; returns its iteration
+        updates = ts.updates
+        while ts.updates == updates:
+            O.step()
+        return O.iter - 1
+
+    for _ in range(40):  # calm: the window grows
+        O.step()
+    first = next_update()
+    free = O.dt
+    ts.previousDt = free / 1000
+    n = next_update() - first
+    assert n > 1
+    assert O.dt == pytest.approx(ts.maxGrowth * free / 1000, rel=1e-9)  # per update, whatever its window

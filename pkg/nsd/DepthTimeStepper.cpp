@@ -86,14 +86,16 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 
 bool DepthTimeStepper::autoDue()
 {
-	// distributed: every process must take the same decision, which would need a reduction per step
-	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon;
+	// distributed: every process must take the same decision, which would need a reduction per step; bodies added
+	// (a factory, an impactor from Python): their contacts are not in the last update's limit
+	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != bodiesAtUpdate;
 }
 
-void DepthTimeStepper::planWindow(Real limit, Real dtBefore, bool restart)
+void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped, Real undampedRef)
 {
 	if (timeStepUpdateInterval != 0) return;
-	window.plan(scene->iter, std::isfinite(limit) ? double(limit) : NAN, double(dtBefore), long(refreshInterval), restart || distribution);
+	auto d = [](Real x) { return std::isfinite(x) ? double(x) : NAN; };
+	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef));
 	horizon = window.steps;
 }
 
@@ -454,19 +456,21 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	else change.clear();
 	distribute();
 	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
-	const Real dtBefore = scene->dt;
-	horizon             = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval)) : 1;
-	fallCut             = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
+	const Real   dtBefore     = scene->dt;
 	const size_t bodiesBefore = fullBodies;
-	sinceLast           = lastIter >= 0 && scene->iter > lastIter ? scene->iter - lastIter : 1;
-	lastIter            = scene->iter;
+	const bool   added        = computedOnce && scene->bodies->size() != bodiesAtUpdate;
+	bodiesAtUpdate            = scene->bodies->size();
+	if (timeStepUpdateInterval == 0 && added) window.plan(scene->iter, NAN, NAN, -1, 0, 1, true); // start again at one step
+	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
+	fallCut   = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
+	lastIter  = scene->iter;
 	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
 	ContactBatch collected;
 	const bool   fromLoop = takeCollected(collected);
 	if (fromLoop) contactSource = "loop";
 	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
 		predictor.observe(false, governing == "collision", checkMargin);
-		planWindow(checkLimit, dtBefore, false);
+		planWindow(checkLimit, fullDt, fullIter, dtBefore, false);
 		armCollector();
 		armWatch();
 		return;
@@ -497,7 +501,10 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
 	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
 	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && converged && std::isfinite(newDt);
-	fullDt     = newDt;
+	const Real lastFullDt = fullDt, lastUndamped = fullUndamped;
+	const long lastFullIter = fullIter;
+	fullDt       = newDt;
+	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
 	fullBodies = scene->bodies->size();
 	if (watch) {
@@ -512,7 +519,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, governing == "collision", checkTolerance);
-	planWindow(fromContacts || std::isfinite(newDt) ? newDt : NaN, dtBefore, !contactError.empty() || fullBodies != bodiesBefore);
+	planWindow(newDt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || fullBodies != bodiesBefore, fullUndamped, lastUndamped);
 	armCollector();
 	armWatch();
 }
@@ -550,11 +557,10 @@ void DepthTimeStepper::applyStep() { setSceneStep(proposedStep()); }
 Real DepthTimeStepper::proposedStep()
 {
 	Real       dt  = safety * newDt * fallCut;
-	// maxGrowth per step since the last update: updates every n steps grow as fast as updates at every step
-	const Real ref  = growthReference();
-	const Real grow = std::pow(maxGrowth, Real(std::min(sinceLast, 1000L)));
-	if (std::isfinite(ref) && dt > grow * ref) {
-		dt = grow * ref;
+	const Real ref = growthReference();
+	growthCapped = std::isfinite(ref) && dt > maxGrowth * ref;
+	if (growthCapped) {
+		dt = maxGrowth * ref;
 		governing += "+growth";
 	}
 	dt = collisionCriterion(dt, safety * newDt);

@@ -64,12 +64,14 @@ class DepthTimeStepper : public TimeStepper {
 	size_t               fullBodies = 0;
 	std::string          fullGoverning;
 	long                 lastIter = -1; // iteration of the last update
-	long                 sinceLast = 1; // steps from the update before this one to this one (the growth cap's)
+	size_t               bodiesAtUpdate = 0; // the body container's size at the last update (automatic: bodies added)
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)
+	bool                 growthCapped = false; // the last proposed step was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
-	void                 planWindow(Real limit, Real dtBefore, bool restart); // the next window (automatic)
+	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
+	Real                 fullUndamped = NaN; // the last full estimate's undamped limit (planWindow)
 	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
 	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
 	bool                 watchHolds(Real& limit, std::string* why = nullptr);
@@ -128,7 +130,7 @@ public:
 
 **Where it goes in O.engines**: anywhere - after ForceResetter, after InteractionLoop (where YADE's scripts place GlobalStiffnessTimeStepper) or after NewtonIntegrator; the steps are the same within one update's growth. The first update is capped like every other: its growth cap multiplies the a-priori step (Rayleigh and depth, what the stepper takes before contacts exist), so contacts that no load has built up yet (a packing created just touching) cannot give a huge first step (docs/physics.md §11).
 
-The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per step since the last update (the collision criterion lowers it after that cap, without :yref:`safety<DepthTimeStepper.safety>`: it is an accuracy criterion).
+The step never grows by more than :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update (the collision criterion lowers it after that cap, without :yref:`safety<DepthTimeStepper.safety>`: it is an accuracy criterion).
 
 **Between full estimates** — the NSD law compares every contact's stiffness, dashpot and normal with those of the last full estimate (kept in :yref:`NSDPhys`, not saved), in the loops the checks read (:yref:`watchUntil<DepthTimeStepper.watchUntil>`). For the same contacts $K'=\sum_c k'_c w_cw_c^T\preceq rK$ with $r=\max_c k'_c/k_c$ (the same for the dashpots), so $\lambda_{max}(B'(\Delta t))\le r\lambda_{max}(B(\Delta t))$ and the limit is at least the last estimate's over $r$ (removed contacts only lower $K$); $r$ counts up to $1+$ :yref:`checkTolerance<DepthTimeStepper.checkTolerance>`/2, and a contact stiffer than that (a weak contact changes most) or a new one adds its own terms instead, bounded by $k\sum_d|Sw_d|^2\le k\sum(1/m+|a|^2/I_{min})$ over its turning bodies ($\lambda(B+dB)\le\lambda(B)+\lambda(dB)$). After a converged, trusted spectral estimate (the iteration goes on over full updates until then), an update whose contacts all are watched NSD contacts of bodies that move by themselves (no clump member, no off-centre force between two moving bodies), with the same bodies, no normal turned by more than :yref:`tolerance<DepthTimeStepper.tolerance>` (a first-order change of that size: not certified; a contact whose normal turned further counts as a new one, its own terms added: $K'\preceq rK+k'w'w'^T$, the old term dropped only lowers $K'$) and a bounded limit whose step (safety times the bound) is within $1+$ checkTolerance of the step a full estimate would take (the last estimate's, cut by the growth cap and the collision criterion: a collision may set a step far below the last estimate, in an impact or a bed at rest whose rattlers set the step), less than :yref:`refreshInterval<DepthTimeStepper.refreshInterval>` steps after the last full estimate, takes the smaller of that cut step and the bound's (:yref:`checked<DepthTimeStepper.checked>`; ``+check`` in :yref:`governing<DepthTimeStepper.governing>` unless a collision sets the step): no gathering, ordering or iteration; the collision criterion runs as at every update. Any other update is a full estimate. Not under yade.mpy's parallelMode (every update full).
 
@@ -142,7 +144,7 @@ Default safety 0.9: what is certified and what is not. For the contacts as linea
 
 So 0.9 is not derived from a certified bound: it leaves 10 % for the unproven top mode and for the change over an update interval (tests/test_depth_stepper_limits.py checks the step at 0.85-1 of the exact limit of columns and beds). A certified default nearer 0.95 would need a certified upper bound of $\lambda_{max}(B)$ near 4 - e.g. Kato-Temple's $\lambda_{max}\le4+16\rho^2/(4-\alpha)$, which needs a certified upper bound $\alpha<4$ of the second eigenvalue (the power iteration and Gershgorin give none; Lanczos' Ritz values are lower bounds too) - and a bound on the stiffness change over an update interval.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion (what it covers: the class description, *Default safety*)."))
-		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one per step since the last update (>= 1), as GlobalStiffnessTimeStepper's 1.05 per update at interval 1; at the first update, to the a-priori step (Rayleigh, depth)."))
+		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest allowed ratio of the new step to the previous one (>= 1), as GlobalStiffnessTimeStepper's 1.05; at the first update, to the a-priori step (Rayleigh, depth)."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; at least 2 are made, convergence being judged between sweeps of the same update; all of them while :yref:`distrusting<DepthTimeStepper.distrusting>`)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"After a jump of the ratio of the Gershgorin bound to the spectral estimate (a new stiff mode), the number of power-iteration sweeps (>= 1, accumulated over updates) after which a converged estimate is trusted again even if the ratio has not come back within 10 % of its value before the jump."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the step estimate between two sweeps below which the iteration may have converged."))

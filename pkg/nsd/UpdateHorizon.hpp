@@ -1,7 +1,8 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // DepthTimeStepper's automatic interval, free of YADE: how many steps until the next update, from how fast the
 // limit fell between the last two updates. The window doubles while the limit falls by less than FALL over it
-// (extrapolated at its last rate), is cut to what keeps the extrapolated fall within FALL otherwise, and starts
+// (extrapolated at its last rate) and the step is not held by the growth cap (a start-up: the limit of contacts
+// no load has built up yet is no limit), is cut to what keeps the extrapolated fall within FALL otherwise, and starts
 // again at one step when the step taken over the last window was above the limit found at its end. The step of
 // the window is lowered by the fall predicted over it, so that it stays within safety of the extrapolated limit.
 // Between updates nothing is read: what changes faster than its last rate is seen at the next update only (the
@@ -16,32 +17,40 @@ struct UpdateHorizon {
 	static constexpr double FALL = 0.05; // largest fall of the limit extrapolated over a window
 	long                    steps = 1;   // the window: steps until the next update at the latest
 	double                  rate  = 0;   // relative fall of the limit per step, as last measured (>= 0)
-	double                  limit = NAN; // the limit of the last update, and its iteration
-	long                    iter  = -1;
 
-	// the window to look ahead over at this update (the collision criterion): the longest the plan can give
-	long candidate(long longest) const { return std::min(2 * steps, std::max(1L, longest)); }
+	// the window to look ahead over at this update (the collision criterion), the longest plan() may give after
+	// it: twice the current one, or the current one while the step is held by the growth cap (it does not grow then)
+	long candidate(long longest, bool capped) const { return std::min(capped ? steps : 2 * steps, std::max(1L, longest)); }
+	// After an update at iteration it that found the limit lim (finite, > 0), to be compared with the limit ref
+	// found at iteration refIter (the last full estimate's: a checked update's bound and an estimate are compared
+	// with an estimate, never with each other), taking the step dt before it: the next window, at most longest
+	// steps. The rate remembers half the last one (a single calm measurement does not forget a fall under way).
+	// A restart (no reference, bodies changed): one step.
 	// the factor the step of a window of n steps is lowered by: the fall predicted over it
 	double cut(long n) const { return 1 - std::min(FALL, rate * double(n)); }
-	// After an update at iteration it that found the limit lim (finite, > 0), taking the step dt before it: the
-	// next window, at most longest steps. A restart (no earlier limit, bodies changed): one step.
-	void plan(long it, double lim, double dtBefore, long longest, bool restart)
+	// longest: the window the update looked ahead over (candidate).
+	// undamped, undampedRef: the undamped limits of the same two estimates (NaN if not known): a damped limit falls
+	// slowly while the damping ratio falls with a stiffening, then as fast as the undamped one - the larger of the
+	// two rates is taken.
+	void plan(long it, double lim, double ref, long refIter, double dtBefore, long longest, bool restart, bool capped = false,
+	          double undamped = NAN, double undampedRef = NAN)
 	{
 		longest = std::max(1L, longest);
-		if (restart || !(limit > 0) || it <= iter || !(lim > 0)) {
+		if (restart || !(ref > 0) || it <= refIter || !(lim > 0)) {
 			steps = 1;
 			rate  = 0;
-		} else {
-			rate = std::max(0., 1 - lim / limit) / double(it - iter);
-			// the last window outran its limit, or fell by more than any window may: faster than its rate said
-			if (dtBefore > lim || rate * double(it - iter) > FALL) steps = 1;
-			else {
-				steps = std::min(2 * steps, longest);
-				if (rate > 0) steps = std::max(1L, std::min(steps, long(FALL / rate)));
-			}
+			return;
 		}
-		limit = lim;
-		iter  = it;
+		const double fall  = std::max(0., 1 - lim / ref);
+		const double fallU = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
+		rate               = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
+		// the last window outran its limit, or the limit fell by more than any window may: faster than its rate said
+		if (dtBefore > lim || fall > FALL) steps = 1;
+		else {
+			// a step held by the growth cap is not at its limit yet: the limit it would meet is not known
+			if (!capped) steps = std::min(2 * steps, longest);
+			if (rate > 0) steps = std::max(1L, std::min(steps, long(FALL / rate)));
+		}
 	}
 };
 
