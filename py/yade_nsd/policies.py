@@ -11,10 +11,11 @@ utils.PWaveTimeStep, or of a given reference step). Names, as parse() reads them
     gsts             GlobalStiffnessTimeStepper, default safety  gsts:S    ... at timestepSafetyCoefficient S
     rayleigh:F       F x utils.RayleighWaveTimeStep()            pwave:F   F x utils.PWaveTimeStep()
     fixed:F          F x a reference step passed to install() (e.g. the measured stability limit)
-    ...@K            a stepper updated every K steps (timeStepUpdateInterval=K, default 1): depth@10,
+    ...@K            a stepper updated every K steps (timeStepUpdateInterval=K): depth@1, depth@10,
                      depth:0.95@100, gsts@10, depthtol:0.01@10 (for the stability matrix)
 
-Steppers run at every step (timeStepUpdateInterval, default 1) and are placed by scenes.add_stepper.
+Steppers run at their engine's default interval (DepthTimeStepper: automatic, 0; GSTS: every step) unless @K is
+given, and are placed by scenes.add_stepper.
 install() returns the policy's step just after installation (for a stepper: the step it takes at its
 first update, which needs a step of the scene: it is taken by the caller's run, so install() returns NaN).
 
@@ -59,15 +60,18 @@ class Policy:
 
 
 class _Stepper(Policy):
-    def __init__(self, value=None, interval=1):
-        interval = int(validate.positive("interval", interval))
+    default_interval = 1  # the engine's own default timeStepUpdateInterval (no @K in the name)
+
+    def __init__(self, value=None, interval=None):
+        interval = self.default_interval if interval is None else interval
+        interval = int(validate.positive("interval", interval)) if interval != 0 else 0
         super().__init__(value)
         self.interval = interval
 
     @property
     def name(self):
         base = Policy.name.fget(self)
-        return base if self.interval == 1 else f"{base}@{self.interval}"
+        return base if self.interval == self.default_interval else f"{base}@{self.interval}"
 
     @property
     def is_stepper(self):
@@ -87,10 +91,12 @@ class _Stepper(Policy):
 
 
 class Depth(_Stepper):
-    """DepthTimeStepper (this project), updated at every step; value = safety (None: its default)."""
+    """DepthTimeStepper (this project) as a user writes it (its automatic interval; @K: every K steps); value =
+    safety (None: its default)."""
     kind = "depth"
+    default_interval = 0
 
-    def __init__(self, value=None, interval=1):
+    def __init__(self, value=None, interval=None):
         if value is not None:
             validate.in_range("safety", value, 0.0, 1.0, hi_open=False)
         super().__init__(value, interval)
@@ -104,11 +110,12 @@ class Depth(_Stepper):
 
 
 class DepthTol(_Stepper):
-    """DepthTimeStepper with collisionTolerance = value (at its default safety), updated at every step: the
-    step also keeps the realised restitution of every binary collision within that relative error."""
+    """DepthTimeStepper with collisionTolerance = value (at its default safety and automatic interval): the step
+    also keeps the realised restitution of every binary collision within that relative error."""
     kind = "depthtol"
+    default_interval = 0
 
-    def __init__(self, value, interval=1):
+    def __init__(self, value, interval=None):
         validate.in_range("collisionTolerance", value, 0.0, 1.0)
         super().__init__(float(value), interval)
 
@@ -207,6 +214,8 @@ def parse(name):
             kw["interval"] = int(interval)
         except ValueError:
             raise ValueError(f"policy {name!r}: interval must be an integer, got {interval!r}") from None
+        if kw["interval"] < 1:  # (DepthTimeStepper's automatic interval is its default: no @K)
+            raise ValueError(f"policy {name!r}: interval must be >= 1, got {kw['interval']}")
     if kind not in KINDS:
         raise ValueError(f"policy must be one of {sorted(KINDS)} (optionally :value), got {name!r}")
     cls = KINDS[kind]
