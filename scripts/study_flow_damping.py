@@ -136,6 +136,14 @@ def load_json(name):
         return json.load(f)
 
 
+def load_rows(name):
+    """The rows of a result file, or none if that step of the study was not run."""
+    try:
+        return load_json(name)
+    except FileNotFoundError:
+        return []
+
+
 # ----------------------------------------------------------------------------------------------------------
 def cmd_prepare(law):
     t0 = time.time()
@@ -697,10 +705,7 @@ def cmd_report():
                 zs = f"{z['zeta_median_pair']:.2f} (z={z['z_median']:.0f})" if z else "-"
                 L.append(f"| {r['state']} | {v} | {m['rotational_kinetic_share']:.2f} | {m['modal_zeta']:.2f} | {sh} | {zs} |")
         L.append("")
-        try:
-            lim = load_json(f"limits_{law}.json")
-        except FileNotFoundError:
-            lim = []
+        lim = load_rows(f"limits_{law}.json")
         if lim:
             L += [f"### {law}: fixed steps from the saved state (window {WINDOW} stepper steps of simulated time, kick {KICK_AMP} m/s)", "",
                   "| state | x stepper O.dt | dt / limit a | dt / limit c | dt / GSTS | kick growth | alternating R w rms / max [m/s] | sliding share | Ek end [J] | max overlap / R |",
@@ -711,10 +716,7 @@ def cmd_report():
                          f"{a.get('alt_rot_rms', float('nan')):.1e} / {a.get('alt_rot_max', float('nan')):.1e} | "
                          f"{r['sliding_end'] if r['sliding_end'] is not None else float('nan'):.2f} | {r['Ek_end']:.3g} | {r['max_overlap']:.3g} |")
             L.append("")
-        try:
-            ons = load_json(f"onset_{law}.json")
-        except FileNotFoundError:
-            ons = []
+        ons = load_rows(f"onset_{law}.json")
         if ons:
             L += [f"### {law}: onset of the alternating motion (single runs, same simulated time, alternation averaged over 4 points of the 2nd half)", "",
                   "| state | dt / limit a | dt / limit b | dt / limit c | alternating R w rms / max [m/s] | alternating v rms [m/s] | R w rms [m/s] | Ek [J] | sliding share |",
@@ -723,10 +725,7 @@ def cmd_report():
                 L.append(f"| {r['state']} | {r['over_limit_a']:.2f} | {r['over_limit_b']:.2f} | {r['over_limit_c']:.2f} | {r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e} | "
                          f"{r['alt_vel_rms']:.1e} | {r['rot_rms']:.2g} | {r['Ek']:.3g} | {r['sliding_share'] if r['sliding_share'] is not None else float('nan'):.2f} |")
             L.append("")
-        try:
-            ns = load_json(f"noslip_{law}.json")
-        except FileNotFoundError:
-            ns = []
+        ns = load_rows(f"noslip_{law}.json")
         if ns:
             L += [f"### {law}: the same without sliding (friction {NOSLIP_MU} on every contact)", "",
                   "| state | dt / limit a | alternating R w rms / max [m/s] | R w rms [m/s] | Ek end (max) [J] | max overlap / R | sliding share |",
@@ -735,10 +734,7 @@ def cmd_report():
                 L.append(f"| {r['state']} | {r['over_limit_a']:.2f} | {r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e} | {r['rot_rms']:.2g} | "
                          f"{r['Ek']:.3g} ({r['Ek_max']:.3g}) | {r['max_overlap']:.3g} | {r['sliding_share'] if r['sliding_share'] is not None else float('nan'):.2f} |")
             L.append("")
-        try:
-            out = load_json(f"outcome_{law}.json")
-        except FileNotFoundError:
-            out = []
+        out = load_rows(f"outcome_{law}.json")
         if out:
             L += [f"### {law}: discharge from the opening over {OUTCOME_TIME} s at fixed steps", "",
                   "| run | dt [1e-5 s] | discharged [g] | mean Ek, 2nd half [J] | alternating R w rms [m/s] | sliding share |", "|---|---|---|---|---|---|"]
