@@ -88,7 +88,8 @@ bool DepthTimeStepper::autoDue()
 {
 	// distributed: every process must take the same decision, which would need a reduction per step; bodies added
 	// (a factory, an impactor from Python): their contacts are not in the last update's limit
-	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != bodiesAtUpdate;
+	// (every update ends with fullBodies the body count: a checked one requires it, a full estimate sets it)
+	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != fullBodies;
 }
 
 void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped, Real undampedRef)
@@ -456,11 +457,9 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	else change.clear();
 	distribute();
 	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
-	const Real   dtBefore     = scene->dt;
-	const size_t bodiesBefore = fullBodies;
-	const bool   added        = computedOnce && scene->bodies->size() != bodiesAtUpdate;
-	bodiesAtUpdate            = scene->bodies->size();
-	if (timeStepUpdateInterval == 0 && added) window.plan(scene->iter, NAN, NAN, -1, 0, 1, true); // start again at one step
+	const Real dtBefore = scene->dt;
+	const bool added    = computedOnce && scene->bodies->size() != fullBodies;
+	if (added) window.restart();
 	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
 	fallCut   = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
 	lastIter  = scene->iter;
@@ -519,7 +518,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, governing == "collision", checkTolerance);
-	planWindow(newDt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || fullBodies != bodiesBefore, fullUndamped, lastUndamped);
+	planWindow(newDt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || added, fullUndamped, lastUndamped);
 	armCollector();
 	armWatch();
 }

@@ -64,7 +64,6 @@ class DepthTimeStepper : public TimeStepper {
 	size_t               fullBodies = 0;
 	std::string          fullGoverning;
 	long                 lastIter = -1; // iteration of the last update
-	size_t               bodiesAtUpdate = 0; // the body container's size at the last update (automatic: bodies added)
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)

@@ -18,6 +18,12 @@ struct UpdateHorizon {
 	long                    steps = 1;   // the window: steps until the next update at the latest
 	double                  rate  = 0;   // relative fall of the limit per step, as last measured (>= 0)
 
+	// one step, no rate: nothing measured yet, or bodies changed
+	void restart()
+	{
+		steps = 1;
+		rate  = 0;
+	}
 	// the window to look ahead over at this update (the collision criterion), the longest plan() may give after
 	// it: twice the current one, or the current one while the step is held by the growth cap (it does not grow then)
 	long candidate(long longest, bool capped) const { return std::min(capped ? steps : 2 * steps, std::max(1L, longest)); }
@@ -36,11 +42,7 @@ struct UpdateHorizon {
 	          double undamped = NAN, double undampedRef = NAN)
 	{
 		longest = std::max(1L, longest);
-		if (restart || !(ref > 0) || it <= refIter || !(lim > 0)) {
-			steps = 1;
-			rate  = 0;
-			return;
-		}
+		if (restart || !(ref > 0) || it <= refIter || !(lim > 0)) return this->restart();
 		const double fall  = std::max(0., 1 - lim / ref);
 		const double fallU = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
 		rate               = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
