@@ -162,15 +162,14 @@ public:
 	// (K' <= r K + k' w' w'^T: the turned contact's old term dropped from K' only lowers it); below it the
 	// turn is recorded in Slot::turn (set by the stepper: its tolerance squared)
 	double turnAsNew2 = 0;
-	// whether the bound must hold beyond the next step (update interval > 1): a closing contact then counts at
-	// the stiffness of the overlap it will reach, as a full estimate linearises it (set by the stepper). At
-	// every step's check (interval 1, automatic) the current stiffness is the one the next step is taken with.
+	// whether the bound must hold beyond the next step (update interval other than 1, the automatic one included): a
+	// closing contact then counts at the stiffness of the overlap it will reach, as a full estimate linearises it (set
+	// by the stepper). At every step's check (interval 1) the current stiffness is the one the next step is taken with.
 	bool lookAhead = false;
 	// The loops the law watches, of iterations from to until (set by the stepper at every update): those its
 	// checks read - the one the next update follows. The others
 	// skip the watch, which costs the law about a third of its work (docs/cost.md). The latest loop alone bounds
-	// the current contacts (each is compared with its own reference); the maxima over the earlier watched loops
-	// (automatic mode) only make the bound more conservative.
+	// the current contacts (each is compared with its own reference).
 	long from = 0, until = -1;
 
 private:
