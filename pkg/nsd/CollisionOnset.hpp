@@ -89,8 +89,7 @@ public:
 	// Whether another collision may change the step while one lasts (more than one pair of bodies can
 	// touch): then the model is asked for SHARE x tolerance. Even with StepChange (no first-order kick), a
 	// collision that starts at its own step and ends at a finer one loses the partial cancellation of its
-	// onset and end errors: measured up to 1.45x the worst error at its own step (en = 0.5, cut to 0.4x at
-	// 37 and 48 steps per collision; docs/accuracy.md).
+	// onset and end errors (docs/accuracy.md gives by how much).
 	bool                  reserve = false;
 	static constexpr Real SHARE   = 0.6;
 	bool reference = false; // collisionOnset without its skips: every sphere and potential pair (tests)

@@ -212,7 +212,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	double sums[2] = { nv, nOwn };
 	if (dist) dist->sum(sums, 2);
 	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
-	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry would cost ~1 % of a step)
+	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry would be costly)
 		floorSign.resize(n);
 		for (size_t i = 0; i < n; ++i)
 			floorSign[i] = coldStartEntry(i) >= 0.;

@@ -28,8 +28,7 @@ namespace {
 	// A contact's own terms of stiffness kn, dashpot cn and (frictional) shear stiffness ks in its two directions,
 	// with per body a bound of |s_i|^2 of a direction's mass-scaled map (StiffnessWatch: block Gershgorin over the
 	// bodies): 1/m of a translating body, + |a|^2/I_min of a turning one (the normal: off centre). Evaluated only
-	// for the few contacts that add them: as closures (and their set-up) for every contact they took 62 of the
-	// watch's 246 instructions per contact (docs/cost.md).
+	// for the few contacts that add them: set up for every contact they cost a quarter of the watch (docs/cost.md).
 	void addOwnTerms(nsd::StiffnessWatch::Slot& w, const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& point,
 	                 const Vector3r& shift2, bool centred, bool frictional, Real kn, Real cn, Real ks)
 	{

@@ -111,8 +111,8 @@ double etaForRestitution(double e, double xi, double Kn, double mr, double vRef)
 // Dimensionless contact duration of the same ODE (elastic: 3.21806546, docs/physics.md §4), for checks of eq. 9.
 double contactDurationOfDamping(double Pi, double xi);
 
-// Elastic Hertz collision time, eq. 9 with its exact constant (docs/physics.md §4; eq. 9 prints 2.87 in
-// R_r, Y_r form, +0.06 %; the rounded 3.2145 is -0.11 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
+// Elastic Hertz collision time, eq. 9 with its exact constant (docs/physics.md §4: the
+// paper's rounded constants are off by up to 0.1 %): t_c = 3.2180654597190*(m_r/Kn)^(2/5)*v^(-1/5).
 double hertzCollisionTime(double Kn, double mr, double v);
 
 } // namespace nsd

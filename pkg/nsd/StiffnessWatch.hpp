@@ -2,18 +2,10 @@
 // What the contact law sees of its contacts between two full estimates of DepthTimeStepper, free of YADE:
 // per thread of the loop (one cache line each: every thread writes its own), over the loops watched since the
 // last full estimate (from, until below), the largest ratio of a contact's current stiffness or dashpot to the
-// value that estimate was computed with, the largest turn of a normal, the terms of the contacts that estimate did not contain (new ones, turned
-// ones, the excess of stiffened ones) per body, and the number of those it cannot bound. For the same
-// contacts, K' = sum k'_c w_c w_c^T <= r K with r the largest ratio (each term is positive semi-definite),
-// so lambda_max(B'(dt)) <= r lambda_max(B(dt)) and the leapfrog's limit is at least dt_last / r
-// (B(theta dt) <= theta B(dt) for theta <= 1): a bound relative to the last estimate that costs one
-// comparison per contact in the law. Removed contacts only lower K.
-//
-// The other terms dB (lambda(B + dB) <= lambda(B) + lambda(dB)) are bounded by block Gershgorin over the
-// bodies: lambda_max(dB) <= max_i sum_j ||dB_ij|| <= max_i sum_{c at i} k_c (|s_ci|^2 + |s_ci| |s_cj|), s_c the
-// mass-scaled map of contact c (|s_ci|^2 <= 1/m_i + |a_i|^2/I_min,i), a sum over the contacts of one body,
-// not over the scene's (a relaxing bed has new contacts everywhere, few at each body) - or by the sum over
-// the scene of each term's own k |s_c|^2, whichever is smaller (a few new contacts of unequal masses).
+// value that estimate was computed with, the largest turn of a normal, the terms of the contacts that estimate
+// did not contain (new ones, turned ones, the excess of stiffened ones) per body, and the number of those it
+// cannot bound. Why that bounds the limit (K' <= r K, block Gershgorin over the bodies for the other terms):
+// docs/physics.md §8.
 #pragma once
 #include "LoadingContact.hpp"
 #include <algorithm>

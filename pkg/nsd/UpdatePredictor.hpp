@@ -1,8 +1,7 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Whether DepthTimeStepper's next update will be a full estimate, free of YADE: its ContactCollector reads the
 // contacts in the loop before an update only if one is predicted. A full estimate needs every contact read;
-// a collection for an update that then is checked is wasted (about 700 instructions per contact, a third of a
-// step), and a full estimate without one scans the interactions instead (the same reading a step later, slower
+// a collection for an update that then is checked is wasted (a third of a step, docs/cost.md), and a full estimate without one scans the interactions instead (the same reading a step later, slower
 // in time: cold and serial per contact). docs/cost.md, "Which updates the loop reads the contacts for". (DepthTimeStepper::armCollector
 // also collects where a full estimate is certain: an estimate that cannot be checked, a refresh due.)
 //  - After a full estimate: the kind of update that followed the last full estimate of the same collision state
