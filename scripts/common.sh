@@ -14,15 +14,32 @@ YADE_SOURCE_SUITE=trixie
 # build-speed options (unity build, no save-temps) do not change the result and are not part of the key.
 YADE_CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DDISABLE_ALL=ON -DENABLE_OPENMP=ON -DENABLE_LOGGER=ON -DENABLE_MULTI_REAL_HP=OFF -DENABLE_USEFUL_ERRORS=OFF -DPYTHON_VERSION=3.11 -DPYTHON_EXECUTABLE=/usr/bin/python3"
 YADE_SPEED_OPTIONS="-DCMAKE_UNITY_BUILD=ON -DDISABLE_SAVE_TEMPS=ON"
-YADE_EXTRA_CMAKE_OPTIONS=${YADE_NSD_EXTRA_CMAKE_OPTIONS:-}
+# GTS (pack.inGtsSurface, gts surfaces) and VTK (VTKRecorder) by default, as YADE users' scripts expect;
+# YADE_NSD_EXTRA_CMAKE_OPTIONS replaces them (set it empty for the minimal YADE; the GUI needs
+# "-DENABLE_GTS=ON -DENABLE_VTK=ON -DENABLE_GUI=ON" and qt packages, see docs/install.md).
+YADE_DEFAULT_EXTRA_OPTIONS="-DENABLE_GTS=ON -DENABLE_VTK=ON"
+YADE_EXTRA_CMAKE_OPTIONS=${YADE_NSD_EXTRA_CMAKE_OPTIONS-$YADE_DEFAULT_EXTRA_OPTIONS}
 # The MPI variant (yade.mpy): YADE_NSD_MPI=1 selects a second cached YADE built with -DENABLE_MPI=ON (its own
-# cache directory and key, like any extra option) and a second plugin build (build-mpi/) in the checkout.
+# cache directory and key, like any extra option) and a second plugin build (build-mpi/) in the checkout;
+# it is the minimal YADE plus MPI unless YADE_NSD_EXTRA_CMAKE_OPTIONS adds more.
 YADE_NSD_MPI=${YADE_NSD_MPI:-0}
 case "$YADE_NSD_MPI" in
     0) ;;
-    1) YADE_EXTRA_CMAKE_OPTIONS="-DENABLE_MPI=ON${YADE_EXTRA_CMAKE_OPTIONS:+ $YADE_EXTRA_CMAKE_OPTIONS}" ;;
+    1) YADE_EXTRA_CMAKE_OPTIONS="-DENABLE_MPI=ON${YADE_NSD_EXTRA_CMAKE_OPTIONS:+ $YADE_NSD_EXTRA_CMAKE_OPTIONS}" ;;
     *) printf '[yade-nsd] error: YADE_NSD_MPI must be 0 or 1, got "%s"\n' "$YADE_NSD_MPI" >&2; exit 1 ;;
 esac
+
+# The Debian packages YADE needs at build and run time with these options.
+yade_build_deps() {
+    local deps="libboost-all-dev libeigen3-dev python3-dev libbz2-dev zlib1g-dev libgmp-dev python3-numpy
+python3-mpmath python3-ipython python3-matplotlib python3-pygraphviz python3-xlib python3-sphinx python3-tk
+python3-pil python3-scipy python3-pytest cmake make g++ bzip2 xz-utils"
+    # YADE's MPI module (yade.mpy) needs MPI and mpi4py
+    [ "$YADE_NSD_MPI" = 1 ] && deps="$deps libopenmpi-dev openmpi-bin python3-mpi4py"
+    case " $YADE_EXTRA_CMAKE_OPTIONS " in *" -DENABLE_GTS=ON "*) deps="$deps libgts-dev" ;; esac
+    case " $YADE_EXTRA_CMAKE_OPTIONS " in *" -DENABLE_VTK=ON "*) deps="$deps libvtk9-dev" ;; esac
+    echo $deps
+}
 
 YADE_NSD_CACHE=${YADE_NSD_CACHE:-$HOME/.cache/yade-nsd}
 # Whether the cache holds a complete YADE for these options (its key file, written last, matches).

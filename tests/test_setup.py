@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.setup
+
 ROOT = Path(__file__).resolve().parents[1]
 SETUP_YADE = ROOT / "scripts" / "setup-yade"
 TOOLS = ("bash sh env dirname readlink cat grep awk tr paste sha256sum cut mkdir flock basename tail head sed "
@@ -23,7 +25,7 @@ TOOLS = ("bash sh env dirname readlink cat grep awk tr paste sha256sum cut mkdir
 
 def deps():
     """The package list setup-yade installs (read from the script, not copied here)."""
-    out = subprocess.run(["bash", "-c", f"eval \"$(sed -n '/^BUILD_DEPS=/,/\"$/p' {SETUP_YADE})\"; echo $BUILD_DEPS"],
+    out = subprocess.run(["bash", "-c", f"source {ROOT}/scripts/common.sh; yade_build_deps"],
                          capture_output=True, text=True, check=True).stdout.split()
     assert len(out) > 10 and "libboost-all-dev" in out
     return out
@@ -164,13 +166,18 @@ def common(var, **env):
                           check=True).stdout
 
 
+def wanted_options(**env):
+    """The options of the cached YADE: the pinned ones and the optional features."""
+    return (common("YADE_CMAKE_OPTIONS", **env) + " " + common("YADE_EXTRA_CMAKE_OPTIONS", **env)).strip()
+
+
 def fake_prebuilt(sandbox, options=None, name="prebuilt.tar.xz", built_for=None):
     """A prebuilt copy as ../shared/yade ships one: yade-<v>/build-info/BUILD-INFO recording the sources'
     sha256, the prefix (by default the cache's; built_for: another one, written into the launchers and
     yade.config as YADE's install does) and the configure options (by default the wanted ones)."""
     prefix = common("YADE_CACHE_PREFIX", YADE_NSD_CACHE=sandbox.cache)
     version, sha = common("YADE_VERSION"), common("YADE_SHA256")
-    options = common("YADE_CMAKE_OPTIONS") if options is None else options
+    options = wanted_options() if options is None else options
     top = sandbox.tmp / "pre" / f"yade-{version}"
     (top / "build-info").mkdir(parents=True)
     (top / "bin").mkdir()
@@ -288,16 +295,19 @@ def test_a_prebuilt_copy_with_other_options_is_refused(sandbox, change):
 
 def test_the_shipped_prebuilt_copies_records_are_read_as_they_are():
     """The parser of recorded options on the real BUILD-INFO files beside the checkout (when present):
-    the minimal copy records exactly the wanted options, the MPI copy those plus -DENABLE_MPI=ON."""
+    the GTS and VTK copy records exactly the default options, the minimal copy the pinned ones alone, the MPI copy
+    those plus -DENABLE_MPI=ON."""
     shared = ROOT.parent / "shared" / "yade"
     if not (shared / "BUILD-INFO").exists():
         pytest.skip("no ../shared/yade beside this checkout")
     def recorded(f):
         return subprocess.run(["bash", "-c", f"source {ROOT}/scripts/common.sh; recorded_options {f}"],
                               capture_output=True, text=True, check=True).stdout.split()
-    wanted = sorted(common("YADE_CMAKE_OPTIONS").split())
-    assert sorted(recorded(shared / "BUILD-INFO")) == wanted
-    assert sorted(recorded(shared / "BUILD-INFO-mpi")) == sorted(wanted + ["-DENABLE_MPI=ON"])
+    pinned = common("YADE_CMAKE_OPTIONS").split()
+    assert sorted(recorded(shared / "BUILD-INFO-gts-vtk")) == sorted(wanted_options().split())
+    assert sorted(recorded(shared / "BUILD-INFO")) == sorted(pinned)
+    assert sorted(recorded(shared / "BUILD-INFO-mpi")) == sorted(pinned + ["-DENABLE_MPI=ON"])
+    assert sorted(wanted_options(YADE_NSD_MPI=1).split()) == sorted(pinned + ["-DENABLE_MPI=ON"])
 
 
 # --- a user's own YADE build ---------------------------------------------------------------------------------
