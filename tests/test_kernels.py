@@ -7,6 +7,8 @@ import pytest
 import _nsd_kernels as K
 from yade_nsd import analytic, restitution
 
+pytestmark = pytest.mark.yade_free
+
 
 @pytest.mark.parametrize("xi", [0.0, 0.25, 0.5, 1.0])
 @pytest.mark.parametrize("e", [0.05, 0.1, 0.3, 0.5, 0.7, 0.9])
