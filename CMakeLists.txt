@@ -74,22 +74,23 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # Physics kernels: no YADE headers, shared by the plugin and the python test module.
-add_library(nsd_kernels STATIC pkg/nsd/NSDKernels.cpp pkg/nsd/ContactSpectrum.cpp)
+add_library(nsd_kernels STATIC pkg/nsd/kernels/NSDKernels.cpp pkg/nsd/kernels/ContactSpectrum.cpp)
 set_target_properties(nsd_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(nsd_kernels PUBLIC pkg/nsd ${Boost_INCLUDE_DIRS})
+# kernels/: free of YADE; law/ and stepper/ the YADE adapters. Sources include each other by file name.
+target_include_directories(nsd_kernels PUBLIC pkg/nsd/kernels ${Boost_INCLUDE_DIRS})
 target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
 
 # The YADE plugin. YADE loads every lib*.so in its library directory; scripts/setup links this one into
 # a shadow prefix. Class indices live in inline statics shared across libraries: default visibility.
 add_library(yade_nsd SHARED
-  pkg/nsd/Ip2_FrictMat_FrictMat_NSDPhys.cpp
-  pkg/nsd/Law2_ScGeom_NSDPhys_NSD.cpp
-  pkg/nsd/ContactCollector.cpp
-  pkg/nsd/DepthTimeStepper.cpp
-  pkg/nsd/CollisionOnset.cpp
-  pkg/nsd/InputErrorRaiser.cpp
-  pkg/nsd/SubdomainDistribution.cpp)
-target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YADE_INCLUDE_DIRS})
+  pkg/nsd/law/Ip2_FrictMat_FrictMat_NSDPhys.cpp
+  pkg/nsd/law/Law2_ScGeom_NSDPhys_NSD.cpp
+  pkg/nsd/stepper/ContactCollector.cpp
+  pkg/nsd/stepper/DepthTimeStepper.cpp
+  pkg/nsd/stepper/collision/CollisionOnset.cpp
+  pkg/nsd/law/InputErrorRaiser.cpp
+  pkg/nsd/stepper/SubdomainDistribution.cpp)
+target_include_directories(yade_nsd PRIVATE pkg/nsd/law pkg/nsd/stepper pkg/nsd/stepper/collision ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YADE_INCLUDE_DIRS})
 target_compile_options(yade_nsd PRIVATE ${YADE_DEFINITIONS} -Wall -fopenmp)
 target_link_directories(yade_nsd PRIVATE ${YADE_LIBDIR})
 target_link_libraries(yade_nsd PRIVATE nsd_kernels yade pkg_common pkg_dem Boost::python311 Boost::serialization Boost::log Boost::log_setup
@@ -101,6 +102,6 @@ set_target_properties(yade_nsd PROPERTIES BUILD_RPATH "${YADE_LIBDIR}" INSTALL_R
 target_link_options(yade_nsd PRIVATE -Wl,--no-undefined)
 
 # Python access to the kernels alone (fast tests of the physics without YADE).
-Python3_add_library(_nsd_kernels MODULE pkg/nsd/py_kernels.cpp)
+Python3_add_library(_nsd_kernels MODULE pkg/nsd/kernels/py_kernels.cpp)
 target_link_libraries(_nsd_kernels PRIVATE nsd_kernels Boost::python311)
 set_target_properties(_nsd_kernels PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python")

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Accuracy of binary collisions against the number of steps per contact (yade_nsd.accuracy).
+"""Accuracy of binary collisions against the number of steps per contact (yade_nsd.study.accuracy).
 
 Predictions tested: dimensional analysis (a Hertz collision resolved with n steps is the same
 dimensionless problem for any pair, speed and stiffness, so its errors depend on n, en, xi and the onset
@@ -9,7 +9,7 @@ steps needed for a tolerance, checked on onset phases not used to find them.
 """
 import pytest
 
-from yade_nsd import accuracy
+from yade_nsd.study import accuracy
 
 
 def test_errors_depend_on_steps_per_contact_only(yade):
@@ -70,7 +70,7 @@ def test_cli_quick_writes_its_outputs(tmp_path):
     import subprocess
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
-    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "accuracy.py"), "--quick",
+    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "study" / "accuracy.py"), "--quick",
                         "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     rows = list(csv.DictReader(open(tmp_path / "collisions.csv")))
@@ -83,7 +83,7 @@ def test_cli_quick_writes_its_outputs(tmp_path):
         assert n == sorted(n) and n[-1] > n[0]
     assert (tmp_path / "collision_errors.png").exists() and "DepthTimeStepper" in (tmp_path / "summary.md").read_text()
     # the study's generic output (cost.py): every registered problem, with the schema's columns
-    from yade_nsd import cost
+    from yade_nsd.study import cost
     rows = list(csv.DictReader(open(tmp_path / "cost.csv")))
     assert tuple(rows[0]) == cost.COST_COLUMNS
     assert {r["problem"] for r in rows} == set(cost.PROBLEMS)
@@ -99,7 +99,7 @@ def test_cli_names_a_bad_problem(tmp_path):
     import subprocess
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
-    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "accuracy.py"), "--quick",
+    r = subprocess.run([str(root / "scripts" / "yade-nsd"), "-n", "-x", str(root / "scripts" / "study" / "accuracy.py"), "--quick",
                         "--problems", "collision,nope", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert r.returncode != 0 and "nope" in r.stdout + r.stderr
 

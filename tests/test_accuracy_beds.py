@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The 3-D problems of the accuracy study (yade_nsd.accuracy_beds), quick sizes.
+"""The 3-D problems of the accuracy study (yade_nsd.study.accuracy_beds), quick sizes.
 
 Predictions tested:
 * energy balance of an elastic, frictionless bed in motion: YADE's tracker books the kinetic energy at the
@@ -15,7 +15,7 @@ import math
 
 import pytest
 
-from yade_nsd import accuracy_beds as ab
+from yade_nsd.study import accuracy_beds as ab
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -47,7 +47,7 @@ def test_auto_interval_pour_then_rest_stays_below_exact_limit(yade):
     # in the pour. (pour, rest) = (490, 179), (541, 381), (511, 384), (489, 28) and (480, 577) in five runs (the
     # rest depends on the chaotic pour; the threads' sums differ from run to run). The weakly loaded contacts of a
     # bed at rest stiffen by several per cent a step relative to their references, which moves the check's bound
-    # faster than checkTolerance allows (docs/cost.md, scripts/check_bound_at_rest.py). The 5x of an earlier test
+    # faster than checkTolerance allows (docs/cost.md, scripts/measure/check_bound_at_rest.py). The 5x of an earlier test
     # came from checked updates that took new references, which is not safe.
 
 

@@ -11,7 +11,7 @@ LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
 
 
 def run(script, *args, threads=2):
-    r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", os.path.join(ROOT, "scripts", script), *args], cwd=ROOT,
+    r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", os.path.join(ROOT, "scripts", "measure", script), *args], cwd=ROOT,
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return r.stdout

@@ -1,7 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The benchmark layer (py/yade_nsd: policies, verdict, report, benchmarks, plots) on reduced
 cases: measured limits against the exact linearised limit, verdicts on both sides, CSV columns, the
-yade-batch table path. The --quick/--full grids themselves are run by scripts/benchmarks.py, not here."""
+yade-batch table path. The --quick/--full grids themselves are run by scripts/study/benchmarks.py, not here."""
 import math
 import os
 import subprocess
@@ -22,7 +22,8 @@ def test_policy_names_round_trip(yade):
 
 
 def test_stepper_policy_installs_with_its_interval(yade):
-    from yade_nsd import benchmarks, policies
+    from yade_nsd import policies
+    from yade_nsd.study import benchmarks
     benchmarks.static_column("nsd", 5, 1e7, 0.5)
     pol = policies.parse("depth:0.95@10")
     pol.install()
@@ -39,7 +40,8 @@ def test_bad_policy_names_raise_naming_the_attribute(yade, name, word):
 
 
 def test_fixed_policy_needs_its_reference(yade):
-    from yade_nsd import benchmarks, policies
+    from yade_nsd import policies
+    from yade_nsd.study import benchmarks
     benchmarks.static_column("nsd", 5, 1e7, 0.5)
     with pytest.raises(ValueError, match="reference_dt"):
         policies.parse("fixed:0.5").install()
@@ -55,7 +57,7 @@ def test_measured_limit_agrees_with_exact_in_the_linear_regime(yade, law, N, E, 
     """A tiny kick (1e-3 of the smallest overlap): the bisection between runs that stay bounded and runs
     that grow brackets the exact linearised limit within 5 %; the upper end was seen to grow (failing
     side), and DepthTimeStepper's step on the same state is below the measured limit."""
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     row = benchmarks.critical_1d(law, N, E, en, steps=800)
     assert 0.95 <= row["dt_limit"] / row["dt_exact"] <= 1.05
     assert row["dt_limit"] < row["dt_unstable"] <= 1.011 * row["dt_limit"]
@@ -65,7 +67,8 @@ def test_measured_limit_agrees_with_exact_in_the_linear_regime(yade, law, N, E, 
 
 
 def test_growth_verdict_on_both_sides_of_the_limit(yade):
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
     benchmarks.static_column("nsd", 20, 1e7, 0.5)
     p = verdict.Perturbation()
     assert p.growth(0.97 * p.dt_exact, 800) < 1.0            # bounded (damped): below the kick's energy
@@ -78,7 +81,8 @@ def test_kick_outgrows_the_residual_motion_of_a_settled_scene(yade):
     (A residual so large that the enlarged kick clips the contacts defeats the verdict: the clipped column
     saturates at a few hundred times the kick's energy, below GROWTH_UNSTABLE.)"""
     import random
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
     benchmarks.static_column("nsd", 20, 1e7, 0.5)
     quiet = verdict.Perturbation()
     benchmarks.static_column("nsd", 20, 1e7, 0.5)
@@ -95,7 +99,8 @@ def test_kick_outgrows_the_residual_motion_of_a_settled_scene(yade):
 def test_a_boiling_column_is_unstable_without_exploding(yade):
     """Above the limit a large kick makes the contacts clip: the column 'boils' (bounded, no NaN), which
     the growth verdict calls unstable while the positions stay finite."""
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
     benchmarks.static_column("nsd", 20, 1e7, 0.5)
     p = verdict.Perturbation(rel=0.5)
     g = p.growth(1.3 * p.dt_exact, 1500, stop=math.inf)
@@ -106,7 +111,8 @@ def test_a_boiling_column_is_unstable_without_exploding(yade):
 def test_energy_balance_counts_hertz_mindlin_terms(yade):
     """YADE's Hertz-Mindlin law keeps its energies to itself: with them added, the balance of an undamped
     column settling at a small fixed step is closed to 1 %, and the elastic energy is a large part of it."""
-    from yade_nsd import benchmarks, policies, verdict
+    from yade_nsd import policies, verdict
+    from yade_nsd.study import benchmarks
     spec = benchmarks.spec_of(dict(scene="column_1d", law="hm", en=1.0, N=30))
     spec.build(damping=0.0)
     policies.parse("rayleigh:0.2").install()
@@ -126,7 +132,7 @@ def test_energy_balance_counts_hertz_mindlin_terms(yade):
 def hm_column_rows():
     """The en = 0.1 Hertz-Mindlin column of 30 spheres settling under four policies."""
     import yade
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     spec = benchmarks.spec_of(dict(scene="column_1d", law="hm", en=0.1, N=30))
     dt_limit, kind = spec.limit()
     rows = {p: benchmarks.policy_run(spec, p, dt_limit, kind, max_steps=20_000)
@@ -138,7 +144,8 @@ def hm_column_rows():
 def test_gsts_is_unstable_on_the_damped_hertz_mindlin_column(yade, hm_column_rows):
     """GSTS ignores the contacts' damping: its step is above the measured limit and the column creates energy,
     as at 1.2 x the limit (the failing side of the measured limit): unstable, not energy_gain."""
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
     for p in ("gsts", "fixed:1.2"):
         r = hm_column_rows[p]
         assert r["verdict"] == verdict.UNSTABLE, r
@@ -157,7 +164,8 @@ def test_depth_stepper_settles_the_damped_column(yade, hm_column_rows):
 
 
 def test_policy_rows_have_their_columns(yade, hm_column_rows):
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
     for r in hm_column_rows.values():
         assert tuple(r) == benchmarks.POLICY_COLUMNS
         assert r["verdict"] in verdict.VERDICTS
@@ -167,7 +175,8 @@ def test_policy_rows_have_their_columns(yade, hm_column_rows):
 def test_depth_stepper_stays_below_the_exact_limit_while_a_column_settles(yade):
     """NSD column of 100 spheres, en = 0.5, no numerical damping, settling from rest under DepthTimeStepper:
     at every step of the first 60 the step must not exceed the exact limit of the linearised scene."""
-    from yade_nsd import benchmarks, policies, stability
+    from yade_nsd import policies, stability
+    from yade_nsd.study import benchmarks
     spec = benchmarks.spec_of(dict(scene="column_1d", law="nsd", en=0.5, N=100))
     spec.build(damping=0.0)
     policies.parse("depth").install()
@@ -181,7 +190,7 @@ def test_depth_stepper_stays_below_the_exact_limit_while_a_column_settles(yade):
 # --- report, CSV and the yade-batch path ------------------------------------------------------------
 
 def test_csv_round_trip_and_fixed_columns(tmp_path):
-    from yade_nsd import report
+    from yade_nsd.study import report
     p = str(tmp_path / "a.csv")
     report.write_csv(p, ("a", "b"), [dict(a=1, b=0.1), dict(a=2, b=math.nan)])
     cols, rows = report.read_csv(p)
@@ -191,7 +200,7 @@ def test_csv_round_trip_and_fixed_columns(tmp_path):
 
 
 def test_table_is_read_back_by_yade(yade, tmp_path):
-    from yade_nsd import report
+    from yade_nsd.study import report
     t = str(tmp_path / "jobs.table")
     report.write_table(t, [dict(description="x-0", bench="policies", grid="tiny", index=0, out=str(tmp_path))],
                        ("description", "bench", "grid", "index", "out"))
@@ -201,7 +210,7 @@ def test_table_is_read_back_by_yade(yade, tmp_path):
 
 
 def finite_csv(path, columns):
-    from yade_nsd import report
+    from yade_nsd.study import report
     cols, rows = report.read_csv(path)
     assert tuple(cols) == tuple(columns)
     assert rows
@@ -213,10 +222,10 @@ def finite_csv(path, columns):
 
 
 def test_batch_table_path_and_merge(tmp_path):
-    """scripts/benchmarks.py --table writes a 2-job table; yade-batch runs it with 2 jobs; --merge gathers
+    """scripts/study/benchmarks.py --table writes a 2-job table; yade-batch runs it with 2 jobs; --merge gathers
     the jobs' CSVs into one directory with plots and summary.md."""
-    from yade_nsd import benchmarks
-    script = os.path.join(ROOT, "scripts", "benchmarks.py")
+    from yade_nsd.study import benchmarks
+    script = os.path.join(ROOT, "scripts", "study", "benchmarks.py")
     out = tmp_path / "out"
     table = tmp_path / "bench.table"
     run = lambda *cmd: subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
@@ -241,7 +250,7 @@ def test_batch_table_path_and_merge(tmp_path):
 def test_trimmed_run_selects_cases_and_policies(yade):
     """--cases/--policies (benchmarks.select, batch_jobs): the chosen cases in their grid order, the
     policies column only on policies jobs; a bad index or policy is a ValueError naming it."""
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     full = benchmarks.cases("policies", "full")
     got = benchmarks.select("policies", "full", [len(full) - 1, 0], ["depth", "fixed:0.8"])
     assert got == [(len(full) - 1, full[-1]), (0, full[0])]
@@ -262,7 +271,7 @@ def test_trimmed_run_selects_cases_and_policies(yade):
 def test_refresh_steppers_recomputes_only_the_steppers_columns(yade):
     """A critical row whose steppers' columns are wiped gets back what the full measurement gave (same scene
     at rest), its limits untouched."""
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     row = benchmarks.critical_1d("nsd", 10, 1e7, 0.5, steps=800)
     wiped = dict(row, dt_gsts=math.nan, dt_depthstepper=math.nan, depthstepper_over_limit=math.nan)
     got = benchmarks.refresh_steppers("critical_1d", [wiped])[0]
@@ -275,7 +284,7 @@ def test_refresh_steppers_recomputes_only_the_steppers_columns(yade):
 
 
 def test_criteria_map_crossing_is_where_the_ratio_is_one(yade):
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     rows = benchmarks.criteria_map([1e7], [10, 100, 1000, 10000])
     n_star = rows[0]["N_star"]
     row = benchmarks.criteria_map([1e7], [n_star])[0]
@@ -295,7 +304,7 @@ def test_goal_rows_compare_depth_with_the_oracle_gsts_and_rayleigh():
     rest (an unstable, energy-gaining or unfinished one is no oracle), ratios as the steps' quotients, a
     stable run not at rest within the budget a lower bound; a DepthTimeStepper that is not stable gets no
     ratios, and the findings name its verdict with its numbers."""
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     nan, row = math.nan, _policy_row
     rows = [row("a", "depth", "stable", 1000), row("a", "fixed:0.99", "unstable", nan, 0.99, 3.0),
             row("a", "fixed:0.9", "stable", 1100), row("a", "fixed:0.95", "energy_gain", 1050, 0.95, 0.07),
@@ -317,7 +326,7 @@ def test_goal_rows_compare_depth_with_the_oracle_gsts_and_rayleigh():
 def test_policy_findings_say_which_verdict_each_run_had():
     """findings_policies: per scene, every run that is not stable with its verdict and numbers (an energy
     gain below the limit is not called an instability), then the stable runs not at rest."""
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     nan, row = math.nan, _policy_row
     rows = [row("pour_3d", "depth", "energy_gain", 4000, 0.255, 0.0555), row("pour_3d", "gsts", "unstable", nan, 1.08, 0.12),
             row("pour_3d", "fixed:0.9", "unstable", nan, 0.9, 3.66), row("pour_3d", "rayleigh:0.2", "stable", nan),
@@ -385,7 +394,8 @@ def test_settle_judges_drift_growth_and_the_limit(yade, monkeypatch, drifts, kin
     """verdict.settle on a column at rest with a synthetic energy balance (its EnergyWatch replaced): the
     verdict from the drift at each check, the kinetic energy and the step over dt_limit (given in units of
     the step); an energy_gain run goes on to rest, an unstable one reports no rest."""
-    from yade_nsd import benchmarks, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import benchmarks
 
     class Watch:
         def __init__(self):

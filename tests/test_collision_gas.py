@@ -7,7 +7,7 @@ about a third realised e up to 1.4 % off in the 32-sphere gas of bench_collision
 """
 import pytest
 
-from yade_nsd import accuracy
+from yade_nsd.study import accuracy
 
 EN = 0.5
 

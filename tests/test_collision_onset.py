@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The collision criterion's skips (pkg/nsd/CollisionOnset.cpp): per-body bounds decide which
+"""The collision criterion's skips (pkg/nsd/stepper/collision/CollisionOnset.cpp): per-body bounds decide which
 bodies and pairs can set the step at all, and only those are evaluated. The criterion is a minimum over pairs: a
 skip must never drop the pair that binds. Checked against the full scan of every sphere and potential pair
 (DepthTimeStepper.collisionReference) on random scenes built so that collisions often bind, from pairs and from

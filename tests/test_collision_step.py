@@ -9,7 +9,7 @@ the impactor's energy.
 """
 import pytest
 
-from yade_nsd import accuracy
+from yade_nsd.study import accuracy
 
 
 FIXED_N = {}
@@ -44,7 +44,7 @@ def test_depth_stepper_collisions_keep_their_restitution(yade, pair, v, en):
 
 
 def _settled_bed(yade):
-    from yade_nsd import hard_cases
+    from yade_nsd.study import hard_cases
     hard_cases._poured_bed("nsd", True, hard_cases.DEFAULT)
     yade.O.saveTmp("t.settled")
 
@@ -90,7 +90,7 @@ def test_an_impact_at_10ms_onto_a_settled_bed_stays_stable(yade):
     """The stability matrix's case: the step stays below the exact limit of the state the stepper read through the
     impact (12 samples over the run, the quick grid takes 1) and the energy tracker's total does not grow
     by more than 5 % of the impactor's kinetic energy above the model's own drift."""
-    from yade_nsd import matrix
+    from yade_nsd.study import matrix
     rows = matrix.run_case("impact_10ms", "nsd", ("depth",), samples=12)
     r = rows[0]
     assert r["verdict"] == "stable", r

@@ -1,7 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """DepthTimeStepper.collisionTolerance: the step is also capped at t_c(v)/n(tol, e, xi)
-per collision, n from the error model fitted to binary collisions (pkg/nsd/CollisionErrorModel.hpp, fit in
-yade_nsd.accuracy, docs/accuracy.md). Without it the only collision criterion is nCollision (7 steps per
+per collision, n from the error model fitted to binary collisions (pkg/nsd/kernels/CollisionErrorModel.hpp, fit in
+yade_nsd.study.accuracy, docs/accuracy.md). Without it the only collision criterion is nCollision (7 steps per
 collision): a collision of en = 0.3 realises e up to ~2x en, of en = 0.9 within 2-3 %.
 """
 import csv
@@ -10,7 +10,7 @@ import os
 
 import pytest
 
-from yade_nsd import accuracy
+from yade_nsd.study import accuracy
 
 TOL = 0.01
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

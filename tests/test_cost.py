@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The accuracy-vs-cost study: the generic layer (yade_nsd.cost) on hand-made rows whose
+"""The accuracy-vs-cost study: the generic layer (yade_nsd.study.cost) on hand-made rows whose
 answer is known, the policy spelling of DepthTimeStepper with a collision tolerance, and two problems of the
 study checked against physics: a settled column is exact to its settling tolerance at any stable step (a
 static state of the discrete equations is the continuous one's), and a pulse arrives at the bottom of a
@@ -9,7 +9,8 @@ import math
 
 import pytest
 
-from yade_nsd import cost, policies
+from yade_nsd import policies
+from yade_nsd.study import cost
 
 
 def _row(policy, cpu, err, stable=True, dt=1.0, case="c"):
@@ -55,7 +56,7 @@ def test_scaling_finds_the_order_of_hand_made_errors():
 
 
 def test_rows_read_back_from_csv_give_the_same_answers(tmp_path):
-    from yade_nsd import report
+    from yade_nsd.study import report
     path = tmp_path / "cost.csv"
     report.write_csv(str(path), cost.COST_COLUMNS, ROWS)
     _, back = report.read_csv(str(path))
@@ -65,7 +66,7 @@ def test_rows_read_back_from_csv_give_the_same_answers(tmp_path):
 def test_a_problem_registers_with_one_line(monkeypatch):
     """A problem of another module (e.g. accuracy_beds) is one entry of PROBLEMS: a 'module:function' string or
     the function; without a cases() attribute its progress has no ETA."""
-    monkeypatch.setitem(cost.PROBLEMS, "hand", "yade_nsd.cost:_hand_made_rows_for_tests")
+    monkeypatch.setitem(cost.PROBLEMS, "hand", "yade_nsd.study.cost:_hand_made_rows_for_tests")
     monkeypatch.setattr(cost, "_hand_made_rows_for_tests", lambda grid, progress=None: ROWS, raising=False)
     assert cost.problem("hand")("quick") == ROWS
     assert "hand" in cost.parse_problems("all") and cost.case_count("hand", "quick") is None
@@ -84,12 +85,12 @@ def test_depthtol_spelling_round_trips():
     for name in ("depthtol:0.01", "depthtol:0.001@10"):
         assert policies.parse(name).name == name
     assert [p.name for p in policies.parse_list(",".join(policies.TOLERANCES))] == list(policies.TOLERANCES)
-    from yade_nsd import benchmarks
+    from yade_nsd.study import benchmarks
     assert "/" not in benchmarks.job_suffix("depthtol:0.01@10")
 
 
 def test_depthtol_installs_the_tolerance(yade):
-    from yade_nsd import accuracy
+    from yade_nsd.study import accuracy
     accuracy.build("sphere-wall", 0.5, 1e-6, 0.3)
     pol = policies.parse("depthtol:0.01")
     pol.install()
@@ -101,7 +102,7 @@ def test_settled_column_is_exact_to_its_settling_tolerance(yade, fraction):
     """Equilibrium to SETTLE_TOL (every sphere's static imbalance below SETTLE_TOL x its weight) puts each
     contact force within SETTLE_TOL of i m g, hence each overlap within (2/3) SETTLE_TOL of the analytic
     one, whatever the (stable) step."""
-    from yade_nsd import accuracy_column as ac
+    from yade_nsd.study import accuracy_column as ac
     N = 10
     limit = ac.column_limit(N, ac.EN_SETTLED)
     r = ac.settled(N, f"fixed:{fraction}", limit)
@@ -116,7 +117,7 @@ def test_pulse_arrives_when_the_chain_predicts(yade):
     Against the continuum long-wave prediction sum sqrt(m/k_i): the front of a discrete chain is dispersive,
     its half-rise comes early by about 0.25 (2N)^(-2/3) (1.6 % at N = 30, uniform chain; the stiffness varies
     fast near the top, k_i ~ i^(1/3), so 1.5 x that is allowed), and early, never late."""
-    from yade_nsd import accuracy_column as ac
+    from yade_nsd.study import accuracy_column as ac
     N = 30
     limit = ac.column_limit(N, 1.0)
     r = ac.pulse_run(N, "fixed:0.3", limit)

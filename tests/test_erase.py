@@ -7,7 +7,8 @@ import math
 
 import pytest
 
-from yade_nsd import scenes, startup
+from yade_nsd import scenes
+from yade_nsd.study import startup
 
 
 def stepper_at(yade, placement, **kw):

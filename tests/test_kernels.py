@@ -75,7 +75,7 @@ def test_bad_calibration_input_raises(args):
         K.dampingForRestitution(*args)
 
 
-# --- a contact still loading (pkg/nsd/LoadingContact.hpp) --------------------------------------------------
+# --- a contact still loading (pkg/nsd/kernels/LoadingContact.hpp) --------------------------------------------------
 
 @pytest.mark.parametrize("d,u", [(1e-7, 0.5), (1e-5, 0.01), (3e-6, 2.0), (1e-9, 10.0)])
 def test_peak_overlap_of_a_loading_contact_against_scipy(d, u):

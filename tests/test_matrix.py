@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The stability matrix's protocol (yade_nsd.matrix) on small hard cases: the energy balance closes at a
+"""The stability matrix's protocol (yade_nsd.study.matrix) on small hard cases: the energy balance closes at a
 small step for both laws, the verdict sees both sides of the exact limit, the CLI writes its outputs."""
 import csv
 import math
@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture
 def bed(yade):
-    from yade_nsd import hard_cases
+    from yade_nsd.study import hard_cases
 
     def build(law, name="bed_soft"):
         info = hard_cases.case(name).build(law, quick=True)
@@ -49,7 +49,8 @@ def test_steel_on_glass_collision_closes_the_energy_balance(yade):
     two materials, m_r from two masses) must realise the pair's en, and the tracker's total (kinetic +
     elastic + viscous dissipation) must stay the initial kinetic energy through the contact."""
     from yade import O, utils
-    from yade_nsd import hard_cases, measure, scenes
+    from yade_nsd import measure, scenes
+    from yade_nsd.study import hard_cases
     O.reset()
     glass = O.materials.append(hard_cases._material(hard_cases.GLASS).frictmat("glass"))
     steel = O.materials.append(hard_cases._material(hard_cases.STEEL).frictmat("steel"))
@@ -84,7 +85,8 @@ def test_heavy_on_light_starts_clear_and_balances(yade):
     run). The quick bed is 11 R wide: a 6 R steel sphere started squeezed between its walls, its elastic
     energy thousands of times the drop's, and the reference run drifted by 6 % of the energy put in."""
     from yade import O
-    from yade_nsd import hard_cases, matrix, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import hard_cases, matrix
     info = hard_cases.case("heavy_on_light").build("nsd", quick=True)
     O.saveTmp("t.heavy")
     O.trackEnergy = True
@@ -97,7 +99,8 @@ def test_heavy_on_light_starts_clear_and_balances(yade):
 
 
 def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
-    from yade_nsd import matrix, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import matrix
     info = bed("nsd")
     dt_exact, why = matrix.exact_limit()
     assert dt_exact > 0, why
@@ -140,7 +143,7 @@ def test_judge_row_tells_energy_gain_from_instability(row, blown, judge, want):
     """matrix.judge_row on synthetic rows (the numbers of typical hard-case runs): a drift above the allowance
     that stays bounded below the limit is energy_gain, a growing one or one above the limit unstable; the
     row's sentence names its verdict."""
-    from yade_nsd import matrix
+    from yade_nsd.study import matrix
     row = dict(row, verdict=matrix.judge_row(row, blown, judge))
     assert row["verdict"] == want
     assert matrix.describe(row).startswith(want + " (")
@@ -156,13 +159,13 @@ def test_policy_names_with_intervals(yade):
 
 def test_cli_writes_csv_png_summary(tmp_path):
     out = tmp_path / "m"
-    r = subprocess.run([str(ROOT / "scripts" / "yade-nsd"), "-n", "-x", str(ROOT / "scripts" / "stability_matrix.py"),
+    r = subprocess.run([str(ROOT / "scripts" / "yade-nsd"), "-n", "-x", str(ROOT / "scripts" / "study" / "stability_matrix.py"),
                         "--cases", "bed_soft", "--laws", "nsd", "--policies", "depth,rayleigh:0.2", "--out", str(out)],
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "case 2/2" in r.stdout  # progress
     rows = list(csv.DictReader(open(out / "stability_matrix.csv")))
-    from yade_nsd import matrix
+    from yade_nsd.study import matrix
     assert tuple(rows[0].keys()) == matrix.COLUMNS and len(rows) == 2
     assert {r["verdict"] for r in rows} == {"stable"}
     assert all(math.isfinite(float(r["energy_drift"])) and 0.5 < float(r["dt_over_limit"]) or r["policy"] != "depth" for r in rows)

@@ -2,7 +2,7 @@
 """DepthTimeStepper under YADE's MPI module (yade.mpy): one global step, identical on every
 process, the serial run's step, never above the exact global limit.
 
-Runs scripts/mpi_bed.py serially and with `mpiexec -np 3` (master + 2 subdomains) on the MPI variant of
+Runs scripts/study/mpi_bed.py serially and with `mpiexec -np 3` (master + 2 subdomains) on the MPI variant of
 YADE (YADE_NSD_MPI=1: a second cached YADE built with -DENABLE_MPI=ON and its own plugin build; .ci/run
 seeds it from the prebuilt copy when there is one). Skipped, saying why, when that variant is not set up."""
 import json
@@ -16,7 +16,7 @@ pytestmark = pytest.mark.mpi
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
-SCRIPT = os.path.join(ROOT, "scripts", "mpi_bed.py")
+SCRIPT = os.path.join(ROOT, "scripts", "study", "mpi_bed.py")
 N, STEPS = 1200, 120
 
 

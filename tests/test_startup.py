@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""DepthTimeStepper() with no arguments from the start-up states users build (yade_nsd.startup): just-touching
+"""DepthTimeStepper() with no arguments from the start-up states users build (yade_nsd.study.startup): just-touching
 lattices, a 2-D hexagonal column, a falling cloud, a saved bed loaded back, an overlapping lattice - placed before
 InteractionLoop, after it (where YADE's examples place GlobalStiffnessTimeStepper) and after NewtonIntegrator, in
 walls, facets and boxes, with NSD and Hertz-Mindlin. Every sphere stays in its container, the step never exceeds
@@ -9,7 +9,8 @@ import math
 
 import pytest
 
-from yade_nsd import startup, verdict
+from yade_nsd import verdict
+from yade_nsd.study import startup
 
 CASES = [(s, p, startup.CONTAINERS[(i + j) % 3], startup.LAWS[(i + j) % 2])
          for (i, s), (j, p) in itertools.product(enumerate(startup.STATES), enumerate(startup.PLACEMENTS))]

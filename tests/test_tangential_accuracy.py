@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Steps per collision of the tangential quantities (yade_nsd.tangential_accuracy), a few runs of the study.
+"""Steps per collision of the tangential quantities (yade_nsd.study.tangential_accuracy), a few runs of the study.
 
 Predictions: in gross sliding (test 4 at 60 deg, tan theta > 7/2 mu (1+e)) the tangential impulse is mu times
 the normal one, so at a fine step et = 1 - mu (1+e)/tan theta and omega' R/v_t = 5/2 mu (1+e)/tan theta (the
@@ -15,7 +15,7 @@ import math
 
 import pytest
 
-from yade_nsd import tangential_accuracy as T
+from yade_nsd.study import tangential_accuracy as T
 
 
 @pytest.fixture(autouse=True)

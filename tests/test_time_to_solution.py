@@ -1,6 +1,6 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""The time-to-solution benchmark's logic on a tiny column (py/yade_nsd/time_to_solution.py,
-scripts/bench_time_to_solution.py): the oracle's bracket, the table's columns and ratios, the RESULT line. No
+"""The time-to-solution benchmark's logic on a tiny column (py/yade_nsd/study/time_to_solution.py,
+scripts/study/bench_time_to_solution.py): the oracle's bracket, the table's columns and ratios, the RESULT line. No
 timing is checked (a test may not time things on a shared machine)."""
 import math
 import os
@@ -13,12 +13,13 @@ LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
 
 
 def tiny_scene():
-    from yade_nsd import time_to_solution as T
+    from yade_nsd.study import time_to_solution as T
     return T.Scene("column_1d", "nsd", steps=600, N=10)
 
 
 def test_oracle_is_stable_and_the_next_larger_fraction_is_not(yade):
-    from yade_nsd import time_to_solution as T, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import time_to_solution as T
     info, prep = T.prepare(tiny_scene())
     lo, hi = prep["oracle_fraction"], prep["oracle_unstable"]
     assert lo < hi <= lo * (1 + T.ORACLE_REL_TOL) * 1.0001
@@ -39,7 +40,8 @@ def test_oracle_is_stable_and_the_next_larger_fraction_is_not(yade):
 
 
 def test_rows_columns_ratios_and_result_line(yade, tmp_path):
-    from yade_nsd import report, time_to_solution as T, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import report, time_to_solution as T
     names = (T.DEFAULT, "rayleigh:0.2", "pwave:0.3", T.ORACLE)
     runs = []
     rows, prep = T.measure_scene(tiny_scene(), 1, names=names, runs_out=runs)
@@ -60,7 +62,7 @@ def test_rows_columns_ratios_and_result_line(yade, tmp_path):
 
 
 def test_best_safe_peer_is_a_stable_peer_not_the_default_nor_the_oracle():
-    from yade_nsd import time_to_solution as T
+    from yade_nsd.study import time_to_solution as T
     row = lambda p, w, v="stable": dict(scene="s", law="nsd", threads=1, policy=p, verdict=v, wall_s=w)
     rows = T.ratios([row("depth", 2.0), row("gsts:0.8@1", 0.5, "unstable"), row("pwave:0.3", 4.0),
                      row("rayleigh:0.2", 3.0, "energy_gain"), row("oracle:1.100", 1.0)])
@@ -71,7 +73,7 @@ def test_best_safe_peer_is_a_stable_peer_not_the_default_nor_the_oracle():
 
 
 def test_bad_scene_names_the_attribute():
-    from yade_nsd import time_to_solution as T
+    from yade_nsd.study import time_to_solution as T
     for kw, word in ((dict(name="warp", law="nsd", steps=1), "scene"), (dict(name="bed", law="x", steps=1), "law"),
                      (dict(name="bed", law="nsd"), "steps or duration")):
         with pytest.raises(ValueError, match=word):
@@ -80,11 +82,11 @@ def test_bad_scene_names_the_attribute():
 
 def test_script_writes_the_csv_and_ends_with_its_result_line(tmp_path):
     out = tmp_path / "tts"
-    r = subprocess.run([LAUNCHER, "-j1", "-n", "-x", os.path.join(ROOT, "scripts", "bench_time_to_solution.py"), "--grid", "tiny",
+    r = subprocess.run([LAUNCHER, "-j1", "-n", "-x", os.path.join(ROOT, "scripts", "study", "bench_time_to_solution.py"), "--grid", "tiny",
                         "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     last = r.stdout.rstrip().splitlines()[-1]
-    from yade_nsd import time_to_solution as T
+    from yade_nsd.study import time_to_solution as T
     assert set(T.parse_result(last)) == {"wall_over_oracle_max", "wall_over_best_safe_peer_max", "stepper_share_default_max"}
     for name in ("time_to_solution.csv", "time_to_solution_runs.csv", "time_to_solution.png", "time_to_solution.md"):
         assert (out / name).is_file(), name

@@ -1,5 +1,5 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""Chung & Ooi's impact benchmark (yade_nsd.validation), the quick grid of scripts/validation.py run through its
+"""Chung & Ooi's impact benchmark (yade_nsd.study.validation), the quick grid of scripts/study/validation.py run through its
 functions: the NSD law at the benchmark's fine step (0.01 x the Rayleigh time, several hundred steps per
 contact) against Hertz's solution, its restitution target and the rigid-body solution of gross sliding;
 DepthTimeStepper's default against over-restitution at every onset phase.
@@ -16,7 +16,7 @@ import math
 
 import pytest
 
-from yade_nsd import validation as V
+from yade_nsd.study import validation as V
 
 QUICK = V.GRIDS["quick"]
 

@@ -218,7 +218,7 @@ def compacted_bed(n, layers, friction=0.0, law=None, inflate=COMPACTION):
     """Reset O and build the cost benchmarks' compacted 3-D bed: bed_3d (en = 0.5, NewtonIntegrator damping
     0.8, `friction` on the spheres, `law` as for bed_3d) with every sphere's radius then inflated by `inflate`,
     so that each sphere has several contacts from the first step (its mass stays that of the built radius).
-    Used by scripts/bench_stepper_overhead.py, bench_openmp.py, bench_ip2_creation.py,
+    Used by scripts/measure/bench_stepper_overhead.py, bench_openmp.py, bench_ip2_creation.py,
     bench_contact_criterion.py and bench_collision_onset.py. Returns the sphere ids."""
     validate.in_range("inflate", inflate, 1.0, 1.5, lo_open=False)
     ids = bed_3d(n, layers, material=Material(friction=friction), en=0.5, damping=0.8, law=law)
