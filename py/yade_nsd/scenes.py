@@ -236,8 +236,8 @@ def cache_dir():
 # What a cached settled bed depends on besides its arguments: this format, and the declarations of the plugin's
 # saved classes (a binary archive of other attributes is misread, not refused).
 BED_FORMAT = 1
-SAVED_CLASSES = ("NSDPhys.hpp", "DepthTimeStepper.hpp", "ContactCollector.hpp", "Ip2_FrictMat_FrictMat_NSDPhys.hpp",
-                 "Law2_ScGeom_NSDPhys_NSD.hpp")
+SAVED_CLASSES = ("law/NSDPhys.hpp", "stepper/DepthTimeStepper.hpp", "stepper/ContactCollector.hpp",
+                 "law/Ip2_FrictMat_FrictMat_NSDPhys.hpp", "law/Law2_ScGeom_NSDPhys_NSD.hpp")
 
 
 def _bed_key():
