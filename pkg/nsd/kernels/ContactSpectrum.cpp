@@ -184,9 +184,8 @@ void ContactSpectrum::orderContacts()
 			std::swap(c[j], c[j - 1]);
 }
 
-ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
+bool ContactSpectrum::startVector()
 {
-	orderContacts();
 	const size_t n = s.size();
 	own.clear();
 	if (dist) {
@@ -195,21 +194,20 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 			std::fill_n(own.begin() + std::ptrdiff_t(b * size_t(dofs)), dofs, char(dist->owns(int(b))));
 	}
 	// a cold start anywhere is one everywhere: all processes must take the same path
-	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, reducedMax(v.size() != n ? 1. : 0.) > 0. };
-	if (est.coldStart) { // a fixed, sign-varying vector (contains every mode generically)
+	const bool coldStart = reducedMax(v.size() != n ? 1. : 0.) > 0.;
+	if (coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
 		for (size_t i = 0; i < n; ++i)
 			v[i] = coldStartEntry(i);
 	}
 	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
 	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
-	double nv = 0., nOwn = 0.;
+	double sums[2] = { 0., 0. };
 	for (size_t i = 0; i < n; ++i)
 		if (owned(i)) {
-			nv += v[i] * v[i];
-			nOwn += 1.;
+			sums[0] += v[i] * v[i];
+			sums[1] += 1.;
 		}
-	double sums[2] = { nv, nOwn };
 	if (dist) dist->sum(sums, 2);
 	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
 	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry would be costly)
@@ -217,98 +215,120 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		for (size_t i = 0; i < n; ++i)
 			floorSign[i] = coldStartEntry(i) >= 0.;
 	}
-	nv                 = 0.;
 	for (size_t i = 0; i < n; ++i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
 		else if (std::fabs(v[i]) < floor)
 			v[i] = floorSign[i] ? floor : -floor;
-		if (owned(i)) nv += v[i] * v[i];
 	}
-	nv = std::sqrt(reducedSum(nv));
-	if (nv == 0.) return est;
-	for (double& x : v)
-		x /= nv;
+	return coldStart;
+}
+
+double ContactSpectrum::normalise(std::vector<double>& x)
+{
+	double nn = 0.;
+	for (size_t i = 0; i < x.size(); ++i)
+		if (owned(i)) nn += x[i] * x[i];
+	nn = reducedSum(nn);
+	if (nn > 0.) {
+		const double norm = std::sqrt(nn);
+		for (double& e : x)
+			e /= norm;
+	}
+	return nn;
+}
+
+void ContactSpectrum::sweep()
+{
+	if (dist) dist->exchange(v, dofs);
+	if (dofs == 6) sweepT<6>(v);
+	else
+		sweepT<3>(v);
+}
+
+void ContactSpectrum::rowBounds(Estimate& est) const
+{
+	// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
+	double m[3] = { 0., 0., 0. };
+	for (size_t i = 0; i < s.size(); ++i) {
+		if (!owned(i)) continue;
+		m[0] = std::max(m[0], rowK[i]);
+		m[1] = std::max(m[1], rowC[i]);
+		if (rowK[i] > 0. || rowC[i] > 0.) {
+			const double h = dampedRoot(rowK[i], rowC[i]);
+			if (m[2] == 0. || -h > m[2]) m[2] = -h;
+		}
+	}
+	if (dist) {
+		if (m[2] == 0.) m[2] = -std::numeric_limits<double>::infinity();
+		dist->max(m, 3);
+		if (std::isinf(m[2])) m[2] = 0.;
+	}
+	est.gershgorin  = m[0];
+	est.gershgorinC = m[1];
+	est.dtBound     = -m[2];
+}
+
+void ContactSpectrum::seedStiffestRow(double rowSum)
+{
+	// the stiffest row of all processes: its owner seeds it
+	for (size_t i = 0; i < s.size(); ++i)
+		if (owned(i) && rowK[i] == rowSum) {
+			v[i] += v[i] >= 0. ? 1. : -1.; // |v| = 1: the row gets the vector's weight, sign kept
+			break;
+		}
+	normalise(v);
+}
+
+bool ContactSpectrum::quotientStep(Estimate& est)
+{
+	double ac[2] = { 0., 0. };
+	for (size_t i = 0; i < s.size(); ++i) {
+		if (!owned(i)) continue;
+		ac[0] += v[i] * yK[i];
+		ac[1] += v[i] * yC[i];
+	}
+	if (dist) dist->sum(ac, 2);
+	const double a = std::max(ac[0], 0.);
+	const double c = std::max(ac[1], 0.);
+	est.lambda     = a;
+	est.dampingC   = c;
+	if (!(a > 0. || c > 0.)) return false; // nothing stiff along v
+	const double         h = dampedRoot(a, c);
+	std::vector<double>& y = yB;
+	y.resize(s.size());
+	for (size_t i = 0; i < s.size(); ++i)
+		y[i] = h * h * yK[i] + 2. * h * yC[i];
+	const double ny2 = normalise(y);
+	est.dt           = h;
+	est.residual     = std::sqrt(std::max(ny2 - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
+	v.swap(y);
+	return true;
+}
+
+ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
+{
+	orderContacts();
+	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, startVector() };
+	if (normalise(v) == 0.) return est;
 	if (dofs == 6) buildT<6>();
 	else
 		buildT<3>();
-	std::vector<double>& y = yB;
-	y.resize(n);
 	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
 	// update only: a new stiff, localised mode (an impact) hardly shows in the first sweep's quotient.
 	double hPrev = -1.;
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
-		const bool first = (k == 0);
-		if (dist) dist->exchange(v, dofs);
-		if (dofs == 6) sweepT<6>(v);
-		else
-			sweepT<3>(v);
-		if (first) {
-			// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
-			double m[3] = { 0., 0., 0. };
-			for (size_t i = 0; i < n; ++i) {
-				if (!owned(i)) continue;
-				m[0] = std::max(m[0], rowK[i]);
-				m[1] = std::max(m[1], rowC[i]);
-				if (rowK[i] > 0. || rowC[i] > 0.) {
-					const double h = dampedRoot(rowK[i], rowC[i]);
-					if (m[2] == 0. || -h > m[2]) m[2] = -h;
-				}
-			}
-			if (dist) {
-				if (m[2] == 0.) m[2] = -std::numeric_limits<double>::infinity();
-				dist->max(m, 3);
-				if (std::isinf(m[2])) m[2] = 0.;
-			}
-			est.gershgorin  = m[0];
-			est.gershgorinC = m[1];
-			est.dtBound     = -m[2];
-		}
-		double ac[2] = { 0., 0. };
-		for (size_t i = 0; i < n; ++i) {
-			if (!owned(i)) continue;
-			ac[0] += v[i] * yK[i];
-			ac[1] += v[i] * yC[i];
-		}
-		if (dist) dist->sum(ac, 2);
-		const double a = std::max(ac[0], 0.);
-		const double c = std::max(ac[1], 0.);
-		est.sweeps     = k + 1;
-		est.lambda     = a;
-		est.dampingC   = c;
-		if (!(a > 0. || c > 0.)) break; // nothing stiff along v
-		const double h = dampedRoot(a, c);
-		double       ny = 0.;
-		for (size_t i = 0; i < n; ++i) {
-			y[i] = h * h * yK[i] + 2. * h * yC[i];
-			if (owned(i)) ny += y[i] * y[i];
-		}
-		ny           = reducedSum(ny);
-		est.dt       = h;
-		est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
-		ny           = std::sqrt(ny);
-		for (size_t i = 0; i < n; ++i)
-			v[i] = y[i] / ny;
-		if (first && seedAbove > 0. && est.gershgorin > seedAbove * a) {
-			// the stiffest row of all processes (est.gershgorin): its owner seeds it
-			size_t top = n;
-			for (size_t i = 0; i < n; ++i)
-				if (owned(i) && rowK[i] == est.gershgorin) {
-					top = i;
-					break;
-				}
-			if (top < n) v[top] += v[top] >= 0. ? 1. : -1.; // |v| = 1: the row gets the vector's weight, sign kept
-			double nn = 0.;
-			for (size_t i = 0; i < n; ++i)
-				if (owned(i)) nn += v[i] * v[i];
-			nn = reducedSum(nn);
-			for (double& x : v)
-				x /= std::sqrt(nn);
+		sweep();
+		if (k == 0) rowBounds(est);
+		est.sweeps = k + 1;
+		if (!quotientStep(est)) break;
+		if (k == 0 && seedAbove > 0. && est.gershgorin > seedAbove * est.lambda) {
+			seedStiffestRow(est.gershgorin);
 			est.seeded = true;
 			hPrev      = -1.; // the estimate so far is of another vector
 			continue;
 		}
-		const bool done = hPrev > 0. && std::fabs(h - hPrev) <= tol * h && est.residual <= residualTol;
-		hPrev           = h;
+		const bool done = hPrev > 0. && std::fabs(est.dt - hPrev) <= tol * est.dt && est.residual <= residualTol;
+		hPrev           = est.dt;
 		est.converged   = done;
 		if (done && !allSweeps) break;
 	}

@@ -102,6 +102,15 @@ private:
 	std::vector<std::size_t>                  bucket;                    // scratch of orderContacts
 	std::vector<char>                         floorSign;                 // per dof: the sign an entry below the floor takes
 	void                                      orderContacts();
+	// the steps of powerIteration: the start vector (returns whether it was a cold start), a unit vector in the
+	// own rows' norm (returns its squared norm before), one sweep (yK, yC of v), the Gershgorin bounds of the rows, the
+	// seed at the stiffest row, and the damped Rayleigh step: h from v's quotients, v = B(h) v / |B(h) v|
+	bool   startVector();
+	double normalise(std::vector<double>& x);
+	void   sweep();
+	void   rowBounds(Estimate& est) const;
+	void   seedStiffestRow(double rowSum);
+	bool   quotientStep(Estimate& est);
 	// One direction of one contact: its S w over the D dofs of each body (offsets o1, o2 into the dof
 	// arrays) with its stiffness and dashpot coefficients. Built once per estimate (buildT), streamed by
 	// every sweep: no per-contact allocation, no geometry recomputed per sweep.
