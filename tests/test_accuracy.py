@@ -22,6 +22,7 @@ def test_errors_depend_on_steps_per_contact_only(yade):
     assert fast["dt"] < ref["dt"]  # the same n is a smaller step at a higher speed (t_c ~ v^-1/5)
 
 
+@pytest.mark.slow
 def test_damped_collisions_converge_at_first_order(yade):
     ns = [20, 40, 80, 160]
     errs = [accuracy.errors("sphere-sphere", 0.5, n, en=0.3, xi=0.25, nphases=12)["e_err_worst"] for n in ns]
@@ -44,6 +45,7 @@ def test_a_coarse_step_creates_energy(yade):
     assert r["e_worst"] > 1.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("en", [0.3, 0.9])
 def test_steps_needed_hold_on_fresh_phases(yade, en):
     tol = 0.01
@@ -64,6 +66,7 @@ def test_bad_input_names_the_attribute(yade):
         accuracy.build("sphere-wall", 0.5, 1e-6, 1.5)
 
 
+@pytest.mark.slow
 def test_cli_quick_writes_its_outputs(tmp_path):
     import csv
     import math

@@ -37,6 +37,7 @@ def _fixed(rows):
     return {r["dt_over_limit"]: r for r in rows if r["policy"].startswith("fixed:")}
 
 
+@pytest.mark.slow
 def test_energy_error_of_the_tracker_falls_at_least_at_first_order(yade):
     rows = ab.energy_balance_cost_rows("quick")
     fixed = sorted(_fixed(rows).items())
@@ -55,6 +56,7 @@ def test_synchronised_energy_error_is_second_order(yade):
     assert finest["order"] > 1.6, orders
 
 
+@pytest.mark.slow
 def test_pour_trajectory_converges(yade):
     rows = ab.pour_trajectory_cost_rows("quick")
     fixed = sorted(_fixed(rows).items())

@@ -39,6 +39,7 @@ def pour_then_rest(yade, friction=0.0):
     return counts[0], counts[2], worst
 
 
+@pytest.mark.slow
 def test_auto_interval_pour_then_rest_stays_below_exact_limit(yade):
     pour, rest, worst = pour_then_rest(yade)
     print(f"updates (all, full): pour {pour}, rest {rest}; worst dt/exact {worst:.3f}")
@@ -117,6 +118,7 @@ def creep(yade, ts, steps, rate=1.0095):
     return worst
 
 
+@pytest.mark.slow
 def test_automatic_interval_follows_a_stiffening_under_way(yade):
     """Automatic interval, the contacts stiffening by 0.95 % a step from the stepper's first update (a compression
     under way): the window follows the rate of the limit's fall and the step stays below the exact limit. The

@@ -6,6 +6,8 @@ import os
 import re
 import subprocess
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
 
@@ -23,6 +25,7 @@ def result(out):
     return {k: float(v) for k, v in re.findall(r"(\w+)=(\S+)", lines[0])}
 
 
+@pytest.mark.slow
 def test_stepper_overhead_quick_prints_a_result_line():
     out = run("bench_stepper_overhead.py", "--quick")
     res = result(out)

@@ -52,6 +52,7 @@ def test_fixed_policy_needs_its_reference(yade):
 
 # --- measured limit ---------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law,N,E,en", [("nsd", 10, 1e7, 0.5), ("nsd", 30, 1e6, 0.1), ("hm", 30, 1e8, 0.1), ("nsd", 20, 1e7, 1.0)])
 def test_measured_limit_agrees_with_exact_in_the_linear_regime(yade, law, N, E, en):
     """A tiny kick (1e-3 of the smallest overlap): the bisection between runs that stay bounded and runs
@@ -141,6 +142,7 @@ def hm_column_rows():
     return rows
 
 
+@pytest.mark.slow
 def test_gsts_is_unstable_on_the_damped_hertz_mindlin_column(yade, hm_column_rows):
     """GSTS ignores the contacts' damping: its step is above the measured limit and the column creates energy,
     as at 1.2 x the limit (the failing side of the measured limit): unstable, not energy_gain."""
@@ -221,6 +223,7 @@ def finite_csv(path, columns):
     return rows
 
 
+@pytest.mark.slow
 def test_batch_table_path_and_merge(tmp_path):
     """scripts/study/benchmarks.py --table writes a 2-job table; yade-batch runs it with 2 jobs; --merge gathers
     the jobs' CSVs into one directory with plots and summary.md."""
@@ -268,6 +271,7 @@ def test_trimmed_run_selects_cases_and_policies(yade):
         benchmarks.select("policies", "full", None, ["nonsense"])
 
 
+@pytest.mark.slow
 def test_refresh_steppers_recomputes_only_the_steppers_columns(yade):
     """A critical row whose steppers' columns are wiped gets back what the full measurement gave (same scene
     at rest), its limits untouched."""

@@ -77,6 +77,7 @@ def exact_limit(yade):
     return stability.scene_critical_dt(yade.O)
 
 
+@pytest.mark.slow
 def test_stability_reference_uses_clump_dofs(bed, yade):
     """The reference's dofs are the clumps' (members have none), with rotations (off-centre normal forces),
     and clumps' masses and principal inertias."""

@@ -16,6 +16,7 @@ def collide(yade):
     return run
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("v", [0.05, 0.5, 5.0])
 def test_elastic_collision_time_matches_eq9(collide, v):
     """Eq. 9 with the exact constant 3.2181 (docs/physics.md §4). The measured duration is a whole number of
@@ -30,6 +31,7 @@ def test_elastic_collision_time_matches_eq9(collide, v):
     assert e == pytest.approx(1.0, abs=2e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("en", [0.05, 0.1, 0.5, 0.9])
 @pytest.mark.parametrize("v", [0.05, 0.5, 5.0])
 def test_realised_restitution_xi_quarter(collide, en, v):

@@ -86,6 +86,7 @@ def test_collision_attributes_are_readable_and_validated(yade):
     DepthTimeStepper(nCollision=0)  # off
 
 
+@pytest.mark.slow
 def test_an_impact_at_10ms_onto_a_settled_bed_stays_stable(yade):
     """The stability matrix's case: the step stays below the exact limit of the state the stepper read through the
     impact (12 samples over the run, the quick grid takes 1) and the energy tracker's total does not grow

@@ -49,6 +49,7 @@ def test_error_model_matches_the_studys_independent_bisections():
     assert checked >= 30
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("en,xi", [(0.3, 0.25), (0.7, 0.25), (0.5, 0.375)])
 def test_error_model_predicts_fresh_measurements_between_its_nodes(yade, en, xi):
     """en = 0.3, 0.7 and xi = 3/8 are not nodes of the fit: its interpolation must still ask for enough
@@ -69,6 +70,7 @@ def test_error_model_is_monotone():
         assert ns == sorted(ns), (xi, ns)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pair", accuracy.PAIRS)
 @pytest.mark.parametrize("v", [0.01, 0.5, 10.0])
 @pytest.mark.parametrize("en", [0.3, 0.9])
@@ -126,6 +128,7 @@ def test_a_settled_bed_is_not_changed_by_the_tolerance(yade):
     assert on == pytest.approx(off, rel=1e-12, abs=0)
 
 
+@pytest.mark.slow
 def test_tolerance_holds_between_the_models_nodes(yade):
     """Random (en, xi, tol) off the fit's nodes (another seed than docs/data/error_model_check.csv's) and the
     worst point of the check without the model's margin (1.141 tol there: en 0.8399, xi 0.2706, tol 0.003466;

@@ -28,6 +28,7 @@ def expected():
     return m, Kn, Kn_floor
 
 
+@pytest.mark.slow
 def test_settled_column_overlaps_match_analytic(yade, expected):
     from yade_nsd import measure
     m, Kn, Kn_floor = expected

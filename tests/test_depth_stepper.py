@@ -114,6 +114,7 @@ def nsd(en=0.1):
     return lambda: scenes.nsd_functors(en=en)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", [hertz_mindlin(), nsd()], ids=["hertz-mindlin", "nsd"])
 def test_gsts_blows_up_where_depth_stepper_is_stable(yade, law):
     from yade.wrapper import DepthTimeStepper, GlobalStiffnessTimeStepper

@@ -27,6 +27,7 @@ def preloaded_column(yade, N, E, en):
     return ts
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("E", [1e6, 1e8])
 @pytest.mark.parametrize("en", [0.1, 0.5, 0.9])
 @pytest.mark.parametrize("N", [10, 100, 1000])
@@ -124,6 +125,7 @@ def test_contacts_read_in_the_loop_equal_the_scan(yade):
     assert scan[1:] == pytest.approx(loop[1:], rel=1e-3)
 
 
+@pytest.mark.slow
 def test_a_scan_sees_moving_spheres_centred(yade):
     """A scan reads the positions a step after the loop computed the geometry, so a moving sphere's lever arm
     is off its normal by that step's motion. A sphere is centred by its shape (as the law decides): a
@@ -147,6 +149,7 @@ def test_a_scan_sees_moving_spheres_centred(yade):
     assert "checked" in reasons, reasons
 
 
+@pytest.mark.slow
 def test_impact_on_a_settled_bed_stays_below_exact_limit(yade):
     """A sphere hitting a settled bed at 2 m/s creates a new stiff, localised mode that a warm-started power
     iteration hardly sees: at every update during the impact the step stays below the exact limit."""

@@ -112,6 +112,7 @@ def momentum_z(yade, ids):
     return sum(yade.O.bodies[i].state.mass * yade.O.bodies[i].state.vel[2] for i in ids)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", ["nsd", "hm"])
 @pytest.mark.parametrize("collect", [True, False])
 @pytest.mark.parametrize("placement", ["before", "after", "newton"])

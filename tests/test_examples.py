@@ -25,6 +25,7 @@ def test_column_settles_at_the_analytic_overlaps(tmp_path):
     assert (tmp_path / "c.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_pour_stays_in_its_box_and_creates_no_energy(tmp_path):
     (row,) = run_example("pour_facet_box.py", "--n", "150", "--time", "0.15", tmp_path=tmp_path)
     assert int(row["spheres"]) == 150 and int(row["outside"]) == 0
@@ -38,6 +39,7 @@ def test_collision_tolerance_holds_and_the_default_does_not_over_restitute(tmp_p
     assert int(tol["steps_in_contact"]) > int(default["steps_in_contact"])
 
 
+@pytest.mark.slow
 def test_triaxial_compaction_reaches_the_goal_as_with_gsts(tmp_path):
     rows = {s: run_example("triaxial_compaction.py", "--n", "200", "--stepper", s, tmp_path=tmp_path)[0]
             for s in ("depth", "gsts")}

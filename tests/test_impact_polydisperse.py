@@ -119,11 +119,13 @@ def impact_run(yade, dt_over_exact=None, interval=1):
     return _runs[(dt_over_exact, interval)]
 
 
+@pytest.mark.slow
 def test_heavy_fast_impact_step_stays_below_exact_limit(yade):
     worst, _ = impact_run(yade)
     assert worst <= 1.0
 
 
+@pytest.mark.slow
 def test_same_impact_above_the_exact_limit_gains_energy(yade):
     """The failing side: the same impact at 1.5 times the exact limit."""
     _, growth = impact_run(yade, dt_over_exact=1.5)
@@ -137,6 +139,7 @@ def test_heavy_fast_impact_energy_total_does_not_grow(yade):
     assert growth <= 0.05
 
 
+@pytest.mark.slow
 def test_automatic_interval_impact_stays_below_exact_limit_and_does_not_gain_energy(yade):
     """timeStepUpdateInterval = 0: the heavy impact on the bed at rest is seen coming (the collision criterion's
     horizon) and its new contacts make the stepper update: as stable as at interval 1."""
@@ -145,6 +148,7 @@ def test_automatic_interval_impact_stays_below_exact_limit_and_does_not_gain_ene
     assert growth <= 0.05
 
 
+@pytest.mark.slow
 def test_fixed_interval_10_impact_stays_below_exact_limit_and_does_not_gain_energy(yade):
     """At a fixed interval above 1 the step must hold for the whole interval: the collision criterion looks ahead
     over it (its horizon), a full estimate linearises closing contacts at the overlap they will reach, and a checked
@@ -157,6 +161,7 @@ def test_fixed_interval_10_impact_stays_below_exact_limit_and_does_not_gain_ener
     assert growth <= 0.05
 
 
+@pytest.mark.slow
 def test_fixed_interval_100_misses_the_same_impact(yade):
     """The failing side of the automatic interval: at a fixed interval of 100 the step is not revised when the
     impactor's contacts form, and exceeds their exact limit (1.26 times it when measured). Its energy gain over

@@ -61,6 +61,7 @@ O.exitNoBacktrace()
 '''
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("xi,vRef", [(0.25, 1.0), (0.5, 2.0)])
 def test_calibration_identical_to_the_kernels_on_many_pairs_created_at_once(tmp_path, xi, vRef):
     import _nsd_kernels as k

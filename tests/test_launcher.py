@@ -114,6 +114,7 @@ def batch_table(tmp_path, script):
     return t
 
 
+@pytest.mark.slow
 def test_batch_and_its_jobs_listen_on_nothing(tmp_path, script):
     found, out = run_and_inspect([str(ROOT / "scripts" / "yade-nsd-batch"), "-j", "1", str(batch_table(tmp_path, script)),
                                   str(script)], tmp_path)
@@ -121,6 +122,7 @@ def test_batch_and_its_jobs_listen_on_nothing(tmp_path, script):
     assert "batch status page is off" in out and "done" in out
 
 
+@pytest.mark.slow
 def test_batch_remote_binds_loopback(tmp_path, script):
     found, out = run_and_inspect([str(ROOT / "scripts" / "yade-nsd-batch"), "--remote", "-j", "1",
                                   str(batch_table(tmp_path, script)), str(script)], tmp_path)
@@ -182,6 +184,7 @@ b.close()
 """
 
 
+@pytest.mark.slow
 def test_remote_prompt_asks_for_the_secret_on_every_connection(tmp_path):
     """YADE's own handler remembers authenticated (address, port) pairs for ever: a new connection from
     a reused source port would get a shell without the secret. Ours forgets a login when it ends."""

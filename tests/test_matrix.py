@@ -78,6 +78,7 @@ def test_steel_on_glass_collision_closes_the_energy_balance(yade):
     assert worst < 2e-3 * k0
 
 
+@pytest.mark.slow
 def test_heavy_on_light_starts_clear_and_balances(yade):
     """The steel sphere of heavy_on_light starts above the bed and clear of the side walls: after the
     first step the scene holds no more elastic energy than the settled bed (a small fraction of the
@@ -98,6 +99,7 @@ def test_heavy_on_light_starts_clear_and_balances(yade):
     assert not blown and row["energy_drift"] < verdict.ENERGY_DRIFT_UNSTABLE, row
 
 
+@pytest.mark.slow
 def test_verdict_sees_both_sides_of_the_exact_limit(yade, bed):
     from yade_nsd import verdict
     from yade_nsd.study import matrix
@@ -157,6 +159,7 @@ def test_policy_names_with_intervals(yade):
             policies.parse(bad)
 
 
+@pytest.mark.slow
 def test_cli_writes_csv_png_summary(tmp_path):
     out = tmp_path / "m"
     r = subprocess.run([str(ROOT / "scripts" / "yade-nsd"), "-n", "-x", str(ROOT / "scripts" / "study" / "stability_matrix.py"),

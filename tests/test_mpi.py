@@ -61,6 +61,7 @@ def _rel(a, b):
     return max(abs(x - y) / abs(y) for x, y in zip(a, b))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["mpi", "mpi_impact"])
 def test_every_process_takes_the_same_step_at_every_iteration(runs, case):
     dts, _ = runs[case]

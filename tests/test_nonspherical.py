@@ -116,6 +116,7 @@ def box_on_spheres(yade, angle=0.4, friction=0.0):
     return box
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("friction", [0.0, 0.5])
 def test_stepper_limit_with_a_moving_box_equals_exact(yade, friction):
     """A dynamic aspherical box turned about z on four spheres: DepthTimeStepper's limit equals the exact one

@@ -24,6 +24,7 @@ CASES = [(s, p, startup.CONTAINERS[(i + j) % 3], startup.LAWS[(i + j) % 2])
 NSD_DRIFT = 0.1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("state,placement,container,law", CASES)
 def test_start_up_is_safe_from_every_state_and_placement(yade, state, placement, container, law):
     r = startup.run(state, container, placement, law, steps=600)

@@ -79,6 +79,7 @@ def run(tmp_path, threads, mode, steps, replay=None, name=""):
     return info, dts.split(), [[float.fromhex(x) for x in p.split()] for p in pos]
 
 
+@pytest.mark.slow
 def test_frozen_state_gives_the_same_steps_with_one_and_two_threads(tmp_path):
     steps = 60  # 20 updates, each from the contacts collected in the loop before it
     i1, dt1, p1 = run(tmp_path, 1, "frozen", steps)
@@ -96,6 +97,7 @@ def max_difference(p1, p2):
     return max(abs(a - b) for u, v in zip(p1, p2) for a, b in zip(u, v))
 
 
+@pytest.mark.slow
 def test_live_bed_positions_differ_between_thread_counts_no_more_than_yade_alone(tmp_path):
     """1000 steps of a settling bed with the stepper, with 1 and 2 threads; YADE alone: the same step
     sequence (the 1-thread run's) replayed at fixed steps, twice with 2 threads (its scheduling varies).

@@ -80,6 +80,7 @@ def test_bad_scene_names_the_attribute():
             T.Scene(**kw)
 
 
+@pytest.mark.slow
 def test_script_writes_the_csv_and_ends_with_its_result_line(tmp_path):
     out = tmp_path / "tts"
     r = subprocess.run([LAUNCHER, "-j1", "-n", "-x", os.path.join(ROOT, "scripts", "study", "bench_time_to_solution.py"), "--grid", "tiny",

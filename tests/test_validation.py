@@ -63,6 +63,7 @@ def test_hertz_values_match_the_energy_integral(test):
     assert h["contact_time"] == pytest.approx(2 * d / u * I, rel=1e-7)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("test", [1, 2])
 def test_elastic_impact_matches_hertz_at_the_fine_step(quick, test):
     (r,) = _rows(quick[test], "nsd")

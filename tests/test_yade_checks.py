@@ -3,6 +3,8 @@
 import os
 import subprocess
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
 
@@ -19,6 +21,7 @@ def test_plugin_is_loaded_by_the_launcher(tmp_path):
     assert "NSD-CLASSES True" in r.stdout, r.stdout[-2000:] + r.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_yade_check_suite_passes_with_the_plugin():
     """checkList.py exits 1 and prints 'N tests are failed' if any check fails, 0 and 'ALL CHECKS PASSED'
     otherwise."""
