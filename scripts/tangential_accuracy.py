@@ -10,7 +10,7 @@ overlap and force, the contact time, e, et, the rebound spin and the rebound ang
 reference; then DepthTimeStepper (default and collisionTolerance=0.01) in test 4 on the plane. Writes
 references.csv, sweep.csv (one row per run), worst.csv (worst phase per case and n), needed.csv (the smallest n per
 quantity, case and tolerance), fits.csv (power laws), stepper.csv, model.csv and model_needed.csv (the law's
-tangential update replicated outside YADE, as it is and time-centred; with more angles, 0.5-14 deg), errors_vs_n.png, model_schemes.png and
+tangential update replicated outside YADE, time-centred as the law and with k_s at the step's end; with more angles, 0.5-14 deg), errors_vs_n.png, model_schemes.png and
 summary.md.
 --quick: fewer cases, phases and n (about 15 s); --full: everything (about 5 min on one core).
 """
@@ -93,7 +93,7 @@ def main(argv):
     report.write_csv(out("fits.csv"), FIT_COLUMNS, fits)
     T.plot_errors(worst, out("errors_vs_n.png"))
 
-    print("[model] the law's tangential update outside YADE: as it is ('end') and time-centred ('trapezoid')", flush=True)
+    print("[model] the law's tangential update outside YADE: time-centred ('trapezoid', the law) and k_s at the step's end ('end')", flush=True)
     model = []
     extra = [T.Case(4, "wall", ang, T.EN_OBLIQUE) for ang in grid["model_angles"]]  # the model alone
     for case in sorted([c for c in cs if c.test == 4 and c.partner == "wall"] + extra,
@@ -173,8 +173,8 @@ def write_summary(a, argv, refs, needed, fits, st, model_needed, wall, cpu):
           table=T.compact_table(model_needed, ("e", "et", "omega", "omega_roll", "rebound"), key="case_scheme"))
     cols = ("case", "scheme", "quantity") + tuple(f"n_{t:g}" for t in T.TOLERANCES)
     s.add("The tangential update's time centring (model outside YADE)", "tangential_accuracy.model_run replicates the "
-          "sphere-plane impact step by step ('end': the law as it is, which it reproduces to rounding; 'trapezoid': "
-          "k_s the mean of the step's two ends). Steps needed, as above, against each scheme's own fine step.",
+          "sphere-plane impact step by step ('trapezoid': the law, k_s the mean of the step's two ends, which it "
+          "reproduces to rounding; 'end': k_s at the step's end, as Hertz-Mindlin). Steps needed, as above, against each scheme's own fine step.",
           table=report.md_table(cols, model_needed, {c: fmt_n for c in cols[3:]}), image="model_schemes.png")
     s.add("Plot", "", image="errors_vs_n.png")
     s.write(os.path.join(a.out, "summary.md"))

@@ -56,15 +56,20 @@ def test_synchronised_energy_error_is_second_order(yade):
 
 
 def test_pour_trajectory_converges(yade):
+    """First order up to T_error, before chaos decorrelates the runs (there the order between the two finest steps
+    is near 1 whatever the bed's seed); at the last sample time it scatters with the seed: the error only has to fall."""
     rows = ab.pour_trajectory_cost_rows("quick")
     fixed = sorted(_fixed(rows).items())
     assert all(r["stable"] for _, r in fixed), fixed
     (x1, r1), (x2, r2) = fixed[0], fixed[1]
     p = math.log(r2["error"] / r1["error"]) / math.log(x2 / x1)
-    assert p > 0.5, (p, r1["error"], r2["error"])
+    assert p > 0.8, (p, r1["error"], r2["error"])
     T = ab.GRIDS["quick"]["pour"][0]["T_error"]
-    pairs = [r for r in ab.pour_order_rows("quick") if r["kind"] == "trajectory pair" and r["T"] == T]
-    assert pairs and min(pairs, key=lambda r: r["dt_over_limit_lo"])["order"] == pytest.approx(p)
+    pairs = [r for r in ab.pour_order_rows("quick") if r["kind"] == "trajectory pair"]
+    finest = {t: min((r for r in pairs if r["T"] == t), key=lambda r: r["dt_over_limit_lo"]) for t in {r["T"] for r in pairs}}
+    assert finest[T]["order"] == pytest.approx(p)
+    assert all(r["order"] > 0.8 for t, r in finest.items() if t <= T), finest
+    assert all(r["order"] > 0 for r in finest.values()), finest
 
 
 def test_rows_have_the_schema_columns(yade):

@@ -7,8 +7,8 @@ spin short by the lever arm R - d of YADE's sphere-wall contact point: within 0.
 frequency is sqrt(7/2 kappa) times the normal one (kappa = 4 G_r/Y_r = 2(1-nu)/(2-nu)); at 5 deg, where the
 shear spring sticks at the onset (kappa tan theta < mu), the rebound spin's worst-phase error falls with the steps
 per collision and at a given n is far larger than the normal restitution's; the module's replica of the law's
-tangential update (model_run) is the law to rounding, and time-centring its stiffness (the trapezoid of the step's
-two ends) makes the spin's error fall faster than the law's first order.
+tangential update (model_run, the stiffness time-centred: the trapezoid of the step's two ends) is the law to
+rounding, and converges faster than the first-order update with the stiffness at the step's end.
 """
 import ctypes
 import math
@@ -65,14 +65,14 @@ def test_model_replicates_the_law(yade):
     """model_run, the law's tangential update outside YADE, is the law's: the same rebound to rounding."""
     for ang in (5, 20):
         case = T.Case(4, "wall", ang, T.EN_OBLIQUE)
-        y, m = T.run(case, 40, 0.3), T.model_run(case, 40, 0.3)
+        y, m = T.run(case, 40, 0.3), T.model_run(case, 40, 0.3, "trapezoid")
         for q in ("e", "et", "omega", "rebound_deg"):
             assert m[q] == pytest.approx(y[q], rel=1e-9, abs=1e-12), (ang, q)
         assert m["steps"] == y["steps"]
 
 
 def test_time_centred_update_converges_faster():
-    """The law's k_s at the step's end is first order (the error falls 4x for 4x the steps); the trapezoid of the
+    """k_s at the step's end is first order (the error falls 4x for 4x the steps); the law's trapezoid of the
     step's two ends falls faster, and is far smaller at 80 steps per collision (20 deg, micro-slip)."""
     case = T.Case(4, "wall", 20, T.EN_OBLIQUE)
     phases = (0.1, 0.4, 0.7)

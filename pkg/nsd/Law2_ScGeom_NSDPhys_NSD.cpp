@@ -184,9 +184,12 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 
 void Law2_ScGeom_NSDPhys_NSD::friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force)
 {
-	phys->ks     = nsd::tangentialStiffness(phys->kso, sqrtD);
-	Vector3r& Fs = geom->rotate(phys->shearForce);
-	Fs -= phys->ks * geom->shearIncrement();
+	// the increment is taken with the mean of the stiffness at its two ends (second order in the step; the
+	// end's alone lags the overlap); a new contact's NSDPhys.ks is 0, the stiffness at zero overlap
+	const Real ksBefore = phys->ks;
+	phys->ks            = nsd::tangentialStiffness(phys->kso, sqrtD);
+	Vector3r& Fs        = geom->rotate(phys->shearForce);
+	Fs -= 0.5 * (ksBefore + phys->ks) * geom->shearIncrement();
 	const Real maxFs = Fn * phys->tangensOfFrictionAngle;
 	const Real fs2   = Fs.squaredNorm();
 	if (fs2 > maxFs * maxFs) {

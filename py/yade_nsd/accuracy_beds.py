@@ -65,7 +65,9 @@ TOLERANCE_POLICY = f"depthtol:{TOLERANCE:g}"
 GRIDS = {
     "quick": dict(
         energy=[dict(n=4, layers=3, T=0.01)],
-        pour=[dict(n=4, layers=3, T=0.015, samples=(0.005, 0.01, 0.015), T_error=0.015)],
+        # T_error = 0.01, as the full grid's: by 0.015 s chaos has begun to decorrelate the runs, and the order
+        # between two steps there scatters with the bed's seed (tests/test_accuracy_beds.py)
+        pour=[dict(n=4, layers=3, T=0.015, samples=(0.005, 0.01, 0.015), T_error=0.01)],
         fractions=(1.0, 0.4, 0.1),
         policies=STEPPERS + (TOLERANCE_POLICY,),
     ),

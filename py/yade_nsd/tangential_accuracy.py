@@ -440,21 +440,21 @@ def plot_errors(worst, path, tolerances=(0.01, 0.003, 0.001)):
 
 # --- the law's tangential update outside YADE: its time centring ------------------------------------------------
 
-# The worst-phase errors of et, omega' and the rebound angle fall as 1/n at every angle below gross sliding, the
-# same at every onset phase (a bias, not an onset effect). The law's incremental Mindlin spring
+# An incremental Mindlin spring that takes the stiffness at the end of the increment,
 #     F_s(t_k) = F_s(t_{k-1}) - k_s(d(t_k)) du_k,   du_k = v_cp(t_k - dt/2) dt,
-# takes the stiffness at the end of the increment, not at its middle: a first-order error ~ dk_s/dt dt/2 per step,
-# of one sign while the contact loads and the other while it unloads, which does not cancel (the spring's force
-# history differs). model_run replicates one sphere-plane impact of the law step by step (the normal force from the
+# not at its middle, makes a first-order error ~ dk_s/dt dt/2 per step, of one sign while the contact loads and the
+# other while it unloads, which does not cancel (the spring's force history differs): the worst-phase errors of et,
+# omega' and the rebound angle then fall as 1/n below gross sliding, the same at every onset phase. The law takes
+# the mean of the stiffness at the increment's two ends (the trapezoid). model_run replicates one sphere-plane impact of the law step by step (the normal force from the
 # plugin's own kernels, _nsd_kernels.stepForce, with the onset and end shares; the shear increment at the arm R as
 # ScGeom's avoidGranularRatcheting velocity, the torque at the contact point R - d as Ig2_Wall_Sphere_ScGeom places
-# it; YADE's leapfrog order) with scheme 'end' (the law as it is) or 'trapezoid' (k_s = the mean of the step's
-# two ends, (k_s(d_{k-1}) + k_s(d_k))/2: second order, what a one-line change of Law2_ScGeom_NSDPhys_NSD::friction
-# would do with the NSDPhys.ks it already keeps from the last step).
-SCHEMES = ("end", "trapezoid")
+# it; YADE's leapfrog order) with scheme 'trapezoid' (the law: k_s = the mean of the step's two ends,
+# (k_s(d_{k-1}) + k_s(d_k))/2, the first from the NSDPhys.ks kept from the last step, 0 at a new contact) or 'end'
+# (k_s(d_k), as YADE's Hertz-Mindlin takes it: first order).
+SCHEMES = ("end", "trapezoid")  # plot_model draws them solid and dashed
 
 
-def model_run(case, n, phase=0.5, scheme="end", max_steps=10**7):
+def model_run(case, n, phase=0.5, scheme="trapezoid", max_steps=10**7):
     """One sphere-plane impact of `case` at n steps per t_c and onset phase, integrated outside YADE as the law and
     NewtonIntegrator do (scheme: SCHEMES). Returns e, et, omega, rebound_deg and steps, as run()."""
     import _nsd_kernels as K
@@ -527,7 +527,8 @@ def model_rows(case, ns, nphases=8, seed=1, ref_steps=REF_STEPS, schemes=SCHEMES
 
 def plot_model(rows, path):
     """model_rows: worst-phase |error| of et, omega', the spin in rolling-off units and the rebound angle against
-    n, one colour per case, the law's scheme solid and the trapezoid dashed (the legend beside the panels)."""
+    n, one colour per case, the end-of-step stiffness solid and the law's trapezoid dashed (the legend beside the
+    panels)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -549,10 +550,10 @@ def plot_model(rows, path):
     axes[0].set_ylabel("worst onset phase |error|")
     handles = [Line2D([], [], color=cmap(k % 20), lw=1.5) for k in range(len(cases))]
     handles += [Line2D([], [], color="k", ls=ls) for ls in ("-", "--")]
-    labels = [c.replace("T4 plane en=0.98 ", "") for c in cases] + ["law (k_s at the step's end)", "trapezoid"]
+    labels = [c.replace("T4 plane en=0.98 ", "") for c in cases] + ["k_s at the step's end (Hertz-Mindlin's)", "trapezoid (the law)"]
     fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
-    fig.suptitle("Tangential update on the plane (T4, en = 0.98, mu = 0.092): the law as it is (solid) and "
-                 "time-centred (dashed, trapezoid)", fontsize=11)
+    fig.suptitle("Tangential update on the plane (T4, en = 0.98, mu = 0.092): k_s at the step's end (solid) and "
+                 "the law's time-centred trapezoid (dashed)", fontsize=11)
     fig.tight_layout(rect=(0, 0, 0.88, 1))
     fig.savefig(path, dpi=80)
     plt.close(fig)
