@@ -36,4 +36,18 @@ inline Real dofMass(const Body* b, const Scene* scene)
 	return translates(b) ? b->state->mass : 0;
 }
 
+// What a body adds to 1/m_t, the inverse tangential mass of a contact point (Ip2's shear dashpot, the law's energy
+// of it): 1/m of the dofs it moves with if they translate, plus |a|^2/I if they turn (not all three rotations
+// blocked), a their lever arm to the point and I their mean principal moment; 0 for an immovable body.
+inline Real inverseShearMass(const Body* b, const Scene* scene, const Vector3r& point)
+{
+	const Body* d = dofBody(b, scene);
+	if (!d->isDynamic()) return 0;
+	const State* s = d->state.get();
+	const Real   I = s->inertia.sum() / 3;
+	Real         q = translates(d) ? 1 / s->mass : 0;
+	if ((s->blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ && I > 0) q += (point - s->pos).squaredNorm() / I;
+	return q;
+}
+
 } // namespace yade

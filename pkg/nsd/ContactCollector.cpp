@@ -117,6 +117,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 	if (pk & ContactKinds::NSD) {
 		const auto* np = static_cast<const NSDPhys*>(phys);
 		c.cn           = std::isnan(dMax) || np->etan == 0 ? np->cn : np->etan * nsd::overlapPower(dMax, std::sqrt(dMax), np->xi);
+		if (frictional) c.cs = std::isnan(dMax) || np->etas == 0 ? np->cs : np->etas * std::sqrt(std::sqrt(dMax));
 	} else if (pk & ContactKinds::MINDLIN) {
 		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above,
 		// with mbar from the interaction's own bodies as that law takes it (a clump member's own mass)

@@ -49,7 +49,7 @@ using ContactImpact = nsd::ContactImpact; // a contact in the impact phase of a 
 // A LOADED NSDPhys contact of two bodies that move by themselves, with no off-centre normal force, gets c's
 // stiffness, dashpot and normal as its reference in target's slot and epoch (NSDPhys::ref) and watched =
 // true: once a full estimate has used this reading, its law compares its own with them (nsd::StiffnessWatch);
-// any other loaded contact is not watched. Dashpots read: NSDPhys's, Hertz-Mindlin's (betan, betas, beta), ViscElPhys's
+// any other loaded contact is not watched. Dashpots read: NSDPhys's (cn, cs), Hertz-Mindlin's (betan, betas, beta), ViscElPhys's
 // (cn, cs); any other class's damping is not (ContactKinds::UNREAD).
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,

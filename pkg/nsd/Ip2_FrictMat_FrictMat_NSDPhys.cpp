@@ -19,13 +19,19 @@ YADE_PLUGIN((NSDPhys)(Ip2_FrictMat_FrictMat_NSDPhys));
 CREATE_LOGGER(Ip2_FrictMat_FrictMat_NSDPhys);
 
 namespace {
-	void requireRestitution(Real e, const std::string& where)
+	bool        validRestitution(Real e) { return e > 0 && e <= 1; }
+	std::string restitutionError(const char* name, Real e)
 	{
-		if (!(e > 0 && e <= 1)) {
-			std::ostringstream o;
-			o << "Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " << e << where;
-			throw std::invalid_argument(o.str());
-		}
+		std::ostringstream o;
+		o << "Ip2_FrictMat_FrictMat_NSDPhys." << name << " must be in (0, 1], got " << e;
+		return o.str();
+	}
+	void requireRestitutions(const char* name, const shared_ptr<MatchMaker>& mm)
+	{
+		if (!mm) return;
+		if (mm->algo == "val" && !validRestitution(mm->val)) throw std::invalid_argument(restitutionError(name, mm->val));
+		for (const Vector3r& m : mm->matches)
+			if (!validRestitution(m[2])) throw std::invalid_argument(restitutionError(name, m[2]) + " (in " + name + ".matches)");
 	}
 	// tan(phi) < 0 would turn the shear force around, tan(pi/2) is infinite
 	bool validFrictionAngle(Real phi) { return phi >= 0 && phi < M_PI / 2; }
@@ -44,9 +50,9 @@ void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
 	if (!(xi >= 0 && xi <= 1)) throw std::invalid_argument("Ip2_FrictMat_FrictMat_NSDPhys.xi must be in [0, 1], got " + std::to_string(xi));
 	if (!(vRef > 0 && std::isfinite(vRef)))
 		throw std::invalid_argument("Ip2_FrictMat_FrictMat_NSDPhys.vRef must be a finite speed > 0, got " + std::to_string(vRef));
+	requireRestitutions("en", en);
+	requireRestitutions("es", es);
 	if (en) {
-		if (en->algo == "val") requireRestitution(en->val, "");
-		for (const Vector3r& m : en->matches) requireRestitution(m[2], " (in en.matches)");
 		// calibrate the values known now, outside the loop; a value met later (en.val changed in place)
 		// is calibrated at its first use. A failure is left to go(), which reports it per contact.
 		auto calibrate = [this](Real e) {
@@ -143,12 +149,7 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	phys->kno              = nsd::hertzCoefficient(Yr, Rr);
 	phys->xi               = xi;
 	Real e = 1.;
-	if (en) try {
-			e = (*en)(m1->id, m2->id);
-		} catch (const std::exception& err) { // a pair without a match under an algo that needs values: nothing may leave the loop
-			return reportInputError(std::string("Ip2_FrictMat_FrictMat_NSDPhys.en: ") + err.what(), I);
-		}
-	if (!(e > 0 && e <= 1)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.en must be in (0, 1], got " + std::to_string(e), I);
+	if (!pairRestitution(en, "en", m1, m2, I, e)) return;
 	const Real mr = nsd::effectiveMass(mass[0], mass[1]);
 	if (e < 1 && mr > 0 && phys->kno > 0) {
 		try {
@@ -161,7 +162,33 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 	if (!validFrictionAngle(phi)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.frictAngle must be in [0, pi/2), got " + std::to_string(phi), I);
 	phys->tangensOfFrictionAngle = std::tan(phi);
 	if (phys->isFrictional() && phys->kno > 0) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);
+	Real es_ = 1.;
+	if (!pairRestitution(es, "es", m1, m2, I, es_)) return;
+	if (es_ < 1 && phys->kso > 0) {
+		// the tangential mass of the contact point: the bodies' translations and, where they turn, rotations
+		const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+		const Real     q      = inverseShearMass(Body::byId(I->getId1(), scene).get(), scene, geo->contactPoint)
+		        + inverseShearMass(Body::byId(I->getId2(), scene).get(), scene, geo->contactPoint - shift2);
+		if (q > 0 && std::isfinite(q)) phys->etas = nsd::shearDashpot(es_, phys->kso, 1 / q);
+	}
 	I->phys = phys;
+}
+
+bool Ip2_FrictMat_FrictMat_NSDPhys::pairRestitution(
+        const shared_ptr<MatchMaker>& mm, const char* name, const FrictMat* m1, const FrictMat* m2, const shared_ptr<Interaction>& I, Real& e)
+{
+	e = 1.;
+	if (mm) try {
+			e = (*mm)(m1->id, m2->id);
+		} catch (const std::exception& err) { // a pair without a match under an algo that needs values: nothing may leave the loop
+			reportInputError(std::string("Ip2_FrictMat_FrictMat_NSDPhys.") + name + ": " + err.what(), I);
+			return false;
+		}
+	if (!validRestitution(e)) {
+		reportInputError(restitutionError(name, e), I);
+		return false;
+	}
+	return true;
 }
 
 } // namespace yade

@@ -31,7 +31,7 @@ namespace {
 	// for the few contacts that add them: as closures (and their set-up) for every contact they took 62 of the
 	// watch's 246 instructions per contact (docs/cost.md).
 	void addOwnTerms(nsd::StiffnessWatch::Slot& w, const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& point,
-	                 const Vector3r& shift2, bool centred, bool frictional, Real kn, Real cn, Real ks)
+	                 const Vector3r& shift2, bool centred, bool frictional, Real kn, Real cn, Real ks, Real cs)
 	{
 		Real qn1 = 0, qn2 = 0, qs1 = 0, qs2 = 0;
 		auto q   = [&](const Body* b, const State* st, const Vector3r& a, Real& qn, Real& qs) {
@@ -43,7 +43,7 @@ namespace {
 		q(b1, s1, point - s1->se3.position, qn1, qs1);
 		q(b2, s2, point - s2->se3.position - shift2, qn2, qs2);
 		nsd::StiffnessWatch::add(w, b1->id, b2->id, qn1, qn2, kn, cn);
-		if (frictional && ks > 0) nsd::StiffnessWatch::add(w, b1->id, b2->id, qs1, qs2, 2 * ks, 0);
+		if (frictional && ks > 0) nsd::StiffnessWatch::add(w, b1->id, b2->id, qs1, qs2, 2 * ks, 2 * cs);
 	}
 }
 
@@ -137,16 +137,20 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 		}
 		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
 		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
-		// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks
-		bool own = true;
-		Real kn = kt, cn = c, ksShare = 1;
+		// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks and
+		// dashpot cs
+		bool       own     = true;
+		const bool shearC  = phys->etas != 0 && phys->isFrictional();
+		Real       kn = kt, cn = c, ksShare = 1, csShare = 1;
 		if (ref && !(turn > watch->turnAsNew2)) {
-			const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0);
-			w.ratio       = math::max(w.ratio, math::max(rk, rc));
+			// cs ~ d^(1/4): its ratio is the square root of kn's, the reference's taken at the same overlap
+			const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0), rcs = shearC ? std::sqrt(rk) : Real(0);
+			w.ratio       = math::max(w.ratio, math::max(math::max(rk, rc), rcs));
 			w.turn        = math::max(w.turn, turn);
 			own           = rk > watch->bulk || rc > watch->bulk;
 			if (own) { // the excess over bulk x the reference (ks ~ sqrt(d) as kn: its ratio is kn's)
 				ksShare = math::max(Real(0), 1 - watch->bulk / rk);
+				csShare = shearC ? math::max(Real(0), 1 - watch->bulk / rcs) : Real(0);
 				kn      = ksShare * kt;
 				cn      = math::max(Real(0), c - watch->bulk * ref->cn);
 			}
@@ -155,7 +159,8 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 			if (!boundedHere(b1, b2, centred)) ++w.fresh; // no bound of its terms here: a full estimate is needed
 			else {
 				const Real ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
-				addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks);
+				const Real cs = shearC ? phys->etas * std::sqrt(sqrtD * sk) : Real(0); // d^(1/4) grows as sqrt(sk)
+				addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks, csShare * cs);
 			}
 		}
 	}
@@ -172,7 +177,7 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 			addEnergy(VISC, (f.total - f.elastic) * (ddot - h * f.total) * scene->dt);
 		}
 	}
-	if (phys->isFrictional()) friction(geom, phys, sqrtD, f.total, force);
+	if (phys->isFrictional()) friction(geom, phys, sqrtD, f.total, force, b1, b2, shift2);
 	if (phys->isFrictional() || !centred) {
 		applyForceAtContactPoint(force, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
 	} else {
@@ -182,17 +187,20 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	return true;
 }
 
-void Law2_ScGeom_NSDPhys_NSD::friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force)
+void Law2_ScGeom_NSDPhys_NSD::friction(
+        ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force, const Body* b1, const Body* b2, const Vector3r& shift2)
 {
 	// the increment is taken with the mean of the stiffness at its two ends (second order in the step; the
 	// end's alone lags the overlap); a new contact's NSDPhys.ks is 0, the stiffness at zero overlap
-	const Real ksBefore = phys->ks;
-	phys->ks            = nsd::tangentialStiffness(phys->kso, sqrtD);
-	Vector3r& Fs        = geom->rotate(phys->shearForce);
-	Fs -= 0.5 * (ksBefore + phys->ks) * geom->shearIncrement();
+	const Real      ksBefore = phys->ks;
+	const Vector3r& du       = geom->shearIncrement();
+	phys->ks                 = nsd::tangentialStiffness(phys->kso, sqrtD);
+	Vector3r& Fs             = geom->rotate(phys->shearForce);
+	Fs -= 0.5 * (ksBefore + phys->ks) * du;
 	const Real maxFs = Fn * phys->tangensOfFrictionAngle;
 	const Real fs2   = Fs.squaredNorm();
-	if (fs2 > maxFs * maxFs) {
+	const bool slips = fs2 > maxFs * maxFs;
+	if (slips) {
 		const Real fs    = std::sqrt(fs2);
 		const Real ratio = maxFs / fs;
 		// slip: the spring's excess (fs - maxFs)/ks is plastic displacement working against maxFs
@@ -201,6 +209,27 @@ void Law2_ScGeom_NSDPhys_NSD::friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, 
 	}
 	if (scene->trackEnergy && phys->ks > 0) addEnergy(ELAST, 0.5 * Fs.squaredNorm() / phys->ks);
 	force -= Fs;
+	if (phys->etas != 0) shearDashpot(geom, phys, sqrtD, maxFs, slips, force, b1, b2, shift2);
+}
+
+void Law2_ScGeom_NSDPhys_NSD::shearDashpot(
+        ScGeom* geom, NSDPhys* phys, Real sqrtD, Real maxFs, bool slips, Vector3r& force, const Body* b1, const Body* b2, const Vector3r& shift2)
+{
+	const Vector3r& du = geom->shearIncrement();
+	const Vector3r& Fs = phys->shearForce;
+	Vector3r&       Fv = phys->shearViscous;
+	phys->cs           = phys->etas * std::sqrt(sqrtD);
+	// as Hertz-Mindlin's: no dashpot while the spring slides; and the force applied stays within Coulomb's cap
+	Fv                 = slips ? Vector3r::Zero() : Vector3r(-phys->cs / scene->dt * du);
+	const Vector3r Ft  = Fs + Fv;
+	if (Ft.squaredNorm() > maxFs * maxFs) Fv = Ft * (maxFs / Ft.norm()) - Fs;
+	if (scene->trackEnergy) {
+		// its work over the leapfrog's step centred on it, at the contact point's tangential rate there (the lagged
+		// rate plus half a step of this contact's own acceleration, as the normal dashpot's)
+		const Real q = inverseShearMass(b1, scene, geom->contactPoint) + inverseShearMass(b2, scene, geom->contactPoint - shift2);
+		addEnergy(VISC, -Fv.dot(du + 0.5 * scene->dt * scene->dt * q * (Fs + Fv)));
+	}
+	force -= Fv;
 }
 
 } // namespace yade

@@ -95,6 +95,16 @@ inline NormalForce normalForce(const StepShare& share, double d, double ddot, do
 	return f;
 }
 inline double tangentialStiffness(double kso, double sqrtD) { return kso * sqrtD; } // Mindlin, no slip
+// Damping ratio of the linear oscillator whose velocity reverses with restitution e every half period,
+// e = exp(-pi zeta / sqrt(1 - zeta^2)) (docs/physics.md §2.2).
+inline double dampingRatioOfRestitution(double e)
+{
+	const double l = std::log(e);
+	return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+// Shear dashpot eta_s of c_s = eta_s d^(1/4) for restitution es of the sticking shear oscillation of tangential mass
+// mt: c_s / (2 sqrt(mt k_s)) is that damping ratio at every overlap, k_s = kso sqrt(d).
+inline double shearDashpot(double es, double kso, double mt) { return 2. * dampingRatioOfRestitution(es) * std::sqrt(mt * kso); }
 inline double elasticEnergy(double d, double Kn) { return 0.4 * Kn * d * d * std::sqrt(d); } // 2/5*Kn*d^(5/2)
 
 // Restitution of the clipped law in dimensionless form x'' = -x^(3/2) - Pi*x^xi*x', x(0)=0, x'(0)=1,

@@ -35,7 +35,10 @@ public:
 		((Real,kso,0,,"Mindlin shear coefficient $8G_r\\sqrt{R_r}$, so that $k_s=k_{so}\\sqrt\\delta$ [N/m^1.5]; 0 for a frictionless pair"))
 		((Real,etan,0,,"Normal damping coefficient $\\eta_n$ [N s/m^(1+xi)]; 0 means no damping"))
 		((Real,xi,0.25,,"Damping exponent $\\xi$"))
-		((Real,cn,0,,"Current damping coefficient of the linearised contact, $\\eta_n\\delta^\\xi$ [N s/m]")),
+		((Real,cn,0,,"Current damping coefficient of the linearised contact, $\\eta_n\\delta^\\xi$ [N s/m]"))
+		((Real,etas,0,,"Shear dashpot coefficient $\\eta_s$ [N s/m^1.25], so that $c_s=\\eta_s\\delta^{1/4}$; 0 means no shear dashpot"))
+		((Real,cs,0,,"Current shear dashpot coefficient $\\eta_s\\delta^{1/4}$ [N s/m]"))
+		((Vector3r,shearViscous,Vector3r::Zero(),,"Shear dashpot force of the last step (zero while sliding); the shear force applied is :yref:`shearForce<NormShearPhys.shearForce>` (the spring's) plus this")),
 		createIndex()
 	);
 	// clang-format on
