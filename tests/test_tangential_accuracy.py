@@ -84,3 +84,29 @@ def test_time_centred_update_converges_faster():
     assert 2.5 < err["end", 20] / err["end", 80] < 6
     assert err["trapezoid", 20] / err["trapezoid", 80] > 8
     assert err["trapezoid", 80] < err["end", 80] / 5
+
+
+def test_new_contact_starts_its_spring_from_zero_stiffness(yade):
+    """A contact's first shear increment is taken with the mean of k_s = 0 (zero overlap, where it starts) and
+    k_s at its first overlap."""
+    from yade import utils
+    from yade.wrapper import FrictMat, Ip2_FrictMat_FrictMat_NSDPhys, Law2_ScGeom_NSDPhys_NSD
+    from yade_nsd import scenes
+    O = yade.O
+    O.reset()
+    mat = O.materials.append(FrictMat(young=1e7, poisson=0.3, density=2500, frictionAngle=1.2))
+    O.bodies.append(utils.wall(0, axis=2, sense=1, material=mat))
+    s = O.bodies.append(utils.sphere((0, 0, 1.0005e-3), 1e-3, material=mat))
+    O.bodies[s].state.vel = (0.01, 0, -0.1)
+    O.engines = scenes.engines(Ip2_FrictMat_FrictMat_NSDPhys(), Law2_ScGeom_NSDPhys_NSD(), gravity=(0, 0, 0))
+    O.dt = 1e-7
+    for _ in range(100000):
+        O.step()
+        if O.interactions.has(0, s) and O.interactions[0, s].isReal:
+            break
+    i = O.interactions[0, s]
+    ks = i.phys.kso * math.sqrt(i.geom.penetrationDepth)
+    assert i.phys.ks == pytest.approx(ks, rel=1e-12)
+    assert i.geom.shearInc.norm() > 0
+    for k in range(3):
+        assert i.phys.shearForce[k] == pytest.approx(-0.5 * ks * i.geom.shearInc[k], rel=1e-12, abs=1e-30)
