@@ -87,6 +87,7 @@ add_library(yade_nsd SHARED
   pkg/nsd/ContactCollector.cpp
   pkg/nsd/DepthTimeStepper.cpp
   pkg/nsd/CollisionOnset.cpp
+  pkg/nsd/LinearPairs.cpp
   pkg/nsd/InputErrorRaiser.cpp
   pkg/nsd/SubdomainDistribution.cpp)
 target_include_directories(yade_nsd PRIVATE ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YADE_INCLUDE_DIRS})

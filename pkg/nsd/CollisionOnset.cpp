@@ -14,6 +14,7 @@
 #include <pkg/common/GravityEngines.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
+#include <pkg/dem/ViscoelasticPM.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
 #include <typeinfo>
@@ -56,6 +57,10 @@ void SceneEngines::rescan(const Scene* scene)
 	nsdIp2     = nullptr;
 	mindlinIp2 = nullptr;
 	hertzian   = false;
+	linear     = false;
+	unread.clear();
+	firstLoop = nullptr;
+	++generation;
 	signature.clear();
 	heldEngines = scene->engines;
 	heldFunctors.clear();
@@ -75,8 +80,12 @@ void SceneEngines::rescan(const Scene* scene)
 			signature.push_back(f.get());
 			heldFunctors.push_back(f);
 			if (loop->dead) continue;
-			const std::string n = f->getClassName();
-			hertzian            = hertzian || n.find("NSDPhys") != std::string::npos || n.find("MindlinPhys") != std::string::npos;
+			if (!firstLoop) firstLoop = loop;
+			const PairLaw law = lawOfFunctor(f.get());
+			hertzian          = hertzian || law == PairLaw::HERTZ;
+			linear            = linear || law == PairLaw::FRICT || law == PairLaw::VISCEL;
+			if (law == PairLaw::UNREAD && unread.find(f->getClassName()) == std::string::npos)
+				unread += (unread.empty() ? "" : ", ") + f->getClassName();
 			if (nsdIp2 || mindlinIp2) continue;
 			nsdIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(f.get());
 			if (!nsdIp2) mindlinIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(f.get());
@@ -94,12 +103,17 @@ Vector3r SceneEngines::gravity() const
 	return g;
 }
 
-void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_)
+void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_, Real safety_)
 {
 	nCollision = nCollision_;
 	tolerance  = tolerance_;
+	safety     = safety_;
 	e          = NaN;
 	engines.update(scene);
+	if (lawsOf != engines.generation) {
+		laws.reset(engines.firstLoop);
+		lawsOf = engines.generation;
+	}
 	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
 	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
 	gravity = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
@@ -197,6 +211,8 @@ namespace {
 		boost::weak_ptr<Material> heldMaterial;
 		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
 		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
+		Real            mass = 0;                    // State.mass (what the Ip2 functors read)
+		int             cls  = -1;                   // the material's class index (its pairs' laws: PairLaws)
 		int             axis = 0;                    // a wall's
 		Kind            kind = Kind::NONE;
 		bool            dyn = false, covered = false; // isDynamic; a sphere's collider bound covers its motion
@@ -207,7 +223,25 @@ namespace {
 		long            gen = -1;
 		bool            partner = false;
 		Real            Kn = 0, mr = 0, q = 0, vf = 0;
+		// linear pairs: the smallest step of a pair of this body (its worst partner of each material, linearBound)
+		// and that pair's duration, for generation linGen and the r, m, mass they were computed for; lcand: it is
+		// below the candidate step (NaN: not known, every linear pair of the body evaluated)
+		Real            lin = NaN, linTc = NaN, linR = NaN, linM = NaN, linMass = NaN;
+		long            linGen = -1;
+		bool            lcand = false;
 	};
+
+	// The scene's partners of a linear pair, by material (its values: YADE's utils give every body a material of
+	// its own by default) and kind: the largest sphere of each (a linear pair's stiffness grows with the radius) or
+	// its walls. A body's worst partner of a group is that radius with the lightest dynamic mass of the scene.
+	struct PartnerGroup {
+		std::array<Real, 9> key;
+		size_t              row; // a body of the group (its material, class)
+		bool                wall;
+		Real                rMax;
+	};
+	const size_t MAX_GROUPS = 16; // beyond: no bound, every linear pair of the scene evaluated
+	std::array<Real, 9> materialKey(const Row& w);
 }
 
 // collisionOnset's table of the bodies (CollisionSteps::table) and the extremes its partner terms were
@@ -217,6 +251,10 @@ struct OnsetTable {
 	std::vector<unsigned char> flag;
 	std::array<Real, 9>        key {};
 	long                       gen = 0;
+	std::vector<std::pair<int, size_t>> classes; // the material classes seen, each with a body of it
+	std::vector<PartnerGroup>  groups, lastGroups; // linear partners (PartnerGroup), and those linGen was for
+	std::array<Real, 3>        linKey {};          // and the masses it was for
+	long                       linGen = 0;
 };
 
 namespace {
@@ -276,10 +314,93 @@ namespace {
 	}
 }
 
+namespace {
+	std::array<Real, 9> materialKey(const Row& w)
+	{
+		auto v = [](Real a) { return std::isnan(a) ? -INF : a; }; // (NaN would never compare equal)
+		std::array<Real, 9> k { Real(w.cls), Real(w.material->id), v(w.mat->young), -INF, -INF, -INF, -INF, -INF, -INF };
+		if (const auto* m = cachedCast<ViscElMat>(w.material)) k = { k[0], k[1], k[2], v(m->tc), v(m->en), v(m->et), v(m->kn), v(m->cn), v(m->cs) };
+		return k;
+	}
+
+	// Each body's smallest step of a linear pair: its pair with the worst partner of every group (PartnerGroup:
+	// the group's largest radius, the lightest other dynamic mass; a wall immovable), a lower bound of every
+	// linear pair's step (the stiffness grows with the partner's radius, the limit with the effective mass;
+	// ViscElPhys's dashpot on its pair mass is at most the one of two dynamic bodies). lcand: below dtCandidate
+	// (or all). Returns the number of candidates.
+	size_t linearBounds(OnsetTable& T, const Extremes& x, CollisionSteps& steps, Real dtCandidate, bool all)
+	{
+		auto& rows = T.rows;
+		T.groups.clear();
+		bool overflow = false;
+		for (size_t id = 0; id < rows.size(); ++id) {
+			const Row& w = rows[id];
+			if (w.kind == Kind::NONE) continue;
+			const auto key  = materialKey(w);
+			const bool wall = w.kind == Kind::WALL;
+			auto       g    = std::find_if(T.groups.begin(), T.groups.end(), [&](const PartnerGroup& p) { return p.wall == wall && p.key == key; });
+			if (g == T.groups.end()) {
+				if (T.groups.size() >= MAX_GROUPS) {
+					overflow = true;
+					continue;
+				}
+				T.groups.push_back({ key, id, wall, 0 });
+				g = T.groups.end() - 1;
+			}
+			if (!wall) g->rMax = math::max(g->rMax, w.r);
+		}
+		const std::array<Real, 3> masses { x.mMin, x.mMin2, Real(x.lightest) };
+		const bool                same = masses == T.linKey && T.groups.size() == T.lastGroups.size()
+		        && std::equal(T.groups.begin(), T.groups.end(), T.lastGroups.begin(), [](const PartnerGroup& a, const PartnerGroup& b) {
+			           return a.key == b.key && a.wall == b.wall && a.rMax == b.rMax && a.row == b.row;
+		           });
+		if (!same) {
+			T.linKey     = masses;
+			T.lastGroups = T.groups;
+			++T.linGen;
+		}
+		size_t n = 0;
+		for (size_t id = 0; id < rows.size(); ++id) {
+			Row& w = rows[id];
+			if (w.kind == Kind::NONE) continue;
+			if (overflow) w.lin = w.linTc = NaN;
+			else if (w.linGen != T.linGen || w.linR != w.r || w.linM != w.m || w.linMass != w.mass) {
+				w.linGen = T.linGen;
+				w.linR   = w.r;
+				w.linM   = w.m;
+				w.linMass = w.mass;
+				w.lin = w.linTc = INF;
+				const Real mp   = long(id) == x.lightest ? x.mMin2 : x.mMin; // the lightest other dynamic body
+				for (const PartnerGroup& g : T.groups) {
+					const Row& p   = rows[g.row];
+					const auto* law = steps.laws.find(w.cls, p.cls);
+					if (!law || !(law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL)) continue;
+					if (w.kind == Kind::WALL && g.wall) continue; // two walls
+					PairSide self { w.material, w.r, w.mass, w.m }, other { p.material, g.rMax, mp < INF ? mp : 0, mp < INF ? mp : 0 };
+					if (g.wall) other = { p.material, steps.laws.wallFactor * w.r, 0, 0 };
+					if (w.kind == Kind::WALL) self.R = steps.laws.wallFactor * g.rMax;
+					if (!(self.dofMass > 0 || other.dofMass > 0)) continue;
+					Real       tc;
+					const Real dt = PairLaws::step(*law, self, other, steps.safety, tc);
+					if (dt < w.lin) {
+						w.lin   = dt;
+						w.linTc = tc;
+					}
+				}
+			}
+			w.lcand = all || !(w.lin >= dtCandidate); // NaN (no bound): a candidate
+			n += w.lcand;
+		}
+		return n;
+	}
+}
+
 CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
 {
 	CollisionOnset out;
-	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !steps.engines.hertzian) return out;
+	bool       hertz = steps.engines.hertzian;
+	const bool linear = steps.engines.linear;
+	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !(hertz || linear)) return out;
 	auto top2 = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
 		if (larger ? x > first : x < first) {
 			second  = first;
@@ -310,7 +431,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		}
 		const Body* b = B[k].get();
 		Row&        w = rows[k];
-		w.cand = w.fast = false;
+		w.cand = w.fast = w.lcand = false;
 		if (!b || b->isClump() || size_t(b->id) != k) { // (a body's id is its index in the container)
 			w = Row();
 			continue;
@@ -325,6 +446,13 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w.material     = b->material.get();
 			w.mat          = cachedCast<ElastMat>(w.material);
 			w.kind         = Kind::NONE;
+			w.cls          = w.material ? w.material->getClassIndex() : -1;
+			if (w.material) { // the class's body to ask the dispatcher with: the latest one read
+				auto c = std::find_if(T.classes.begin(), T.classes.end(), [&](const std::pair<int, size_t>& e) { return e.first == w.cls; });
+				if (c == T.classes.end()) T.classes.emplace_back(w.cls, k);
+				else
+					c->second = k;
+			}
 			if (cachedCast<Sphere>(w.shape)) w.kind = Kind::SPHERE;
 			else if (const auto* wl = cachedCast<Wall>(w.shape)) {
 				w.kind = Kind::WALL;
@@ -341,6 +469,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		w.pos = b->state->pos;
 		w.vel = b->state->vel;
 		w.m   = dofMass(b, scene);
+		w.mass = b->state->mass;
 		w.s   = w.vel.norm();
 		w.dyn = b->isDynamic();
 		if (w.kind == Kind::SPHERE) {
@@ -374,19 +503,34 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			top2(q[9], -2, x.s1, x.s2, x.fastest, true);
 		}
 	}
+	// the law of every pair of the classes seen, asked once per pair with bodies of those classes (alive: in B; a
+	// class's body erased since, another one of it)
+	auto exemplar = [&](std::pair<int, size_t>& c) {
+		auto ok = [&](size_t k) { return k < B.size() && B[k] && B[k]->material && B[k]->material->getClassIndex() == c.first; };
+		for (size_t k = 0; k < B.size() && !ok(c.second); ++k)
+			if (ok(k)) c.second = k;
+		return ok(c.second);
+	};
+	for (size_t i = 0; i < T.classes.size(); ++i)
+		for (size_t j = i; j < T.classes.size(); ++j)
+			if (!steps.laws.find(T.classes[i].first, T.classes[j].first) && exemplar(T.classes[i]) && exemplar(T.classes[j]))
+				steps.laws.resolve(B[T.classes[i].second]->material, B[T.classes[j].second]->material);
 	// a sheared periodic cell moves the images of bodies at rest: no speed bound holds, everything is scanned
 	bool sheared = false;
 	if (scene->isPeriodic)
 		for (int a = 0; a < 3; ++a)
 			sheared = sheared || scene->cell->intrShiftVel(Vector3i::Unit(a)) != Vector3r::Zero();
 	const bool all = steps.reference || sheared;
-	if (!all && !(x.mMin < INF && x.eMax > 0 && x.rMax > 0 && x.s1 > 0)) return out;
-	const Real nUp = steps.upper(scene, x.s1 + x.s2);
-	if (!all) {
+	if (!all && !(x.mMin < INF && x.rMax > 0 && x.s1 > 0)) return out;
+	const Real nUp = hertz ? steps.upper(scene, x.s1 + x.s2) : 0;
+	if (!all && hertz) {
 		// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
-		const Real tcLow = nsd::hertzCollisionTime(nsd::hertzCoefficient(x.eMax / 2, x.rMax), x.mMin / 2, x.s1 + x.s2);
-		if (!(tcLow / nUp < dtCandidate)) return out; // no collision can bind: nothing scanned
+		const Real tcLow = x.eMax > 0 ? nsd::hertzCollisionTime(nsd::hertzCoefficient(x.eMax / 2, x.rMax), x.mMin / 2, x.s1 + x.s2) : INF;
+		if (!(tcLow / nUp < dtCandidate)) hertz = false; // no Hertz collision can bind
 	}
+	// linear pairs: each body's bound against its worst partners (cached while they and the body are the same)
+	size_t nLinear = linear ? linearBounds(T, x, steps, dtCandidate, all) : 0;
+	if (!hertz && nLinear == 0) return out; // no collision can bind: nothing scanned
 	// Per-body skip bounds. A pair (i, j) binds only if t_c/n < dt, t_c = C (m_r/Kn)^(2/5) u^(-1/5): with the
 	// worst partner's Kn and m_r (worstPartner) that needs an approach speed u > U(n) = C^5 (m_r/Kn)^2 / (n dt)^5,
 	// n at most nUp, and nCollision below the speed Vf under which every pair of the body is a load
@@ -418,7 +562,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	auto       den   = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
 	const Real denUp = den(nUp), denC = den(steps.nCollision);
 	size_t     nFast = 0;
-	for (size_t id = 0; id < rows.size(); ++id) {
+	for (size_t id = 0; id < rows.size() && hertz; ++id) {
 		Row& w = rows[id];
 		if (w.kind == Kind::NONE) continue;
 		if (all) {
@@ -433,6 +577,13 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		w.cand = worstSpeed(w, long(id), x) > Ui;
 		w.fast = w.cand && 2 * w.s > Ui;
 		nFast += w.fast;
+	}
+	// the bodies whose pairs are looked at: a fast one's (Hertz) or a linear candidate's
+	auto looked = [&](const Row& w) { return w.fast || w.lcand; };
+	if (linear) {
+		nFast = 0;
+		for (const Row& w : rows)
+			nFast += looked(w);
 	}
 	auto keep = [&](Real tc, Real n, Real v, long a, long b, const char* src) {
 		++out.pairs;
@@ -450,7 +601,12 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
 	for (size_t id = 0; id < rows.size(); ++id) {
 		Row& w = rows[id];
-		if (!w.cand || w.kind != Kind::SPHERE || !w.dyn || !mine(w.b) || !(w.s > 0) || w.covered) continue;
+		if (w.kind != Kind::SPHERE || !w.dyn || !mine(w.b) || !(w.s > 0) || w.covered) continue;
+		if (w.lcand && std::isfinite(w.lin)) { // its worst linear partner's
+			steps.e = NaN;
+			keep(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), x), long(id), -1, "unseen");
+		}
+		if (!hertz || !w.cand) continue;
 		if (!terms(w, long(id))) continue; // no other sphere nor wall: nothing to collide with
 		const Real Kn = w.Kn, mr = w.mr, u = worstSpeed(w, long(id), x);
 		// and the most damped material partner (the most steps)
@@ -471,7 +627,11 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 	auto pair = [&](const Interaction* I) {
 		const long id1 = I->getId1(), id2 = I->getId2();
 		const Row &w1 = rows[size_t(id1)], &w2 = rows[size_t(id2)];
-		if (!w1.cand || !w2.cand || !(w1.fast || w2.fast) || I->isReal() || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
+		if (I->isReal() || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
+		const auto* law = steps.laws.find(w1.cls, w2.cls);
+		if (!law) return;
+		const bool isLinear = law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL;
+		if (isLinear ? !(all || (w1.lcand && w2.lcand)) : law->law != PairLaw::HERTZ || !hertz || !w1.cand || !w2.cand || !(w1.fast || w2.fast)) return;
 		Real gap, u, Rr;
 		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
 			Vector3r d  = w2.pos - w1.pos;
@@ -496,6 +656,16 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		} else
 			return; // two walls
 		if (!nsd::mayCollideWithin(gap, u, horizon)) return;
+		if (isLinear) {
+			// each side with the radius its geometry functor gives it (a wall: its factor times the sphere's)
+			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : steps.laws.wallFactor * w2.r;
+			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : steps.laws.wallFactor * w1.r;
+			Real       tc;
+			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, steps.safety, tc);
+			steps.e       = NaN;
+			if (std::isfinite(dt)) keep(tc, tc / dt, u, id1, id2, "pair");
+			return;
+		}
 		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
 		const Real mr = nsd::effectiveMass(w1.m, w2.m);
 		const Real n  = steps.ofPair(w1.mat, w2.mat, Kn, mr, u);
@@ -507,10 +677,10 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			pair(I.get());
 	} else if (200 * nFast < C.size()) { // a few fast bodies: their own interactions, each pair once (from its first body if both are fast)
 		for (size_t id = 0; id < rows.size(); ++id) {
-			if (!rows[id].fast) continue;
+			if (!looked(rows[id])) continue;
 			for (const auto& kv : rows[id].b->intrs) {
 				const Interaction* I = kv.second.get();
-				if (rows[size_t(kv.first)].fast && I->getId1() != long(id)) continue;
+				if (looked(rows[size_t(kv.first)]) && I->getId1() != long(id)) continue;
 				pair(I);
 			}
 		}
@@ -531,11 +701,11 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 		std::vector<unsigned char>& flag = T.flag;
 		flag.resize(rows.size());
 		for (size_t id = 0; id < rows.size(); ++id)
-			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0);
+			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
 		for (size_t k = 0; k < C.size(); ++k) {
 			const Body::id_t i1 = cache[k].second[0], i2 = cache[k].second[1];
 			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
-			if (!(f1 & f2 & 1) || !((f1 | f2) & 2)) continue;
+			if ((!(f1 & f2 & 1) || !((f1 | f2) & 2)) && !(f1 & f2 & 4)) continue;
 			const Row &w1 = rows[size_t(i1)], &w2 = rows[size_t(i2)];
 			if (!scene->isPeriodic) {
 				Real gap, u;

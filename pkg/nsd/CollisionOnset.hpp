@@ -17,8 +17,14 @@
 // stiffest material, largest radius, the two largest speeds) is checked against the candidate step first,
 // then each body's own bound (its mass, modulus, radius and speed against the worst partner's): only the
 // pairs of bodies that could bind are evaluated (collisionOnset, CollisionOnset.cpp).
+// A pair whose law is linear (FrictPhys, ViscElPhys: PairLaws) gets the contact its Ip2 functor will compute
+// from the two materials, stiff from the first touch: its step is safety x that contact's leapfrog limit on the
+// pair's effective mass, whatever the speed (a stability limit, not an accuracy one: nCollision and the tolerance
+// do not apply; t_c = pi sqrt(m_r/k)). Its skip bound is each body's limit against the worst partner of each
+// material of the scene (docs/physics.md §13).
 #pragma once
 #include "CollisionErrorModel.hpp"
+#include "LinearPairs.hpp"
 #include <core/Scene.hpp>
 #include <array>
 #include <map>
@@ -58,6 +64,10 @@ public:
 	const Ip2_FrictMat_FrictMat_NSDPhys*     nsdIp2     = nullptr;
 	const Ip2_FrictMat_FrictMat_MindlinPhys* mindlinIp2 = nullptr;
 	bool                hertzian = false;   // a live loop has an NSD or Hertz-Mindlin physics functor
+	bool                linear   = false;   // ... or Ip2_FrictMat_FrictMat_FrictPhys, Ip2_ViscElMat_ViscElMat_ViscElPhys
+	std::string         unread;             // the live loops' other physics functors, whose pairs are not predicted
+	const InteractionLoop* firstLoop = nullptr; // the first live loop (its dispatcher gives each pair's law)
+	long                generation = 0;     // counts the rescans
 	void                update(const Scene* scene);
 	Vector3r            gravity() const; // the sum of the live engines' gravity
 };
@@ -86,6 +96,9 @@ public:
 	// collisionOnset's table of the bodies, kept between updates (CollisionOnset.cpp)
 	std::shared_ptr<struct OnsetTable> table;
 	Real nCollision = 0, tolerance = 0;
+	Real safety = 1;     // the stepper's: a linear pair's step is safety x its stability limit
+	PairLaws laws;       // each pair's law and a linear pair's contact (LinearPairs.hpp)
+	long     lawsOf = -1; // the engines' generation laws were reset for
 	// Whether another collision may change the step while one lasts (more than one pair of bodies can
 	// touch): then the model is asked for SHARE x tolerance. Even with StepChange (no first-order kick), a
 	// collision that starts at its own step and ends at a finer one loses the partial cancellation of its
@@ -99,7 +112,7 @@ public:
 	std::vector<std::pair<shared_ptr<Interaction>, std::array<Body::id_t, 2>>> pairs;
 	Real e = NaN; // restitution the last evaluation used (NaN: tolerance off)
 	// gravity (|g|) is read from the engines only with a tolerance (the load-fluctuation floor needs it)
-	void configure(const Scene* scene, Real nCollision_, Real tolerance_);
+	void configure(const Scene* scene, Real nCollision_, Real tolerance_, Real safety_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Real ofContact(const Interaction* I, Real mr, Real v);

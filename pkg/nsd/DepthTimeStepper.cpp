@@ -1,6 +1,7 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "DepthTimeStepper.hpp"
 #include "CollisionOnset.hpp"
+#include "InputErrorRaiser.hpp"
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
 #include "NSDKernels.hpp"
 #include "TimeStepCriteria.hpp"
@@ -448,8 +449,55 @@ void DepthTimeStepper::resetCollisionReport()
 	collisionSource = "";
 }
 
+void DepthTimeStepper::checkScene()
+{
+	steps.engines.update(scene);
+	unprotectedLaws = steps.engines.unread;
+	if (!unprotectedLaws.empty() && warnedUnprotected.insert(unprotectedLaws).second)
+		LOG_WARN("DepthTimeStepper: the collision criterion cannot predict the contacts of " << unprotectedLaws
+		                                                                                     << ": their new contacts are seen at the next update only");
+	// the materials, once per object, when the bodies or the engines changed: refused before any contact needs them
+	if (computedOnce && scene->bodies->size() == checkedBodies && steps.engines.generation == checkedEngines) return;
+	checkedBodies  = scene->bodies->size();
+	checkedEngines = steps.engines.generation;
+	std::set<const Material*> checkedMaterials;
+	const bool hertz = steps.engines.hertzian, linear = steps.engines.linear;
+	if (!(hertz || linear)) return;
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->material || !checkedMaterials.insert(b->material.get()).second) continue;
+		const std::string why = materialError(b->material.get(), hertz, linear);
+		if (!why.empty()) InputErrorRaiser::raise(why + " (body " + std::to_string(b->id) + ")");
+	}
+}
+
+std::string DepthTimeStepper::materialError(const Material* m, bool hertz, bool linear)
+{
+	auto fmt = [&](const char* attr, const char* rule, Real v) {
+		return m->getClassName() + "." + attr + " must be " + rule + ", got " + std::to_string(v) + (m->label.empty() ? "" : " (material '" + m->label + "')");
+	};
+	const auto* e = dynamic_cast<const ElastMat*>(m);
+	if (!e) return "";
+	if (!(e->young >= 0 && std::isfinite(e->young))) return fmt("young", ">= 0 (0: no contact force)", e->young);
+	if (const auto* v = dynamic_cast<const ViscElMat*>(m)) {
+		// as its Ip2 reads it: tc with en, et; or kn, ks, cn, cs; or young with cn, cs or en
+		if (std::isfinite(v->tc) || std::isfinite(v->en) || std::isfinite(v->et)) {
+			if (std::isfinite(v->tc) && !(v->tc > 0)) return fmt("tc", "> 0", v->tc);
+			if (std::isfinite(v->en) && !(v->en > 0 && v->en <= 1)) return fmt("en", "in (0, 1]", v->en);
+			if (std::isfinite(v->et) && !(v->et > 0 && v->et <= 1)) return fmt("et", "in (0, 1]", v->et);
+		}
+		for (const auto& kv : { std::make_pair("kn", Real(v->kn)), std::make_pair("ks", Real(v->ks)), std::make_pair("cn", Real(v->cn)), std::make_pair("cs", Real(v->cs)) })
+			if (!std::isnan(kv.second) && !(kv.second >= 0 && std::isfinite(kv.second))) return fmt(kv.first, ">= 0", kv.second);
+		return "";
+	}
+	// Hertz laws need E/(1 - nu^2) and G = E/(2(1 + nu)); the linear one ks = poisson kn
+	if (hertz && !(e->poisson > -1 && e->poisson < 0.5)) return fmt("poisson", "in (-1, 0.5)", e->poisson);
+	if (!hertz && linear && !(e->poisson >= 0 && std::isfinite(e->poisson))) return fmt("poisson", ">= 0 (ks = poisson kn)", e->poisson);
+	return "";
+}
+
 void DepthTimeStepper::computeTimeStep(Scene*)
 {
+	checkScene();
 	++updates;
 	resetCollisionReport();
 	checked = false; checkRatio = checkLimit = checkMargin = NaN; newDt = NaN; fullReason = "";
@@ -628,7 +676,7 @@ bool DepthTimeStepper::severalPairs() const
 
 Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 {
-	steps.configure(scene, nCollision, collisionTolerance);
+	steps.configure(scene, nCollision, collisionTolerance, safety);
 	steps.reserve = collisionTolerance > 0 && severalPairs();
 	steps.reference = collisionReference;
 	if (!steps.on()) {

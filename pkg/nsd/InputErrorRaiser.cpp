@@ -34,6 +34,11 @@ void InputErrorRaiser::action()
 	for (const auto& e : scene->engines)
 		if (e.get() != this) rest.push_back(e);
 	scene->_nextEngines = rest;
+	raise(message);
+}
+
+void InputErrorRaiser::raise(const std::string& message)
+{
 	// O.run(n, True) re-raises only if it is already waiting when the run stops (pyOmega::wait returns at once
 	// if nothing runs): a run that meets bad input in its first step could end before it waits
 	std::this_thread::sleep_for(std::chrono::milliseconds(200));

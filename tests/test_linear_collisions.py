@@ -1,0 +1,148 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
+"""Collisions of YADE's linear laws between updates (pkg/nsd/LinearPairs.*, CollisionOnset.cpp; docs/physics.md
+§13). A linear contact is stiff from its first touch: a pair about to collide gets, before it touches, the step
+of the contact its Ip2 functor will compute from the two materials, safety x the leapfrog limit on the pair's
+effective mass. The scene: a sphere made 100x lighter by hand (as in YADE's examples/timeStepperUsage.py, so that
+no a-priori criterion of the materials sees it) shot at a heavy one of the same material. The limit is computed
+here from YADE's own contact once it exists (FrictPhys kn; ViscElPhys kn and cn) and from the formulas of its Ip2
+functors before."""
+import math
+
+import pytest
+
+R, E, RHO, V0 = 0.01, 1e7, 2600.0, 1.0
+LIGHT = 0.01
+
+
+def shot(yade, law, interval, nCollision=7):
+    """The light sphere 2 mm from the heavy one at rest, closing at V0, no gravity; returns the stepper."""
+    from yade import utils
+    from yade.wrapper import (Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom,
+                              InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
+                              Ip2_ViscElMat_ViscElMat_ViscElPhys, Law2_ScGeom_FrictPhys_CundallStrack,
+                              Law2_ScGeom_ViscElPhys_Basic, NewtonIntegrator, ViscElMat)
+    O = yade.O
+    if law == "frict":
+        mat = O.materials.append(FrictMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5))
+        ip2, law2 = Ip2_FrictMat_FrictMat_FrictPhys(), Law2_ScGeom_FrictPhys_CundallStrack()
+    else:
+        mat = O.materials.append(ViscElMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5, en=0.5))
+        ip2, law2 = Ip2_ViscElMat_ViscElMat_ViscElPhys(), Law2_ScGeom_ViscElPhys_Basic()
+    O.bodies.append([utils.sphere((0, 0, 0), R, material=mat), utils.sphere((2 * R + 2e-3, 0, 0), R, material=mat)])
+    light = O.bodies[1].state
+    light.mass *= LIGHT
+    light.inertia *= LIGHT
+    light.vel = (-V0, 0, 0)
+    ts = DepthTimeStepper(timeStepUpdateInterval=interval, nCollision=nCollision)
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [ip2], [law2]), NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt, O.dynDt = 1e-9, True
+    return ts
+
+
+def limit(k, c, mr):
+    """The leapfrog's limit of one linear spring-dashpot: the root of dt^2 k/mr + dt c/mr = 4 (docs/physics.md §9)."""
+    a, b = k / mr, c / mr
+    return (-b + math.sqrt(b * b + 16 * a)) / (2 * a)
+
+
+def run(yade, ts, steps=400):
+    """Through the collision: the largest speed, and the largest O.dt over the steps taken in contact and the
+    contact's (kn, cn) as YADE computed them."""
+    O = yade.O
+    vmax, dts, kc, before = 0.0, [], None, math.nan
+    for _ in range(steps):
+        if not dts and not (O.interactions.has(0, 1) and O.interactions[0, 1].isReal):
+            before = ts.dtCollision  # the criterion's last answer before the touch
+        O.step()
+        vmax = max(vmax, max(b.state.vel.norm() for b in O.bodies))
+        if O.interactions.has(0, 1) and O.interactions[0, 1].isReal:
+            p = O.interactions[0, 1].phys
+            dts.append(O.dt)
+            kc = (p.kn, getattr(p, "cn", 0.0))
+        if vmax > 1e3 * V0:
+            break
+    return vmax, dts, kc, before
+
+
+def masses(yade):
+    m1, m2 = (b.state.mass for b in yade.O.bodies)
+    return m1 * m2 / (m1 + m2)
+
+
+@pytest.mark.parametrize("law", ["frict", "viscel"])
+@pytest.mark.parametrize("interval", [10, 0])
+def test_light_sphere_shot_at_a_heavy_one_takes_its_contact_step(yade, law, interval):
+    ts = shot(yade, law, interval)
+    vmax, dts, (k, c), before = run(yade, ts)
+    mr = masses(yade)
+    lim = limit(k, c, mr)
+    if law == "frict":
+        assert k == pytest.approx(2 * E * R * E * R / (E * R + E * R), rel=1e-12)  # its Ip2 functor's, as the stepper took it
+    # before the touch the criterion had the pair at safety x the limit of the contact YADE then made (ViscElPhys's
+    # dashpot: YADE's Newton iteration stops within 1 % of en, the stepper's bisection does not)
+    tol = 1e-9 if law == "frict" else 5e-3
+    assert before == pytest.approx(ts.safety * lim, rel=tol), (before, lim)
+    assert dts and max(dts) <= ts.safety * lim * (1 + tol), (max(dts), lim)
+    # an elastic collision at omega dt <= 1.8 rebounds at most 2.24 x faster than it came, at the worst onset phase
+    # (a leapfrog on a one-sided linear spring); a damped one slower
+    assert vmax <= 2.3 * V0, vmax
+
+
+@pytest.mark.parametrize("law", ["frict", "viscel"])
+def test_without_the_criterion_the_contact_step_is_far_above_its_limit(yade, law):
+    """nCollision = 0 (the criterion off, as linear pairs had it before): the step the lattice's a-priori criteria
+    give is far above the light sphere's contact, which explodes before the next update."""
+    ts = shot(yade, law, 10, nCollision=0)
+    vmax, dts, kc, _ = run(yade, ts)
+    k, c = kc
+    assert max(dts) > 5 * limit(k, c, masses(yade))
+    assert vmax > 10 * V0, vmax
+
+
+def test_a_law_the_criterion_cannot_predict_is_named_at_the_first_step(yade):
+    from yade import utils
+    from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, DepthTimeStepper, ForceResetter, Ig2_Sphere_Sphere_ScGeom6D,
+                              InsertionSortCollider, InteractionLoop, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                              Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator)
+    O = yade.O
+    mat = O.materials.append(CohFrictMat(young=1e7, density=2500))
+    O.bodies.append([utils.sphere((0, 0, 0), R, material=mat), utils.sphere((3 * R, 0, 0), R, material=mat)])
+    ts = DepthTimeStepper()
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
+                                 [Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
+                 NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt, O.dynDt = 1e-9, True
+    O.step()
+    assert ts.unprotectedLaws == "Ip2_CohFrictMat_CohFrictMat_CohFrictPhys"
+
+
+@pytest.mark.parametrize("law,kw,name", [("frict", dict(young=-1e7), "young"), ("frict", dict(poisson=-0.2), "poisson"),
+                                         ("nsd", dict(poisson=0.7), "poisson"), ("viscel", dict(en=1.5), "en"),
+                                         ("viscel", dict(tc=-1e-3, en=0.5, et=0.5), "tc")])
+def test_bad_material_raises_at_the_first_step_not_at_the_first_contact(yade, law, kw, name):
+    """A sphere of a bad material far from everything (its first contact would come much later): the stepper
+    refuses it at the first step of O.run, naming the attribute, before anything moves."""
+    from yade import utils
+    from yade.wrapper import (Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom,
+                              InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
+                              Ip2_FrictMat_FrictMat_NSDPhys, Ip2_ViscElMat_ViscElMat_ViscElPhys,
+                              Law2_ScGeom_FrictPhys_CundallStrack, Law2_ScGeom_NSDPhys_NSD, Law2_ScGeom_ViscElPhys_Basic,
+                              NewtonIntegrator, ViscElMat)
+    O = yade.O
+    if law == "viscel":
+        good, bad = ViscElMat(young=E, density=RHO, en=0.5), ViscElMat(young=E, density=RHO, **kw)
+        ip2, law2 = Ip2_ViscElMat_ViscElMat_ViscElPhys(), Law2_ScGeom_ViscElPhys_Basic()
+    else:
+        good, bad = FrictMat(young=E, density=RHO), FrictMat(**dict(dict(young=E, density=RHO), **kw))
+        ip2, law2 = ((Ip2_FrictMat_FrictMat_FrictPhys(), Law2_ScGeom_FrictPhys_CundallStrack()) if law == "frict"
+                     else (Ip2_FrictMat_FrictMat_NSDPhys(), Law2_ScGeom_NSDPhys_NSD()))
+    O.materials.append([good, bad])
+    O.bodies.append([utils.sphere((0, 0, 0), R, material=good), utils.sphere((100 * R, 0, 0), R, material=bad)])
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]), InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [ip2], [law2]),
+                 DepthTimeStepper(), NewtonIntegrator(gravity=(0, 0, -9.81))]
+    O.dt = 1e-6
+    with pytest.raises(RuntimeError, match=name):
+        O.run(100, True)
+    assert O.iter <= 1
