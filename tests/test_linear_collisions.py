@@ -146,3 +146,89 @@ def test_bad_material_raises_at_the_first_step_not_at_the_first_contact(yade, la
     with pytest.raises(RuntimeError, match=name):
         O.run(100, True)
     assert O.iter <= 1
+
+
+def gas(yade, seed, law):
+    """Spheres of three materials and radii 2-8 mm in a box of walls under gravity, some made 100x lighter by hand:
+    six pairs about to collide, the others at up to 3 m/s. Linear pairs bind from lapsing bounds (even seeds) and
+    from pairs (odd ones: a long sweep length)."""
+    import random
+    from yade import utils
+    from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, DepthTimeStepper, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom,
+                              Ig2_Wall_Sphere_ScGeom, InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
+                              Ip2_ViscElMat_ViscElMat_ViscElPhys, Law2_ScGeom_FrictPhys_CundallStrack, Law2_ScGeom_ViscElPhys_Basic,
+                              NewtonIntegrator, ViscElMat)
+    rnd = random.Random(seed)
+    O = yade.O
+    O.reset()
+    if law == "frict":
+        mats = [FrictMat(young=y, density=RHO) for y in (1e7, 5e7, 2e6)]
+        ip2, law2 = Ip2_FrictMat_FrictMat_FrictPhys(), Law2_ScGeom_FrictPhys_CundallStrack()
+    else:
+        mats = [ViscElMat(young=1e7, density=RHO, en=0.5), ViscElMat(young=5e7, density=RHO, en=0.5), ViscElMat(young=2e6, density=RHO, en=0.5)]
+        ip2, law2 = Ip2_ViscElMat_ViscElMat_ViscElPhys(), Law2_ScGeom_ViscElPhys_Basic()
+    O.materials.append(mats)
+    L = 0.1
+    O.bodies.append([utils.wall(0, axis=a, sense=1, material=mats[a]) for a in range(3)] + [utils.wall(L, axis=0, sense=-1, material=mats[0])])
+    placed = []
+
+    def free(p, r):
+        return all(r <= c <= L - r for c in p) and all(sum((a - b) ** 2 for a, b in zip(p, q)) > (1.01 * (r + s)) ** 2 for q, s in placed)
+
+    while len(placed) < 12:  # pairs about to collide, one of each light
+        r1, r2 = rnd.uniform(2e-3, 8e-3), rnd.uniform(2e-3, 8e-3)
+        d = [rnd.gauss(0, 1) for _ in range(3)]
+        d = [x / math.sqrt(sum(y * y for y in d)) for x in d]
+        p1 = tuple(rnd.uniform(0.01, L - 0.01) for _ in range(3))
+        p2 = tuple(a + (r1 + r2 + rnd.uniform(0.5e-3, 3e-3)) * b for a, b in zip(p1, d))
+        if free(p1, r1) and free(p2, r2):
+            for p, r, sign, light in ((p1, r1, 1, True), (p2, r2, -1, False)):
+                placed.append((p, r))
+                b = utils.sphere(p, r, material=rnd.choice(mats))
+                if light:
+                    b.state.mass *= 0.01
+                b.state.vel = tuple(sign * 0.5 * x for x in d)
+                O.bodies.append(b)
+    while len(placed) < 40:
+        r = rnd.uniform(2e-3, 8e-3)
+        p = tuple(rnd.uniform(r, L - r) for _ in range(3))
+        if all(sum((a - b) ** 2 for a, b in zip(p, q)) > (1.01 * (r + s)) ** 2 for q, s in placed):
+            placed.append((p, r))
+            b = utils.sphere(p, r, material=rnd.choice(mats))
+            if rnd.random() < 0.3:
+                b.state.mass *= 0.01
+            b.state.vel = tuple(rnd.uniform(-3, 3) for _ in range(3))
+            O.bodies.append(b)
+    ts = DepthTimeStepper(timeStepUpdateInterval=1)  # (the step grows to the pairs' limits within the run)
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()], [ip2], [law2]), NewtonIntegrator(gravity=(0, 0, -9.81))]
+    if seed % 2:  # a sweep length that keeps fast spheres covered: their potential pairs bind
+        O.engines[2].verletDist = 0.01
+    O.dt, O.dynDt = 1e-9, True
+    O.saveTmp("gas")
+    return ts
+
+
+@pytest.mark.parametrize("law", ["frict", "viscel"])
+def test_linear_skips_never_drop_the_binding_pair(yade, law):
+    """The per-body bounds against each material's worst partner against the full scan (collisionReference):
+    the same steps, and the same binding pair."""
+    O = yade.O
+    sources = set()
+    for seed in range(2):
+        gas(yade, seed, law)
+        runs = []
+        for reference in (True, False):
+            O.loadTmp("gas")
+            ts = O.engines[1]
+            ts.collisionReference = reference
+            out = []
+            for _ in range(300):
+                O.step()
+                binding = ts.governing == "collision"  # (what is found above the step may differ)
+                out.append((O.dt, ts.governing, (ts.collisionSource, tuple(ts.collisionPair)) if binding else None))
+            runs.append(out)
+        diff = [(i, a, b) for i, (a, b) in enumerate(zip(*runs)) if a != b]
+        assert not diff, (seed, diff[:3])
+        sources |= {r[2][0] for r in runs[0] if r[2]}
+    assert {"pair", "unseen"} <= sources, sources
