@@ -88,6 +88,7 @@ add_library(yade_nsd SHARED
   pkg/nsd/stepper/ContactCollector.cpp
   pkg/nsd/stepper/DepthTimeStepper.cpp
   pkg/nsd/stepper/collision/CollisionOnset.cpp
+  pkg/nsd/stepper/collision/LinearPairs.cpp
   pkg/nsd/law/InputErrorRaiser.cpp
   pkg/nsd/stepper/SubdomainDistribution.cpp)
 target_include_directories(yade_nsd PRIVATE pkg/nsd/law pkg/nsd/stepper pkg/nsd/stepper/collision ${YADE_SRC} ${Python3_INCLUDE_DIRS} ${Python3_NumPy_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YADE_INCLUDE_DIRS})

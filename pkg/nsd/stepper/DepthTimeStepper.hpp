@@ -20,6 +20,7 @@
 namespace yade {
 
 class ViscElMat;
+class Material;
 
 class DepthTimeStepper : public TimeStepper {
 	nsd::ContactSpectrum spectrum; // keeps the eigenvector estimate between updates (warm start)
@@ -82,6 +83,13 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
 	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
+	std::set<std::string>      warnedUnprotected; // the functors unprotectedLaws has been logged for
+	// Before anything reads them: the physics functors the collision criterion cannot predict (unprotectedLaws), and
+	// the bodies' materials, refused with the attribute named (a ValueError from O.run / O.step) at the first update
+	void                       checkScene();
+	static std::string         materialError(const Material* m, bool hertz, bool linear); // "" if usable
+	size_t                     checkedBodies  = 0;
+	long                       checkedEngines = -1;
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
 	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
@@ -121,7 +129,7 @@ public:
 
 * before contacts exist: ``rayleigh`` ($\pi R/c_R$) and, under gravity, ``depth``: the tangent stiffness of a bottom contact carrying the bed's weight per particle (Huang, Nydal & Yao, Powder Technology 2014);
 * contacts (NSD, Hertz-Mindlin, any ``NormShearPhys``): the largest eigenvalue of the linearised stiffness and damping, by warm-started power iteration (``spectral``) or by the certified Gershgorin bound (``gershgorin``), from the damped leapfrog's exact criterion when contacts are damped; closing Hertz contacts count at the overlap they will reach;
-* ``collision``: at least :yref:`nCollision<DepthTimeStepper.nCollision>` steps per collision time for contacts in impact and for pairs about to touch; :yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` asks for a relative accuracy of each collision's restitution.
+* ``collision``: at least :yref:`nCollision<DepthTimeStepper.nCollision>` steps per collision time for contacts in impact and for pairs about to touch (linear laws' pairs too, from the contact their Ip2 will make); :yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` asks for a relative accuracy of each collision's restitution.
 
 The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update, the first one included, so a packing created just touching cannot give a huge first step.
 
@@ -166,6 +174,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Vector2i,collisionPair,Vector2i(-1,-1),(Attr::readonly|Attr::noSave),"Body ids of that collision (second -1: partner not known yet)."))
 		((std::string,collisionSource,"",(Attr::readonly|Attr::noSave),"What gave dtCollision: 'contact' (a contact in impact), 'pair' (a potential interaction closing fast) or 'unseen' (a sphere leaving its collider bound before the next update)."))
 		((std::string,unreadDamping,"",(Attr::readonly|Attr::noSave),"Classes of contacts whose dashpots the stepper cannot read and takes as undamped (logged once per class); empty if none."))
+		((std::string,unprotectedLaws,"",(Attr::readonly|Attr::noSave),"Physics functors whose contacts the collision criterion cannot predict before they exist (other than NSD, Hertz-Mindlin, FrictPhys, ViscElPhys): their new contacts are seen at the next update (logged once); empty if none."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (non-finite contact data, logged as an error; O.dt is kept); empty if it could."))
 		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took its step from the check against the last full estimate."))
