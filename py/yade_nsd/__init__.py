@@ -9,4 +9,7 @@ Modules (each one concept):
   validate   input checks that raise ValueError naming the attribute
   scenes     YADE scene builders (collision, 1-D/2-D columns, 3-D bed) (needs yade imported with the plugin: scripts/yade-nsd)
   measure    measurements on running YADE scenes (binary collisions, settled columns)
+  example_rewrite  a YADE example script rewritten (its syntax tree): no GUI, cut at its first run, another
+             stepper/law, ending in the probe; example_probe  the capped run and what it records;
+             yade_examples  YADE's examples with DepthTimeStepper() against the shipped step (scripts/yade_examples.py)
 """

@@ -1,0 +1,327 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
+"""YADE's own example scripts with their time step swapped for DepthTimeStepper(), against the shipped step.
+
+Each example (EXAMPLES) is copied with its directory into a temporary one, rewritten (yade_nsd.example_rewrite:
+no GUI, cut at its first run, DepthTimeStepper() where GlobalStiffnessTimeStepper sat or before InteractionLoop
+where O.dt was fixed, the NSD law for the FrictMat laws) and run in its own YADE process (scripts/yade-nsd),
+ending in the probe (yade_nsd.example_probe). Variants, in this order:
+
+* shipped: as shipped, capped at the example's steps (quick or full); its simulated time T caps the others;
+* shipped_perturbed: the same with O.dt (and GSTS's safety coefficient) x 0.999: the run-to-run scatter;
+* depth: DepthTimeStepper() for the shipped step;
+* shipped_nsd, depth_nsd: the same two with the NSD law (only where the scene's contacts are FrictMat ones):
+  depth_nsd is judged against shipped_nsd, the same physics at the shipped step, where that is a reference
+  (sound()), else against shipped, with a note.
+
+A variant other than shipped runs until the simulated time T (or, where the shipped run ended by itself, until
+it ends by itself, at most 2 T), at most STEP_FACTOR x the shipped steps and the wall cap.
+
+Verdicts (verdict_of):
+* 'crash': the process failed, an engine raised, or a speed was NaN;
+* 'not_at_end': it stopped at its step or wall cap before the simulated time of its reference (it did not run
+  to its end);
+* 'faster_bodies': max body speed > SPEED_FACTOR x the reference's + 3 x the shipped pair's max-speed scatter;
+* 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = |shipped - shipped_perturbed|
+  of the outcome (a relative 1e-9 floor, for outcomes equal to rounding);
+* 'ok'; 'skipped:<reason>' for an example this YADE cannot run (needs gts, qt, VTK...).
+The reference rows (shipped, shipped_perturbed, shipped_nsd) are 'ok' or 'crash'."""
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+from . import example_rewrite
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
+SPEED_FACTOR = 1.1
+SCATTER_FACTOR = 3.0
+STEP_FACTOR = 20
+SOUND_STEPS = 0.05
+TIMEOUT_MARGIN = 30.0  # s beyond the wall cap before a run is killed (the probe checks the cap between steps)
+VARIANTS = ("shipped", "shipped_perturbed", "depth", "shipped_nsd", "depth_nsd")
+REFERENCE = {"depth": "shipped", "depth_nsd": "shipped_nsd"}
+FIELDS = ("example", "variant", "rc", "steps", "sim_time", "wall_s", "max_speed", "outcome_name", "outcome", "scatter",
+          "verdict", "kinetic", "dt_end", "ended", "note")
+
+
+class Example:
+    """One example: path under YADE's examples/, its natural outcome (name, Python expression evaluated in the
+    script's namespace at the end; extras: {name: expression} of other quantities, put in the row's note), steps
+    of the shipped run (quick, full; quick None: not in --quick), text edits before the rewrite, nsd: the NSD law can be swapped in, skip: why this YADE cannot run it, args:
+    the script's arguments, what: one line on what it shows."""
+
+    def __init__(self, path, outcome, steps, edits=(), nsd=True, skip=None, args=(), what="", extras=None):
+        self.path, self.outcome, self.steps, self.edits = path, outcome, steps, tuple(edits)
+        self.extras = dict(extras or {})
+        self.nsd, self.skip, self.args, self.what = nsd, skip, tuple(args), what
+
+    @property
+    def name(self):
+        return self.path[:-3] if self.path.endswith(".py") else self.path
+
+
+SPHERES = "[b for b in O.bodies if b is not None and isinstance(b.shape, Sphere) and b.dynamic]"
+
+EXAMPLES = (
+    Example("Benchmarks_Chung_and_Ooi/Test1.py", ("rebound_speed", "abs(b1.state.vel[0])"), (20000, 20000),
+            what="two glass spheres' elastic impact at 10 m/s, Hertz-Mindlin, O.dt = 0.01 Rayleigh; ends itself"),
+    Example("test/triax-basic-without-plots.py", ("porosity", "triax.porosity"), (150, 3000),
+            extras={"unbalanced": "unbalancedForce()"},
+            what="2000 spheres compacted by TriaxialCompressionEngine, linear law, GSTS (interval 100)"),
+    Example("spheresFactory.py", ("spheres_alive", f"len({SPHERES})"), (600, 12000),
+            extras={"produced": "factory.numParticles", "produced_mass": "factory.totalMass"},
+            what="BoxFactory shooting spheres at 100 m/s onto a facet floor, DomainLimiter erasing those that "
+                 "leave, Hertz-Mindlin with en MatchMaker, O.dt = SpherePWaveTimeStep"),
+    Example("baraban/baraban.py", ("mean_height", f"sum(b.state.pos[1] for b in {SPHERES}) / len({SPHERES})"),
+            (None, 10000), nsd=False,
+            what="1000 spheres in an STL drum moved by BicyclePedalEngine, ViscElPhys en = 0.3, O.dt = 0.2 tc"),
+    Example("timeStepperUsage.py", ("porosity", "porosity()"), (None, 6000),
+            extras={"unbalanced": "unbalancedForce()", "stress_xx": "triax.stress[0]"},
+            edits=[("ts.active = False", "ts.active = True")],
+            what="1000 periodic spheres, PeriTriaxController to 10 kPa, linear law, GSTS (its second phase: the "
+                 "stepper active from the start); ends itself when the stress is reached"),
+    Example("clumps/triax-basic-with-clumps.py", ("porosity", "triax.porosity"), (None, 3000),
+            extras={"unbalanced": "unbalancedForce()"},
+            what="512 clumps compacted by TriaxialCompressionEngine, linear law, GSTS (safety 0.6)"),
+    Example("mill.py", ("spheres", f"len({SPHERES})"), (None, 2000),
+            skip="needs gts (pack.sweptPolylines2gtsSurface); this YADE is built without it",
+            what="a rotating mill of gts facets"),
+)
+
+
+def examples_dir():
+    """YADE's examples/ in the cache scripts/setup fills (YADE_NSD_CACHE, default ~/.cache/yade-nsd)."""
+    cache = os.environ.get("YADE_NSD_CACHE", os.path.expanduser("~/.cache/yade-nsd"))
+    return os.path.join(cache, "yade-2025.2.0", "src", "examples")
+
+
+def epilogue(out, steps, sim_time, wall, perturb, outcome, extras):
+    return ("import yade_nsd.example_probe as _yade_examples_probe\n"
+            f"_yade_examples_probe.run(globals(), {out!r}, steps={steps!r}, sim_time={sim_time!r}, wall={wall!r}, "
+            f"perturb={perturb!r}, outcome={outcome!r}, extras={extras!r})\n")
+
+
+def run_variant(ex, variant, src_dir, work, steps, sim_time, wall, threads=1):
+    """Rewrite the example for `variant` into `work` (a copy of its directory) and run it; returns the row dict
+    (rc, the probe's JSON, the marker's engines, stdout/stderr tails)."""
+    stepper = "depth" if variant.startswith("depth") else "shipped"
+    law = "nsd" if variant.endswith("_nsd") else "shipped"
+    script_dir = os.path.join(work, variant)
+    shutil.copytree(src_dir, script_dir)
+    out = os.path.join(script_dir, "probe.json")
+    with open(os.path.join(src_dir, os.path.basename(ex.path))) as f:
+        source = f.read()
+    text, changes = example_rewrite.rewrite(source, epilogue(out, steps, sim_time, wall, variant == "shipped_perturbed",
+                                                             ex.outcome[1], ex.extras), stepper, law, ex.edits)
+    script = os.path.join(script_dir, "rewritten_" + os.path.basename(ex.path))
+    with open(script, "w") as f:
+        f.write(text)
+    t0 = time.time()
+    try:
+        p = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", script, *ex.args], cwd=script_dir,
+                           capture_output=True, text=True, timeout=wall + TIMEOUT_MARGIN)
+        rc, stdout, stderr, error = p.returncode, p.stdout, p.stderr, ""
+    except subprocess.TimeoutExpired as e:
+        stdout = e.stdout.decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
+        rc, stderr = -9, "timeout"
+        error = f"killed after {wall + TIMEOUT_MARGIN:.0f} s: a step that did not end within the wall cap"
+    row = {"rc": rc, "wall_total": time.time() - t0, "changes": repr(changes), "script": script, "error": error}
+    if os.path.exists(out):
+        with open(out) as f:
+            row.update(json.load(f))
+    marks = [x.split("engines=", 1)[1] for x in stdout.splitlines()
+             if x.startswith(example_rewrite_marker()) and "engines=" in x]
+    row["marker_engines"] = marks[0].split(",") if marks else []
+    row["tail"] = (stdout[-1500:] + "\n" + stderr[-1500:]).strip()
+    return row
+
+
+def example_rewrite_marker():
+    from .example_probe import MARKER
+    return MARKER
+
+
+def crashed(r):
+    return r.get("rc") != 0 or "steps" not in r or bool(r.get("error")) or r.get("ended") in ("nan", "error") \
+        or not math.isfinite(r.get("max_speed", math.nan))
+
+
+def sound(ref, shipped):
+    """A reference row is a solution to compare with: it did not crash, and did not reach the simulated time in
+    fewer than SOUND_STEPS x the shipped run's steps (GlobalStiffnessTimeStepper with Hertzian contacts that
+    barely touch takes steps of seconds: two steps to the end are no reference)."""
+    return not crashed(ref) and not (ref["ended"] == "cap_time" and ref["steps"] < SOUND_STEPS * shipped["steps"])
+
+
+def verdict_of(r, ref, speed_scatter, scatter, target_time):
+    """The verdict of a row r against its reference row (module docstring); ref None: r is a reference."""
+    if crashed(r):
+        return "crash"
+    if ref is None:
+        return "ok"
+    if r["ended"] in ("cap_steps", "cap_wall") and r["sim_time"] < target_time * (1 - 1e-9):
+        return "not_at_end"
+    if r["max_speed"] > SPEED_FACTOR * ref["max_speed"] + SCATTER_FACTOR * speed_scatter:
+        return "faster_bodies"
+    a, b = r["outcome"], ref["outcome"]
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return "outcome_off"
+    if abs(a - b) > SCATTER_FACTOR * scatter + 1e-9 * max(abs(a), abs(b)):
+        return "outcome_off"
+    return "ok"
+
+
+def run_example(ex, mode, wall, log=print, threads=1):
+    """All variants of one example; returns its rows (dicts with FIELDS and 'marker_engines', 'changes')."""
+    steps = ex.steps[0 if mode == "quick" else 1]
+    if ex.skip:
+        return [dict(example=ex.name, variant="-", rc="", steps="", sim_time="", wall_s="", max_speed="",
+                     outcome_name=ex.outcome[0], outcome="", scatter="", verdict=f"skipped:{ex.skip}", kinetic="",
+                     dt_end="", ended="", note=ex.what, marker_engines=[], changes="")]
+    src_dir = os.path.join(examples_dir(), os.path.dirname(ex.path))
+    variants = [v for v in VARIANTS if ex.nsd or not v.endswith("_nsd")]
+    res = {}
+    with tempfile.TemporaryDirectory(prefix="yade_examples_") as work:
+        for v in variants:
+            if v == "shipped":
+                cap_steps, cap_time = steps, None
+            else:
+                s = res["shipped"]
+                if crashed(s):
+                    cap_steps, cap_time = steps, None
+                else:
+                    cap_time = s["sim_time"] * (2.0 if s["ended"] == "example" else 1.0)
+                    cap_steps = STEP_FACTOR * max(steps, s["steps"])
+            t0 = time.time()
+            r = run_variant(ex, v, src_dir, work, cap_steps, cap_time, wall, threads)
+            res[v] = r
+            log(f"  {ex.name} {v:17s} rc {r['rc']} steps {r.get('steps', '-')} t {r.get('sim_time', math.nan):.4g} s "
+                f"max speed {r.get('max_speed', math.nan):.4g} {ex.outcome[0]} {r.get('outcome', math.nan):.6g} "
+                f"ended {r.get('ended', '-')} ({time.time() - t0:.1f} s wall)")
+            if crashed(r):
+                log("    " + r["tail"].replace("\n", "\n    ")[-1200:])
+    s, p = res["shipped"], res["shipped_perturbed"]
+    ok_pair = not crashed(s) and not crashed(p)
+    scatter = abs(s["outcome"] - p["outcome"]) if ok_pair else math.nan
+    speed_scatter = abs(s["max_speed"] - p["max_speed"]) if ok_pair else math.nan
+    rows = []
+    for v in variants:
+        r = res[v]
+        ref = res.get(REFERENCE.get(v)) if v in REFERENCE else None
+        note = ""
+        if v == "shipped_nsd" and not sound(r, s):
+            note = (f"not a reference: the shipped step with NSD reached the simulated time in {r.get('steps')} steps "
+                    f"against {s['steps']} with the shipped law (last dt {fmt(r.get('dt_end'))} s); ")
+        if v == "depth_nsd" and ref is not None and not sound(ref, s):
+            ref = s
+            note = "judged against shipped (the shipped law): shipped_nsd is not a reference; "
+        if ref is not None and crashed(ref):
+            verdict = "crash" if crashed(r) else "ok"
+            note += "reference crashed; "
+        elif v in REFERENCE and not ok_pair:
+            verdict = "crash" if crashed(r) else "ok"
+            note += "no scatter (shipped pair crashed); "
+        else:
+            verdict = verdict_of(r, ref, speed_scatter, scatter, ref["sim_time"] if ref else 0.0)
+        if r.get("extras"):
+            note += ", ".join(f"{k} {fmt(x)}" for k, x in r["extras"].items()) + "; "
+        if r.get("error"):
+            note += r["error"][:200] + "; "
+        note += ex.what if v == "shipped" else ""
+        rows.append(dict(example=ex.name, variant=v, rc=r["rc"], steps=r.get("steps", ""),
+                         sim_time=r.get("sim_time", ""), wall_s=r.get("wall_s", ""), max_speed=r.get("max_speed", ""), outcome_name=ex.outcome[0],
+                         outcome=r.get("outcome", ""), scatter=scatter, verdict=verdict, kinetic=r.get("kinetic", ""),
+                         dt_end=r.get("dt_end", ""), ended=r.get("ended", ""), note=note.strip("; "),
+                         marker_engines=r["marker_engines"], changes=r["changes"]))
+    return rows
+
+
+def chosen(mode, names=None):
+    exs = [e for e in EXAMPLES if mode == "full" or e.steps[0] is not None]
+    if names:
+        exs = [e for e in EXAMPLES if e.name in names or e.path in names]
+        missing = set(names) - {e.name for e in exs} - {e.path for e in exs}
+        if missing:
+            raise ValueError(f"examples: {sorted(missing)} not among {[e.name for e in EXAMPLES]}")
+    return exs
+
+
+def fmt(v):
+    if isinstance(v, float):
+        return f"{v:.4g}" if math.isfinite(v) else str(v)
+    return str(v)
+
+
+def write(rows, out, command, mode, wall_s):
+    """yade_examples.csv and README.md (the table, the command that produced it) in out; also rows.json (with the
+    engines the probe saw and the rewrite's changes)."""
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "yade_examples.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: fmt(r[k]) for k in FIELDS})
+    with open(os.path.join(out, "rows.json"), "w") as f:
+        json.dump([{k: r[k] for k in FIELDS + ("marker_engines", "changes")} for r in rows], f, indent=1, default=str)
+    judged = [r for r in rows if r["variant"] in REFERENCE]
+    failing = [r for r in judged if r["verdict"] != "ok"]
+    with open(os.path.join(out, "README.md"), "w") as f:
+        f.write(f"# YADE's examples with DepthTimeStepper() ({mode})\n\n")
+        f.write(f"Produced by `{command}` ({wall_s:.0f} s wall). Goal: each example that uses "
+                "GlobalStiffnessTimeStepper or a fixed O.dt runs to its end with DepthTimeStepper() in its place, no "
+                "crash, no body faster than under the shipped step, the outcome within the example's own run-to-run "
+                "scatter.\n\n")
+        f.write(f"{len(judged)} DepthTimeStepper rows judged, {len(judged) - len(failing)} ok; not ok: "
+                + (", ".join(f"{r['example']} {r['variant']} ({r['verdict']})" for r in failing) or "none") + ".\n\n")
+        f.write("How the rows are made and judged (`py/yade_nsd/yade_examples.py`): the shipped run is capped at a "
+                "number of steps and ends at simulated time T; every other variant runs to T (or to its own end, "
+                "at most 2 T, where the example ends itself). scatter = |outcome(shipped) - "
+                "outcome(shipped_perturbed)| (O.dt and GSTS safety x 0.999). depth is judged against shipped, "
+                f"depth_nsd against shipped_nsd: `faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
+                f"{SCATTER_FACTOR:g} x the shipped pair's max-speed scatter, `outcome_off` when the outcome is more "
+                f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
+                "it before T. Max speed: over dynamic bodies (a clump as one), sampled about 300 times per run.\n\n")
+        f.write("| example | variant | rc | steps | sim time [s] | wall [s] | max speed [m/s] | outcome | value | "
+                "scatter | verdict | ended | dt end [s] |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for r in rows:
+            f.write("| " + " | ".join(fmt(r[k]) for k in ("example", "variant", "rc", "steps", "sim_time", "wall_s",
+                                                             "max_speed", "outcome_name", "outcome", "scatter",
+                                                             "verdict", "ended", "dt_end")) + " |\n")
+        f.write("\nThe examples:\n\n")
+        for name in dict.fromkeys(r["example"] for r in rows):
+            ex = next(e for e in EXAMPLES if e.name == name)
+            f.write(f"* `examples/{ex.path}`: {ex.what}" + (f" (skipped: {ex.skip})" if ex.skip else "") + "\n")
+        notes = [r for r in rows if r["note"] and r["variant"] != "shipped"]
+        if notes:
+            f.write("\nNotes:\n\n")
+            for r in notes:
+                f.write(f"* {r['example']} {r['variant']}: {r['note']}\n")
+
+
+def main(argv, command):
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--quick", action="store_true", help="a few examples, short caps (about a minute)")
+    g.add_argument("--full", action="store_true", help="every chosen example (EXAMPLES)")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--examples", default="", help="comma-separated subset (names as in the table)")
+    p.add_argument("--wall", type=float, default=None, help="wall-time cap of one run [s] (quick 20, full 60)")
+    a = p.parse_args(argv)
+    mode = "quick" if a.quick else "full"
+    wall = a.wall or (20.0 if a.quick else 60.0)
+    exs = chosen(mode, [x for x in a.examples.split(",") if x])
+    t0, rows = time.time(), []
+    for k, ex in enumerate(exs):
+        print(f"[{k + 1}/{len(exs)}] {ex.name}" + (f": skipped ({ex.skip})" if ex.skip else ""), flush=True)
+        rows += run_example(ex, mode, wall, log=lambda s: print(s, flush=True))
+        write(rows, a.out, command, mode, time.time() - t0)
+    print(f"done in {time.time() - t0:.0f} s; output in {a.out} (README.md, yade_examples.csv)", flush=True)
+    return rows

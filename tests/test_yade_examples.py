@@ -1,0 +1,140 @@
+# yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
+"""YADE's examples with DepthTimeStepper() (scripts/yade_examples.py): the rewrite puts the stepper where
+GlobalStiffnessTimeStepper sat or before InteractionLoop, swaps the FrictMat laws for NSD, takes the GUI out and
+cuts the script at its first run; the quick table runs, the probe sees the stepper in O.engines while the scene
+runs, and no row crashes. Outcomes are not asserted: the table reports them, whatever they are."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from yade_nsd import example_rewrite, yade_examples
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+GSTS_SCRIPT = '''
+from yade import pack, qt, timing
+O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
+             InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                             [Law2_ScGeom_FrictPhys_CundallStrack(label='law')]),
+             GlobalStiffnessTimeStepper(timeStepUpdateInterval=10, label='ts'), NewtonIntegrator(damping=.2)]
+qt.View()
+v = qt.View()
+v.upVector = (0, 0, 1)
+O.run(100, True)
+O.reload()
+O.run(100, True)
+'''
+
+FIXED_SCRIPT = '''
+import matplotlib
+matplotlib.use('Qt5Agg')
+from yade import plot
+O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
+             InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_MindlinPhys(en=0.4)],
+                             [Law2_ScGeom_MindlinPhys_Mindlin()]),
+             NewtonIntegrator()]
+O.dt = 1e-6
+def done():
+    plot.plot(noShow=True).savefig('x.png')
+    O.pause()
+try:
+    from yade import qt
+    qt.View()
+except ImportError:
+    pass
+O.run()
+'''
+
+
+def engines_of(source):
+    """The engines' constructor names in the O.engines list of a rewritten source, in order."""
+    import ast
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Assign) and ast.unparse(node.targets[0]) == "O.engines":
+            return [ast.unparse(e.func) if isinstance(e, ast.Call) else ast.unparse(e) for e in node.value.elts]
+    raise AssertionError("no O.engines")
+
+
+def test_gsts_becomes_the_default_depth_stepper_with_its_label_and_the_script_is_cut_at_its_first_run():
+    text, c = example_rewrite.rewrite(GSTS_SCRIPT, "EPILOGUE()\n", stepper="depth")
+    assert c.steppers_replaced == 1 and not c.stepper_inserted and c.cut_at == "O.run(100, True)"
+    assert "DepthTimeStepper(label='ts')" in text and "GlobalStiffnessTimeStepper" not in text
+    assert engines_of(text)[3] == "DepthTimeStepper"
+    assert "O.run" not in text and "O.reload" not in text and text.rstrip().endswith("EPILOGUE()")
+    assert "from yade import pack, timing" in text and "qt = _yade_examples_no_gui" in text
+    shipped, c = example_rewrite.rewrite(GSTS_SCRIPT, "", stepper="shipped")
+    assert "GlobalStiffnessTimeStepper(timeStepUpdateInterval=10, label='ts')" in shipped and c.steppers_replaced == 0
+
+
+def test_a_fixed_step_gets_the_stepper_before_interaction_loop_and_nsd_keeps_en_and_labels():
+    text, c = example_rewrite.rewrite(FIXED_SCRIPT, "", stepper="depth", law="nsd")
+    assert c.stepper_inserted and (c.ip2_swapped, c.law2_swapped) == (1, 1)
+    assert engines_of(text) == ["ForceResetter", "InsertionSortCollider", "DepthTimeStepper", "InteractionLoop",
+                                "NewtonIntegrator"]
+    assert "Ip2_FrictMat_FrictMat_NSDPhys(en=0.4)" in text and "Law2_ScGeom_NSDPhys_NSD()" in text
+    assert "Mindlin" not in text and "matplotlib.use" not in text and "plot.plot" not in text
+    text, _ = example_rewrite.rewrite(GSTS_SCRIPT, "", law="nsd")
+    assert "Law2_ScGeom_NSDPhys_NSD(label='law')" in text
+
+
+def test_the_gui_sink_runs_what_the_script_asked_of_the_gui():
+    text, _ = example_rewrite.rewrite("from yade import qt\nv = qt.View()\nv.eye = (1, 2)\nv.center(median=False)\n"
+                                      "x = qt.Controller().a.b[3]\n", "")
+    exec(compile(text, "rewritten", "exec"), {})
+
+
+def test_what_cannot_be_done_is_refused_by_name():
+    with pytest.raises(ValueError, match="stepper"):
+        example_rewrite.rewrite("O.dt = 1\nO.engines = [ForceResetter()]\n", "", stepper="depth")
+    with pytest.raises(ValueError, match="law"):
+        example_rewrite.rewrite(GSTS_SCRIPT.replace("FrictMat_FrictMat_FrictPhys", "ViscElMat_ViscElMat_ViscElPhys")
+                                .replace("Law2_ScGeom_FrictPhys_CundallStrack", "Law2_ScGeom_ViscElPhys_Basic"), "",
+                                law="nsd")
+    with pytest.raises(ValueError, match="edits"):
+        example_rewrite.rewrite(GSTS_SCRIPT, "", edits=[("not there", "x")])
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("yade_examples")
+    script = os.path.join(ROOT, "scripts", "yade_examples.py")
+    r = subprocess.run([sys.executable, script, "--quick", "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "done in" in r.stdout and os.path.exists(out / "README.md") and os.path.exists(out / "yade_examples.csv")
+    with open(out / "rows.json") as f:
+        return json.load(f)
+
+
+def test_quick_table_has_every_variant_of_its_examples_and_no_crash(quick):
+    names = {e.name for e in yade_examples.chosen("quick")}
+    assert {r["example"] for r in quick} == names
+    for name in names:
+        assert [r["variant"] for r in quick if r["example"] == name] == list(yade_examples.VARIANTS)
+    crashed = [(r["example"], r["variant"], r["note"]) for r in quick if r["verdict"] == "crash"]
+    assert not crashed
+
+
+def test_the_probe_saw_the_stepper_the_rewrite_put_in_while_the_scene_ran(quick):
+    for r in quick:
+        engines = r["marker_engines"]
+        assert engines and engines[-1] == "PyRunner", r  # the probe printed its marker from inside the run
+        if r["variant"].startswith("depth"):
+            assert "DepthTimeStepper" in engines and "GlobalStiffnessTimeStepper" not in engines, r
+            assert engines.index("DepthTimeStepper") < engines.index("InteractionLoop") or \
+                "steppers_replaced=1" in r["changes"], r
+        else:
+            assert "DepthTimeStepper" not in engines, r
+    triax = [r for r in quick if r["example"] == "test/triax-basic-without-plots" and r["variant"] == "shipped"]
+    assert "GlobalStiffnessTimeStepper" in triax[0]["marker_engines"]
+
+
+def test_the_elastic_impact_with_the_depth_stepper_is_not_faster_than_with_the_shipped_step(quick):
+    """Where the current code meets it (the two-sphere Hertz impact): max speed <= 1.1 x shipped's + 3 x scatter."""
+    rows = {r["variant"]: r for r in quick if r["example"] == "Benchmarks_Chung_and_Ooi/Test1"}
+    tol = 3 * abs(float(rows["shipped"]["max_speed"]) - float(rows["shipped_perturbed"]["max_speed"]))
+    for v in ("depth", "depth_nsd"):
+        assert float(rows[v]["max_speed"]) <= 1.1 * float(rows["shipped"]["max_speed"]) + tol, rows[v]
+        assert rows[v]["verdict"] != "faster_bodies" and rows[v]["ended"] == "example"
