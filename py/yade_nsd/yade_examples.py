@@ -66,6 +66,21 @@ class Example:
         return self.path[:-3] if self.path.endswith(".py") else self.path
 
 
+# mill.py's surface without gts: the triangles pack.sweptPolylines2gtsSurface makes of two polylines (those with
+# an edge shorter than the threshold left out), as facets
+MILL_GTS = ("mill = pack.sweptPolylines2gtsSurface(ppts, threshold=.01 * min(dTheta * millRad, bumpHt))  "
+            "#,capStart=True,capEnd=True)\nmillIds = O.bodies.append(pack.gtsSurface2Facets(mill, color=(1, 0, 1), "
+            "wire=False))  # add triangles, save their ids",
+            """def _sweptFacets(ppts, threshold, **kw):
+    a, b = ppts
+    out = []
+    for j in range(len(a) - 1):
+        for tri in ((a[j], b[j + 1], b[j]), (a[j], a[j + 1], b[j + 1])):
+            if min((tri[k] - tri[k - 1]).norm() for k in range(3)) >= threshold:
+                out.append(facet(tri, **kw))
+    return out
+millIds = O.bodies.append(_sweptFacets(ppts, .01 * min(dTheta * millRad, bumpHt), color=(1, 0, 1), wire=False))""")
+
 SPHERES = "[b for b in O.bodies if b is not None and isinstance(b.shape, Sphere) and b.dynamic]"
 
 EXAMPLES = (
@@ -74,7 +89,7 @@ EXAMPLES = (
     Example("test/triax-basic-without-plots.py", ("porosity", "triax.porosity"), (150, 3000),
             extras={"unbalanced": "unbalancedForce()"},
             what="2000 spheres compacted by TriaxialCompressionEngine, linear law, GSTS (interval 100)"),
-    Example("spheresFactory.py", ("spheres_alive", f"len({SPHERES})"), (600, 12000),
+    Example("spheresFactory.py", ("spheres_alive", f"len({SPHERES})"), (None, 12000),
             extras={"produced": "factory.numParticles", "produced_mass": "factory.totalMass"},
             what="BoxFactory shooting spheres at 100 m/s onto a facet floor, DomainLimiter erasing those that "
                  "leave, Hertz-Mindlin with en MatchMaker, O.dt = SpherePWaveTimeStep"),
@@ -89,9 +104,12 @@ EXAMPLES = (
     Example("clumps/triax-basic-with-clumps.py", ("porosity", "triax.porosity"), (None, 3000),
             extras={"unbalanced": "unbalancedForce()"},
             what="512 clumps compacted by TriaxialCompressionEngine, linear law, GSTS (safety 0.6)"),
-    Example("mill.py", ("spheres", f"len({SPHERES})"), (None, 2000),
-            skip="needs gts (pack.sweptPolylines2gtsSurface); this YADE is built without it",
-            what="a rotating mill of gts facets"),
+    Example("mill.py", ("spheres_escaped", f"sum(1 for b in {SPHERES} if b.state.pos[0] ** 2 > 0.25 or "
+                                               "b.state.pos[1] ** 2 + b.state.pos[2] ** 2 > 1)"), (None, 10000),
+            edits=[MILL_GTS], extras={"spheres": f"len({SPHERES})",
+                                      "mean_z": f"sum(b.state.pos[2] for b in {SPHERES}) / len({SPHERES})"},
+            what="about 450 spheres (a random cloud) in a rotating bumped mill (20 rad/s, gravity 50), linear law, O.dt = 0.5 PWave; "
+                 "its gts surface (this YADE has no gts) built as the same swept facets directly"),
 )
 
 
@@ -215,7 +233,7 @@ def run_example(ex, mode, wall, log=print, threads=1):
         r = res[v]
         ref = res.get(REFERENCE.get(v)) if v in REFERENCE else None
         note = ""
-        if v == "shipped_nsd" and not sound(r, s):
+        if v == "shipped_nsd" and not crashed(r) and not sound(r, s):
             note = (f"not a reference: the shipped step with NSD reached the simulated time in {r.get('steps')} steps "
                     f"against {s['steps']} with the shipped law (last dt {fmt(r.get('dt_end'))} s); ")
         if v == "depth_nsd" and ref is not None and not sound(ref, s):
@@ -233,7 +251,6 @@ def run_example(ex, mode, wall, log=print, threads=1):
             note += ", ".join(f"{k} {fmt(x)}" for k, x in r["extras"].items()) + "; "
         if r.get("error"):
             note += r["error"][:200] + "; "
-        note += ex.what if v == "shipped" else ""
         rows.append(dict(example=ex.name, variant=v, rc=r["rc"], steps=r.get("steps", ""),
                          sim_time=r.get("sim_time", ""), wall_s=r.get("wall_s", ""), max_speed=r.get("max_speed", ""), outcome_name=ex.outcome[0],
                          outcome=r.get("outcome", ""), scatter=scatter, verdict=verdict, kinetic=r.get("kinetic", ""),
@@ -278,7 +295,15 @@ def write(rows, out, command, mode, wall_s):
                 "crash, no body faster than under the shipped step, the outcome within the example's own run-to-run "
                 "scatter.\n\n")
         f.write(f"{len(judged)} DepthTimeStepper rows judged, {len(judged) - len(failing)} ok; not ok: "
-                + (", ".join(f"{r['example']} {r['variant']} ({r['verdict']})" for r in failing) or "none") + ".\n\n")
+                + (", ".join(f"{r['example']} {r['variant']} ({r['verdict']})" for r in failing) or "none") + ".")
+        refs = [r for r in rows if r["variant"] in VARIANTS and r["variant"] not in REFERENCE and r["verdict"] != "ok"]
+        if refs:
+            f.write(" Reference rows not ok: " + ", ".join(f"{r['example']} {r['variant']} ({r['verdict']})"
+                                                          for r in refs) + ".")
+        skipped = [r["example"] for r in rows if r["verdict"].startswith("skipped")]
+        if skipped:
+            f.write(" Skipped: " + ", ".join(skipped) + ".")
+        f.write("\n\n")
         f.write("How the rows are made and judged (`py/yade_nsd/yade_examples.py`): the shipped run is capped at a "
                 "number of steps and ends at simulated time T; every other variant runs to T (or to its own end, "
                 "at most 2 T, where the example ends itself). scatter = |outcome(shipped) - "
@@ -286,7 +311,10 @@ def write(rows, out, command, mode, wall_s):
                 f"depth_nsd against shipped_nsd: `faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
                 f"{SCATTER_FACTOR:g} x the shipped pair's max-speed scatter, `outcome_off` when the outcome is more "
                 f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
-                "it before T. Max speed: over dynamic bodies (a clump as one), sampled about 300 times per run.\n\n")
+                "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 steps, then "
+                "about 300 times per run. wall: the run itself, without YADE's start. The examples' random packings "
+                "are drawn anew in every run (their scatter is part of the outcome's), so a rerun moves the numbers "
+                "by about the scatter, and a row near a threshold may change its verdict.\n\n")
         f.write("| example | variant | rc | steps | sim time [s] | wall [s] | max speed [m/s] | outcome | value | "
                 "scatter | verdict | ended | dt end [s] |\n")
         f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
@@ -298,7 +326,7 @@ def write(rows, out, command, mode, wall_s):
         for name in dict.fromkeys(r["example"] for r in rows):
             ex = next(e for e in EXAMPLES if e.name == name)
             f.write(f"* `examples/{ex.path}`: {ex.what}" + (f" (skipped: {ex.skip})" if ex.skip else "") + "\n")
-        notes = [r for r in rows if r["note"] and r["variant"] != "shipped"]
+        notes = [r for r in rows if r["note"] and r["variant"] != "-"]
         if notes:
             f.write("\nNotes:\n\n")
             for r in notes:
