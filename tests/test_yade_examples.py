@@ -101,7 +101,8 @@ def test_what_cannot_be_done_is_refused_by_name():
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("yade_examples")
     script = os.path.join(ROOT, "scripts", "yade_examples.py")
-    r = subprocess.run([sys.executable, script, "--quick", "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    r = subprocess.run([sys.executable, script, "--quick", "--out", str(out)], cwd=ROOT, capture_output=True,
+                       text=True, timeout=600)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "done in" in r.stdout and os.path.exists(out / "README.md") and os.path.exists(out / "yade_examples.csv")
     with open(out / "rows.json") as f:
@@ -134,7 +135,8 @@ def test_the_probe_saw_the_stepper_the_rewrite_put_in_while_the_scene_ran(quick)
 def test_the_elastic_impact_with_the_depth_stepper_is_not_faster_than_with_the_shipped_step(quick):
     """Where the current code meets it (the two-sphere Hertz impact): max speed <= 1.1 x shipped's + 3 x scatter."""
     rows = {r["variant"]: r for r in quick if r["example"] == "Benchmarks_Chung_and_Ooi/Test1"}
-    tol = 3 * abs(float(rows["shipped"]["max_speed"]) - float(rows["shipped_perturbed"]["max_speed"]))
+    shipped = [float(rows[v]["max_speed"]) for v in ("shipped",) + tuple(yade_examples.PERTURB)]
+    tol = 3 * (max(shipped) - min(shipped))
     for v in ("depth", "depth_nsd"):
         assert float(rows[v]["max_speed"]) <= 1.1 * float(rows["shipped"]["max_speed"]) + tol, rows[v]
         assert rows[v]["verdict"] != "faster_bodies" and rows[v]["ended"] == "example"

@@ -64,24 +64,25 @@ class Probe:
             O.pause()
 
 
-def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, perturb=False, outcome=None, extras=None,
+def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, perturb=1.0, outcome=None, extras=None,
         progress=5.0):
     """Run the example's scene (set up by the script, not yet run) to its cap and write `out` (JSON).
 
     steps: at most this many steps; sim_time: until O.time reaches it; wall: seconds of wall time at most; every:
-    steps between speed samples (default: steps / 300, or 20); perturb: O.dt and every
-    GlobalStiffnessTimeStepper's timestepSafetyCoefficient x 0.999 (the tiny change that shows the run-to-run
-    scatter); outcome: a Python expression evaluated in the script's namespace at the end (the example's natural
-    outcome quantity); extras: {name: expression} of other quantities worth recording. An example that stops
-    itself (O.pause in its own engines, O.stopAtIter) ends there ('ended': 'example'). Prints progress every `progress` seconds of wall time."""
+    steps between speed samples (default: steps / 300, or 20); perturb: a factor on O.dt and on every
+    GlobalStiffnessTimeStepper's timestepSafetyCoefficient (0.999, 1.001: the tiny change that shows the
+    run-to-run scatter); outcome: a Python expression evaluated in the script's namespace at the end (the
+    example's natural outcome quantity); extras: {name: expression} of other quantities worth recording. An
+    example that stops itself (O.pause in its own engines, O.stopAtIter) ends there ('ended': 'example'). Prints
+    progress every `progress` seconds of wall time."""
     from yade import utils
     from yade.wrapper import PyRunner
     O = _O()
-    if perturb:
-        O.dt *= 0.999
+    if perturb != 1.0:
+        O.dt *= perturb
         for e in O.engines:
             if type(e).__name__ == "GlobalStiffnessTimeStepper":
-                e.timestepSafetyCoefficient *= 0.999
+                e.timestepSafetyCoefficient *= perturb
     if every is None:
         every = max(1, steps // 300) if steps else 20
     probe = Probe(steps, sim_time, wall, every)

@@ -7,7 +7,8 @@ where O.dt was fixed, the NSD law for the FrictMat laws) and run in its own YADE
 ending in the probe (yade_nsd.example_probe). Variants, in this order:
 
 * shipped: as shipped, capped at the example's steps (quick or full); its simulated time T caps the others;
-* shipped_perturbed: the same with O.dt (and GSTS's safety coefficient) x 0.999: the run-to-run scatter;
+* shipped_perturbed, shipped_perturbed2: the same with O.dt (and GSTS's safety coefficient) x 0.999 and x 1.001:
+  the run-to-run scatter (with the examples' own random packings, drawn anew in every run);
 * depth: DepthTimeStepper() for the shipped step;
 * shipped_nsd, depth_nsd: the same two with the NSD law (only where the scene's contacts are FrictMat ones):
   depth_nsd is judged against shipped_nsd, the same physics at the shipped step, where that is a reference
@@ -20,11 +21,11 @@ Verdicts (verdict_of):
 * 'crash': the process failed, an engine raised, or a speed was NaN;
 * 'not_at_end': it stopped at its step or wall cap before the simulated time of its reference (it did not run
   to its end);
-* 'faster_bodies': max body speed > SPEED_FACTOR x the reference's + 3 x the shipped pair's max-speed scatter;
-* 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = |shipped - shipped_perturbed|
-  of the outcome (a relative 1e-9 floor, for outcomes equal to rounding);
+* 'faster_bodies': max body speed > SPEED_FACTOR x the reference's + 3 x the shipped runs' max-speed scatter;
+* 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = the largest difference of the
+  outcome between the three shipped runs (a relative 1e-9 floor, for outcomes equal to rounding);
 * 'ok'; 'skipped:<reason>' for an example this YADE cannot run (needs gts, qt, VTK...).
-The reference rows (shipped, shipped_perturbed, shipped_nsd) are 'ok' or 'crash'."""
+The reference rows (shipped, shipped_perturbed*, shipped_nsd) are 'ok' or 'crash'."""
 import csv
 import json
 import math
@@ -44,7 +45,8 @@ SCATTER_FACTOR = 3.0
 STEP_FACTOR = 20
 SOUND_STEPS = 0.05
 TIMEOUT_MARGIN = 30.0  # s beyond the wall cap before a run is killed (the probe checks the cap between steps)
-VARIANTS = ("shipped", "shipped_perturbed", "depth", "shipped_nsd", "depth_nsd")
+VARIANTS = ("shipped", "shipped_perturbed", "shipped_perturbed2", "depth", "shipped_nsd", "depth_nsd")
+PERTURB = {"shipped_perturbed": 0.999, "shipped_perturbed2": 1.001}
 REFERENCE = {"depth": "shipped", "depth_nsd": "shipped_nsd"}
 FIELDS = ("example", "variant", "rc", "steps", "sim_time", "wall_s", "max_speed", "outcome_name", "outcome", "scatter",
           "verdict", "kinetic", "dt_end", "ended", "note")
@@ -53,7 +55,8 @@ FIELDS = ("example", "variant", "rc", "steps", "sim_time", "wall_s", "max_speed"
 class Example:
     """One example: path under YADE's examples/, its natural outcome (name, Python expression evaluated in the
     script's namespace at the end; extras: {name: expression} of other quantities, put in the row's note), steps
-    of the shipped run (quick, full; quick None: not in --quick), text edits before the rewrite, nsd: the NSD law can be swapped in, skip: why this YADE cannot run it, args:
+    of the shipped run (quick, full; quick None: not in --quick), text edits before the rewrite, nsd: the NSD law
+    can be swapped in, skip: why this YADE cannot run it, args:
     the script's arguments, what: one line on what it shows."""
 
     def __init__(self, path, outcome, steps, edits=(), nsd=True, skip=None, args=(), what="", extras=None):
@@ -108,7 +111,8 @@ EXAMPLES = (
                                                "b.state.pos[1] ** 2 + b.state.pos[2] ** 2 > 1)"), (None, 10000),
             edits=[MILL_GTS], extras={"spheres": f"len({SPHERES})",
                                       "mean_z": f"sum(b.state.pos[2] for b in {SPHERES}) / len({SPHERES})"},
-            what="about 450 spheres (a random cloud) in a rotating bumped mill (20 rad/s, gravity 50), linear law, O.dt = 0.5 PWave; "
+            what="about 450 spheres (a random cloud) in a rotating bumped mill (20 rad/s, gravity 50), linear law, "
+                 "O.dt = 0.5 PWave; "
                  "its gts surface (this YADE has no gts) built as the same swept facets directly"),
 )
 
@@ -135,7 +139,7 @@ def run_variant(ex, variant, src_dir, work, steps, sim_time, wall, threads=1):
     out = os.path.join(script_dir, "probe.json")
     with open(os.path.join(src_dir, os.path.basename(ex.path))) as f:
         source = f.read()
-    text, changes = example_rewrite.rewrite(source, epilogue(out, steps, sim_time, wall, variant == "shipped_perturbed",
+    text, changes = example_rewrite.rewrite(source, epilogue(out, steps, sim_time, wall, PERTURB.get(variant, 1.0),
                                                              ex.outcome[1], ex.extras), stepper, law, ex.edits)
     script = os.path.join(script_dir, "rewritten_" + os.path.basename(ex.path))
     with open(script, "w") as f:
@@ -163,6 +167,11 @@ def run_variant(ex, variant, src_dir, work, steps, sim_time, wall, threads=1):
 def example_rewrite_marker():
     from .example_probe import MARKER
     return MARKER
+
+
+def spread(values):
+    """The largest difference between the values."""
+    return max(values) - min(values)
 
 
 def crashed(r):
@@ -224,10 +233,11 @@ def run_example(ex, mode, wall, log=print, threads=1):
                 f"ended {r.get('ended', '-')} ({time.time() - t0:.1f} s wall)")
             if crashed(r):
                 log("    " + r["tail"].replace("\n", "\n    ")[-1200:])
-    s, p = res["shipped"], res["shipped_perturbed"]
-    ok_pair = not crashed(s) and not crashed(p)
-    scatter = abs(s["outcome"] - p["outcome"]) if ok_pair else math.nan
-    speed_scatter = abs(s["max_speed"] - p["max_speed"]) if ok_pair else math.nan
+    s = res["shipped"]
+    trio = [res[v] for v in ("shipped",) + tuple(PERTURB)]
+    ok_pair = not any(crashed(x) for x in trio)
+    scatter = spread([x["outcome"] for x in trio]) if ok_pair else math.nan
+    speed_scatter = spread([x["max_speed"] for x in trio]) if ok_pair else math.nan
     rows = []
     for v in variants:
         r = res[v]
@@ -244,7 +254,7 @@ def run_example(ex, mode, wall, log=print, threads=1):
             note += "reference crashed; "
         elif v in REFERENCE and not ok_pair:
             verdict = "crash" if crashed(r) else "ok"
-            note += "no scatter (shipped pair crashed); "
+            note += "no scatter (a shipped run crashed); "
         else:
             verdict = verdict_of(r, ref, speed_scatter, scatter, ref["sim_time"] if ref else 0.0)
         if r.get("extras"):
@@ -252,7 +262,8 @@ def run_example(ex, mode, wall, log=print, threads=1):
         if r.get("error"):
             note += r["error"][:200] + "; "
         rows.append(dict(example=ex.name, variant=v, rc=r["rc"], steps=r.get("steps", ""),
-                         sim_time=r.get("sim_time", ""), wall_s=r.get("wall_s", ""), max_speed=r.get("max_speed", ""), outcome_name=ex.outcome[0],
+                         sim_time=r.get("sim_time", ""), wall_s=r.get("wall_s", ""), max_speed=r.get("max_speed", ""),
+                         outcome_name=ex.outcome[0],
                          outcome=r.get("outcome", ""), scatter=scatter, verdict=verdict, kinetic=r.get("kinetic", ""),
                          dt_end=r.get("dt_end", ""), ended=r.get("ended", ""), note=note.strip("; "),
                          marker_engines=r["marker_engines"], changes=r["changes"]))
@@ -306,14 +317,16 @@ def write(rows, out, command, mode, wall_s):
         f.write("\n\n")
         f.write("How the rows are made and judged (`py/yade_nsd/yade_examples.py`): the shipped run is capped at a "
                 "number of steps and ends at simulated time T; every other variant runs to T (or to its own end, "
-                "at most 2 T, where the example ends itself). scatter = |outcome(shipped) - "
-                "outcome(shipped_perturbed)| (O.dt and GSTS safety x 0.999). depth is judged against shipped, "
+                "at most 2 T, where the example ends itself). scatter = the largest difference of the outcome "
+                "between shipped and shipped_perturbed, shipped_perturbed2 (O.dt and GSTS safety x 0.999, x 1.001). "
+                "depth is judged against shipped, "
                 f"depth_nsd against shipped_nsd: `faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
-                f"{SCATTER_FACTOR:g} x the shipped pair's max-speed scatter, `outcome_off` when the outcome is more "
+                f"{SCATTER_FACTOR:g} x the shipped runs' max-speed scatter, `outcome_off` when the outcome is more "
                 f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
-                "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 steps, then "
-                "about 300 times per run. wall: the run itself, without YADE's start. The examples' random packings "
-                "are drawn anew in every run (their scatter is part of the outcome's), so a rerun moves the numbers "
+                "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 "
+                "steps, then about 300 times per run. wall: the run itself, without YADE's start. The examples' "
+                "random packings are drawn anew in every run (their scatter is part of the outcome's), so a rerun "
+                "moves the numbers "
                 "by about the scatter, and a row near a threshold may change its verdict.\n\n")
         f.write("| example | variant | rc | steps | sim time [s] | wall [s] | max speed [m/s] | outcome | value | "
                 "scatter | verdict | ended | dt end [s] |\n")
