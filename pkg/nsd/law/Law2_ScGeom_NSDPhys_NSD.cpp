@@ -78,6 +78,77 @@ void Law2_ScGeom_NSDPhys_NSD::addEnergy(int which, Real value)
 	E->add(value, energyName[which], i, energyReset[which]);
 }
 
+// What the stepper's check needs of this contact: its stiffness and dashpot against the last full estimate's, its
+// turn, its impact phase, and the terms of the contacts that estimate did not contain (StiffnessWatch)
+void Law2_ScGeom_NSDPhys_NSD::watchContact(const ScGeom* geom, NSDPhys* phys, const nsd::NormalForce& f, Real d, Real sqrtD, Real ddot,
+                                           const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& shift2, bool centred)
+{
+#ifdef YADE_OPENMP
+	nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
+#else
+	nsd::StiffnessWatch::Slot& w = watch->slot(0);
+#endif
+	nsd::StiffnessWatch::begin(w, scene->iter);
+	// data that is not finite bounds nothing (max() would drop it): a full estimate reports it
+	if (!(std::isfinite(f.kt) && std::isfinite(f.c) && std::isfinite(ddot) && geom->normal.allFinite())) ++w.fresh;
+	const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
+	// Looking ahead, a closing contact counts at the stiffness (and dashpot) of the overlap it will reach, as a
+	// full estimate linearises it (ContactCollector; its reference is that one too); c ~ d^xi grows as
+	// k ~ sqrt(d) at most for xi <= 1/2
+	const Real sk = watch->lookAhead ? nsd::peakStiffening(d, sqrtD, phys->kno, m1, m2, ddot) : Real(1);
+	const Real kt = f.kt * sk;
+	const Real c  = f.c * (phys->xi <= 0.5 ? sk : std::pow(sk, 2 * phys->xi));
+	{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
+		if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
+			const Real               mr  = nsd::effectiveMass(m1, m2);
+			const nsd::ContactImpact imp = nsd::impactOf(nsd::loadingContact(f.kt, phys->kno, mr, ddot), phys->kno, mr,
+			                                             dofBody(b1, scene)->id, dofBody(b2, scene)->id);
+			if (imp.found()) w.impacts.push_back(imp);
+		}
+	}
+	const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
+	const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
+	// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks and
+	// dashpot cs
+	bool       own     = true;
+	const bool shearC  = phys->etas != 0 && phys->isFrictional();
+	Real       kn = kt, cn = c, ksShare = 1, csShare = 1;
+	if (ref && !(turn > watch->turnAsNew2)) {
+		// cs ~ d^(1/4): its ratio is the square root of kn's, the reference's taken at the same overlap
+		const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0), rcs = shearC ? std::sqrt(rk) : Real(0);
+		w.ratio       = math::max(w.ratio, math::max(math::max(rk, rc), rcs));
+		w.turn        = math::max(w.turn, turn);
+		own           = rk > watch->bulk || rc > watch->bulk;
+		if (own) { // the excess over bulk x the reference (ks ~ sqrt(d) as kn: its ratio is kn's)
+			ksShare = math::max(Real(0), 1 - watch->bulk / rk);
+			csShare = shearC ? math::max(Real(0), 1 - watch->bulk / rcs) : Real(0);
+			kn      = ksShare * kt;
+			cn      = math::max(Real(0), c - watch->bulk * ref->cn);
+		}
+	} // else a new contact, or one whose normal turned beyond the watch's limit: all of its terms
+	if (own) {
+		if (!boundedHere(b1, b2, centred)) ++w.fresh; // no bound of its terms here: a full estimate is needed
+		else {
+			const Real ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
+			const Real cs = shearC ? phys->etas * std::sqrt(sqrtD * sk) : Real(0); // d^(1/4) grows as sqrt(sk)
+			addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks, csShare * cs);
+		}
+	}
+}
+
+void Law2_ScGeom_NSDPhys_NSD::trackNormalEnergy(const NSDPhys* phys, const nsd::NormalForce& f, Real d, Real ddot, const Body* b1, const Body* b2)
+{
+	if (d > 0) addEnergy(ELAST, nsd::elasticEnergy(d, phys->kno));
+	// work of the dashpot force actually applied (after clipping) over the leapfrog's step centred on it, at the
+	// pair's rate there: the lagged rate ddot minus this contact's own deceleration over half a step (the rate a
+	// step earlier overcounts the work where the force changes fast, a coarse-stepped damped contact)
+	if (phys->etan != 0) {
+		const Real mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
+		const Real h  = mr > 0 && std::isfinite(mr) ? scene->dt / (2 * mr) : Real(0);
+		addEnergy(VISC, (f.total - f.elastic) * (ddot - h * f.total) * scene->dt);
+	}
+}
+
 bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	ScGeom*    geom = static_cast<ScGeom*>(ig.get());
@@ -110,72 +181,12 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	if (watch && d > 0 && phys->kno != 0 && scene->iter >= watch->from && scene->iter <= watch->until) { // only the loops its stepper reads (an ended contact only lowers K)
-#ifdef YADE_OPENMP
-		nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
-#else
-		nsd::StiffnessWatch::Slot& w = watch->slot(0);
-#endif
-		nsd::StiffnessWatch::begin(w, scene->iter);
-		// data that is not finite bounds nothing (max() would drop it): a full estimate reports it
-		if (!(std::isfinite(f.kt) && std::isfinite(f.c) && std::isfinite(ddot) && geom->normal.allFinite())) ++w.fresh;
-		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
-		// Looking ahead, a closing contact counts at the stiffness (and dashpot) of the overlap it will reach, as a
-		// full estimate linearises it (ContactCollector; its reference is that one too); c ~ d^xi grows as
-		// k ~ sqrt(d) at most for xi <= 1/2
-		const Real sk = watch->lookAhead ? nsd::peakStiffening(d, sqrtD, phys->kno, m1, m2, ddot) : Real(1);
-		const Real kt = f.kt * sk;
-		const Real c  = f.c * (phys->xi <= 0.5 ? sk : std::pow(sk, 2 * phys->xi));
-		{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
-			if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
-				const Real               mr  = nsd::effectiveMass(m1, m2);
-				const nsd::ContactImpact imp = nsd::impactOf(nsd::loadingContact(f.kt, phys->kno, mr, ddot), phys->kno, mr,
-				                                             dofBody(b1, scene)->id, dofBody(b2, scene)->id);
-				if (imp.found()) w.impacts.push_back(imp);
-			}
-		}
-		const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
-		const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
-		// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks and
-		// dashpot cs
-		bool       own     = true;
-		const bool shearC  = phys->etas != 0 && phys->isFrictional();
-		Real       kn = kt, cn = c, ksShare = 1, csShare = 1;
-		if (ref && !(turn > watch->turnAsNew2)) {
-			// cs ~ d^(1/4): its ratio is the square root of kn's, the reference's taken at the same overlap
-			const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0), rcs = shearC ? std::sqrt(rk) : Real(0);
-			w.ratio       = math::max(w.ratio, math::max(math::max(rk, rc), rcs));
-			w.turn        = math::max(w.turn, turn);
-			own           = rk > watch->bulk || rc > watch->bulk;
-			if (own) { // the excess over bulk x the reference (ks ~ sqrt(d) as kn: its ratio is kn's)
-				ksShare = math::max(Real(0), 1 - watch->bulk / rk);
-				csShare = shearC ? math::max(Real(0), 1 - watch->bulk / rcs) : Real(0);
-				kn      = ksShare * kt;
-				cn      = math::max(Real(0), c - watch->bulk * ref->cn);
-			}
-		} // else a new contact, or one whose normal turned beyond the watch's limit: all of its terms
-		if (own) {
-			if (!boundedHere(b1, b2, centred)) ++w.fresh; // no bound of its terms here: a full estimate is needed
-			else {
-				const Real ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
-				const Real cs = shearC ? phys->etas * std::sqrt(sqrtD * sk) : Real(0); // d^(1/4) grows as sqrt(sk)
-				addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks, csShare * cs);
-			}
-		}
-	}
+	// only the loops its stepper reads (an ended contact only lowers K)
+	if (watch && d > 0 && phys->kno != 0 && scene->iter >= watch->from && scene->iter <= watch->until)
+		watchContact(geom, phys, f, d, sqrtD, ddot, b1, s1, b2, s2, shift2, centred);
 	Vector3r force                = -phys->normalForce; // on body 1
 
-	if (scene->trackEnergy) {
-		if (d > 0) addEnergy(ELAST, nsd::elasticEnergy(d, phys->kno));
-		// work of the dashpot force actually applied (after clipping) over the leapfrog's step centred on it, at the
-		// pair's rate there: the lagged rate ddot minus this contact's own deceleration over half a step (the rate a
-		// step earlier overcounts the work where the force changes fast, a coarse-stepped damped contact)
-		if (phys->etan != 0) {
-			const Real mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
-			const Real h  = mr > 0 && std::isfinite(mr) ? scene->dt / (2 * mr) : Real(0);
-			addEnergy(VISC, (f.total - f.elastic) * (ddot - h * f.total) * scene->dt);
-		}
-	}
+	if (scene->trackEnergy) trackNormalEnergy(phys, f, d, ddot, b1, b2);
 	if (phys->isFrictional()) friction(geom, phys, sqrtD, f.total, force, b1, b2, shift2);
 	if (phys->isFrictional() || !centred) {
 		applyForceAtContactPoint(force, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);

@@ -15,6 +15,9 @@ class Law2_ScGeom_NSDPhys_NSD : public LawFunctor {
 	void friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force, const Body* b1, const Body* b2, const Vector3r& shift2);
 	void shearDashpot(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real maxFs, bool slips, Vector3r& force, const Body* b1, const Body* b2,
 	                  const Vector3r& shift2);
+	void watchContact(const ScGeom* geom, NSDPhys* phys, const nsd::NormalForce& f, Real d, Real sqrtD, Real ddot, const Body* b1, const State* s1,
+	                  const Body* b2, const State* s2, const Vector3r& shift2, bool centred);
+	void trackNormalEnergy(const NSDPhys* phys, const nsd::NormalForce& f, Real d, Real ddot, const Body* b1, const Body* b2);
 	// The energy tracker's indices, shared by all threads of the loop: each registered by one thread under the
 	// lock before any thread adds to it, and again when the tracker changed (another scene, O.energy.clear()).
 	enum { ELAST, VISC, PLAST, N_ENERGIES };

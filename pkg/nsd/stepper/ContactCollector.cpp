@@ -51,6 +51,35 @@ namespace {
 	}
 }
 
+namespace {
+// The contact's dashpots cn, cs as its law applies them, at the overlap dMax it is linearised at (NaN: its current one)
+void contactDashpots(unsigned pk, const NormShearPhys* phys, const Body* own1, const Body* own2, Real dMax, bool frictional, nsd::SpectralContact& c)
+{
+	if (pk & ContactKinds::NSD) {
+		const auto* np = static_cast<const NSDPhys*>(phys);
+		c.cn           = std::isnan(dMax) || np->etan == 0 ? np->cn : np->etan * nsd::overlapPower(dMax, std::sqrt(dMax), np->xi);
+		if (frictional) c.cs = std::isnan(dMax) || np->etas == 0 ? np->cs : np->etas * std::sqrt(std::sqrt(dMax));
+	} else if (pk & ContactKinds::MINDLIN) {
+		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above,
+		// with mbar from the interaction's own bodies as that law takes it (a clump member's own mass)
+		const auto* mp = static_cast<const MindlinPhys*>(phys);
+		const Real  m  = nsd::effectiveMass(own1->isDynamic() ? own1->state->mass : 0, own2->isDynamic() ? own2->state->mass : 0);
+		if (mp->betan != 0 || mp->betas != 0) {
+			c.cn = 2 * mp->betan * std::sqrt(m * c.kn);
+			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * c.ks);
+		} else if (mp->beta != 0) { // velocity-dependent restitution (Mueller 2011): c = A kn for both
+			const Real A = 2 * mp->beta * std::pow(mp->kno / m, -0.4) / 3;
+			c.cn         = A * c.kn;
+			if (frictional) c.cs = A * c.kn;
+		}
+	} else if (pk & ContactKinds::VISCEL) { // linear spring-dashpot: the law's own constants
+		const auto* vp = static_cast<const ViscElPhys*>(phys);
+		c.cn           = vp->cn;
+		if (frictional) c.cs = vp->cs;
+	}
+}
+} // namespace
+
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
                                 ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target)
 {
@@ -114,28 +143,7 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 			impact = nsd::impactOf(lc, Kn, mr, c.body1, c.body2);
 		}
 	}
-	if (pk & ContactKinds::NSD) {
-		const auto* np = static_cast<const NSDPhys*>(phys);
-		c.cn           = std::isnan(dMax) || np->etan == 0 ? np->cn : np->etan * nsd::overlapPower(dMax, std::sqrt(dMax), np->xi);
-		if (frictional) c.cs = std::isnan(dMax) || np->etas == 0 ? np->cs : np->etas * std::sqrt(std::sqrt(dMax));
-	} else if (pk & ContactKinds::MINDLIN) {
-		// Hertz-Mindlin's dashpots (not stored by its law): c = 2 beta sqrt(mbar k), at the stiffness above,
-		// with mbar from the interaction's own bodies as that law takes it (a clump member's own mass)
-		const auto* mp = static_cast<const MindlinPhys*>(phys);
-		const Real  m  = nsd::effectiveMass(own1->isDynamic() ? own1->state->mass : 0, own2->isDynamic() ? own2->state->mass : 0);
-		if (mp->betan != 0 || mp->betas != 0) {
-			c.cn = 2 * mp->betan * std::sqrt(m * c.kn);
-			if (frictional) c.cs = 2 * mp->betas * std::sqrt(m * c.ks);
-		} else if (mp->beta != 0) { // velocity-dependent restitution (Mueller 2011): c = A kn for both
-			const Real A = 2 * mp->beta * std::pow(mp->kno / m, -0.4) / 3;
-			c.cn         = A * c.kn;
-			if (frictional) c.cs = A * c.kn;
-		}
-	} else if (pk & ContactKinds::VISCEL) { // linear spring-dashpot: the law's own constants
-		const auto* vp = static_cast<const ViscElPhys*>(phys);
-		c.cn           = vp->cn;
-		if (frictional) c.cs = vp->cs;
-	}
+	contactDashpots(pk, phys, own1, own2, dMax, frictional, c);
 	if (!std::isfinite(c.kn)) return invalid("kn");
 	if (!std::isfinite(c.ks)) return invalid("ks");
 	if (!(std::isfinite(c.cn) && std::isfinite(c.cs))) return invalid("the damping coefficient");
