@@ -1,6 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Time to solution: wall time of each time-step policy to the same simulated time from the same state, against the
-oracle (the largest stable fixed fraction of the default's mean step, found afterwards by bisection).
+oracle (the largest stable fixed fraction of the default's mean step, found afterwards by bisection) and the
+accurate oracle (the largest one that is also no less accurate than the default).
 
     scripts/yade-nsd -n -x scripts/bench_time_to_solution.py --quick --out DIR [--threads 1,2] [--scenes column_1d,bed]
     scripts/yade-nsd -n -x scripts/bench_time_to_solution.py --full --out DIR --threads 1,2
@@ -12,7 +13,7 @@ start unless --reuse-oracle) and the others reusing them. Default: this process'
 Output: DIR/time_to_solution.csv (one row per scene, law, threads, policy: median over the rounds),
 DIR/time_to_solution_runs.csv (every run), DIR/time_to_solution.png, DIR/time_to_solution.md; progress on stderr;
 the last line of stdout: RESULT wall_over_oracle_max=... wall_over_best_safe_peer_max=... stepper_share_default_max=...
-(over the default's rows). The protocol: py/yade_nsd/time_to_solution.py.
+wall_over_accurate_oracle_max=... wall_over_best_accurate_peer_max=... (over the default's rows). The protocol: py/yade_nsd/time_to_solution.py.
 """
 import argparse
 import os
@@ -59,7 +60,7 @@ def child_argv(a, n):
 
 def summary_md(rows, prep_note, path, command, wall):
     cols = ("scene", "law", "threads", "policy", "verdict", "steps", "wall_s", "wall_over_oracle", "wall_over_best_safe_peer",
-            "stepper_share", "outcome_err")
+            "wall_over_accurate_oracle", "wall_over_best_accurate_peer", "stepper_share", "outcome_err")
     text = [f"# Time to solution\n\nCommand: `{command}`; {report.fmt_seconds(wall)} on this machine ({os.cpu_count()} cores).\n",
             "Protocol: py/yade_nsd/time_to_solution.py (its docstring). wall_s: median over rounds of the engines' time; "
             "stepper_share: the stepper engine's execTime only (the ContactCollector callback inside InteractionLoop is "

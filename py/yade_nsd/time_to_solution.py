@@ -20,6 +20,11 @@ Protocol for one scene and law (prepare, then rounds):
 * Oracle: the largest fixed fraction F of the base step whose run is not `unstable` (stable or energy_gain,
   as verdict.judge says), found by verdict.measured_limit (bracket around F = 1, then bisection to
   ORACLE_REL_TOL): `fixed:F` of the base. Its lower end is the oracle; the upper end was found unstable.
+* Accurate oracle: the largest fixed fraction of the base step whose run is not unstable AND whose outcome_err
+  is no larger than the default's own (the default run once against the reference, default_err), found by the
+  same bisection (accurate()): the same answer at the same accuracy. REFERENCE_FRACTION counts as accurate
+  without a run (it is the reference), so the search ends there at the lowest. The oracle above may give another
+  answer (an energy_gain run is not unstable); this one may not.
 * Rounds: round r runs every policy of POLICIES once, in an order shuffled by random.Random(r); wall_s is the
   median over rounds of the run's wall time in its engines: the sum of every engine's execTime (wall-clock ns that
   YADE measures per engine with O.timingEnabled), i.e. the steps' time without the harness around them (the
@@ -42,9 +47,10 @@ engine as a whole): it is NOT included, so the share is a lower bound of the ste
 law's watch for the checks is not included either; scripts/bench_stepper_overhead.py measures both against a
 dead stepper). 0 for fixed steps.
 
-Per (scene, law, threads): wall_over_oracle = wall_s / the oracle's; wall_over_best_safe_peer = wall_s / the
-fastest of PEERS whose verdict is 'stable' (NaN if none). RESULT line (result_line): the maxima over the
-default's rows.
+Per (scene, law, threads): wall_over_oracle = wall_s / the oracle's; wall_over_accurate_oracle = wall_s / the
+accurate oracle's; wall_over_best_safe_peer = wall_s / the fastest of PEERS whose verdict is 'stable' (NaN if
+none); wall_over_best_accurate_peer = the same over the peers that are 'stable' and whose outcome_err is no
+larger than the default's row's. RESULT line (result_line): the maxima over the default's rows.
 """
 import json
 import math
@@ -57,13 +63,15 @@ import time
 from . import policies, report, scenes, verdict
 
 COLUMNS = ("scene", "law", "threads", "policy", "verdict", "steps", "wall_s", "wall_over_oracle",
-           "wall_over_best_safe_peer", "stepper_share", "outcome_err")
+           "wall_over_best_safe_peer", "stepper_share", "outcome_err", "wall_over_accurate_oracle",
+           "wall_over_best_accurate_peer")
 RUN_COLUMNS = ("scene", "law", "threads", "round", "policy", "verdict", "steps", "sim_time", "wall_s", "run_s", "dt_mean", "dt_max",
                "dt_over_limit", "energy_drift", "kinetic_growth", "stepper_share", "outcome_err", "governing", "note")
 DEFAULT = "depth"
 PEERS = ("gsts:0.8@1", "gsts:0.8@100", "pwave:0.3", "rayleigh:0.2")
 ORACLE = "oracle"
-POLICIES = (DEFAULT,) + PEERS + (ORACLE,)
+ACCURATE = "accurate_oracle"
+POLICIES = (DEFAULT,) + PEERS + (ORACLE, ACCURATE)
 REFERENCE_FRACTION = 0.1
 ORACLE_REL_TOL = 0.03
 CHECKS = 20            # energy / escape checks per run (at least)
@@ -252,12 +260,12 @@ ROUNDS = dict(quick=2, full=3, tiny=1)
 
 def install(name, base_dt, oracle_fraction=None):
     """Install policy `name` (POLICIES, or any policies.parse name) on the loaded scene; 'depth' is
-    DepthTimeStepper() as a user writes it, placed by scenes.add_stepper; 'oracle' is fixed:oracle_fraction of the
-    base step. Returns the stepper engine or None."""
+    DepthTimeStepper() as a user writes it, placed by scenes.add_stepper; 'oracle' and 'accurate_oracle' are
+    fixed:oracle_fraction of the base step (the caller passes the one of each). Returns the stepper engine or None."""
     if name == DEFAULT:
         from yade.wrapper import DepthTimeStepper
         return scenes.add_stepper(DepthTimeStepper())
-    if name == ORACLE:
+    if name in (ORACLE, ACCURATE):
         if oracle_fraction is None:
             raise ValueError("oracle_fraction is needed for the oracle policy")
         name = f"fixed:{oracle_fraction!r}"
@@ -389,13 +397,18 @@ def prepare(scene, cache=None, progress=None, slot="tts.scene"):
     """Build `scene`, save it in `slot`, and measure (or take from the dict `cache`, keyed by scene.key(); filled
     here) its duration, base step, reference and oracle fraction. Returns (info, prep) with prep a JSON-able dict:
     duration, base_dt, default_steps, ref (outcome, kmax, drift_floor, limit, steps), oracle_fraction,
-    oracle_unstable (the smallest fraction found unstable), oracle_trials."""
+    oracle_unstable (the smallest fraction found unstable), oracle_trials, and those of the accurate oracle
+    (accurate()): default_err, accurate_fraction, accurate_unstable, accurate_trials. A cached entry without the
+    accurate oracle gets it added (the rest kept)."""
     say = progress or (lambda s: None)
     info = scene.build(progress=lambda i: say(f"  settling the bed: {i} steps"))
     O = _O()
     O.saveTmp(slot)
     if cache is not None and scene.key() in cache:
-        return info, cache[scene.key()]
+        prep = cache[scene.key()]
+        if "accurate_fraction" not in prep:
+            prep.update(accurate(info, prep, say, slot))
+        return info, prep
     t0 = time.time()
     # duration and base step: the default's run
     if scene.steps is not None:
@@ -431,9 +444,41 @@ def prepare(scene, cache=None, progress=None, slot="tts.scene"):
     prep = dict(duration=duration, base_dt=base, default_steps=default_steps, ref=ref, oracle_fraction=lo,
                 oracle_unstable=hi, oracle_trials=trials, prepare_s=time.time() - t0)
     say(f"  oracle: {lo:.4f} x the base stable, {hi:.4f} unstable ({trials} trials, {time.time() - t0:.0f} s)")
+    prep.update(accurate(info, prep, say, slot))
     if cache is not None:
         cache[scene.key()] = prep
     return info, prep
+
+
+def accurate_enough(row, default_err):
+    """Whether a fixed-step run counts for the accurate oracle: not unstable, and its outcome_err no larger than the
+    default's."""
+    return row["verdict"] != verdict.UNSTABLE and row["outcome_err"] <= default_err
+
+
+def accurate(info, prep, progress=None, slot="tts.scene"):
+    """The accurate oracle of a prepared scene (module docstring): the default run once against the reference for
+    its outcome_err, then verdict.measured_limit over fixed fractions with accurate_enough (at or below
+    REFERENCE_FRACTION: accurate without a run). Returns dict(default_err, accurate_fraction, accurate_unstable,
+    accurate_trials)."""
+    say = progress or (lambda s: None)
+    ref, base, duration = prep["ref"], prep["base_dt"], prep["duration"]
+    max_steps = MAX_STEP_FACTOR * prep["default_steps"]
+    d = run(info, DEFAULT, duration, base, ref=ref, max_steps=max_steps, slot=slot)
+    err = d["outcome_err"]
+    say(f"  the default's outcome_err {err:.3g} ({d['verdict']})")
+
+    def ok(f):
+        if f <= REFERENCE_FRACTION * (1 + 1e-12):
+            return True
+        row = run(info, "fixed:1", duration, f * base, ref=ref, max_steps=max_steps, slot=slot)
+        say(f"    accurate-oracle trial {f:.4f} x base: {row['verdict']}, outcome_err {row['outcome_err']:.3g}")
+        return accurate_enough(row, err)
+
+    lo, hi, trials = verdict.measured_limit(ok, 1.0, rel_tol=ORACLE_REL_TOL)
+    lo = max(lo, REFERENCE_FRACTION)  # (found below it: the reference is the largest known)
+    say(f"  accurate oracle: {lo:.4f} x the base, {hi:.4f} not ({trials} trials)")
+    return dict(default_err=err, accurate_fraction=lo, accurate_unstable=hi, accurate_trials=trials)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -450,7 +495,8 @@ def measure_scene(scene, rounds, names=POLICIES, cache=None, progress=None, runs
         order = list(names)
         random.Random(r).shuffle(order)
         for name in order:
-            row = run(info, name, prep["duration"], prep["base_dt"], prep["oracle_fraction"], prep["ref"],
+            row = run(info, name, prep["duration"], prep["base_dt"],
+                      prep["accurate_fraction"] if name == ACCURATE else prep["oracle_fraction"], prep["ref"],
                       max_steps=MAX_STEP_FACTOR * prep["default_steps"])
             per[name].append(row)
             say(f"  round {r + 1}/{rounds} {name:13s} {row['verdict']:11s} {row['steps']:7d} steps {row['wall_s']:7.3f} s"
@@ -465,33 +511,50 @@ def measure_scene(scene, rounds, names=POLICIES, cache=None, progress=None, runs
     for name in names:
         rs = per[name]
         worst = max((x["verdict"] for x in rs), key=lambda v: rank.get(v, len(rank)))
-        label = f"oracle:{prep['oracle_fraction']:.3f}" if name == ORACLE else name
+        label = (f"oracle:{prep['oracle_fraction']:.3f}" if name == ORACLE
+                 else f"{ACCURATE}:{prep['accurate_fraction']:.3f}" if name == ACCURATE else name)
         rows.append(dict(scene=scene.label, law=scene.law, threads=nth, policy=label, verdict=worst,
                          steps=int(statistics.median(x["steps"] for x in rs)),
                          wall_s=statistics.median(x["wall_s"] for x in rs), wall_over_oracle=math.nan,
-                         wall_over_best_safe_peer=math.nan,
+                         wall_over_best_safe_peer=math.nan, wall_over_accurate_oracle=math.nan,
+                         wall_over_best_accurate_peer=math.nan,
                          stepper_share=statistics.median(x["stepper_share"] for x in rs),
                          outcome_err=max(x["outcome_err"] for x in rs)))
     return ratios(rows), prep
 
 
 def is_oracle(policy):
-    return str(policy).startswith(ORACLE)
+    return str(policy).startswith(ORACLE + ":") or str(policy) == ORACLE
+
+
+def is_accurate_oracle(policy):
+    return str(policy).startswith(ACCURATE)
 
 
 def ratios(rows):
-    """Fill wall_over_oracle and wall_over_best_safe_peer per (scene, law, threads)."""
+    """Fill wall_over_oracle, wall_over_accurate_oracle, wall_over_best_safe_peer and wall_over_best_accurate_peer
+    per (scene, law, threads) (module docstring)."""
     groups = {}
     for r in rows:
         groups.setdefault((r["scene"], r["law"], r["threads"]), []).append(r)
+
+    def wall_of(rs):
+        return min(r["wall_s"] for r in rs) if rs else math.nan
+
     for sub in groups.values():
-        orc = [r for r in sub if is_oracle(r["policy"])]
-        o = orc[0]["wall_s"] if orc else math.nan
-        peers = [r["wall_s"] for r in sub if r["policy"] != DEFAULT and not is_oracle(r["policy"]) and r["verdict"] == verdict.STABLE]
-        best = min(peers) if peers else math.nan
+        o = wall_of([r for r in sub if is_oracle(r["policy"])])
+        a = wall_of([r for r in sub if is_accurate_oracle(r["policy"])])
+        peers = [r for r in sub if r["policy"] != DEFAULT and not is_oracle(r["policy"]) and not is_accurate_oracle(r["policy"])
+                 and r["verdict"] == verdict.STABLE]
+        d = [r.get("outcome_err", math.nan) for r in sub if r["policy"] == DEFAULT]
+        err = d[0] if d else math.nan
+        best = wall_of(peers)
+        best_acc = wall_of([r for r in peers if r.get("outcome_err", math.inf) <= err])
         for r in sub:
             r["wall_over_oracle"] = r["wall_s"] / o if o > 0 else math.nan
+            r["wall_over_accurate_oracle"] = r["wall_s"] / a if a > 0 else math.nan
             r["wall_over_best_safe_peer"] = r["wall_s"] / best if best > 0 else math.nan
+            r["wall_over_best_accurate_peer"] = r["wall_s"] / best_acc if best_acc > 0 else math.nan
     return rows
 
 
@@ -500,13 +563,20 @@ def _nanmax(vals):
     return max(vals) if vals else math.nan
 
 
+RESULT_FIELDS = ("wall_over_oracle", "wall_over_best_safe_peer", "stepper_share", "wall_over_accurate_oracle",
+                 "wall_over_best_accurate_peer")
+
+
+def _result_name(field):
+    return "stepper_share_default_max" if field == "stepper_share" else field + "_max"
+
+
 def result_line(rows):
-    """'RESULT wall_over_oracle_max=<x> wall_over_best_safe_peer_max=<x> stepper_share_default_max=<x>' over the
-    default's rows."""
+    """'RESULT wall_over_oracle_max=<x> wall_over_best_safe_peer_max=<x> stepper_share_default_max=<x>
+    wall_over_accurate_oracle_max=<x> wall_over_best_accurate_peer_max=<x>' over the default's rows (a field a row
+    lacks, as in a CSV written before it existed: nan)."""
     d = [r for r in rows if r["policy"] == DEFAULT]
-    return (f"RESULT wall_over_oracle_max={_nanmax(r['wall_over_oracle'] for r in d):.4f} "
-            f"wall_over_best_safe_peer_max={_nanmax(r['wall_over_best_safe_peer'] for r in d):.4f} "
-            f"stepper_share_default_max={_nanmax(r['stepper_share'] for r in d):.4f}")
+    return "RESULT " + " ".join(f"{_result_name(f)}={_nanmax(r.get(f, math.nan) for r in d):.4f}" for f in RESULT_FIELDS)
 
 
 def parse_result(line):
@@ -523,8 +593,9 @@ def plot(rows, path):
     from .plots import DPI, _plt
     plt = _plt()
     groups = list(dict.fromkeys((r["scene"], r["law"], r["threads"]) for r in rows))
-    pols = [DEFAULT] + list(PEERS) + [ORACLE]
-    cell = {(r["scene"], r["law"], r["threads"], ORACLE if is_oracle(r["policy"]) else r["policy"]): r for r in rows}
+    pols = [DEFAULT] + list(PEERS) + [ORACLE, ACCURATE]
+    kind = lambda p: ORACLE if is_oracle(p) else ACCURATE if is_accurate_oracle(p) else p
+    cell = {(r["scene"], r["law"], r["threads"], kind(r["policy"])): r for r in rows}
     fig, ax = plt.subplots(figsize=(max(6.0, 1.1 * len(groups) + 2), 4.2))
     w = 0.8 / len(pols)
     for j, p in enumerate(pols):
@@ -602,9 +673,12 @@ def run_grid(grid, out, scene_filter=None, cache_path=None, progress=None):
 def prep_note(cache):
     """Lines (markdown) with each prepared scene's duration, base step, oracle bracket and reference."""
     out = ["| scene (key) | duration [s] | base step [s] | default steps | oracle fraction (stable / unstable) | trials |"
-           " exact limit at the reference's end / base | reference drift |", "|---|---|---|---|---|---|---|---|"]
+           " exact limit at the reference's end / base | reference drift | default's outcome_err |"
+           " accurate oracle fraction (accurate / not) | trials |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for k, p in cache.items():
+        acc = (f"{p['default_err']:.3g} | {p['accurate_fraction']:.4f} / {p['accurate_unstable']:.4f} | {p['accurate_trials']}"
+               if "accurate_fraction" in p else "- | - | -")
         out.append(f"| {k} | {p['duration']:.4g} | {p['base_dt']:.4g} | {p['default_steps']} | {p['oracle_fraction']:.4f} / "
                    f"{p['oracle_unstable']:.4f} | {p['oracle_trials']} | {p['ref']['limit'] / p['base_dt']:.3f} | "
-                   f"{p['ref']['drift_floor']:+.4f} |")
+                   f"{p['ref']['drift_floor']:+.4f} | {acc} |")
     return "\n".join(out) + "\n"
