@@ -119,11 +119,28 @@ template <int D> void ContactSpectrum::buildT()
 	}
 }
 
-template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x)
+template <int D> void ContactSpectrum::activeBodies()
+{
+	touched.assign(s.size() / size_t(D), 0);
+	for (const Term<D>& t : termsOf<D>()) {
+		touched[size_t(t.o1 / D)] = 1;
+		touched[size_t(t.o2 / D)] = 1;
+	}
+	active.clear();
+	for (size_t b = 0; b < touched.size(); ++b)
+		if (touched[b]) active.push_back(b * D);
+}
+
+template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
 {
 	const size_t n = s.size();
-	yK.assign(n, 0.);
-	yC.assign(n, 0.);
+	if (all) {
+		yK.assign(n, 0.);
+		yC.assign(n, 0.);
+	} else
+		for (const size_t o : active)
+			for (size_t a = 0; a < size_t(D); ++a)
+				yK[o + a] = yC[o + a] = 0.;
 	// S w projected on x, scattered back with the stiffness and damping coefficients
 	for (const Term<D>& t : termsOf<D>()) {
 		const double* x1 = &x[size_t(t.o1)];
@@ -228,20 +245,35 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	if (nv == 0.) return est;
 	for (double& x : v)
 		x /= nv;
-	if (dofs == 6) buildT<6>();
-	else
+	if (dofs == 6) {
+		buildT<6>();
+		activeBodies<6>();
+	} else {
 		buildT<3>();
+		activeBodies<3>();
+	}
 	std::vector<double>& y = yB;
 	y.resize(n);
+	const size_t D = size_t(dofs);
+	// f(i) over the dofs: every one in the first sweep, the active bodies' after it (see active)
+	auto over = [&](bool all, auto&& f) {
+		if (all)
+			for (size_t i = 0; i < n; ++i)
+				f(i);
+		else
+			for (const size_t o : active)
+				for (size_t i = o; i < o + D; ++i)
+					f(i);
+	};
 	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
 	// update only: a new stiff, localised mode (an impact) hardly shows in the first sweep's quotient.
 	double hPrev = -1.;
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
 		if (dist) dist->exchange(v, dofs);
-		if (dofs == 6) sweepT<6>(v);
+		if (dofs == 6) sweepT<6>(v, first);
 		else
-			sweepT<3>(v);
+			sweepT<3>(v, first);
 		if (first) {
 			// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
 			double m[3] = { 0., 0., 0. };
@@ -264,11 +296,11 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 			est.dtBound     = -m[2];
 		}
 		double ac[2] = { 0., 0. };
-		for (size_t i = 0; i < n; ++i) {
-			if (!owned(i)) continue;
+		over(first, [&](size_t i) {
+			if (!owned(i)) return;
 			ac[0] += v[i] * yK[i];
 			ac[1] += v[i] * yC[i];
-		}
+		});
 		if (dist) dist->sum(ac, 2);
 		const double a = std::max(ac[0], 0.);
 		const double c = std::max(ac[1], 0.);
@@ -278,16 +310,15 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		if (!(a > 0. || c > 0.)) break; // nothing stiff along v
 		const double h = dampedRoot(a, c);
 		double       ny = 0.;
-		for (size_t i = 0; i < n; ++i) {
+		over(first, [&](size_t i) {
 			y[i] = h * h * yK[i] + 2. * h * yC[i];
 			if (owned(i)) ny += y[i] * y[i];
-		}
+		});
 		ny           = reducedSum(ny);
 		est.dt       = h;
 		est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
 		ny           = std::sqrt(ny);
-		for (size_t i = 0; i < n; ++i)
-			v[i] = y[i] / ny;
+		over(first, [&](size_t i) { v[i] = y[i] / ny; });
 		if (first && seedAbove > 0. && est.gershgorin > seedAbove * a) {
 			// the stiffest row of all processes (est.gershgorin): its owner seeds it
 			size_t top = n;

@@ -101,6 +101,12 @@ private:
 	std::vector<double>                       v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
 	std::vector<std::size_t>                  bucket;                    // scratch of orderContacts
 	std::vector<char>                         floorSign;                 // per dof: the sign an entry below the floor takes
+	// the first dof of each body some term touches, ascending: after the first sweep every other entry of v, yK,
+	// yC and yB is 0 and stays 0, so the later sweeps read and write these bodies' dofs only (the same sums, the
+	// zeros left out: a pour's free-falling bodies, most of a facet box's)
+	std::vector<std::size_t>                  active;
+	std::vector<char>                         touched; // scratch: per body, whether a term touches it
+	template <int D> void activeBodies();
 	void                                      orderContacts();
 	// One direction of one contact: its S w over the D dofs of each body (offsets o1, o2 into the dof
 	// arrays) with its stiffness and dashpot coefficients. Built once per estimate (buildT), streamed by
@@ -120,8 +126,8 @@ private:
 	}
 	// the terms of the ordered contacts and the Gershgorin row sums of K~ and C~
 	template <int D> void buildT();
-	// one pass: yK = K~x, yC = C~x
-	template <int D> void sweepT(const std::vector<double>& x);
+	// one pass: yK = K~x, yC = C~x (all: every entry set, else those of the active bodies: the rest is 0 already)
+	template <int D> void sweepT(const std::vector<double>& x, bool all);
 };
 
 } // namespace nsd
