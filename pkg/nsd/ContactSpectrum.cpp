@@ -255,7 +255,10 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	std::vector<double>& y = yB;
 	y.resize(n);
 	const size_t D = size_t(dofs);
-	// f(i) over the dofs: every one in the first sweep, the active bodies' after it (see active)
+	// the later sweeps over the active bodies only where they are at most half the dofs: over nearly all of them
+	// (a bed) the contiguous loops cost less than the blocks
+	const bool sparse = 2 * active.size() * D <= n;
+	// f(i) over the dofs: every one in the first sweep (and where not sparse), the active bodies' after it (see active)
 	auto over = [&](bool all, auto&& f) {
 		if (all)
 			for (size_t i = 0; i < n; ++i)
@@ -271,9 +274,10 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
 		const bool first = (k == 0);
 		if (dist) dist->exchange(v, dofs);
-		if (dofs == 6) sweepT<6>(v, first);
+		const bool all = first || !sparse;
+		if (dofs == 6) sweepT<6>(v, all);
 		else
-			sweepT<3>(v, first);
+			sweepT<3>(v, all);
 		if (first) {
 			// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
 			double m[3] = { 0., 0., 0. };
@@ -296,7 +300,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 			est.dtBound     = -m[2];
 		}
 		double ac[2] = { 0., 0. };
-		over(first, [&](size_t i) {
+		over(all, [&](size_t i) {
 			if (!owned(i)) return;
 			ac[0] += v[i] * yK[i];
 			ac[1] += v[i] * yC[i];
@@ -310,7 +314,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		if (!(a > 0. || c > 0.)) break; // nothing stiff along v
 		const double h = dampedRoot(a, c);
 		double       ny = 0.;
-		over(first, [&](size_t i) {
+		over(all, [&](size_t i) {
 			y[i] = h * h * yK[i] + 2. * h * yC[i];
 			if (owned(i)) ny += y[i] * y[i];
 		});
@@ -318,7 +322,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		est.dt       = h;
 		est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
 		ny           = std::sqrt(ny);
-		over(first, [&](size_t i) { v[i] = y[i] / ny; });
+		over(all, [&](size_t i) { v[i] = y[i] / ny; });
 		if (first && seedAbove > 0. && est.gershgorin > seedAbove * a) {
 			// the stiffest row of all processes (est.gershgorin): its owner seeds it
 			size_t top = n;
