@@ -119,11 +119,28 @@ template <int D> void ContactSpectrum::buildT()
 	}
 }
 
-template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x)
+template <int D> void ContactSpectrum::activeBodies()
+{
+	touched.assign(s.size() / size_t(D), 0);
+	for (const Term<D>& t : termsOf<D>()) {
+		touched[size_t(t.o1 / D)] = 1;
+		touched[size_t(t.o2 / D)] = 1;
+	}
+	active.clear();
+	for (size_t b = 0; b < touched.size(); ++b)
+		if (touched[b]) active.push_back(b * D);
+}
+
+template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
 {
 	const size_t n = s.size();
-	yK.assign(n, 0.);
-	yC.assign(n, 0.);
+	if (all) {
+		yK.assign(n, 0.);
+		yC.assign(n, 0.);
+	} else
+		for (const size_t o : active)
+			for (size_t a = 0; a < size_t(D); ++a)
+				yK[o + a] = yC[o + a] = 0.;
 	// S w projected on x, scattered back with the stiffness and damping coefficients
 	for (const Term<D>& t : termsOf<D>()) {
 		const double* x1 = &x[size_t(t.o1)];
@@ -237,12 +254,12 @@ double ContactSpectrum::normalise(std::vector<double>& x)
 	return nn;
 }
 
-void ContactSpectrum::sweep()
+void ContactSpectrum::sweep(bool all)
 {
 	if (dist) dist->exchange(v, dofs);
-	if (dofs == 6) sweepT<6>(v);
+	if (dofs == 6) sweepT<6>(v, all);
 	else
-		sweepT<3>(v);
+		sweepT<3>(v, all);
 }
 
 void ContactSpectrum::rowBounds(Estimate& est) const
@@ -279,14 +296,14 @@ void ContactSpectrum::seedStiffestRow(double rowSum)
 	normalise(v);
 }
 
-bool ContactSpectrum::quotientStep(Estimate& est)
+bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 {
 	double ac[2] = { 0., 0. };
-	for (size_t i = 0; i < s.size(); ++i) {
-		if (!owned(i)) continue;
+	forDofs(all, [&](size_t i) {
+		if (!owned(i)) return;
 		ac[0] += v[i] * yK[i];
 		ac[1] += v[i] * yC[i];
-	}
+	});
 	if (dist) dist->sum(ac, 2);
 	const double a = std::max(ac[0], 0.);
 	const double c = std::max(ac[1], 0.);
@@ -296,12 +313,16 @@ bool ContactSpectrum::quotientStep(Estimate& est)
 	const double         h = dampedRoot(a, c);
 	std::vector<double>& y = yB;
 	y.resize(s.size());
-	for (size_t i = 0; i < s.size(); ++i)
+	double ny = 0.;
+	forDofs(all, [&](size_t i) {
 		y[i] = h * h * yK[i] + 2. * h * yC[i];
-	const double ny2 = normalise(y);
-	est.dt           = h;
-	est.residual     = std::sqrt(std::max(ny2 - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
-	v.swap(y);
+		if (owned(i)) ny += y[i] * y[i];
+	});
+	ny           = reducedSum(ny);
+	est.dt       = h;
+	est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
+	ny           = std::sqrt(ny);
+	forDofs(all, [&](size_t i) { v[i] = y[i] / ny; });
 	return true;
 }
 
@@ -310,17 +331,25 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 	orderContacts();
 	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, startVector() };
 	if (normalise(v) == 0.) return est;
-	if (dofs == 6) buildT<6>();
-	else
+	if (dofs == 6) {
+		buildT<6>();
+		activeBodies<6>();
+	} else {
 		buildT<3>();
+		activeBodies<3>();
+	}
+	// the later sweeps over the active bodies only where they are at most half the dofs: over nearly all of them
+	// (a bed) the contiguous loops cost less than the blocks
+	const bool sparse = 2 * active.size() * size_t(dofs) <= s.size();
 	// Warm start from the previous update's vector; convergence is judged between two sweeps of this
 	// update only: a new stiff, localised mode (an impact) hardly shows in the first sweep's quotient.
 	double hPrev = -1.;
 	for (int k = 0; k < std::max(2, maxSweeps); ++k) {
-		sweep();
+		const bool all = k == 0 || !sparse; // every dof in the first sweep (see active)
+		sweep(all);
 		if (k == 0) rowBounds(est);
 		est.sweeps = k + 1;
-		if (!quotientStep(est)) break;
+		if (!quotientStep(est, all)) break;
 		if (k == 0 && seedAbove > 0. && est.gershgorin > seedAbove * est.lambda) {
 			seedStiffestRow(est.gershgorin);
 			est.seeded = true;

@@ -101,16 +101,33 @@ private:
 	std::vector<double>                       v, yK, yC, yB, rowK, rowC; // v: eigenvector estimate, kept between calls
 	std::vector<std::size_t>                  bucket;                    // scratch of orderContacts
 	std::vector<char>                         floorSign;                 // per dof: the sign an entry below the floor takes
+	// the first dof of each body some term touches, ascending: after the first sweep every other entry of v, yK,
+	// yC and yB is 0 and stays 0, so the later sweeps read and write these bodies' dofs only (the same sums, the
+	// zeros left out: a pour's free-falling bodies, most of a facet box's)
+	std::vector<std::size_t>                  active;
+	std::vector<char>                         touched; // scratch: per body, whether a term touches it
+	template <int D> void activeBodies();
 	void                                      orderContacts();
 	// the steps of powerIteration: the start vector (returns whether it was a cold start), a unit vector in the
-	// own rows' norm (returns its squared norm before), one sweep (yK, yC of v), the Gershgorin bounds of the rows, the
+	// own rows' norm (returns its squared norm before), one sweep (yK, yC of v; all: every dof, else the active bodies'), the Gershgorin bounds of the rows, the
 	// seed at the stiffest row, and the damped Rayleigh step: h from v's quotients, v = B(h) v / |B(h) v|
 	bool   startVector();
 	double normalise(std::vector<double>& x);
-	void   sweep();
+	void   sweep(bool all);
 	void   rowBounds(Estimate& est) const;
 	void   seedStiffestRow(double rowSum);
-	bool   quotientStep(Estimate& est);
+	bool   quotientStep(Estimate& est, bool all);
+	// f(i) over the dofs: every one (all), else the active bodies' only
+	template <class F> void forDofs(bool all, F&& f) const
+	{
+		if (all)
+			for (std::size_t i = 0; i < s.size(); ++i)
+				f(i);
+		else
+			for (const std::size_t o : active)
+				for (std::size_t i = o; i < o + std::size_t(dofs); ++i)
+					f(i);
+	}
 	// One direction of one contact: its S w over the D dofs of each body (offsets o1, o2 into the dof
 	// arrays) with its stiffness and dashpot coefficients. Built once per estimate (buildT), streamed by
 	// every sweep: no per-contact allocation, no geometry recomputed per sweep.
@@ -129,8 +146,8 @@ private:
 	}
 	// the terms of the ordered contacts and the Gershgorin row sums of K~ and C~
 	template <int D> void buildT();
-	// one pass: yK = K~x, yC = C~x
-	template <int D> void sweepT(const std::vector<double>& x);
+	// one pass: yK = K~x, yC = C~x (all: every entry set, else those of the active bodies: the rest is 0 already)
+	template <int D> void sweepT(const std::vector<double>& x, bool all);
 };
 
 } // namespace nsd
