@@ -12,7 +12,6 @@ import subprocess
 
 import pytest
 
-pytestmark = pytest.mark.mpi
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAUNCHER = os.path.join(ROOT, "scripts", "yade-nsd")
@@ -26,10 +25,10 @@ def _mpi_cache_ready():
     return r.returncode == 0
 
 
-pytestmark = pytest.mark.skipif(
+pytestmark = [pytest.mark.mpi, pytest.mark.slow, pytest.mark.skipif(
     not (shutil.which("mpiexec") and _mpi_cache_ready()),
     reason="the MPI variant of YADE is not set up: run `YADE_NSD_MPI=1 scripts/setup` (builds YADE with "
-           "-DENABLE_MPI=ON, ~20 min; or seeds it with --seed-from a prebuilt copy)")
+           "-DENABLE_MPI=ON, ~20 min; or seeds it with --seed-from a prebuilt copy)")]
 
 
 def _run(out, *extra, processes=1):

@@ -106,7 +106,8 @@ def test_accurate_peer_and_oracle_are_selected_by_the_defaults_outcome_error():
 def test_accurate_oracle_bisection_on_synthetic_runs(monkeypatch):
     """accurate(): the largest fraction that is not unstable and no less accurate than the default, from runs whose
     verdict and outcome_err are given functions of the step (no YADE)."""
-    from yade_nsd.study import time_to_solution as T, verdict
+    from yade_nsd import verdict
+    from yade_nsd.study import time_to_solution as T
     base, asked = 1e-5, []
 
     def fake_run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps=None, slot=None):
