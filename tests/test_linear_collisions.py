@@ -10,6 +10,8 @@ import math
 
 import pytest
 
+from helpers import cohesive_pair
+
 R, E, RHO, V0 = 0.01, 1e7, 2600.0, 1.0
 LIGHT = 0.01
 
@@ -104,19 +106,7 @@ def test_without_the_criterion_the_contact_step_is_far_above_its_limit(yade, law
 
 
 def test_a_law_the_criterion_cannot_predict_is_named_at_the_first_step(yade):
-    from yade import utils
-    from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, DepthTimeStepper, ForceResetter, Ig2_Sphere_Sphere_ScGeom6D,
-                              InsertionSortCollider, InteractionLoop, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                              Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator)
-    O = yade.O
-    mat = O.materials.append(CohFrictMat(young=1e7, density=2500))
-    O.bodies.append([utils.sphere((0, 0, 0), R, material=mat), utils.sphere((3 * R, 0, 0), R, material=mat)])
-    ts = DepthTimeStepper()
-    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
-                                 [Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
-                 NewtonIntegrator(gravity=(0, 0, 0))]
-    O.dt, O.dynDt = 1e-9, True
+    ts = cohesive_pair(yade, R, 3 * R)
     O.step()
     assert ts.unprotectedLaws == "Ip2_CohFrictMat_CohFrictMat_CohFrictPhys"
 

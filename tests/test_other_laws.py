@@ -6,6 +6,8 @@ import math
 
 import pytest
 
+from helpers import cohesive_pair
+
 R, TC, EN = 0.5e-3, 1e-3, 0.3
 
 
@@ -76,19 +78,7 @@ def test_viscel_damping_is_read(yade):
 
 def test_a_class_whose_damping_is_not_read_is_named(yade):
     """CohFrictPhys (YADE's cohesive-frictional law) is not one the stepper reads the dashpots of."""
-    from yade import utils
-    from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, DepthTimeStepper, ForceResetter, Ig2_Sphere_Sphere_ScGeom6D,
-                              InsertionSortCollider, InteractionLoop, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
-                              Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator)
-    O = yade.O
-    mat = O.materials.append(CohFrictMat(young=1e7, density=2500))
-    O.bodies.append([utils.sphere((0, 0, 0), R, material=mat), utils.sphere((1.99 * R, 0, 0), R, material=mat)])
-    ts = DepthTimeStepper()
-    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
-                                 [Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
-                 NewtonIntegrator(gravity=(0, 0, 0))]
-    O.dt, O.dynDt = 1e-9, True
+    ts = cohesive_pair(yade, R, 1.99 * R)
     O.step()
     O.step()  # the stepper, before the loop, reads the first loop's contact
     assert ts.contacts == 1 and ts.unreadDamping == "CohFrictPhys"
