@@ -88,11 +88,6 @@ public:
 		if (it != pi.end()) return it->second;
 		return pi[{ en, xi }] = dampingForRestitution(en, xi);
 	}
-	void clear()
-	{
-		e.clear();
-		pi.clear();
-	}
 };
 
 // Dimensionless damping of a pair at impact speed v from its dimensional coefficient eta (damping force

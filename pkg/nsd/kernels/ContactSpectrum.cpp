@@ -264,25 +264,23 @@ void ContactSpectrum::sweep(bool all)
 
 void ContactSpectrum::rowBounds(Estimate& est) const
 {
-	// maxima over the own rows; the smallest per-row root as the largest of its negatives (0: none)
-	double m[3] = { 0., 0., 0. };
+	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none)
+	double m[2] = { 0., 0. };
 	for (size_t i = 0; i < s.size(); ++i) {
 		if (!owned(i)) continue;
 		m[0] = std::max(m[0], rowK[i]);
-		m[1] = std::max(m[1], rowC[i]);
 		if (rowK[i] > 0. || rowC[i] > 0.) {
 			const double h = dampedRoot(rowK[i], rowC[i]);
-			if (m[2] == 0. || -h > m[2]) m[2] = -h;
+			if (m[1] == 0. || -h > m[1]) m[1] = -h;
 		}
 	}
 	if (dist) {
-		if (m[2] == 0.) m[2] = -std::numeric_limits<double>::infinity();
-		dist->max(m, 3);
-		if (std::isinf(m[2])) m[2] = 0.;
+		if (m[1] == 0.) m[1] = -std::numeric_limits<double>::infinity();
+		dist->max(m, 2);
+		if (std::isinf(m[1])) m[1] = 0.;
 	}
-	est.gershgorin  = m[0];
-	est.gershgorinC = m[1];
-	est.dtBound     = -m[2];
+	est.gershgorin = m[0];
+	est.dtBound    = -m[1];
 }
 
 void ContactSpectrum::seedStiffestRow(double rowSum)
@@ -308,7 +306,6 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 	const double a = std::max(ac[0], 0.);
 	const double c = std::max(ac[1], 0.);
 	est.lambda     = a;
-	est.dampingC   = c;
 	if (!(a > 0. || c > 0.)) return false; // nothing stiff along v
 	const double         h = dampedRoot(a, c);
 	std::vector<double>& y = yB;
@@ -329,7 +326,7 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
 {
 	orderContacts();
-	Estimate est { 0., 0., 0., 0., 0., 0., 0., 0, false, false, startVector() };
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
 	if (normalise(v) == 0.) return est;
 	if (dofs == 6) {
 		buildT<6>();

@@ -63,11 +63,9 @@ public:
 	// bounds lambda_max(B) from below, so h approaches the limit from above: it is an estimate, not a bound.
 	struct Estimate {
 		double lambda;      // a = v.K~v of the last vector (a lower bound of the largest eigenvalue of K~)
-		double dampingC;    // c = v.C~v of the same unit vector
 		double dt;          // the damped limit estimate h (0 if nothing is stiff)
 		double residual;    // |B(h) v - 4 v| / 4 of the last sweep
 		double gershgorin;  // upper bound of the largest eigenvalue of K~ (max row sum)
-		double gershgorinC; // the same for C~
 		double dtBound;     // certified lower bound of the damped limit: the smallest per-row root of
 		                    // h^2 rowK_i + 2h rowC_i = 4 (Gershgorin on B(h))
 		int    sweeps;      // sweeps used

@@ -118,7 +118,6 @@ public:
 		memoLoops = loops;
 		return m;
 	}
-	bool empty() const { return slots.empty(); }
 	// the impacts of the latest loop (merged().iter)
 	void latestImpacts(std::vector<ContactImpact>& out) const
 	{

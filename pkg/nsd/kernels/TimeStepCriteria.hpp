@@ -21,7 +21,5 @@ inline double rayleighTime(double R, double E, double nu, double rho)
 // contacts tends to 2/omega_max = sqrt(m/k).
 inline double depthTime(double m, double Kn, double W) { return std::sqrt(m / (1.5 * std::cbrt(Kn * Kn * W))); }
 
-// Leapfrog with a dashpot on the previous half-step velocity is stable for omega*dt < 2*(sqrt(1+z^2) - z).
-inline double leapfrogDampingFactor(double zeta) { return std::sqrt(1. + zeta * zeta) - zeta; }
 
 } // namespace nsd
