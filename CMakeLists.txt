@@ -87,6 +87,7 @@ add_library(yade_nsd SHARED
   pkg/nsd/law/Law2_ScGeom_NSDPhys_NSD.cpp
   pkg/nsd/stepper/ContactCollector.cpp
   pkg/nsd/stepper/DepthTimeStepper.cpp
+  pkg/nsd/stepper/StepChange.cpp
   pkg/nsd/stepper/collision/CollisionOnset.cpp
   pkg/nsd/stepper/collision/LinearPairs.cpp
   pkg/nsd/law/InputErrorRaiser.cpp

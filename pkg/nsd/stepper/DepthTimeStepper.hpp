@@ -5,6 +5,7 @@
 // damping factor when the contacts are damped. docs/physics.md §5-§9.
 #pragma once
 #include "CollisionOnset.hpp"
+#include "StepChange.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
 #include "StiffnessWatch.hpp"
