@@ -674,75 +674,75 @@ def cmd_outcome(law, coarse=None):
 
 
 # ----------------------------------------------------------------------------------------------------------
+def md_section(title, header, rows, cells):
+    """A Markdown table as lines: '### title', the header, one row of cells(r) per r of rows, a blank line."""
+    return ([f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(cells(r)) + " |" for r in rows] + [""])
+
+
 def cmd_report():
     """Markdown tables of the JSON results (docs/results/flow_damping/tables.md)."""
     L = []
     e5 = lambda x: f"{x * 1e5:.3f}"
+    nan = float("nan")
+    share = lambda x: f"{nan if x is None else x:.2f}"  # the sliding share (None: no frictional contact)
     for law in ("hm", "nsd"):
         try:
             ana = load_json(f"analyse_{law}.json")
         except FileNotFoundError:
             continue
-        L += [f"### {law}: the stepper and GSTS (steps in 1e-5 s)", "",
-              "| state | contacts | sliding | dtSpectral | dtGershgorin | dampingFactor | zeta | governing | stepper limit | stepper O.dt | GSTS (safety 1) | O.dt / GSTS |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for r in ana:
-            L.append(f"| {r['state']} | {r['contacts']} | {r['frictional_sliding_share']:.2f} | {e5(r['dtSpectral'])} | {e5(r['dtGershgorin'])} | "
-                     f"{r['dampingFactor']:.3f} | {r['zeta']:.3f} | {r['governing']} | {e5(r['stepper_limit'])} | {e5(r['stepper_dt'])} | "
-                     f"{e5(r['gsts_dt'])} | {r['stepper_dt'] / r['gsts_dt']:.2f} |")
-        L += ["", f"### {law}: exact limit of the linearised variants (limit in 1e-5 s / damping factor = limit / its undamped limit)", "",
-              "| state | " + " | ".join(VARIANTS) + " |", "|---|" + "---|" * len(VARIANTS)]
-        for r in ana:
-            L.append(f"| {r['state']} | " + " | ".join(f"{e5(r['variants'][v]['limit'])} / {r['variants'][v]['dampingFactor']:.2f}" for v in VARIANTS) + " |")
-        L += ["", "Variants: " + "; ".join(f"**{k}** {v}" for k, v in VARIANTS.items()) + ".", ""]
-        L += [f"### {law}: the critical mode of variants a and c", "",
-              "| state | variant | rotational kinetic share | modal zeta | strain energy shares (> 5 %) | zeta estimate (median z, pair) |", "|---|---|---|---|---|---|"]
-        for r in ana:
-            for v in ("a", "b", "c"):
-                m = r["variants"][v]["mode"]
-                sh = ", ".join(f"{k} {x:.2f}" for k, x in m["strain_share"].items() if x > 0.05)
-                z = r["zeta_estimate"]
-                zs = f"{z['zeta_median_pair']:.2f} (z={z['z_median']:.0f})" if z else "-"
-                L.append(f"| {r['state']} | {v} | {m['rotational_kinetic_share']:.2f} | {m['modal_zeta']:.2f} | {sh} | {zs} |")
-        L.append("")
+        L += md_section(f"{law}: the stepper and GSTS (steps in 1e-5 s)",
+                        ["state", "contacts", "sliding", "dtSpectral", "dtGershgorin", "dampingFactor", "zeta", "governing", "stepper limit",
+                         "stepper O.dt", "GSTS (safety 1)", "O.dt / GSTS"], ana,
+                        lambda r: [r["state"], str(r["contacts"]), f"{r['frictional_sliding_share']:.2f}", e5(r["dtSpectral"]),
+                                   e5(r["dtGershgorin"]), f"{r['dampingFactor']:.3f}", f"{r['zeta']:.3f}", r["governing"],
+                                   e5(r["stepper_limit"]), e5(r["stepper_dt"]), e5(r["gsts_dt"]), f"{r['stepper_dt'] / r['gsts_dt']:.2f}"])
+        L += md_section(f"{law}: exact limit of the linearised variants (limit in 1e-5 s / damping factor = limit / its undamped limit)",
+                        ["state", *VARIANTS], ana,
+                        lambda r: [r["state"], *(f"{e5(r['variants'][v]['limit'])} / {r['variants'][v]['dampingFactor']:.2f}" for v in VARIANTS)])
+        L += ["Variants: " + "; ".join(f"**{k}** {v}" for k, v in VARIANTS.items()) + ".", ""]
+
+        def mode(rv):
+            r, v = rv
+            m, z = r["variants"][v]["mode"], r["zeta_estimate"]
+            return [r["state"], v, f"{m['rotational_kinetic_share']:.2f}", f"{m['modal_zeta']:.2f}",
+                    ", ".join(f"{k} {x:.2f}" for k, x in m["strain_share"].items() if x > 0.05),
+                    f"{z['zeta_median_pair']:.2f} (z={z['z_median']:.0f})" if z else "-"]
+        L += md_section(f"{law}: the critical mode of variants a and c",
+                        ["state", "variant", "rotational kinetic share", "modal zeta", "strain energy shares (> 5 %)",
+                         "zeta estimate (median z, pair)"], [(r, v) for r in ana for v in ("a", "b", "c")], mode)
         lim = load_rows(f"limits_{law}.json")
         if lim:
-            L += [f"### {law}: fixed steps from the saved state (window {WINDOW} stepper steps of simulated time, kick {KICK_AMP} m/s)", "",
-                  "| state | x stepper O.dt | dt / limit a | dt / limit c | dt / GSTS | kick growth | alternating R w rms / max [m/s] | sliding share | Ek end [J] | max overlap / R |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-            for r in sorted(lim, key=lambda r: (r["state"], r["multiple"])):
-                a = r.get("alternation", {})
-                L.append(f"| {r['state']} | {r['multiple']} | {r['over_limit_a']:.2f} | {r['over_limit_c']:.2f} | {r['over_gsts']:.2f} | {r['growth']:.2g} | "
-                         f"{a.get('alt_rot_rms', float('nan')):.1e} / {a.get('alt_rot_max', float('nan')):.1e} | "
-                         f"{r['sliding_end'] if r['sliding_end'] is not None else float('nan'):.2f} | {r['Ek_end']:.3g} | {r['max_overlap']:.3g} |")
-            L.append("")
+            L += md_section(f"{law}: fixed steps from the saved state (window {WINDOW} stepper steps of simulated time, kick {KICK_AMP} m/s)",
+                            ["state", "x stepper O.dt", "dt / limit a", "dt / limit c", "dt / GSTS", "kick growth",
+                             "alternating R w rms / max [m/s]", "sliding share", "Ek end [J]", "max overlap / R"],
+                            sorted(lim, key=lambda r: (r["state"], r["multiple"])),
+                            lambda r: [r["state"], str(r["multiple"]), f"{r['over_limit_a']:.2f}", f"{r['over_limit_c']:.2f}",
+                                       f"{r['over_gsts']:.2f}", f"{r['growth']:.2g}",
+                                       f"{r.get('alternation', {}).get('alt_rot_rms', nan):.1e} / {r.get('alternation', {}).get('alt_rot_max', nan):.1e}",
+                                       share(r["sliding_end"]), f"{r['Ek_end']:.3g}", f"{r['max_overlap']:.3g}"])
         ons = load_rows(f"onset_{law}.json")
         if ons:
-            L += [f"### {law}: onset of the alternating motion (single runs, same simulated time, alternation averaged over 4 points of the 2nd half)", "",
-                  "| state | dt / limit a | dt / limit b | dt / limit c | alternating R w rms / max [m/s] | alternating v rms [m/s] | R w rms [m/s] | Ek [J] | sliding share |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-            for r in ons:
-                L.append(f"| {r['state']} | {r['over_limit_a']:.2f} | {r['over_limit_b']:.2f} | {r['over_limit_c']:.2f} | {r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e} | "
-                         f"{r['alt_vel_rms']:.1e} | {r['rot_rms']:.2g} | {r['Ek']:.3g} | {r['sliding_share'] if r['sliding_share'] is not None else float('nan'):.2f} |")
-            L.append("")
+            L += md_section(f"{law}: onset of the alternating motion (single runs, same simulated time, alternation averaged over 4 points of the 2nd half)",
+                            ["state", "dt / limit a", "dt / limit b", "dt / limit c", "alternating R w rms / max [m/s]", "alternating v rms [m/s]",
+                             "R w rms [m/s]", "Ek [J]", "sliding share"], ons,
+                            lambda r: [r["state"], f"{r['over_limit_a']:.2f}", f"{r['over_limit_b']:.2f}", f"{r['over_limit_c']:.2f}",
+                                       f"{r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e}", f"{r['alt_vel_rms']:.1e}", f"{r['rot_rms']:.2g}",
+                                       f"{r['Ek']:.3g}", share(r["sliding_share"])])
         ns = load_rows(f"noslip_{law}.json")
         if ns:
-            L += [f"### {law}: the same without sliding (friction {NOSLIP_MU} on every contact)", "",
-                  "| state | dt / limit a | alternating R w rms / max [m/s] | R w rms [m/s] | Ek end (max) [J] | max overlap / R | sliding share |",
-                  "|---|---|---|---|---|---|---|"]
-            for r in ns:
-                L.append(f"| {r['state']} | {r['over_limit_a']:.2f} | {r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e} | {r['rot_rms']:.2g} | "
-                         f"{r['Ek']:.3g} ({r['Ek_max']:.3g}) | {r['max_overlap']:.3g} | {r['sliding_share'] if r['sliding_share'] is not None else float('nan'):.2f} |")
-            L.append("")
+            L += md_section(f"{law}: the same without sliding (friction {NOSLIP_MU} on every contact)",
+                            ["state", "dt / limit a", "alternating R w rms / max [m/s]", "R w rms [m/s]", "Ek end (max) [J]", "max overlap / R",
+                             "sliding share"], ns,
+                            lambda r: [r["state"], f"{r['over_limit_a']:.2f}", f"{r['alt_rot_rms']:.1e} / {r['alt_rot_max']:.1e}",
+                                       f"{r['rot_rms']:.2g}", f"{r['Ek']:.3g} ({r['Ek_max']:.3g})", f"{r['max_overlap']:.3g}",
+                                       share(r["sliding_share"])])
         out = load_rows(f"outcome_{law}.json")
         if out:
-            L += [f"### {law}: discharge from the opening over {OUTCOME_TIME} s at fixed steps", "",
-                  "| run | dt [1e-5 s] | discharged [g] | mean Ek, 2nd half [J] | alternating R w rms [m/s] | sliding share |", "|---|---|---|---|---|---|"]
-            for r in out:
-                a = r.get("alternation", {})
-                L.append(f"| {r['run']} | {e5(r['dt'])} | {r['discharged'] * 1e3:.3f} | {r['Ek_mean']:.4g} | {a.get('alt_rot_rms', float('nan')):.1e} | "
-                         f"{r['sliding_share'] if r.get('sliding_share') is not None else float('nan'):.2f} |")
-            L.append("")
+            L += md_section(f"{law}: discharge from the opening over {OUTCOME_TIME} s at fixed steps",
+                            ["run", "dt [1e-5 s]", "discharged [g]", "mean Ek, 2nd half [J]", "alternating R w rms [m/s]", "sliding share"], out,
+                            lambda r: [r["run"], e5(r["dt"]), f"{r['discharged'] * 1e3:.3f}", f"{r['Ek_mean']:.4g}",
+                                       f"{r.get('alternation', {}).get('alt_rot_rms', nan):.1e}", share(r.get("sliding_share"))])
     with open(os.path.join(RESULTS, "tables.md"), "w") as f:
         f.write("\n".join(L) + "\n")
     print("\n".join(L))
