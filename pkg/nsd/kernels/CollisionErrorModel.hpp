@@ -16,20 +16,19 @@
 
 namespace nsd {
 
-// Steps per collision time at node (a, k) of the table: the smallest n whose envelope error is <= tol,
-// log-log interpolated between the measured n, at least the smallest measured n, and beyond the largest
-// one the tail's power law.
-inline double nodeLogSteps(double tol, int a, int k)
+// Steps per collision time of one node of an error table (err[m]: its envelope error at N[m] steps, tail: its
+// order beyond the last N): the smallest n whose envelope error is <= tol, log-log interpolated between the
+// measured n, at least the smallest measured n, and beyond the largest one the tail's power law.
+inline double nodeLogSteps(double tol, const double* err, double tail)
 {
 	using namespace errormodel;
-	const double* err = ERR[k][a];
 	if (err[0] <= tol) return std::log(N[0]);
 	for (int m = 1; m < NN; ++m)
 		if (err[m] <= tol) {
 			const double w = std::log(err[m - 1] / tol) / std::log(err[m - 1] / err[m]);
 			return std::log(N[m - 1]) + w * std::log(N[m] / N[m - 1]);
 		}
-	return std::log(N[NN - 1]) + std::log(err[NN - 1] / tol) / TAIL[k][a];
+	return std::log(N[NN - 1]) + std::log(err[NN - 1] / tol) / tail;
 }
 
 // The table is an envelope measured at its nodes; between them (in n, en and xi) the worst-phase error that
@@ -40,28 +39,34 @@ inline double nodeLogSteps(double tol, int a, int k)
 // --check-model, docs/accuracy.md).
 constexpr double MODEL_MARGIN = 1.2;
 
-// Steps per collision time n(tol, en, xi) at which the worst-phase restitution error is <= tol (0 < tol < 1)
-// for a realised restitution en in (0, 1] and damping exponent xi. log n is interpolated linearly in en
-// between the nodes (extrapolated below the first) and in xi between the measured exponents (clamped
-// outside them).
-inline double collisionStepsForTolerance(double tol, double en, double xi)
+// n(tol) of an error table over the nodes (EN, XI) of errormodel (err[xi][en][n], tail[xi][en]) for a realised
+// restitution en in (0, 1] and damping exponent xi: log n interpolated linearly in en between the nodes
+// (extrapolated below the first) and in xi between the measured exponents (clamped outside them).
+using NodeTable = double[errormodel::NXI][errormodel::NEN][errormodel::NN];
+using NodeTails = double[errormodel::NXI][errormodel::NEN];
+inline double tableSteps(double tol, double en, double xi, const NodeTable& err, const NodeTails& tail)
 {
 	using namespace errormodel;
-	tol /= MODEL_MARGIN;
 	en             = std::min(en, 1.);
 	const double x = std::min(std::max(xi, XI[0]), XI[NXI - 1]);
 	int          j = 0;
 	while (j + 2 < NXI && x > XI[j + 1]) ++j;
 	int i = 0;
 	while (i + 2 < NEN && en > EN[i + 1]) ++i;
-	const double wEn = (en - EN[i]) / (EN[i + 1] - EN[i]);
-	auto         inEn = [&](int k) { return (1 - wEn) * nodeLogSteps(tol, i, k) + wEn * nodeLogSteps(tol, i + 1, k); };
+	const double wEn  = (en - EN[i]) / (EN[i + 1] - EN[i]);
+	auto         inEn = [&](int k) { return (1 - wEn) * nodeLogSteps(tol, err[k][i], tail[k][i]) + wEn * nodeLogSteps(tol, err[k][i + 1], tail[k][i + 1]); };
 	double       l    = inEn(j);
 	if (NXI > 1) {
 		const double w = (x - XI[j]) / (XI[j + 1] - XI[j]);
 		l              = (1 - w) * l + w * inEn(j + 1);
 	}
 	return std::max(1., std::exp(l));
+}
+
+// Steps per collision time n(tol, en, xi) at which the worst-phase restitution error is <= tol (0 < tol < 1).
+inline double collisionStepsForTolerance(double tol, double en, double xi)
+{
+	return tableSteps(tol / MODEL_MARGIN, en, xi, errormodel::ERR, errormodel::TAIL);
 }
 
 // The realised restitution of the clipped law at dimensionless damping Pi (restitutionOfDamping, an ODE

@@ -1,6 +1,7 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
 #include "CollisionErrorModel.hpp"
+#include "CollisionQuantityModel.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <boost/python.hpp>
@@ -61,5 +62,13 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
 	py::def("collisionStepsForTolerance", nsd::collisionStepsForTolerance, (py::arg("tol"), "en", "xi"),
 	        "steps per collision time at which the worst-phase restitution error of a binary Hertz collision is <= tol (error model, docs/accuracy.md)");
+	py::def("collisionStepsNormalQuantities", nsd::collisionStepsNormalQuantities, (py::arg("tol"), "en", "xi"),
+	        "steps per collision time at which e, the largest overlap and force and the contact time are within tol (CollisionQuantityModel.hpp)");
+	py::def("collisionStepsTangential", nsd::collisionStepsTangential, (py::arg("tol"), "psi"),
+	        "steps per collision time at which et, the rebound spin (rolling-off units) and the rebound angle (over the incidence angle) are within tol at stick parameter psi = kappa tan(theta)/mu");
+	py::def("collisionStepsTangentialFrom", nsd::collisionStepsTangentialFrom, (py::arg("tol"), "psiLow"),
+	        "the most collisionStepsTangential asks for at a stick parameter >= psiLow");
+	py::def("collisionStepsAllQuantities", nsd::collisionStepsAllQuantities, (py::arg("tol"), "en", "xi", "tanTheta", "mu", "kappa", py::arg("exact") = true),
+	        "steps per collision time at which every quantity of the collision is within tol (collisionQuantities='all'); exact False: tanTheta a lower bound");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

@@ -387,16 +387,17 @@ def fit_sweep_rows(ens=FIT_ENS, xis=FIT_XIS, ns=FIT_NS, nphases=FIT_PHASES, prog
     return rows
 
 
-def fit_error_model(rows, tail_points=TAIL_POINTS):
-    """The error model from fit_sweep_rows: per (en, xi) node, the worst-phase error against n made
+def fit_error_model(rows, tail_points=TAIL_POINTS, keys=("en", "xi")):
+    """The error model from fit_sweep_rows: per node (its values of `keys`), the worst-phase error against n made
     monotone (envelope: at each n the largest error measured at that n or more steps, so that interpolating
     it in log-log between the measured n, which are close, never promises fewer steps than a measured point
     needs), and beyond the largest n a power law err ~ n^-p with the order p fitted over the last
     tail_points points. Returns (table rows, tail rows); tail residuals are log10(measured / fitted)."""
     table, tails = [], []
     grid = sorted({r["steps_per_contact"] for r in rows})
-    for en, xi in sorted({(r["en"], r["xi"]) for r in rows}):
-        pts = sorted((r["steps_per_contact"], r["e_err_worst"]) for r in rows if (r["en"], r["xi"]) == (en, xi))
+    for node in sorted({tuple(r[k] for k in keys) for r in rows}):
+        at = dict(zip(keys, node))
+        pts = sorted((r["steps_per_contact"], r["e_err_worst"]) for r in rows if tuple(r[k] for k in keys) == node)
         ns = np.array([p[0] for p in pts], float)
         es = np.array([p[1] for p in pts], float)
         env = np.maximum.accumulate(es[::-1])[::-1]
@@ -404,13 +405,13 @@ def fit_error_model(rows, tail_points=TAIL_POINTS):
         # the tail's line raised through its highest point (an upper envelope of the oscillating error, not
         # a fit through its middle)
         C_up = float(np.max(es[-tail_points:] * ns[-tail_points:] ** p))
-        table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": float(e), "envelope": float(v)}
+        table += [{**at, "steps_per_contact": float(n), "e_err_worst": float(e), "envelope": float(v)}
                   for n, e, v in zip(ns, es, env)]
         # the grid's larger n (the sweep stopped below FIT_SMALLEST_ERROR): the tail law, not measured
-        table += [{"en": en, "xi": xi, "steps_per_contact": float(n), "e_err_worst": math.nan,
+        table += [{**at, "steps_per_contact": float(n), "e_err_worst": math.nan,
                    "envelope": float(C_up * n ** -p)} for n in grid if n > ns[-1]]
         res = np.log10(es[-tail_points:] / (C * ns[-tail_points:] ** -p))
-        tails.append({"en": en, "xi": xi, "tail_order": p, "tail_points": tail_points,
+        tails.append({**at, "tail_order": p, "tail_points": tail_points,
                       "rms_log10_residual": float(np.sqrt(np.mean(res ** 2))),
                       "max_log10_residual": float(np.abs(res).max())})
     return table, tails

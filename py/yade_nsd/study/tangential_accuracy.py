@@ -56,10 +56,11 @@ N_GRID = {"quick": (5, 7, 10, 14, 20, 28, 40, 56, 80, 113, 160, 226, 320, 452, 6
 class Case:
     """One binary collision: test (validation.MATERIALS/SETUPS: radius, speed, material), partner 'wall' or
     'sphere' (two equal spheres), incidence angle [deg] from the normal, restitution en, friction mu (None: the
-    test's), inertia_factor (I = inertia_factor x 2/5 m R^2 for the moving sphere(s))."""
+    test's), inertia_factor (I = inertia_factor x 2/5 m R^2 for the moving sphere(s)), damping exponent xi (en
+    realised at the normal approach speed)."""
 
     def __init__(self, test, partner=None, angle=0.0, en=1.0, mu=None, material=None, inertia_factor=1.0,
-                 speed=None):
+                 speed=None, xi=XI):
         self.test = test
         mats = V.MATERIALS[test]
         self.material = material or next(iter(mats))
@@ -74,6 +75,7 @@ class Case:
         self.angle = validate.in_range("angle", angle, -1e-12, 90.0, lo_open=False, hi_open=True)
         self.en = validate.in_range("en", en, 0.0, 1.0, hi_open=False)
         self.inertia_factor = validate.positive("inertia_factor", inertia_factor)
+        self.xi = validate.in_range("xi", xi, 0.0, 1.0, lo_open=False, hi_open=False)
         th = math.radians(self.angle)
         self.vn, self.vt = self.speed * math.cos(th), self.speed * math.sin(th)
 
@@ -85,6 +87,8 @@ class Case:
             s += f" {self.angle:g}deg"
         if self.inertia_factor != 1:
             s += f" I*{self.inertia_factor:g}"
+        if self.xi != XI:
+            s += f" xi={self.xi:g}"
         return s
 
     def mass(self):
@@ -179,7 +183,7 @@ def build(case, dt, phase):
     a.state.vel = (case.vn, case.vt, 0)
     a.state.inertia = a.state.inertia * case.inertia_factor
     ids = tuple(O.bodies.append([a, b]))
-    ip2, law2 = scenes.law_functors("nsd", case.en, XI)
+    ip2, law2 = scenes.nsd_functors(case.en, case.xi, vRef=case.vn)
     O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0))
     O.dt = dt
     return ids
@@ -457,7 +461,8 @@ SCHEMES = ("end", "trapezoid")  # plot_model draws them solid and dashed
 
 def model_run(case, n, phase=0.5, scheme="trapezoid", max_steps=10**7):
     """One sphere-plane impact of `case` at n steps per t_c and onset phase, integrated outside YADE as the law and
-    NewtonIntegrator do (scheme: SCHEMES). Returns e, et, omega, rebound_deg and steps, as run()."""
+    NewtonIntegrator do (scheme: SCHEMES). Returns e, et, omega, rebound_deg, steps, max_overlap and max_force
+    (sampled at the contact's steps) and contact_time (from the free flights before and after), as run()."""
     import _nsd_kernels as K
     if case.partner != "wall":
         raise ValueError("model_run replicates the sphere-plane impact only")
@@ -465,23 +470,26 @@ def model_run(case, n, phase=0.5, scheme="trapezoid", max_steps=10**7):
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
     Kn, mr = case.kn_mr()
     kso = 1.5 * Kn * case.kappa()
-    m, R, mu = case.mass(), case.radius, case.mu
+    m, R, mu, xi = case.mass(), case.radius, case.mu, case.xi
     inertia = 0.4 * m * R * R * case.inertia_factor
-    eta = K.etaForRestitution(case.en, XI, Kn, mr, 1.0) if case.en < 1 else 0.0
+    eta = K.etaForRestitution(case.en, xi, Kn, mr, case.vn) if case.en < 1 else 0.0  # the Ip2's vRef: the speed
     dt = case.collision_time() / validate.positive("n", n)
     x = -R - (FREE_STEPS + phase) * case.vn * dt  # the centre; the plane at x = 0
     vx, vy, wz = case.vn, case.vt, 0.0  # velocities at the half step before the coming force evaluation
     fs = ks_prev = 0.0
-    started, steps = False, 0
+    started, steps, moves = False, 0, 0
+    ds, fns = [], []
     for _ in range(int(max_steps)):
         d = x + R
         if not started and d > 0:
             started, fresh = True, True
         if started:
-            if d <= 0 and not K.stepShare(d, vx, dt, XI, fresh)[0]:
+            if d <= 0 and not K.stepShare(d, vx, dt, xi, fresh)[0]:
                 break
             steps += 1
-            fn = K.stepForce(d, vx, dt, Kn, eta, XI, fresh)[0]
+            fn = K.stepForce(d, vx, dt, Kn, eta, xi, fresh)[0]
+            ds.append(d)
+            fns.append(fn)
             ks_now = kso * math.sqrt(d) if d > 0 else 0.0
             ks = ks_now if scheme == "end" else 0.5 * (ks_now + ks_prev)
             fs -= ks * (vy + wz * R) * dt  # the contact point's slip over the step (arm R: ScGeom's incident velocity)
@@ -493,12 +501,16 @@ def model_run(case, n, phase=0.5, scheme="trapezoid", max_steps=10**7):
             vy += fs / m * dt
             wz += (R - max(d, 0.0)) * fs / inertia * dt  # torque at the contact point, R - d from the centre
         x += vx * dt
+        moves += 1
     else:
         raise RuntimeError(f"{case.name}: the model's contact did not end within {max_steps} steps")
     spin = -wz
+    # the free flights: in at vn from (FREE_STEPS + phase) dt away, out at -vx from the gap now
+    t_exit = moves * dt - (-(x + R)) / -vx if vx < 0 else math.nan
     return {"e": -vx / case.vn, "et": vy / case.vt if case.vt > 0 else math.nan,
             "omega": spin * R / case.vt if case.vt > 0 else math.nan,
-            "rebound_deg": math.degrees(math.atan2(vy - spin * R, -vx)) if case.vt > 0 else math.nan, "steps": steps}
+            "rebound_deg": math.degrees(math.atan2(vy - spin * R, -vx)) if case.vt > 0 else math.nan, "steps": steps,
+            "max_overlap": max(ds), "max_force": max(fns), "contact_time": t_exit - (FREE_STEPS + phase) * dt}
 
 
 MODEL_COLUMNS = ("case", "scheme", "n", "err_e", "err_et", "err_omega", "err_omega_roll", "err_rebound",
