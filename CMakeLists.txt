@@ -87,8 +87,11 @@ add_library(yade_nsd SHARED
   pkg/nsd/law/Law2_ScGeom_NSDPhys_NSD.cpp
   pkg/nsd/stepper/ContactCollector.cpp
   pkg/nsd/stepper/DepthTimeStepper.cpp
+  pkg/nsd/stepper/SceneEngines.cpp
   pkg/nsd/stepper/StepChange.cpp
+  pkg/nsd/stepper/collision/CollisionHold.cpp
   pkg/nsd/stepper/collision/CollisionOnset.cpp
+  pkg/nsd/stepper/collision/CollisionSteps.cpp
   pkg/nsd/stepper/collision/LinearPairs.cpp
   pkg/nsd/law/InputErrorRaiser.cpp
   pkg/nsd/stepper/SubdomainDistribution.cpp)

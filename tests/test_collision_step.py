@@ -3,7 +3,7 @@
 
 Loading Hertz contacts are linearised at the overlap they will reach (their peak stiffness), and the step is
 capped at t_c(v)/nCollision (default 7) for contacts in an impact phase and pairs about to collide (pkg/nsd/
-LoadingContact.hpp, CollisionOnset.hpp). Without them an elastic collision realises e up to 1.05 at
+LoadingContact.hpp, CollisionHold.hpp). Without them an elastic collision realises e up to 1.05 at
 0.5 m/s, 1.6-1.8 at 10 m/s and up to 8 for en = 0.1; the 10 m/s impact onto a settled bed gains 13 % of
 the impactor's energy.
 """

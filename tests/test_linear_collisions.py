@@ -105,6 +105,38 @@ def test_without_the_criterion_the_contact_step_is_far_above_its_limit(yade, law
     assert vmax > 10 * V0, vmax
 
 
+GROW = 1e-3  # the light sphere's radius grows by this share per step (as TriaxialStressController's internalCompaction)
+
+
+@pytest.mark.parametrize("law", ["frict", "viscel"])
+@pytest.mark.parametrize("interval", [10, 0])
+def test_a_contact_made_by_a_growing_radius_takes_its_contact_step(yade, law, interval):
+    """The light sphere at rest 2 mm from the heavy one, its radius grown by GROW per step until it has pushed
+    into it: the gap closes by the growth alone (no speed), at a rate the criterion reads from the radius's
+    change since the last update. Before the touch the step falls to the contact's stability limit, which the
+    a-priori step of the materials is far above (the failing side: the step the stepper took at the start)."""
+    from yade import O
+    ts = shot(yade, law, interval)
+    O.bodies[1].state.vel = (0, 0, 0)
+    dts, first, kc = [], None, None
+    for _ in range(600):
+        O.bodies[1].shape.radius *= 1 + GROW
+        O.step()
+        first = first or O.dt
+        if O.interactions.has(0, 1) and O.interactions[0, 1].isReal:
+            p = O.interactions[0, 1].phys
+            dts.append(O.dt)
+            kc = kc or (p.kn, getattr(p, "cn", 0.0))
+            if len(dts) >= 50:
+                break
+    assert kc, "the growth never closed the gap"
+    k, c = kc
+    lim = limit(k, c, masses(yade))
+    tol = 1e-9 if law == "frict" else 5e-3  # (ViscElPhys: YADE's own iteration for its dashpot stops within 1 %)
+    assert first > 5 * lim, (first, lim)
+    assert max(dts) <= ts.safety * lim * (1 + tol), (max(dts), lim)
+
+
 def test_a_law_the_criterion_cannot_predict_is_named_at_the_first_step(yade):
     ts = cohesive_pair(yade, R, 3 * R)
     O.step()

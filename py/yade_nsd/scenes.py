@@ -7,6 +7,7 @@ surface (R_r = R), with its own material (by default the particles' one: Y_r = E
 import hashlib
 import math
 import os
+import re
 
 from yade import O, utils
 from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, FrictMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom,
@@ -233,19 +234,35 @@ def cache_dir():
     return os.environ.get("YADE_NSD_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "yade-nsd")
 
 
-# What a cached settled bed depends on besides its arguments: this format, and the declarations of the plugin's
-# saved classes (a binary archive of other attributes is misread, not refused).
+# What a cached settled bed depends on besides its arguments: this format, and the saved form of the plugin's
+# classes (a binary archive of other attributes is misread, not refused): each class's name and base and its
+# attributes' types, names and whether they are saved, read from their declarations (docstrings and defaults
+# do not enter an archive: changing them keeps the beds).
 BED_FORMAT = 1
 SAVED_CLASSES = ("law/NSDPhys.hpp", "stepper/DepthTimeStepper.hpp", "stepper/ContactCollector.hpp",
                  "law/Ip2_FrictMat_FrictMat_NSDPhys.hpp", "law/Law2_ScGeom_NSDPhys_NSD.hpp")
+_CLASS_DECL = re.compile(r"YADE_CLASS_BASE_DOC\w*\(\s*(\w+)\s*,\s*(\w+)")
+_ATTR_DECL = re.compile(r"^\s*\(\(\s*([^,]+?)\s*,\s*(\w+)\s*,")
+
+
+def saved_form(declaration):
+    """The part of a class declaration (a header's text) its binary archive depends on, as lines: the class and
+    base names of each YADE_CLASS_BASE_DOC* macro, then each attribute's type and name, with "nosave" if it is
+    not saved."""
+    lines = [" ".join(m.groups()) for m in _CLASS_DECL.finditer(declaration)]
+    for line in declaration.splitlines():
+        m = _ATTR_DECL.match(line)
+        if m:
+            lines.append(" ".join(m.groups()) + (" nosave" if "Attr::noSave" in line else ""))
+    return lines
 
 
 def _bed_key():
     h = hashlib.sha256(f"{BED_FORMAT} {COMPACTION}".encode())
     pkg = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "pkg", "nsd")
     for name in SAVED_CLASSES:
-        with open(os.path.join(pkg, name), "rb") as f:
-            h.update(f.read())
+        with open(os.path.join(pkg, name), encoding="utf-8") as f:
+            h.update(("\n".join([name] + saved_form(f.read())) + "\n").encode())
     return h.hexdigest()[:10]
 
 

@@ -1,5 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
+#include "ApproachRate.hpp"
 #include "BodyDofs.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
@@ -167,11 +168,9 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	// pushed at the contact point, and its spin moves that point along the normal.
 	const bool     centred = isSphere(b1) && isSphere(b2);
 	const Vector3r shift2  = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
-	// approach rate at the contact point
-	Vector3r dv = s1->vel - s2->vel;
-	if (!centred) dv += s1->angVel.cross(geom->contactPoint - s1->se3.position) - s2->angVel.cross(geom->contactPoint - s2->se3.position - shift2);
-	if (scene->isPeriodic) dv -= scene->cell->intrShiftVel(I->cellDist);
-	const Real              ddot  = geom->normal.dot(dv);
+	const Vector3r shiftVel = scene->isPeriodic ? Vector3r(scene->cell->intrShiftVel(I->cellDist)) : Vector3r::Zero();
+	const Real     ddot     = approachRate(geom->normal, *s1, geom->contactPoint - s1->se3.position, *s2, geom->contactPoint - s2->se3.position - shift2,
+                                    shiftVel, !centred);
 	// a step the contact starts or ends within acts with its share of that step (docs/physics.md §2.1)
 	const nsd::StepShare    share = nsd::stepShare(d, ddot, scene->dt, phys->xi, I->iterMadeReal == scene->iter);
 	if (d <= 0 && !share.partial) return false;

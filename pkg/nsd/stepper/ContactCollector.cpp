@@ -1,5 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "ContactCollector.hpp"
+#include "ApproachRate.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
@@ -128,10 +129,9 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 		const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
 		if (m1 > 0 || m2 > 0) { // two immovable bodies have no collision
 			const Real mr = nsd::effectiveMass(m1, m2);
-			// relative velocity at the contact point (body 2 minus body 1); the normal points from 1 to 2
-			Vector3r vRel = b2->state->vel + b2->state->angVel.cross(a2) - b1->state->vel - b1->state->angVel.cross(a1);
-			if (scene->isPeriodic) vRel += scene->cell->intrShiftVel(I->cellDist);
-			const Real u = -vRel.dot(geom->normal);
+			// at the contact point, from the bodies that carry the dofs (a clump's spin moves its member's point)
+			const Vector3r shiftVel = scene->isPeriodic ? Vector3r(scene->cell->intrShiftVel(I->cellDist)) : Vector3r::Zero();
+			const Real     u        = approachRate(geom->normal, *b1->state, a1, *b2->state, a2, shiftVel, true);
 			if (!std::isfinite(u)) return invalid("the relative velocity");
 			const nsd::LoadingContact lc = nsd::loadingContact(phys->kn, Kn, mr, u);
 			if (lc.dMax > lc.d) {

@@ -103,8 +103,8 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 
 Vector3r DepthTimeStepper::sceneGravity()
 {
-	steps.engines.update(scene); // NewtonIntegrator's and any GravityEngine's (SceneEngines)
-	return steps.engines.gravity();
+	engines.update(scene, this); // NewtonIntegrator's and any GravityEngine's
+	return engines.gravity();
 }
 
 void DepthTimeStepper::rayleighAndDepth(const Vector3r& g)
@@ -165,37 +165,24 @@ void DepthTimeStepper::distribute()
 
 void DepthTimeStepper::installCollector()
 {
-	for (const auto& e : scene->engines) {
-		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
-		if (!loop) continue;
-		for (const auto& cb : loop->callbacks)
-			if (auto c = YADE_PTR_DYN_CAST<ContactCollector>(cb)) collector = c; // e.g. after O.load
-		if (!collector) {
-			collector = shared_ptr<ContactCollector>(new ContactCollector);
-			loop->callbacks.push_back(collector);
-		}
-		return;
+	if (engines.loops.empty()) return;
+	InteractionLoop* loop = engines.loops.front(); // the first one, live or not
+	for (const auto& cb : loop->callbacks)
+		if (auto c = YADE_PTR_DYN_CAST<ContactCollector>(cb)) collector = c; // e.g. after O.load
+	if (!collector) {
+		collector = shared_ptr<ContactCollector>(new ContactCollector);
+		loop->callbacks.push_back(collector);
 	}
 }
 
-long DepthTimeStepper::latestLoopIter() const
-{
-	for (const auto& e : scene->engines) {
-		if (e.get() == this) return scene->iter - 1;
-		if (dynamic_cast<const InteractionLoop*>(e.get())) return scene->iter;
-	}
-	return scene->iter - 1;
-}
+long DepthTimeStepper::latestLoopIter() const { return engines.loopsBefore > 0 ? scene->iter : scene->iter - 1; }
 
 bool DepthTimeStepper::beforeCollectingLoop() const
 {
 	// read from the engine list, not inferred from iteration numbers
-	for (const auto& e : scene->engines) {
-		if (e.get() == this) return true;
-		if (const auto* loop = dynamic_cast<const InteractionLoop*>(e.get()))
-			for (const auto& cb : loop->callbacks)
-				if (cb == collector) return false;
-	}
+	for (size_t i = 0; i < engines.loopsBefore; ++i)
+		for (const auto& cb : engines.loops[i]->callbacks)
+			if (cb == collector) return false;
 	return true;
 }
 
@@ -277,9 +264,8 @@ void DepthTimeStepper::installWatch()
 	watch.reset();
 	otherLaws  = false;
 	int nsdLoops = 0;
-	for (const auto& e : scene->engines) {
-		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
-		if (!loop || e->dead || !loop->lawDispatcher) continue;
+	for (const InteractionLoop* loop : engines.loops) {
+		if (loop->dead || !loop->lawDispatcher) continue;
 		bool nsd = false;
 		for (const auto& f : loop->lawDispatcher->functors)
 			if (auto* law = dynamic_cast<Law2_ScGeom_NSDPhys_NSD*>(f.get())) {
@@ -340,10 +326,7 @@ void DepthTimeStepper::gatherBodies(bool rot)
 	// NewtonIntegrator's rotational mass: R diag(I) R^T (I principal in the body's frame R = ori) for an
 	// aspherical body under its exact aspherical integrator with no rotation blocked, else diag(I) in the
 	// global axes (its spherical integrator divides the torque by inertia component-wise).
-	bool exactAspherical = false;
-	for (const auto& e : scene->engines)
-		if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get()))
-			if (!n->dead) exactAspherical = exactAspherical || n->exactAsphericalRot;
+	const bool exactAspherical = engines.exactAsphericalRot();
 	for (const auto& b : *scene->bodies) {
 		// immovable bodies and clump members (their clump carries their dofs) keep 0
 		if (!b || b->isClumpMember() || !b->isDynamic()) continue;
@@ -364,7 +347,7 @@ void DepthTimeStepper::gatherBodies(bool rot)
 	}
 }
 
-void DepthTimeStepper::contactCriterion()
+DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 {
 	// A new stiff, localised mode (an impact) may hardly show in the warm-started iteration, but it shows
 	// in the Gershgorin bound, which sees every row: a jump of their ratio seeds the iteration at the
@@ -372,7 +355,7 @@ void DepthTimeStepper::contactCriterion()
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
 	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt, distrusting);
-	if (!(est.gershgorin > 0)) return;
+	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
 	converged    = est.converged;
@@ -394,28 +377,29 @@ void DepthTimeStepper::contactCriterion()
 	if (converged) trustedRatio = ratio; // follows slow changes of the bed, not jumps
 	residual = est.residual;
 	// the damped limit itself (any mix of damping), or its certified lower bound; the factor is reported
-	const Real dt       = converged ? est.dt : est.dtBound;
+	Limit      l { converged ? est.dt : est.dtBound, converged ? "spectral" : "gershgorin" };
+	l.ofContacts        = std::isfinite(l.dt);
 	const Real undamped = converged ? dtSpectral : dtGershgorin;
-	governing           = converged ? "spectral" : "gershgorin";
-	if (dt < (1 - 1e-12) * undamped) {
-		dampingFactor = dt / undamped;
+	if (l.dt < (1 - 1e-12) * undamped) {
+		dampingFactor = l.dt / undamped;
 		zeta          = (1 - dampingFactor * dampingFactor) / (2 * dampingFactor); // f = sqrt(1+z^2) - z
-		governing += "+damping";
+		l.by += "+damping";
 	}
-	newDt = dt;
+	return l;
 }
 
-bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
+DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collected)
 {
-	Real limit;
-	if (!watchHolds(limit, &fullReason)) return false;
+	Check c;
+	Real  limit;
+	if (!watchHolds(limit, &c.failed)) return c;
 	if (refreshDue(scene->iter)) {
-		fullReason = "refresh";
-		return false;
+		c.failed = "refresh";
+		return c;
 	}
 	if (collected && collected->invalid) {
-		fullReason = "invalid contacts"; // the full estimate reports them
-		return false;
+		c.failed = "invalid contacts"; // the full estimate reports them
+		return c;
 	}
 	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop (the
 	// one this update follows: watchHolds)
@@ -425,43 +409,55 @@ bool DepthTimeStepper::checkedUpdate(const ContactBatch* collected)
 	// growth cap and the collision criterion. The check takes it if the bound allows it, else the bound's
 	// step if that is within checkTolerance of it (a collision may set a step far below the last estimate:
 	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
-	newDt           = fullDt;
-	governing       = fullGoverning + "+check";
-	const Real cut  = proposedStep();
+	const Step cut  = proposedStep({ fullDt, fullGoverning + "+check" });
 	const Real safe = safety * limit * fallCut;
-	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut)) {
-		fullReason = "stiffer";
-		resetCollisionReport(); // the full estimate's criterion reports again
-		return false;
+	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
+		c.failed = "stiffer";
+		return c;
 	}
-	newDt = limit;
-	if (!(cut <= safe)) governing = fullGoverning + "+check"; // the bound sets the step, below any collision's
-	checked     = true;
-	checkMargin = safe * (1 + checkTolerance) / cut - 1;
-	setSceneStep(math::min(cut, safe));
-	return true;
+	c.limit  = limit;
+	c.margin = safe * (1 + checkTolerance) / cut.dt - 1;
+	c.step   = cut;
+	if (!(cut.dt <= safe)) { // the bound sets the step, below any collision's
+		c.step.dt        = safe;
+		c.step.governing = fullGoverning + "+check";
+		c.step.collision = false;
+	}
+	return c;
 }
 
-void DepthTimeStepper::resetCollisionReport()
+void DepthTimeStepper::resetReport()
 {
+	checked  = false;
+	checkRatio = checkLimit = checkMargin = NaN;
+	fullReason = governing = "";
 	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN;
 	collisionPair   = Vector2i(-1, -1);
 	collisionSource = "";
 }
 
+void DepthTimeStepper::resetEstimateReport()
+{
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = NaN;
+	zeta          = 0;
+	dampingFactor = 1;
+	sweeps        = 0;
+	converged     = false;
+}
+
 void DepthTimeStepper::checkScene()
 {
-	steps.engines.update(scene);
-	unprotectedLaws = steps.engines.unread;
+	engines.update(scene, this);
+	unprotectedLaws = engines.unread;
 	if (!unprotectedLaws.empty() && warnedUnprotected.insert(unprotectedLaws).second)
 		LOG_WARN("DepthTimeStepper: the collision criterion cannot predict the contacts of " << unprotectedLaws
 		                                                                                     << ": their new contacts are seen at the next update only");
 	// the materials, once per object, when the bodies or the engines changed: refused before any contact needs them
-	if (computedOnce && scene->bodies->size() == checkedBodies && steps.engines.generation == checkedEngines) return;
+	if (computedOnce && scene->bodies->size() == checkedBodies && engines.generation == checkedEngines) return;
 	checkedBodies  = scene->bodies->size();
-	checkedEngines = steps.engines.generation;
+	checkedEngines = engines.generation;
 	std::set<const Material*> checkedMaterials;
-	const bool hertz = steps.engines.hertzian, linear = steps.engines.linear;
+	const bool hertz = engines.hertzian, linear = engines.linear;
 	if (!(hertz || linear)) return;
 	for (const auto& b : *scene->bodies) {
 		if (!b || !b->material || !checkedMaterials.insert(b->material.get()).second) continue;
@@ -499,8 +495,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 {
 	checkScene();
 	++updates;
-	resetCollisionReport();
-	checked = false; checkRatio = checkLimit = checkMargin = NaN; newDt = NaN; fullReason = "";
+	resetReport();
 	if (collisionTolerance > 0) change.apply(scene); // the last update's change of the step, before anything reads the velocities
 	else change.clear();
 	distribute();
@@ -515,19 +510,27 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	ContactBatch collected;
 	const bool   fromLoop = takeCollected(collected);
 	if (fromLoop) contactSource = "loop";
-	if (checkedUpdate(fromLoop ? &collected : nullptr)) {
-		predictor.observe(false, governing == "collision", checkMargin);
-		planWindow(checkLimit, fullDt, fullIter, dtBefore, false);
-		armCollector();
-		armWatch();
-		return;
+	const Check check = checkedStep(fromLoop ? &collected : nullptr);
+	if (std::isfinite(check.step.dt)) {
+		checked     = true;
+		checkMargin = check.margin;
+		applyStep(check.step);
+		predictor.observe(false, check.step.collision, check.margin);
+		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
+	} else {
+		fullReason = check.failed;
+		fullEstimate(fromLoop ? &collected : nullptr, dtBefore, added);
 	}
+	armCollector();
+	armWatch();
+}
+
+void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool added)
+{
 	++fullUpdates;
-	newDt      = NaN; // a failed check's candidate must not stand for this estimate
-	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = NaN;
-	zeta = 0; dampingFactor = 1; sweeps = 0; converged = false; governing = ""; residual = NaN;
+	resetEstimateReport();
 	installWatch();
-	const ContactBatch batch = fromLoop ? std::move(collected) : scanContacts();
+	const ContactBatch batch = collected ? std::move(*collected) : scanContacts();
 	impacts                  = batch.impacts;
 	unreadDamping            = batch.unreadPhys;
 	if (!unreadDamping.empty() && warnedUnread.insert(unreadDamping).second)
@@ -536,21 +539,30 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	rotations    = globalMax(batch.friction ? 1 : 0) > 0;
 	contacts     = int(globalSum(Real(spectrum.contactCount())));
 	contactError = "";
+	Limit limit;
+	Step  step;
 	if (globalSum(Real(batch.invalid)) > 0) {
 		// no criterion can be computed from these contacts, and none may silently replace it: report, keep O.dt
 		contactError = batch.invalid ? std::to_string(batch.invalid) + " contact(s) with non-finite data, e.g. " + batch.firstInvalid
 		                             : "contacts with non-finite data in another subdomain";
 		LOG_ERROR(contactError << "; O.dt kept at " << scene->dt);
 	} else {
-		setStep();
+		limit     = fullLimit();
+		governing = limit.by;
+		if (std::isfinite(limit.dt)) {
+			fullGoverning = limit.by;
+			step          = proposedStep(limit);
+			applyStep(step);
+		}
 	}
+	fromContacts = limit.ofContacts;
 	// the reference of the next checks: every contact just read got its own (linearisedContact)
 	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
 	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
-	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && converged && std::isfinite(newDt);
+	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && converged && std::isfinite(limit.dt);
 	const Real lastFullDt = fullDt, lastUndamped = fullUndamped;
 	const long lastFullIter = fullIter;
-	fullDt       = newDt;
+	fullDt       = limit.dt;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
 	fullBodies = scene->bodies->size();
@@ -565,59 +577,72 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		watch->lookAhead  = timeStepUpdateInterval != 1;
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
-	predictor.observe(true, governing == "collision", checkTolerance);
-	planWindow(newDt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || added, fullUndamped, lastUndamped);
-	armCollector();
-	armWatch();
+	predictor.observe(true, step.collision, checkTolerance);
+	planWindow(limit.dt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || added, fullUndamped, lastUndamped);
 }
 
-void DepthTimeStepper::setStep()
+DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
 {
-	fromContacts = false;
+	Limit l;
 	if (contacts > 0) {
 		gatherBodies(rotations);
-		contactCriterion();
-		fromContacts = std::isfinite(newDt);
+		l = contactCriterion();
 	}
 	// the first step's growth reference (growthReference): what the stepper takes before contacts exist
-	if (fromContacts && !std::isfinite(previousDt)) rayleighAndDepth(sceneGravity());
-	if (!std::isfinite(newDt)) {
-		// before contacts exist (or none is loaded): the smaller of Rayleigh and depth bounds the step
-		rayleighAndDepth(sceneGravity());
-		if (std::isfinite(dtRayleigh)) { newDt = dtRayleigh; governing = "rayleigh"; }
-		if (std::isfinite(dtDepth) && !(dtDepth >= newDt)) { newDt = dtDepth; governing = "depth"; }
-		const Real tcStep = materialContactStep();
-		if (std::isfinite(tcStep) && !(tcStep >= newDt)) { newDt = tcStep; governing = "contact time"; }
+	if (l.ofContacts && !std::isfinite(previousDt)) rayleighAndDepth(sceneGravity());
+	if (!l.ofContacts) l = aprioriCriterion(); // before contacts exist (or none is loaded)
+	if (!(std::isfinite(l.dt) && l.dt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
+		if (std::isfinite(l.dt)) LOG_ERROR("criterion " << l.by << " gave dt=" << l.dt << "; O.dt kept at " << scene->dt);
+		return { NaN, l.by, false };
 	}
-	if (!(std::isfinite(newDt) && newDt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
-		if (std::isfinite(newDt)) LOG_ERROR("criterion " << governing << " gave dt=" << newDt << "; O.dt kept at " << scene->dt);
-		newDt        = NaN;
-		fromContacts = false;
-		return;
-	}
-	fullGoverning = governing;
-	applyStep();
+	return l;
 }
 
-void DepthTimeStepper::applyStep() { setSceneStep(proposedStep()); }
-
-Real DepthTimeStepper::proposedStep()
+DepthTimeStepper::Limit DepthTimeStepper::aprioriCriterion()
 {
-	Real       dt  = safety * newDt * fallCut;
+	rayleighAndDepth(sceneGravity());
+	Limit l;
+	if (std::isfinite(dtRayleigh)) l = { dtRayleigh, "rayleigh" };
+	if (std::isfinite(dtDepth) && !(dtDepth >= l.dt)) l = { dtDepth, "depth" };
+	const Real tcStep = materialContactStep();
+	if (std::isfinite(tcStep) && !(tcStep >= l.dt)) l = { tcStep, "contact time" };
+	return l;
+}
+
+DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l)
+{
+	Step       s { safety * l.dt * fallCut, l.by };
 	const Real ref = growthReference();
-	growthCapped = std::isfinite(ref) && dt > maxGrowth * ref;
-	if (growthCapped) {
-		dt = maxGrowth * ref;
-		governing += "+growth";
+	s.capped       = std::isfinite(ref) && s.dt > maxGrowth * ref;
+	if (s.capped) {
+		s.dt = maxGrowth * ref;
+		s.governing += "+growth";
 	}
-	dt = collisionCriterion(dt, safety * newDt);
+	s = collisionCriterion(s, safety * l.dt);
 	// a collision in one subdomain sets the step of all (the others are identical already)
-	const Real dtAll = globalMin(dt);
-	if (dtAll < dt) {
-		dt        = dtAll;
-		governing = "collision(subdomain)";
+	const Real dtAll = globalMin(s.dt);
+	if (dtAll < s.dt) {
+		s.dt        = dtAll;
+		s.governing = "collision(subdomain)";
+		s.collision = false;
 	}
-	return dt;
+	return s;
+}
+
+void DepthTimeStepper::applyStep(const Step& s)
+{
+	governing    = s.governing;
+	growthCapped = s.capped;
+	const CollisionOnset& on = s.onset;
+	if (on.dt < std::numeric_limits<Real>::infinity()) {
+		dtCollision          = on.dt;
+		collisionSpeed       = on.v;
+		collisionSteps       = on.n;
+		collisionRestitution = on.e;
+		collisionPair        = Vector2i(int(on.id1), int(on.id2));
+		collisionSource      = on.source;
+	}
+	setSceneStep(s.dt);
 }
 
 Real DepthTimeStepper::materialContactStep() const
@@ -674,14 +699,14 @@ bool DepthTimeStepper::severalPairs() const
 	return false;
 }
 
-Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
+DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 {
-	steps.configure(scene, nCollision, collisionTolerance, safety);
+	engines.update(scene, this);
+	steps.configure(engines, nCollision, collisionTolerance, safety);
 	steps.reserve = collisionTolerance > 0 && severalPairs();
-	steps.reference = collisionReference;
 	if (!steps.on()) {
 		hold.clear();
-		return dt;
+		return s;
 	}
 	// (a) contacts in an impact phase, held for their collision's duration (CollisionHold: through the peak,
 	// where the kinetic share is small, and the rebound); (b) pairs about to collide (collisionOnset). Each
@@ -693,10 +718,10 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
 		// (the contact's physics matter only to a tolerance: the lookup, a map search per contact, is skipped without)
 		const auto  I  = steps.tolerance > 0 ? scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)) : shared_ptr<Interaction>();
-		const Real  n  = steps.ofContact(I.get(), mr, c.v);
-		if (c.tc / n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time);
+		const auto  need = steps.ofContact(I.get(), mr, c.v);
+		if (c.tc / need.n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, need.n, need.e, scene->time);
 		// a binary collision (not a load fluctuation) that does not bind: kept for StepChange only
-		else if (collisionTolerance > 0 && std::isfinite(steps.e)) hold.add(c.id1, c.id2, c.tc, c.v, n, steps.e, scene->time, false);
+		else if (collisionTolerance > 0 && std::isfinite(need.e)) hold.add(c.id1, c.id2, c.tc, c.v, need.n, need.e, scene->time, false);
 	}
 	CollisionOnset on = hold.current(scene);
 	on.source         = on.dt < std::numeric_limits<Real>::infinity() ? "contact" : "";
@@ -707,23 +732,20 @@ Real DepthTimeStepper::collisionCriterion(Real dt, Real dtFree)
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
 	// only a pair shorter than both the step and the held collisions can bind: the tighter its skip bounds
-	const Real candidate = math::min(dt, on.dt), ahead = horizonSteps() * dt;
+	const Real candidate = math::min(s.dt, on.dt), ahead = horizonSteps() * s.dt;
 	// A failed check and the full estimate after it ask in the same update, often for the same step (a
 	// collision or the growth cap sets it): the scene has not moved in between, so the answer is the same.
 	if (!(onsetMemo.update == updates && onsetMemo.candidate == candidate && onsetMemo.ahead == ahead) || distribution)
-		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, candidate, ahead, distribution.get()) };
+		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, onsetCache, { candidate, ahead, bool(collisionReference) }, distribution.get()) };
 	const CollisionOnset& near = onsetMemo.onset;
 	if (near.dt < on.dt) on = near;
-	if (!(on.dt < std::numeric_limits<Real>::infinity())) return dt;
-	dtCollision          = on.dt;
-	collisionSpeed       = on.v;
-	collisionSteps       = on.n;
-	collisionRestitution = on.e;
-	collisionPair        = Vector2i(int(on.id1), int(on.id2));
-	collisionSource      = on.source;
-	if (!(on.dt < dt)) return dt;
-	governing = "collision";
-	return on.dt;
+	if (!(on.dt < std::numeric_limits<Real>::infinity())) return s;
+	s.onset = on;
+	if (!(on.dt < s.dt)) return s;
+	s.dt        = on.dt;
+	s.governing = "collision";
+	s.collision = true;
+	return s;
 }
 
 } // namespace yade

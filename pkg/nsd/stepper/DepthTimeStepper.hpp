@@ -4,7 +4,9 @@
 // contacts' linearised stiffness (Gershgorin bound / warm-started power iteration), lowered by the leapfrog
 // damping factor when the contacts are damped. docs/physics.md §5-§9.
 #pragma once
+#include "CollisionHold.hpp"
 #include "CollisionOnset.hpp"
+#include "SceneEngines.hpp"
 #include "StepChange.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
@@ -37,7 +39,26 @@ class DepthTimeStepper : public TimeStepper {
 	// it (O.resetTime(): the contacts may have been changed meanwhile)
 	bool refreshDue(long it) const { return it <= fullIter || it - fullIter >= long(refreshInterval); }
 	bool                 computedOnce = false;
-	Real                 newDt        = NaN; // undamped-or-damped criterion of the current update, before safety
+	// A limit before safety and the criterion that gave it (as governing names it); ofContacts: the contacts' one
+	struct Limit {
+		Real        dt = NaN;
+		std::string by;
+		bool        ofContacts = false;
+	};
+	// A step and why: the limit's name, qualified (+growth, +check), or the collision that set it
+	struct Step {
+		Real           dt = NaN;
+		std::string    governing;
+		bool           capped    = false; // held by maxGrowth
+		bool           collision = false; // set by a collision of this process's bodies
+		CollisionOnset onset;             // the collision criterion's shortest collision (its report)
+	};
+	// A checked update's step (dt NaN: the check failed, why in failed), its bound of the limit and its margin
+	struct Check {
+		Step        step;
+		Real        limit = NaN, margin = NaN;
+		std::string failed;
+	};
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
 	Vector3r             sceneGravity();
@@ -46,13 +67,17 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
 	long                 latestLoopIter() const; // the iteration of the InteractionLoop this update follows
 	void                 gatherBodies(bool rotations);
-	void                 contactCriterion();
-	void                 setStep(); // from the gathered contacts, or Rayleigh/depth before contacts exist
-	void                 applyStep(); // O.dt from newDt: safety, growth cap, collision criterion
-	Real                 proposedStep();          // that step (the criterion's report and holds updated)
+	Limit                contactCriterion();      // the gathered contacts' (Gershgorin / power iteration, damping)
+	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
+	Limit                fullLimit();             // the contacts', else the a-priori one (dt NaN: none)
+	// the full estimate: the contacts collected (null: scanned), its limit and step, the references of the next checks
+	void                 fullEstimate(ContactBatch* collected, Real dtBefore, bool added);
+	Step                 proposedStep(const Limit& l); // safety, growth cap, collision criterion (its holds updated)
+	void                 applyStep(const Step& s);     // O.dt and the report of that step
 	Real                 growthReference() const; // the step the growth cap multiplies: the previous one, else the a-priori one
 	void                 setSceneStep(Real dt);   // O.dt = dt (StepChange recorded)
-	void                 resetCollisionReport();  // dtCollision, collisionPair... to none
+	void                 resetReport();           // the update's report attributes to none
+	void                 resetEstimateReport();   // and a full estimate's (dtSpectral, sweeps...)
 	// The check against the last full estimate (nsd::StiffnessWatch, filled by the NSD laws): valid while
 	// every contact of that estimate is watched, none is new, the bodies are the same and no normal has
 	// turned by more than tolerance; its ratio r bounds the current stiffnesses by r times those estimated.
@@ -61,7 +86,7 @@ class DepthTimeStepper : public TimeStepper {
 	void                 installWatch();
 	bool                 watchAll   = false; // every loaded contact of the last full estimate is watched
 	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
-	Real                 fullDt     = NaN;   // newDt of the last full estimate
+	Real                 fullDt     = NaN;   // the limit of the last full estimate (before safety)
 	long                 fullIter   = -1;    // its iteration
 	size_t               fullBodies = 0;
 	std::string          fullGoverning;
@@ -77,10 +102,10 @@ class DepthTimeStepper : public TimeStepper {
 	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
 	bool                 watchHolds(Real& limit, std::string* why = nullptr);
 	nsd::ReferenceTarget referenceTarget() const; // where the next reading of the contacts writes their references
-	// O.dt from the check, if it is valid and its bound's step is within checkTolerance of the step a full
+	// The step of a check, if it is valid and its bound's step is within checkTolerance of the step a full
 	// estimate would take (the last one's, cut by growth and the collision criterion); collected: the loop's
 	// contacts for this update, if it collected (their impacts; else the law's)
-	bool                 checkedUpdate(const ContactBatch* collected);
+	Check                checkedStep(const ContactBatch* collected);
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
 	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
@@ -93,9 +118,11 @@ class DepthTimeStepper : public TimeStepper {
 	long                       checkedEngines = -1;
 	std::vector<ContactImpact> impacts; // the gathered contacts in an impact phase
 	CollisionHold        hold;          // collisions in progress (not saved: an impact phase is re-detected)
+	SceneEngines         engines;       // the engine list as the last update saw it
 	CollisionSteps       steps;         // steps per collision time of each pair (nCollision, collisionTolerance)
+	OnsetCache           onsetCache;    // collisionOnset's tables, kept between updates
 	StepChange           change;        // the kick of a step change to the collisions in progress, undone
-	Real                 collisionCriterion(Real dt, Real dtFree); // dt lowered to dtCollision where a collision needs it
+	Step                 collisionCriterion(Step s, Real dtFree); // s lowered to dtCollision where a collision needs it
 	// A-priori step of a linear viscoelastic material given by its contact time (ViscElMat.tc: YADE's Ip2 makes every
 	// collision of it last tc, whatever the speed and the young it does not use): tc / nCollision, over the materials
 	Real                 materialContactStep() const;

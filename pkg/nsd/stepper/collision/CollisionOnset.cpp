@@ -1,19 +1,14 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "CollisionOnset.hpp"
-#include "ContactCollector.hpp"
+#include "BodyDofs.hpp"
+#include <core/InteractionContainer.hpp>
 #include "SubdomainDistribution.hpp"
-#include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
-#include "NSDPhys.hpp"
 #include <algorithm>
 #include <boost/weak_ptr.hpp>
 #include <core/Cell.hpp>
-#include <core/InteractionLoop.hpp>
 #include <pkg/common/ElastMat.hpp>
-#include <pkg/common/GravityEngines.hpp>
-#include <pkg/dem/NewtonIntegrator.hpp>
-#include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/dem/ViscoelasticPM.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
@@ -27,168 +22,6 @@ namespace {
 
 	// E/(1-nu^2), the modulus one side contributes to Y_r
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
-}
-
-void SceneEngines::update(const Scene* scene)
-{
-	// the signature: every engine and its dead flag, then the physics functors of the loops found last time
-	// (the same engine pointers: the same loops)
-	scratch.clear();
-	for (const auto& e : scene->engines) {
-		scratch.push_back(e.get());
-		scratch.push_back(e->dead ? &scratch : nullptr);
-	}
-	const bool sameEngines = scratch.size() == engineEntries && std::equal(scratch.begin(), scratch.end(), signature.begin());
-	if (sameEngines)
-		for (const InteractionLoop* loop : loops) {
-			scratch.push_back(nullptr); // separator: a functor moved between loops changes the signature
-			for (const auto& f : loop->physDispatcher->functors)
-				scratch.push_back(f.get());
-		}
-	if (sameEngines && scratch == signature) return;
-	rescan(scene);
-}
-
-void SceneEngines::rescan(const Scene* scene)
-{
-	loops.clear();
-	newtons.clear();
-	gravities.clear();
-	nsdIp2     = nullptr;
-	mindlinIp2 = nullptr;
-	hertzian   = false;
-	linear     = false;
-	unread.clear();
-	firstLoop = nullptr;
-	++generation;
-	signature.clear();
-	heldEngines = scene->engines;
-	heldFunctors.clear();
-	for (const auto& e : scene->engines) {
-		signature.push_back(e.get());
-		signature.push_back(e->dead ? &scratch : nullptr);
-		if (const auto* loop = dynamic_cast<const InteractionLoop*>(e.get())) loops.push_back(loop);
-		if (e->dead) continue;
-		if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get())) newtons.push_back(n);
-		else if (const auto* g = dynamic_cast<const GravityEngine*>(e.get()))
-			gravities.push_back(g);
-	}
-	engineEntries = signature.size();
-	for (const InteractionLoop* loop : loops) {
-		signature.push_back(nullptr);
-		for (const auto& f : loop->physDispatcher->functors) {
-			signature.push_back(f.get());
-			heldFunctors.push_back(f);
-			if (loop->dead) continue;
-			if (!firstLoop) firstLoop = loop;
-			const PairLaw law = lawOfFunctor(f.get());
-			hertzian          = hertzian || law == PairLaw::HERTZ;
-			linear            = linear || law == PairLaw::FRICT || law == PairLaw::VISCEL;
-			if (law == PairLaw::UNREAD && unread.find(f->getClassName()) == std::string::npos)
-				unread += (unread.empty() ? "" : ", ") + f->getClassName();
-			if (nsdIp2 || mindlinIp2) continue;
-			nsdIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_NSDPhys*>(f.get());
-			if (!nsdIp2) mindlinIp2 = dynamic_cast<const Ip2_FrictMat_FrictMat_MindlinPhys*>(f.get());
-		}
-	}
-}
-
-Vector3r SceneEngines::gravity() const
-{
-	Vector3r g = Vector3r::Zero();
-	for (const auto* n : newtons)
-		g += n->gravity;
-	for (const auto* e : gravities)
-		g += e->gravity;
-	return g;
-}
-
-void CollisionSteps::configure(const Scene* scene, Real nCollision_, Real tolerance_, Real safety_)
-{
-	nCollision = nCollision_;
-	tolerance  = tolerance_;
-	safety     = safety_;
-	e          = NaN;
-	engines.update(scene);
-	if (lawsOf != engines.generation) {
-		laws.reset(engines.firstLoop);
-		lawsOf = engines.generation;
-	}
-	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
-	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
-	gravity = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
-}
-
-Real CollisionSteps::fromModel(Real e_, Real xi)
-{
-	e              = e_;
-	const Real tol = reserve ? SHARE * tolerance : tolerance;
-	for (const auto& k : nMemo)
-		if (k[0] == tol && k[1] == e_ && k[2] == xi) return math::max(nCollision, k[3]);
-	if (nMemo.size() >= 64) nMemo.clear(); // a scene whose speeds spread e over many bins: start again
-	const Real n = nsd::collisionStepsForTolerance(tol, e_, xi);
-	nMemo.push_back({ tol, e_, xi, n });
-	return math::max(nCollision, n);
-}
-
-Real CollisionSteps::fluctuationSpeed2(Real Kn, Real mr) const { return gravity > 0 ? 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2)) : 0; }
-
-// v^2 < 2 g (m_r g/Kn)^(2/3), cubed: no root to take (it is asked for every contact in an impact phase)
-bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
-{
-	if (!(gravity > 0)) return false;
-	const Real h = v * v / (2 * gravity), w = mr * gravity / Kn;
-	return h * h * h < w * w;
-}
-
-Real CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
-{
-	e = NaN;
-	if (!(tolerance > 0)) return nCollision;
-	const IPhys* p = I ? I->phys.get() : nullptr;
-	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
-		if (loadFluctuation(np->kno, mr, v)) return nCollision;
-		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi);
-	}
-	if (const auto* mp = dynamic_cast<const MindlinPhys*>(p)) {
-		if (loadFluctuation(mp->kno, mr, v)) return nCollision;
-		// its dashpots as ContactCollector reads them: c = 2 betan sqrt(m_r 1.5 Kn sqrt(d)), i.e. Pi = 2 sqrt(1.5)
-		// betan at xi = 1/4; or Mueller's c = (2/3) beta (Kn/m_r)^-0.4 kn, i.e. Pi = beta v^(1/5) at xi = 1/2
-		if (mp->betan != 0) return fromModel(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
-		if (mp->beta != 0) return fromModel(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
-	}
-	return fromModel(1, 0.25);
-}
-
-Real CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v)
-{
-	e = NaN;
-	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return nCollision;
-	if (const auto* f = nsdIp2) {
-		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
-		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
-		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi);
-		const Real Pi = memo.damping(en, f->xi) * std::pow(v / f->vRef, (4 * f->xi - 1) / 5);
-		return fromModel(memo.restitution(Pi, f->xi), f->xi);
-	}
-	if (const auto* f = mindlinIp2) {
-		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
-		if (f->en) return fromModel((*f->en)(m1->id, m2->id), f->vn ? 0.5 : 0.25);
-		if (f->betan) return fromModel(memo.restitution(2 * std::sqrt(1.5) * (*f->betan)(m1->id, m2->id), 0.25), 0.25);
-	}
-	return fromModel(1, 0.25);
-}
-
-Real CollisionSteps::upper(const Scene* scene, Real vMax)
-{
-	if (!(tolerance > 0)) return nCollision;
-	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
-	if (nsdIp2 && nsdIp2->xi < 0.25) return std::numeric_limits<Real>::infinity();
-	Real n = nCollision;
-	for (const auto& m1 : scene->materials)
-		for (const auto& m2 : scene->materials)
-			if (m1 && m2 && m1->id <= m2->id) n = math::max(n, ofPair(m1.get(), m2.get(), INF, 0, vMax)); // no floor: a bound
-	return n;
 }
 
 namespace {
@@ -212,6 +45,9 @@ namespace {
 		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
 		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
 		Real            mass = 0;                    // State.mass (what the Ip2 functors read)
+		// a sphere's radius growth rate (> 0: a script grows it, as TriaxialStressController's internalCompaction),
+		// from its radius rSeen at time tSeen of the last update that read it; s includes it
+		Real            grow = 0, rSeen = NaN, tSeen = NaN;
 		int             cls  = -1;                   // the material's class index (its pairs' laws: PairLaws)
 		int             axis = 0;                    // a wall's
 		Kind            kind = Kind::NONE;
@@ -395,102 +231,130 @@ namespace {
 	}
 }
 
-CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dtCandidate, Real horizon, SubdomainDistribution* dist)
-{
-	CollisionOnset out;
-	bool       hertz = steps.engines.hertzian;
-	const bool linear = steps.engines.linear;
-	if (!(steps.on() && dtCandidate > 0 && std::isfinite(dtCandidate)) || !(hertz || linear)) return out;
-	auto top2 = [](Real x, long id, Real& first, Real& second, long& firstId, bool larger) {
+namespace {
+	bool owns(const SubdomainDistribution* dist, const Body* b) { return !dist || dist->owns(b->id); }
+
+	// x among the two largest (larger) or smallest values so far, with the first one's id
+	void top2(Real x, long id, Real& first, Real& second, long& firstId, bool larger)
+	{
 		if (larger ? x > first : x < first) {
 			second  = first;
 			first   = x;
 			firstId = id;
 		} else if (larger ? x > second : x < second)
 			second = x;
-	};
-	auto mine = [&](const Body* b) { return !dist || dist->owns(b->id); };
-	// one pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its
-	// own bodies are its to scan), the extremes over its own bodies
-	if (!steps.table) steps.table = std::make_shared<OnsetTable>();
-	OnsetTable&       T = *steps.table;
-	std::vector<Row>& rows = T.rows;
-	const auto&       B    = scene->bodies->body;
-	rows.resize(B.size());
-	Extremes x;
-	for (size_t k = 0; k < B.size(); ++k) {
-		// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
-		if (k + 16 < B.size() && B[k + 16]) __builtin_prefetch(B[k + 16].get());
-		if (k + 8 < B.size() && B[k + 8]) {
-			const char* st = reinterpret_cast<const char*>(B[k + 8]->state.get());
-			__builtin_prefetch(st);
-			__builtin_prefetch(st + 64);
-			__builtin_prefetch(st + 128);
-			__builtin_prefetch(B[k + 8]->shape.get());
-			__builtin_prefetch(B[k + 8]->bound.get());
+	}
+
+	// w's shape kind, material and material class, read again when body k, its shape or its material is another
+	// object than they were read from (its partner terms then too: gen)
+	void readObjects(Row& w, OnsetTable& T, const shared_ptr<Body>& held, size_t k)
+	{
+		const Body* b = held.get();
+		if (sameObject(w.b, w.heldBody, held) && sameObject(w.shape, w.heldShape, b->shape) && sameObject(w.material, w.heldMaterial, b->material))
+			return;
+		w.heldBody     = held;
+		w.b            = b;
+		w.heldShape    = b->shape;
+		w.shape        = b->shape.get();
+		w.heldMaterial = b->material;
+		w.material     = b->material.get();
+		w.mat          = cachedCast<ElastMat>(w.material);
+		w.kind         = Kind::NONE;
+		w.cls          = w.material ? w.material->getClassIndex() : -1;
+		if (w.material) { // the class's body to ask the dispatcher with: the latest one read
+			auto c = std::find_if(T.classes.begin(), T.classes.end(), [&](const std::pair<int, size_t>& e) { return e.first == w.cls; });
+			if (c == T.classes.end()) T.classes.emplace_back(w.cls, k);
+			else
+				c->second = k;
 		}
-		const Body* b = B[k].get();
-		Row&        w = rows[k];
-		w.cand = w.fast = w.lcand = false;
-		if (!b || b->isClump() || size_t(b->id) != k) { // (a body's id is its index in the container)
-			w = Row();
-			continue;
+		if (cachedCast<Sphere>(w.shape)) w.kind = Kind::SPHERE;
+		else if (const auto* wl = cachedCast<Wall>(w.shape)) {
+			w.kind = Kind::WALL;
+			w.axis = wl->axis;
 		}
-		if (!sameObject(w.b, w.heldBody, B[k]) || !sameObject(w.shape, w.heldShape, b->shape)
-		    || !sameObject(w.material, w.heldMaterial, b->material)) {
-			w.heldBody     = B[k];
-			w.b            = b;
-			w.heldShape    = b->shape;
-			w.shape        = b->shape.get();
-			w.heldMaterial = b->material;
-			w.material     = b->material.get();
-			w.mat          = cachedCast<ElastMat>(w.material);
-			w.kind         = Kind::NONE;
-			w.cls          = w.material ? w.material->getClassIndex() : -1;
-			if (w.material) { // the class's body to ask the dispatcher with: the latest one read
-				auto c = std::find_if(T.classes.begin(), T.classes.end(), [&](const std::pair<int, size_t>& e) { return e.first == w.cls; });
-				if (c == T.classes.end()) T.classes.emplace_back(w.cls, k);
-				else
-					c->second = k;
-			}
-			if (cachedCast<Sphere>(w.shape)) w.kind = Kind::SPHERE;
-			else if (const auto* wl = cachedCast<Wall>(w.shape)) {
-				w.kind = Kind::WALL;
-				w.axis = wl->axis;
-			}
-			if (!w.mat) w.kind = Kind::NONE;
-			w.gen = -1;
-		}
-		if (w.kind == Kind::NONE) continue;
-		if (w.kind == Kind::SPHERE) w.r = static_cast<const Sphere*>(w.shape)->radius;
-		else
-			w.axis = static_cast<const Wall*>(w.shape)->axis;
-		w.ep  = planeModulus(w.mat);
-		w.pos = b->state->pos;
-		w.vel = b->state->vel;
-		w.m   = dofMass(b, scene);
-		w.mass = b->state->mass;
-		w.s   = w.vel.norm();
-		w.dyn = b->isDynamic();
+		if (!w.mat) w.kind = Kind::NONE;
+		w.gen   = -1;
+		w.rSeen = w.tSeen = NaN;
+		w.grow  = 0;
+	}
+
+	// w's size, modulus, mass and motion now, and whether the collider's bound of a sphere still covers its
+	// motion within the horizon (else its new pairs are unseen). A growing radius closes its gaps as a speed does:
+	// the rate since the last update that read it is added to the sphere's speed (and to a pair's approach).
+	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon)
+	{
 		if (w.kind == Kind::SPHERE) {
-			// whether the bound still covers the sphere's motion within the horizon (else its new pairs are unseen)
+			w.r = static_cast<const Sphere*>(w.shape)->radius;
+			if (!(scene->time == w.tSeen)) { // (a second call in the same update keeps the rate)
+				w.grow  = scene->time > w.tSeen && w.r > w.rSeen ? (w.r - w.rSeen) / (scene->time - w.tSeen) : 0;
+				w.rSeen = w.r;
+				w.tSeen = scene->time;
+			}
+		} else
+			w.axis = static_cast<const Wall*>(w.shape)->axis;
+		w.ep   = planeModulus(w.mat);
+		w.pos  = b->state->pos;
+		w.vel  = b->state->vel;
+		w.m    = dofMass(b, scene);
+		w.mass = b->state->mass;
+		w.s    = w.vel.norm() + w.grow;
+		w.dyn  = b->isDynamic();
+		if (w.kind == Kind::SPHERE) {
 			const Bound* bd    = b->bound.get();
 			const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
 			w.covered          = bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength;
 		}
-		if (!mine(b)) continue;
+	}
+
+	void addToExtremes(Extremes& x, const Row& w, long id)
+	{
 		x.eMax  = math::max(x.eMax, w.ep);
 		x.walls = x.walls || w.kind == Kind::WALL;
-		if (w.kind == Kind::SPHERE) top2(w.r, b->id, x.rMax, x.rMax2, x.largest, true);
-		if (w.m > 0) top2(w.m, b->id, x.mMin, x.mMin2, x.lightest, false);
-		top2(w.s, b->id, x.s1, x.s2, x.fastest, true);
+		if (w.kind == Kind::SPHERE) top2(w.r, id, x.rMax, x.rMax2, x.largest, true);
+		if (w.m > 0) top2(w.m, id, x.mMin, x.mMin2, x.lightest, false);
+		top2(w.s, id, x.s1, x.s2, x.fastest, true);
 	}
-	if (dist) {
-		// every process's top two (with the first's id) fed through top2 again: the global top two, in the same
-		// order on every process
-		const std::vector<double> all = dist->allgather({ x.eMax, x.walls ? 1. : 0., x.rMax, x.rMax2, double(x.largest), x.mMin, x.mMin2,
-		                                                   double(x.lightest), x.s1, x.s2, double(x.fastest) });
-		x = Extremes();
+
+	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
+	// bodies are its to scan), and the extremes over its own bodies.
+	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist)
+	{
+		const auto& B = scene->bodies->body;
+		T.rows.resize(B.size());
+		Extremes x;
+		for (size_t k = 0; k < B.size(); ++k) {
+			// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
+			if (k + 16 < B.size() && B[k + 16]) __builtin_prefetch(B[k + 16].get());
+			if (k + 8 < B.size() && B[k + 8]) {
+				const char* st = reinterpret_cast<const char*>(B[k + 8]->state.get());
+				__builtin_prefetch(st);
+				__builtin_prefetch(st + 64);
+				__builtin_prefetch(st + 128);
+				__builtin_prefetch(B[k + 8]->shape.get());
+				__builtin_prefetch(B[k + 8]->bound.get());
+			}
+			const Body* b = B[k].get();
+			Row&        w = T.rows[k];
+			w.cand = w.fast = w.lcand = false;
+			if (!b || b->isClump() || size_t(b->id) != k) { // (a body's id is its index in the container)
+				w = Row();
+				continue;
+			}
+			readObjects(w, T, B[k], k);
+			if (w.kind == Kind::NONE) continue;
+			readMotion(w, b, scene, horizon);
+			if (owns(dist, b)) addToExtremes(x, w, b->id);
+		}
+		return x;
+	}
+
+	// every process's top two (with the first's id) fed through top2 again: the global top two, in the same order on
+	// every process
+	Extremes globalExtremes(const Extremes& mine, SubdomainDistribution& dist)
+	{
+		const std::vector<double> all = dist.allgather({ mine.eMax, mine.walls ? 1. : 0., mine.rMax, mine.rMax2, double(mine.largest), mine.mMin,
+		                                                 mine.mMin2, double(mine.lightest), mine.s1, mine.s2, double(mine.fastest) });
+		Extremes x;
 		for (size_t r = 0; r + 11 <= all.size(); r += 11) {
 			const double* q = &all[r];
 			x.eMax          = math::max(x.eMax, Real(q[0]));
@@ -502,54 +366,48 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			top2(q[8], long(q[10]), x.s1, x.s2, x.fastest, true);
 			top2(q[9], -2, x.s1, x.s2, x.fastest, true);
 		}
+		return x;
 	}
-	// the law of every pair of the classes seen, asked once per pair with bodies of those classes (alive: in B; a
-	// class's body erased since, another one of it)
-	auto exemplar = [&](std::pair<int, size_t>& c) {
-		auto ok = [&](size_t k) { return k < B.size() && B[k] && B[k]->material && B[k]->material->getClassIndex() == c.first; };
-		for (size_t k = 0; k < B.size() && !ok(c.second); ++k)
-			if (ok(k)) c.second = k;
-		return ok(c.second);
-	};
-	for (size_t i = 0; i < T.classes.size(); ++i)
-		for (size_t j = i; j < T.classes.size(); ++j)
-			if (!steps.laws.find(T.classes[i].first, T.classes[j].first) && exemplar(T.classes[i]) && exemplar(T.classes[j]))
-				steps.laws.resolve(B[T.classes[i].second]->material, B[T.classes[j].second]->material);
-	// a sheared periodic cell moves the images of bodies at rest: no speed bound holds, everything is scanned
-	bool sheared = false;
-	if (scene->isPeriodic)
+
+	// The law of every pair of the classes seen, asked once per pair with bodies of those classes (alive: in B; a
+	// class's body erased since, another one of it).
+	void resolveLaws(OnsetTable& T, const std::vector<shared_ptr<Body>>& B, PairLaws& laws)
+	{
+		auto exemplar = [&](std::pair<int, size_t>& c) {
+			auto ok = [&](size_t k) { return k < B.size() && B[k] && B[k]->material && B[k]->material->getClassIndex() == c.first; };
+			for (size_t k = 0; k < B.size() && !ok(c.second); ++k)
+				if (ok(k)) c.second = k;
+			return ok(c.second);
+		};
+		for (size_t i = 0; i < T.classes.size(); ++i)
+			for (size_t j = i; j < T.classes.size(); ++j)
+				if (!laws.find(T.classes[i].first, T.classes[j].first) && exemplar(T.classes[i]) && exemplar(T.classes[j]))
+					laws.resolve(B[T.classes[i].second]->material, B[T.classes[j].second]->material);
+	}
+
+	// a sheared periodic cell moves the images of bodies at rest: no speed bound holds
+	bool shearedCell(const Scene* scene)
+	{
+		if (!scene->isPeriodic) return false;
 		for (int a = 0; a < 3; ++a)
-			sheared = sheared || scene->cell->intrShiftVel(Vector3i::Unit(a)) != Vector3r::Zero();
-	const bool all = steps.reference || sheared;
-	if (!all && !(x.mMin < INF && x.rMax > 0 && x.s1 > 0)) return out;
-	const Real nUp = hertz ? steps.upper(scene, x.s1 + x.s2) : 0;
-	if (!all && hertz) {
-		// Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
+			if (scene->cell->intrShiftVel(Vector3i::Unit(a)) != Vector3r::Zero()) return true;
+		return false;
+	}
+
+	// whether any Hertz collision can bind: Y_r <= eMax/2, R_r <= rMax, m_r >= mMin/2, approach speed <= s1 + s2
+	bool hertzMayBind(const Extremes& x, Real nUp, Real dtCandidate)
+	{
 		const Real tcLow = x.eMax > 0 ? nsd::hertzCollisionTime(nsd::hertzCoefficient(x.eMax / 2, x.rMax), x.mMin / 2, x.s1 + x.s2) : INF;
-		if (!(tcLow / nUp < dtCandidate)) hertz = false; // no Hertz collision can bind
+		return tcLow / nUp < dtCandidate;
 	}
-	// linear pairs: each body's bound against its worst partners (cached while they and the body are the same)
-	size_t nLinear = linear ? linearBounds(T, x, steps, dtCandidate, all) : 0;
-	if (!hertz && nLinear == 0) return out; // no collision can bind: nothing scanned
-	// Per-body skip bounds. A pair (i, j) binds only if t_c/n < dt, t_c = C (m_r/Kn)^(2/5) u^(-1/5): with the
-	// worst partner's Kn and m_r (worstPartner) that needs an approach speed u > U(n) = C^5 (m_r/Kn)^2 / (n dt)^5,
-	// n at most nUp, and nCollision below the speed Vf under which every pair of the body is a load
-	// fluctuation (CollisionSteps: u^2 < 2 g (m_r g/Kn)^(2/3)). With U_i the smallest speed at which a pair of
-	// body i can bind and u <= s_i + s_j: a binding pair has both bodies 'cand' (s + fastest partner > U), and
-	// one of them 'fast' (s > U/2: s_i + s_j > max(U_i, U_j) >= (U_i + U_j)/2). Only the pairs of fast bodies
-	// are looked at, and only the cand ones evaluated: the smallest t_c/n below dtCandidate and its pair
-	// are exactly those of the full scan (steps.reference), whatever is found above it may differ.
-	// The worst partner's terms depend on the body's radius, mass and modulus and on the extremes other than
-	// the speeds (and gravity): computed again only when one of them changed (a settled bed: never).
-	const std::array<Real, 9> key { x.mMin, x.mMin2, Real(x.lightest), x.eMax, x.rMax, x.rMax2, Real(x.largest), Real(x.walls), steps.fluctuationSpeed2(1, 1) };
-	if (key != T.key) {
-		T.key = key;
-		++T.gen;
-	}
-	const Real C5    = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
-	auto       terms = [&](Row& w, long id) { // false: no partner
-		if (w.gen != T.gen || w.keyR != w.r || w.keyM != w.m || w.keyE != w.ep) {
-			w.gen     = T.gen;
+
+	// Body w's worst partner's terms (worstPartner), computed again only when the body's radius, mass or modulus
+	// or the extremes they depend on changed (generation gen; a settled bed: never). False: no partner.
+	bool partnerTerms(Row& w, long id, const Extremes& x, long gen, const CollisionSteps& steps)
+	{
+		static const Real C5 = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
+		if (w.gen != gen || w.keyR != w.r || w.keyM != w.m || w.keyE != w.ep) {
+			w.gen     = gen;
 			w.keyR    = w.r;
 			w.keyM    = w.m;
 			w.keyE    = w.ep;
@@ -558,232 +416,244 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, Real dt
 			w.vf      = std::sqrt(steps.fluctuationSpeed2(w.Kn, w.mr)) * (1 - MARGIN);
 		}
 		return w.partner;
-	};
-	auto       den   = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
-	const Real denUp = den(nUp), denC = den(steps.nCollision);
-	size_t     nFast = 0;
-	for (size_t id = 0; id < rows.size() && hertz; ++id) {
-		Row& w = rows[id];
-		if (w.kind == Kind::NONE) continue;
-		if (all) {
-			w.cand = w.fast = true;
-			continue;
-		}
-		if (!terms(w, long(id))) continue;
-		const Real Uup = denUp > 0 ? w.q / denUp : INF;
-		Real       Ui  = Uup;
-		if (nUp > steps.nCollision && Uup < w.vf) Ui = math::min(denC > 0 ? w.q / denC : INF, w.vf);
-		Ui *= 1 - MARGIN;
-		w.cand = worstSpeed(w, long(id), x) > Ui;
-		w.fast = w.cand && 2 * w.s > Ui;
-		nFast += w.fast;
 	}
-	// the bodies whose pairs are looked at: a fast one's (Hertz) or a linear candidate's
-	auto looked = [&](const Row& w) { return w.fast || w.lcand; };
-	if (linear) {
-		nFast = 0;
-		for (const Row& w : rows)
-			nFast += looked(w);
-	}
-	auto keep = [&](Real tc, Real n, Real v, long a, long b, const char* src) {
-		++out.pairs;
-		const Real dt = tc / n;
-		if (dt < out.dt || (dt == out.dt && (a < out.id1 || (a == out.id1 && b < out.id2)))) {
-			out.dt     = dt;
-			out.v      = v;
-			out.n      = n;
-			out.e      = steps.e;
-			out.id1    = a;
-			out.id2    = b;
-			out.source = src;
+
+	// Per-body skip bounds of the Hertz pairs. A pair (i, j) binds only if t_c/n < dt, t_c = C (m_r/Kn)^(2/5)
+	// u^(-1/5): with the worst partner's Kn and m_r (worstPartner) that needs an approach speed u > U(n) = C^5
+	// (m_r/Kn)^2 / (n dt)^5, n at most nUp, and nCollision below the speed Vf under which every pair of the body is
+	// a load fluctuation (CollisionSteps: u^2 < 2 g (m_r g/Kn)^(2/3)). With U_i the smallest speed at which a pair
+	// of body i can bind and u <= s_i + s_j: a binding pair has both bodies 'cand' (s + fastest partner > U), and
+	// one of them 'fast' (s > U/2: s_i + s_j > max(U_i, U_j) >= (U_i + U_j)/2). Only the pairs of fast bodies are
+	// looked at, and only the cand ones evaluated: the smallest t_c/n below dtCandidate and its pair are exactly
+	// those of the full scan (all), whatever is found above it may differ. Returns the number of fast bodies.
+	size_t markHertzCandidates(OnsetTable& T, const Extremes& x, const CollisionSteps& steps, Real dtCandidate, Real nUp, bool all)
+	{
+		const std::array<Real, 9> key { x.mMin, x.mMin2, Real(x.lightest), x.eMax, x.rMax, x.rMax2, Real(x.largest), Real(x.walls), steps.fluctuationSpeed2(1, 1) };
+		if (key != T.key) {
+			T.key = key;
+			++T.gen;
 		}
-	};
-	// spheres whose bounds lapse within the horizon: their new pairs are not in the container yet
-	for (size_t id = 0; id < rows.size(); ++id) {
-		Row& w = rows[id];
-		if (w.kind != Kind::SPHERE || !w.dyn || !mine(w.b) || !(w.s > 0) || w.covered) continue;
-		if (w.lcand && std::isfinite(w.lin)) { // its worst linear partner's
-			steps.e = NaN;
-			keep(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), x), long(id), -1, "unseen");
-		}
-		if (!hertz || !w.cand) continue;
-		if (!terms(w, long(id))) continue; // no other sphere nor wall: nothing to collide with
-		const Real Kn = w.Kn, mr = w.mr, u = worstSpeed(w, long(id), x);
-		// and the most damped material partner (the most steps)
-		Real n = steps.nCollision, e = NaN;
-		if (steps.tolerance > 0)
-			for (const auto& m2 : scene->materials)
-				if (m2) {
-					const Real k = steps.ofPair(w.mat, m2.get(), Kn, mr, u);
-					if (k >= n) {
-						n = k;
-						e = steps.e;
-					}
-				}
-		steps.e = e;
-		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, long(id), -1, "unseen");
-	}
-	// the collider's potential pairs that close fast
-	auto pair = [&](const Interaction* I) {
-		const long id1 = I->getId1(), id2 = I->getId2();
-		const Row &w1 = rows[size_t(id1)], &w2 = rows[size_t(id2)];
-		if (I->isReal() || !(mine(w1.b) || mine(w2.b)) || !(w1.m > 0 || w2.m > 0)) return;
-		const auto* law = steps.laws.find(w1.cls, w2.cls);
-		if (!law) return;
-		const bool isLinear = law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL;
-		if (isLinear ? !(all || (w1.lcand && w2.lcand)) : law->law != PairLaw::HERTZ || !hertz || !w1.cand || !w2.cand || !(w1.fast || w2.fast)) return;
-		Real gap, u, Rr;
-		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
-			Vector3r d  = w2.pos - w1.pos;
-			Vector3r dv = w2.vel - w1.vel;
-			if (scene->isPeriodic) {
-				d += scene->cell->hSize * I->cellDist.cast<Real>();
-				dv += scene->cell->intrShiftVel(I->cellDist);
+		auto       den   = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
+		const Real denUp = den(nUp), denC = den(steps.nCollision);
+		size_t     nFast = 0;
+		for (size_t id = 0; id < T.rows.size(); ++id) {
+			Row& w = T.rows[id];
+			if (w.kind == Kind::NONE) continue;
+			if (all) {
+				w.cand = w.fast = true;
+				continue;
 			}
-			const Real dist = d.norm();
-			if (!(dist > 0)) return;
-			gap = dist - w1.r - w2.r;
-			u   = -dv.dot(d) / dist;
-			Rr  = nsd::effectiveRadius(w1.r, w2.r);
-		} else if (w1.kind != w2.kind) {
-			const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
-			const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
-			const int  a    = w.axis;
-			const Real side = s.pos[a] - w.pos[a];
-			gap             = std::abs(side) - s.r;
-			u               = -(s.vel[a] - w.vel[a]) * (side >= 0 ? 1 : -1);
-			Rr              = s.r;
-		} else
-			return; // two walls
-		if (!nsd::mayCollideWithin(gap, u, horizon)) return;
+			if (!partnerTerms(w, long(id), x, T.gen, steps)) continue;
+			const Real Uup = denUp > 0 ? w.q / denUp : INF;
+			Real       Ui  = Uup;
+			if (nUp > steps.nCollision && Uup < w.vf) Ui = math::min(denC > 0 ? w.q / denC : INF, w.vf);
+			Ui *= 1 - MARGIN;
+			w.cand = worstSpeed(w, long(id), x) > Ui;
+			w.fast = w.cand && 2 * w.s > Ui;
+			nFast += w.fast;
+		}
+		return nFast;
+	}
+
+	// the bodies whose pairs are looked at: a fast one's (Hertz) or a linear candidate's
+	bool looked(const Row& w) { return w.fast || w.lcand; }
+
+	CollisionOnset found(Real tc, Real n, Real v, Real e, long a, long b, const char* source)
+	{
+		CollisionOnset c;
+		c.dt     = tc / n;
+		c.v      = v;
+		c.n      = n;
+		c.e      = e;
+		c.id1    = a;
+		c.id2    = b;
+		c.source = source;
+		c.pairs  = 1;
+		return c;
+	}
+
+	// What the scans of one update share (read only, but for the partner terms' cache and the steps' memos).
+	struct Scan {
+		const Scene*                 scene;
+		OnsetTable&                  T;
+		CollisionSteps&              steps;
+		const Extremes&              x;
+		const SubdomainDistribution* dist;
+		Real                         horizon;
+		bool                         all, hertz;
+	};
+
+	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
+	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material.
+	CollisionOnset unseenCollisions(const Scan& s)
+	{
+		CollisionOnset out;
+		for (size_t id = 0; id < s.T.rows.size(); ++id) {
+			Row& w = s.T.rows[id];
+			if (w.kind != Kind::SPHERE || !w.dyn || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
+			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
+			if (!s.hertz || !w.cand) continue;
+			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
+			const Real           u = worstSpeed(w, long(id), s.x);
+			CollisionSteps::Need need { s.steps.nCollision, NaN };
+			if (s.steps.tolerance > 0)
+				for (const auto& m2 : s.scene->materials)
+					if (m2) {
+						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);
+						if (k.n >= need.n) need = k;
+					}
+			out.keep(found(nsd::hertzCollisionTime(w.Kn, w.mr, u), need.n, u, need.e, long(id), -1, "unseen"));
+		}
+		return out;
+	}
+
+	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
+	// two spheres (the second one's image shifted by shift, moving at shiftVel more) or along a wall's axis, their
+	// radii's growth included. False: two walls, or coincident centres.
+	struct Approach {
+		Real gap, u;
+	};
+	bool approachOf(const Row& w1, const Row& w2, const Vector3r& shift, const Vector3r& shiftVel, Approach& a)
+	{
+		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
+			const Vector3r d    = w2.pos - w1.pos + shift; // (in this order: the rounding of the periodic scan's)
+			const Real     dist = d.norm();
+			if (!(dist > 0)) return false;
+			a.gap = dist - w1.r - w2.r;
+			a.u   = -(w2.vel - w1.vel + shiftVel).dot(d) / dist + (w1.grow + w2.grow);
+			return true;
+		}
+		if (w1.kind == w2.kind) return false;
+		const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
+		const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
+		const Real side = s.pos[w.axis] - w.pos[w.axis];
+		a.gap           = std::abs(side) - s.r;
+		a.u             = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
+		return true;
+	}
+
+	// A potential (not real) pair of the collider that closes fast enough to touch before the next update: its
+	// collision (pairs 0: none, or it cannot bind).
+	CollisionOnset pairCollision(const Interaction* I, const Scan& s)
+	{
+		const long id1 = I->getId1(), id2 = I->getId2();
+		const Row &w1 = s.T.rows[size_t(id1)], &w2 = s.T.rows[size_t(id2)];
+		if (I->isReal() || !(owns(s.dist, w1.b) || owns(s.dist, w2.b)) || !(w1.m > 0 || w2.m > 0)) return {};
+		const auto* law = s.steps.laws.find(w1.cls, w2.cls);
+		if (!law) return {};
+		const bool isLinear = law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL;
+		if (isLinear ? !(s.all || (w1.lcand && w2.lcand)) : law->law != PairLaw::HERTZ || !s.hertz || !w1.cand || !w2.cand || !(w1.fast || w2.fast))
+			return {};
+		const bool     periodic = s.scene->isPeriodic;
+		const Vector3r shift    = periodic ? Vector3r(s.scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
+		const Vector3r shiftVel = periodic ? Vector3r(s.scene->cell->intrShiftVel(I->cellDist)) : Vector3r::Zero();
+		Approach       a;
+		if (!approachOf(w1, w2, shift, shiftVel, a) || !nsd::mayCollideWithin(a.gap, a.u, s.horizon)) return {};
 		if (isLinear) {
 			// each side with the radius its geometry functor gives it (a wall: its factor times the sphere's)
-			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : steps.laws.wallFactor * w2.r;
-			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : steps.laws.wallFactor * w1.r;
+			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : s.steps.laws.wallFactor * w2.r;
+			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : s.steps.laws.wallFactor * w1.r;
 			Real       tc;
-			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, steps.safety, steps.nCollision, tc);
-			steps.e       = NaN;
-			if (std::isfinite(dt)) keep(tc, tc / dt, u, id1, id2, "pair");
-			return;
+			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, s.steps.safety, s.steps.nCollision, tc);
+			return std::isfinite(dt) ? found(tc, tc / dt, a.u, NaN, id1, id2, "pair") : CollisionOnset();
 		}
-		const Real Kn = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
-		const Real mr = nsd::effectiveMass(w1.m, w2.m);
-		const Real n  = steps.ofPair(w1.mat, w2.mat, Kn, mr, u);
-		keep(nsd::hertzCollisionTime(Kn, mr, u), n, u, id1, id2, "pair");
-	};
-	auto& C = const_cast<InteractionContainer&>(*scene->interactions); // only read: its size() is not const
-	if (all) {
-		for (const auto& I : C)
-			pair(I.get());
-	} else if (200 * nFast < C.size()) { // a few fast bodies: their own interactions, each pair once (from its first body if both are fast)
+		const Real Rr   = w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE ? nsd::effectiveRadius(w1.r, w2.r) : (w1.kind == Kind::SPHERE ? w1.r : w2.r);
+		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
+		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
+		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u);
+		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, "pair");
+	}
+
+	// A few bodies looked at: their own interactions, each pair once (from its first body if both are looked at).
+	CollisionOnset pairsOfLookedBodies(const Scan& s)
+	{
+		CollisionOnset out;
+		const auto&    rows = s.T.rows;
 		for (size_t id = 0; id < rows.size(); ++id) {
 			if (!looked(rows[id])) continue;
 			for (const auto& kv : rows[id].b->intrs) {
 				const Interaction* I = kv.second.get();
 				if (looked(rows[size_t(kv.first)]) && I->getId1() != long(id)) continue;
-				pair(I);
+				out.keep(pairCollision(I, s));
 			}
 		}
-	} else {
-		// Many: every entry, but the interactions themselves (scattered in memory, most of the cost) are read only
-		// for the pairs that pass the flags and, unless periodic, the gap test on the table's copies (an upper
-		// bound of pair's: its ids may have been swapped since, which changes the rounding of the gap only).
-		auto& cache = steps.pairs;
-		if (cache.size() > C.size()) cache.resize(C.size());
+		return out;
+	}
+
+	// Many: every entry, but the interactions themselves (scattered in memory, most of the cost) are read only for
+	// the pairs that pass the flags and, unless periodic, the gap test on the table's copies (an upper bound of
+	// pairCollision's: its ids may have been swapped since, which changes the rounding of the gap only).
+	CollisionOnset pairsOfContainer(const Scan& s, OnsetCache& cache, InteractionContainer& C)
+	{
+		auto& entries = cache.pairs;
+		if (entries.size() > C.size()) entries.resize(C.size());
 		for (size_t k = 0; k < C.size(); ++k)
-			if (k >= cache.size() || cache[k].first.get() != C[k].get()) {
+			if (k >= entries.size() || entries[k].first.get() != C[k].get()) {
 				const std::array<Body::id_t, 2> ids { C[k]->getId1(), C[k]->getId2() };
-				if (k >= cache.size()) cache.emplace_back(C[k], ids);
+				if (k >= entries.size()) entries.emplace_back(C[k], ids);
 				else
-					cache[k] = { C[k], ids };
+					entries[k] = { C[k], ids };
 			}
 		// cand and fast of every body in a byte: the first test of every entry reads only these (L1-sized)
-		std::vector<unsigned char>& flag = T.flag;
+		const auto&                 rows = s.T.rows;
+		std::vector<unsigned char>& flag = s.T.flag;
 		flag.resize(rows.size());
 		for (size_t id = 0; id < rows.size(); ++id)
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
+		CollisionOnset out;
 		for (size_t k = 0; k < C.size(); ++k) {
-			const Body::id_t i1 = cache[k].second[0], i2 = cache[k].second[1];
+			const Body::id_t i1 = entries[k].second[0], i2 = entries[k].second[1];
 			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
 			if ((!(f1 & f2 & 1) || !((f1 | f2) & 2)) && !(f1 & f2 & 4)) continue;
-			const Row &w1 = rows[size_t(i1)], &w2 = rows[size_t(i2)];
-			if (!scene->isPeriodic) {
-				Real gap, u;
-				if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
-					const Vector3r d    = w2.pos - w1.pos;
-					const Real     dist = d.norm();
-					gap                 = dist - w1.r - w2.r - 1e-9 * (w1.r + w2.r);
-					u                   = dist > 0 ? -(w2.vel - w1.vel).dot(d) / dist : 1;
-				} else if (w1.kind != w2.kind) {
-					const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
-					const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
-					const Real side = s.pos[w.axis] - w.pos[w.axis];
-					gap             = std::abs(side) - s.r;
-					u               = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1);
-				} else
-					continue;
-				if (!nsd::mayCollideWithin(gap, u * (1 + MARGIN), horizon)) continue;
-			}
-			pair(cache[k].first.get());
+			Approach a;
+			if (!s.scene->isPeriodic
+			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
+			         && nsd::mayCollideWithin(a.gap - 1e-9 * (rows[size_t(i1)].r + rows[size_t(i2)].r), a.u * (1 + MARGIN), s.horizon)))
+				continue;
+			out.keep(pairCollision(entries[k].first.get(), s));
 		}
+		return out;
 	}
+}
+
+void CollisionOnset::keep(const CollisionOnset& o)
+{
+	pairs += o.pairs;
+	if (o.dt < dt || (o.dt == dt && (o.id1 < id1 || (o.id1 == id1 && o.id2 < id2)))) {
+		const int counted = pairs;
+		*this             = o;
+		pairs             = counted;
+	}
+}
+
+CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, OnsetCache& cache, const OnsetQuery& q, SubdomainDistribution* dist)
+{
+	if (!(steps.on() && q.dtCandidate > 0 && std::isfinite(q.dtCandidate)) || !(steps.hertzian || steps.linear)) return {};
+	if (!cache.table) cache.table = std::make_shared<OnsetTable>();
+	OnsetTable& T = *cache.table;
+	Extremes    x = readBodies(T, scene, q.horizon, dist);
+	if (dist) x = globalExtremes(x, *dist);
+	resolveLaws(T, scene->bodies->body, steps.laws);
+	const bool all = q.reference || shearedCell(scene); // everything scanned
+	if (!all && !(x.mMin < INF && x.rMax > 0 && x.s1 > 0)) return {};
+	const Real nUp = steps.hertzian ? steps.upper(scene, x.s1 + x.s2) : 0;
+	const bool hertz = steps.hertzian && (all || hertzMayBind(x, nUp, q.dtCandidate));
+	// linear pairs: each body's bound against its worst partners (cached while they and the body are the same)
+	const size_t nLinear = steps.linear ? linearBounds(T, x, steps, q.dtCandidate, all) : 0;
+	if (!hertz && nLinear == 0) return {}; // no collision can bind: nothing scanned
+	size_t nLooked = hertz ? markHertzCandidates(T, x, steps, q.dtCandidate, nUp, all) : 0;
+	if (steps.linear) nLooked = size_t(std::count_if(T.rows.begin(), T.rows.end(), looked));
+	const Scan     s { scene, T, steps, x, dist, q.horizon, all, hertz };
+	CollisionOnset out = unseenCollisions(s);
+	auto&          C   = const_cast<InteractionContainer&>(*scene->interactions); // only read: its size() is not const
+	if (all) {
+		for (const auto& I : C)
+			out.keep(pairCollision(I.get(), s));
+	} else if (200 * nLooked < C.size())
+		out.keep(pairsOfLookedBodies(s));
+	else
+		out.keep(pairsOfContainer(s, cache, C));
 	return out;
-}
-
-void CollisionHold::add(long id1, long id2, Real tc, Real v, Real n, Real e, Real now, bool binds)
-{
-	auto it = held.find({ id1, id2 });
-	if (it == held.end()) held[{ id1, id2 }] = Entry { tc, v, n, e, now, binds };
-	else {
-		if (tc / n < it->second.tc / it->second.n || (binds && !it->second.binds)) { // keep when it started
-			it->second.tc = tc;
-			it->second.v  = v;
-			it->second.n  = n;
-			it->second.e  = e;
-		}
-		it->second.binds = it->second.binds || binds;
-	}
-}
-
-CollisionOnset CollisionHold::current(const Scene* scene)
-{
-	CollisionOnset out;
-	for (auto it = held.begin(); it != held.end();) {
-		const auto I = scene->interactions->find(Body::id_t(it->first.first), Body::id_t(it->first.second));
-		const Entry& e = it->second;
-		if (!I || !I->isReal() || scene->time > e.since + HOLD * e.tc || scene->time < e.since) { // < : after O.resetTime()
-			it = held.erase(it);
-			continue;
-		}
-		if (!e.binds) {
-			++it;
-			continue;
-		}
-		++out.pairs;
-		if (e.tc / e.n < out.dt) { // map order: ties go to the smaller pair, whatever the threads did
-			out.dt  = e.tc / e.n;
-			out.v   = e.v;
-			out.n   = e.n;
-			out.e   = e.e;
-			out.id1 = it->first.first;
-			out.id2 = it->first.second;
-		}
-		++it;
-	}
-	return out;
-}
-
-std::vector<long> CollisionHold::bodies(const Scene* scene) const
-{
-	std::vector<long> ids;
-	for (const auto& h : held)
-		for (long id : { h.first.first, h.first.second }) {
-			const Body* b = bodyAt(scene, id);
-			if (b && b->isDynamic() && !b->isClumpMember()) ids.push_back(id);
-		}
-	std::sort(ids.begin(), ids.end());
-	ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-	return ids;
 }
 
 } // namespace yade

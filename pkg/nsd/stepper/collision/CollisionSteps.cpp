@@ -1,0 +1,98 @@
+// yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
+#include "CollisionSteps.hpp"
+#include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
+#include "NSDKernels.hpp"
+#include "NSDPhys.hpp"
+#include <core/Interaction.hpp>
+#include <pkg/dem/HertzMindlin.hpp>
+
+namespace yade {
+
+void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Real tolerance_, Real safety_)
+{
+	nCollision = nCollision_;
+	tolerance  = tolerance_;
+	safety     = safety_;
+	hertzian   = engines.hertzian;
+	linear     = engines.linear;
+	if (lawsOf != engines.generation) {
+		laws.reset(engines.firstLiveLoop);
+		lawsOf = engines.generation;
+	}
+	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
+	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
+	gravity    = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
+}
+
+CollisionSteps::Need CollisionSteps::fromModel(Real e, Real xi)
+{
+	const Real tol = reserve ? SHARE * tolerance : tolerance;
+	for (const auto& k : nMemo)
+		if (k[0] == tol && k[1] == e && k[2] == xi) return { math::max(nCollision, k[3]), e };
+	if (nMemo.size() >= 64) nMemo.clear(); // a scene whose speeds spread e over many bins: start again
+	const Real n = nsd::collisionStepsForTolerance(tol, e, xi);
+	nMemo.push_back({ tol, e, xi, n });
+	return { math::max(nCollision, n), e };
+}
+
+Real CollisionSteps::fluctuationSpeed2(Real Kn, Real mr) const { return gravity > 0 ? 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2)) : 0; }
+
+// v^2 < 2 g (m_r g/Kn)^(2/3), cubed: no root to take (it is asked for every contact in an impact phase)
+bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
+{
+	if (!(gravity > 0)) return false;
+	const Real h = v * v / (2 * gravity), w = mr * gravity / Kn;
+	return h * h * h < w * w;
+}
+
+CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
+{
+	const Need none { nCollision, NaN };
+	if (!(tolerance > 0)) return none;
+	const IPhys* p = I ? I->phys.get() : nullptr;
+	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
+		if (loadFluctuation(np->kno, mr, v)) return none;
+		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi);
+	}
+	if (const auto* mp = dynamic_cast<const MindlinPhys*>(p)) {
+		if (loadFluctuation(mp->kno, mr, v)) return none;
+		// its dashpots as ContactCollector reads them: c = 2 betan sqrt(m_r 1.5 Kn sqrt(d)), i.e. Pi = 2 sqrt(1.5)
+		// betan at xi = 1/4; or Mueller's c = (2/3) beta (Kn/m_r)^-0.4 kn, i.e. Pi = beta v^(1/5) at xi = 1/2
+		if (mp->betan != 0) return fromModel(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
+		if (mp->beta != 0) return fromModel(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
+	}
+	return fromModel(1, 0.25);
+}
+
+CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v)
+{
+	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
+	if (const auto* f = nsdIp2) {
+		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
+		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
+		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi);
+		const Real Pi = memo.damping(en, f->xi) * std::pow(v / f->vRef, (4 * f->xi - 1) / 5);
+		return fromModel(memo.restitution(Pi, f->xi), f->xi);
+	}
+	if (const auto* f = mindlinIp2) {
+		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
+		if (f->en) return fromModel((*f->en)(m1->id, m2->id), f->vn ? 0.5 : 0.25);
+		if (f->betan) return fromModel(memo.restitution(2 * std::sqrt(1.5) * (*f->betan)(m1->id, m2->id), 0.25), 0.25);
+	}
+	return fromModel(1, 0.25);
+}
+
+Real CollisionSteps::upper(const Scene* scene, Real vMax)
+{
+	if (!(tolerance > 0)) return nCollision;
+	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
+	if (nsdIp2 && nsdIp2->xi < 0.25) return std::numeric_limits<Real>::infinity();
+	Real n = nCollision;
+	for (const auto& m1 : scene->materials)
+		for (const auto& m2 : scene->materials)
+			if (m1 && m2 && m1->id <= m2->id) // no load-fluctuation floor (Kn = inf): a bound
+				n = math::max(n, ofPair(m1.get(), m2.get(), std::numeric_limits<Real>::infinity(), 0, vMax).n);
+	return n;
+}
+
+} // namespace yade
