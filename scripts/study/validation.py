@@ -9,7 +9,8 @@ nsd-default and nsd-tol0.01 (and test 4's fine-step NSD reference); --full: both
 references, whose own error it estimates: test4_reference.csv). Writes test1.csv ... test4.csv (one row per run:
 yade_nsd.study.validation's columns), cost.csv (steps per contact and wall time per test and configuration), with --full
 in_touch.csv (the start in touch against starts just apart),
-test1_force_overlap.png, test2_force_overlap.png, test3_restitution.png, test4_oblique.png and summary.md. The
+test1_force_overlap.png, test2_force_overlap.png, test3_restitution.png, test4_oblique.png, quantities.csv (every quantity
+under collisionQuantities 'normal' and 'all' at collisionTolerance 0.1, 0.01, 0.001, and the best fixed step) and summary.md. The
 set-ups, measurements and analytic values are in py/yade_nsd/study/validation.py; this script only chooses and writes.
 """
 import argparse
@@ -78,13 +79,44 @@ def main(argv):
         report.write_csv(out("test4_reference.csv"), V.REFERENCE_ERROR_COLUMNS, ref_err)
     cost = V.cost_rows([r for t in (1, 2, 3, 4) for r in rows[t]])
     report.write_csv(out("cost.csv"), V.COST_COLUMNS, cost)
+    print("[quantities] every quantity: collisionQuantities 'normal' and 'all', the best fixed step", flush=True)
+    quantities = V.quantity_rows(a.grid, progress=True)
+    report.write_csv(out("quantities.csv"), V.QUANTITY_COLUMNS, quantities)
     wall, cpu = time.time() - t0, time.process_time() - c0
-    write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu)
+    write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu, quantities)
     print(f"done in {report.fmt_seconds(wall)} (CPU {report.fmt_seconds(cpu)}); output in {os.path.abspath(a.out)} "
           "(test1.csv ... test4.csv, cost.csv, PNGs, summary.md)", flush=True)
 
 
-def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu):
+def quantity_tables(rows):
+    """Two markdown tables of validation.quantity_rows: the worst |error| of every quantity per configuration and
+    tolerance (over the cases, with the case), and per case the steps per contact of 'normal', 'all' and the best
+    fixed step with the ratio all / best fixed."""
+    worst = []
+    for tol in dict.fromkeys(r["tolerance"] for r in rows):
+        for c in ("normal", "all", "best fixed"):
+            sub = [r for r in rows if r["tolerance"] == tol and r["config"] == c]
+            row = {"tolerance": f"{tol:g}", "config": c}
+            for q in V.QUANTITIES:
+                vals = [r for r in sub if math.isfinite(r[q])]
+                w = max(vals, key=lambda r: r[q])
+                row[q] = f"{100 * w[q]:.3f} % ({w['case']})"
+            worst.append(row)
+    steps = []
+    for key in dict.fromkeys((r["case"], r["tolerance"]) for r in rows):
+        by = {r["config"]: r for r in rows if (r["case"], r["tolerance"]) == key}
+        steps.append({"case": key[0], "tolerance": f"{key[1]:g}", "normal": by["normal"]["steps_mean"],
+                      "all": by["all"]["steps_mean"], "best fixed": by["best fixed"]["steps_mean"],
+                      "all / best fixed": by["all"]["steps_mean"] / by["best fixed"]["steps_mean"],
+                      "all: worst / tol": max(by["all"][q] for q in V.QUANTITIES if math.isfinite(by["all"][q])) / key[1],
+                      "wall all [ms]": 1e3 * by["all"]["wall_mean_s"], "wall best fixed [ms]": 1e3 * by["best fixed"]["wall_mean_s"]})
+    return (report.md_table(("tolerance", "config") + V.QUANTITIES, worst, {q: str for q in V.QUANTITIES}),
+            report.md_table(tuple(steps[0]), steps, {"normal": ".1f", "all": ".1f", "best fixed": ".1f",
+                                                     "all / best fixed": ".2f", "all: worst / tol": ".2f",
+                                                     "wall all [ms]": ".1f", "wall best fixed [ms]": ".1f"}))
+
+
+def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu, quantities):
     s = report.Summary("Chung & Ooi's impact benchmark: NSD, DepthTimeStepper, Hertz-Mindlin")
     s.add("Command", f"`scripts/yade-nsd -n -x scripts/study/validation.py {' '.join(argv)}`: wall {report.fmt_seconds(wall)}, "
           f"CPU {report.fmt_seconds(cpu)} ({os.cpu_count()} cores). Configurations: hm, nsd at "
@@ -141,6 +173,15 @@ def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu):
           "mean, min, max); wall time of a run: scene built, steps, measurements.",
           table=report.md_table(V.COST_COLUMNS, cost, {"steps_mean": ".1f", "wall_mean_s": lambda v: f"{1e3 * v:.2f} ms",
                                                         "wall_total_s": ".2f"}))
+    worst, steps = quantity_tables(quantities)
+    s.add("Every quantity: collisionQuantities 'normal' and 'all', the best fixed step",
+          "The worst |error| over the phases and cases (tests 1-2 against Hertz, 3-4 against nsd-fine, e against en) of "
+          "the largest overlap and force, the contact time, e, et (relative), the rebound spin in rolling-off units "
+          "(|d omega' R/(v sin theta)| / (5/7)) and the rebound angle over the incidence angle; 'normal': nsd-tolT, "
+          "'all': nsd-allT; best fixed: the largest fixed step at which every quantity is within T at every phase.",
+          table=worst)
+    s.add("Steps per contact: 'normal', 'all' and the best fixed step", "Mean over the phases of the steps the "
+          "contact lasted, and the wall time of a run (quantities.csv).", table=steps)
     s.write(os.path.join(a.out, "summary.md"))
 
 

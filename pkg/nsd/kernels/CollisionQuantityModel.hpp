@@ -53,18 +53,25 @@ inline double collisionStepsTangentialFrom(double tol, double psiLow)
 	return n;
 }
 
-// Every quantity of a collision of restitution en and damping exponent xi whose contact point approaches at
-// tan(theta) = |v_t|/v_n, friction mu and stiffness ratio kappa: the larger of the normal and tangential needs.
-// Frictionless (mu = 0: the tangential motion is free) or within tol of head on (tan theta <= tol: the tangential
-// quantities' errors are then below tol x tol of the impact speed's scale) the normal ones alone. exact false:
-// tanTheta is only a lower bound (0: not known), and the most over the larger angles is taken.
+// Below this tan(theta) an impact is head on: its tangential velocity is the rounding of a head-on one's, and
+// quantities on its scale (the spin over v_t, the angle over theta) are rounding too.
+constexpr double HEAD_ON = 1e-9;
+
+// The tangential need of a collision whose contact point approaches at tan(theta) = |v_t|/v_n, friction mu and
+// stiffness ratio kappa (0: none). Frictionless (mu = 0: the tangential motion is free) or head on it has none.
+// exact false: tanTheta is only a lower bound (0: not known), and the most over the larger angles is taken.
+inline double collisionStepsTangentialPart(double tol, double tanTheta, double mu, double kappa, bool exact = true)
+{
+	if (!(mu > 0 && kappa > 0)) return 0;
+	if (!exact) return collisionStepsTangentialFrom(tol, kappa * std::max(tanTheta, 0.) / mu);
+	return tanTheta > HEAD_ON ? collisionStepsTangential(tol, kappa * tanTheta / mu) : 0;
+}
+
+// Every quantity of a collision of restitution en and damping exponent xi (collisionStepsTangentialPart's
+// tanTheta, mu, kappa, exact): the larger of the normal and tangential needs.
 inline double collisionStepsAllQuantities(double tol, double en, double xi, double tanTheta, double mu, double kappa, bool exact = true)
 {
-	const double n = collisionStepsNormalQuantities(tol, en, xi);
-	if (!(mu > 0 && kappa > 0)) return n;
-	if (!exact) return std::max(n, collisionStepsTangentialFrom(tol, kappa * std::max(tanTheta, 0.) / mu));
-	if (!(tanTheta > tol)) return n;
-	return std::max(n, collisionStepsTangential(tol, kappa * tanTheta / mu));
+	return std::max(collisionStepsNormalQuantities(tol, en, xi), collisionStepsTangentialPart(tol, tanTheta, mu, kappa, exact));
 }
 
 } // namespace nsd

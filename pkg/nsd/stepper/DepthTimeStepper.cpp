@@ -36,6 +36,8 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (!(nCollision == 0 || nCollision >= 1)) bad("nCollision", ">= 1 (or 0: off)", nCollision);
 	if (!(collisionTolerance == 0 || (collisionTolerance > 0 && collisionTolerance < 1)))
 		bad("collisionTolerance", "in (0, 1) (or 0: off)", collisionTolerance);
+	if (collisionQuantities != "normal" && collisionQuantities != "all")
+		throw std::invalid_argument("DepthTimeStepper.collisionQuantities must be 'normal' or 'all', got '" + collisionQuantities + "'");
 	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
 	if (!(checkTolerance >= 0 && checkTolerance < 1)) bad("checkTolerance", "in [0, 1)", checkTolerance);
 }
@@ -704,6 +706,7 @@ DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 	engines.update(scene, this);
 	steps.configure(engines, nCollision, collisionTolerance, safety);
 	steps.reserve = collisionTolerance > 0 && severalPairs();
+	steps.all     = collisionTolerance > 0 && collisionQuantities == "all";
 	if (!steps.on()) {
 		hold.clear();
 		return s;

@@ -157,7 +157,7 @@ public:
 
 * before contacts exist: ``rayleigh`` ($\pi R/c_R$) and, under gravity, ``depth``: the tangent stiffness of a bottom contact carrying the bed's weight per particle (Huang, Nydal & Yao, Powder Technology 2014);
 * contacts (NSD, Hertz-Mindlin, any ``NormShearPhys``): the largest eigenvalue of the linearised stiffness and damping, by warm-started power iteration (``spectral``) or by the certified Gershgorin bound (``gershgorin``), from the damped leapfrog's exact criterion when contacts are damped; closing Hertz contacts count at the overlap they will reach;
-* ``collision``: at least :yref:`nCollision<DepthTimeStepper.nCollision>` steps per collision time for contacts in impact and for pairs about to touch (linear laws' pairs too, from the contact their Ip2 will make); :yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` asks for a relative accuracy of each collision's restitution.
+* ``collision``: at least :yref:`nCollision<DepthTimeStepper.nCollision>` steps per collision time for contacts in impact and for pairs about to touch (linear laws' pairs too, from the contact their Ip2 will make); :yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` asks for a relative accuracy of each collision's restitution, or with :yref:`collisionQuantities<DepthTimeStepper.collisionQuantities>` ``'all'`` of every quantity of it (peaks, contact time, et, rebound spin and angle) at any incidence angle.
 
 The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update, the first one included, so a packing created just touching cannot give a huge first step.
 
@@ -176,6 +176,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"Relative residual of the iterated vector (> 0) below which the iteration has converged."))
 		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion (>= 1; 0: off)."))
 		((Real,collisionTolerance,0,Attr::triggerPostLoad,"Largest relative error of each collision's realised restitution, in (0, 1) (0: off): the step also gives each collision the steps the error model asks for (docs/accuracy.md)."))
+		((std::string,collisionQuantities,"normal",Attr::triggerPostLoad,"What collisionTolerance bounds: 'normal', the restitution e; 'all', every quantity of a binary collision - e, the largest overlap and normal force, the contact time, et, the rebound spin (in rolling-off units) and the rebound angle (relative to the incidence angle) - at every incidence angle and onset phase, for the NSD law (Hertz-Mindlin's contacts: the normal ones). More steps, most where the shear spring sticks at the onset (kappa tan(theta) <= mu): about 45 per collision time at 0.01 (docs/stepper.md)."))
 		((Real,checkTolerance,0.02,Attr::triggerPostLoad,"How far below the step of a full estimate a checked update's step may fall, relative, in [0, 1) (0: every update a full estimate)."))
 		((int,refreshInterval,100,Attr::triggerPostLoad,"Largest number of steps between two full estimates (>= 1); also the longest automatic interval."))
 		((bool,collisionReference,false,Attr::noSave,"Compute the collision criterion by a full scan without its skip bounds (same steps, slower; for tests)."))

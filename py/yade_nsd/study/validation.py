@@ -76,10 +76,14 @@ CONFIGS = {
     "nsd-tol0.1": ("nsd", None, {"collisionTolerance": 0.1}),
     "nsd-tol0.01": ("nsd", None, {"collisionTolerance": 0.01}),
     "nsd-tol0.001": ("nsd", None, {"collisionTolerance": 0.001}),
+    "nsd-all0.1": ("nsd", None, {"collisionTolerance": 0.1, "collisionQuantities": "all"}),
+    "nsd-all0.01": ("nsd", None, {"collisionTolerance": 0.01, "collisionQuantities": "all"}),
+    "nsd-all0.001": ("nsd", None, {"collisionTolerance": 0.001, "collisionQuantities": "all"}),
     "nsd-fine": ("nsd", REFERENCE_FRACTION, None),
     "hm-fine": ("hm", REFERENCE_FRACTION, None),
 }
-RUN_CONFIGS = ("hm", "nsd", "nsd-default", "nsd-tol0.1", "nsd-tol0.01", "nsd-tol0.001")  # what --full runs
+RUN_CONFIGS = ("hm", "nsd", "nsd-default", "nsd-tol0.1", "nsd-tol0.01", "nsd-tol0.001", "nsd-all0.1", "nsd-all0.01",
+               "nsd-all0.001")  # what --full runs
 REFERENCES = {"nsd": "nsd-fine", "hm": "hm-fine"}  # test 4: each law's reference
 
 GRIDS = {
@@ -87,6 +91,7 @@ GRIDS = {
                   angles=(5, 15, 25, 35, 45, 60, 75, 85)),
     "full": dict(configs=RUN_CONFIGS, materials=2, ens=TEST3_ENS, angles=TEST4_ANGLES),
 }
+QUANTITY_TOLERANCES = (0.1, 0.01, 0.001)  # of the every-quantity comparison (quantity_rows)
 
 
 class Impact:
@@ -505,6 +510,119 @@ def reference_error_rows(angles, materials=1, laws=("nsd",), ratio=3.0):
     return rows
 
 
+# --- every quantity: collisionQuantities = 'all' against 'normal' and the best fixed step -------------------------
+
+# The quantities of quantity_errors, on the scales of DepthTimeStepper.collisionQuantities: relative errors but the
+# spin's, in units of its rigid-body rolling-off value (omega' R/(v sin theta) = 5/7 on the plane), and the rebound
+# angle's, relative to the incidence angle.
+QUANTITIES = ("max_overlap", "max_force", "contact_time", "e", "et", "omega_roll", "rebound")
+ROLLING_SPIN = 5.0 / 7.0
+
+
+def quantity_reference(imp):
+    """The reference of every quantity: Hertz's peaks and contact time and e = 1 (elastic head on), else the fine
+    step of the same law (nsd-fine, the bodies in touch) with e = en (what the calibration realises)."""
+    if imp.en == 1.0 and imp.angle == 0:
+        return {**hertz(imp), "e": 1.0}
+    ref = run_impact(imp, "nsd-fine")
+    return {**ref, "e": imp.en}
+
+
+def quantity_errors(imp, r, ref):
+    """|errors| of the run r against quantity_reference ref (QUANTITIES; the tangential ones nan head on)."""
+    out = {q: abs(r[q] / ref[q] - 1) for q in ("max_overlap", "max_force", "contact_time", "e")}
+    oblique = imp.vt > 0 and imp.mu > 0
+    out["et"] = abs(r["et"] / ref["et"] - 1) if oblique else math.nan
+    out["omega_roll"] = abs(r["omega"] - ref["omega"]) / ROLLING_SPIN if oblique else math.nan
+    out["rebound"] = abs(r["rebound"] - ref["rebound"]) / imp.angle if oblique else math.nan
+    return out
+
+
+def quantity_impacts(grid):
+    """The impacts of the every-quantity comparison: tests 1 and 2, test 3 at the grid's en below 1, test 4 at its
+    angles (the first material of each)."""
+    g = GRIDS[grid]
+    return ([Impact(1), Impact(2)] + [Impact(3, en=en) for en in g["ens"] if en < 1]
+            + [Impact(4, en=TEST4_EN, angle=a) for a in g["angles"]])
+
+
+def impact_name(imp):
+    return f"T{imp.test}" + (f" en={imp.en:g}" if imp.test == 3 else "") + (f" {imp.angle:g} deg" if imp.test == 4 else "")
+
+
+def _worst(imp, runs, ref):
+    w = {q: 0.0 for q in QUANTITIES}
+    for r in runs:
+        for q, v in quantity_errors(imp, r, ref).items():
+            w[q] = max(w[q], v) if math.isfinite(v) else math.nan
+    return w
+
+
+def fixed_runs(imp, n, phases=PHASES):
+    """The impact at the fixed step t_c/n (t_c: the elastic collision time at the normal approach speed), one run
+    per onset phase (the gap phase x u x dt)."""
+    Kn, mr = imp.kn_mr()
+    dt = analytic.collision_time(Kn, mr, imp.vn) / n
+    return [dict(run_impact(imp, "nsd", ph * imp.vn * dt, fraction=dt / imp.rayleigh_time()), phase=ph)
+            for ph in phase_grid(phases)]
+
+
+def best_fixed(imp, ref, tol, phases=PHASES, n0=4.0, coarse=1.1, fine=1.01):
+    """The largest fixed step at which every quantity is within tol at every phase: n from n0 up by the factor
+    `coarse` to the first n that meets it, then from the last one that did not up by `fine` (the error is not
+    monotone in n: the first n met, scanning up). Returns (n, its runs)."""
+    def ok(n):
+        runs = fixed_runs(imp, n, phases)
+        return all(not (v > tol) for v in _worst(imp, runs, ref).values()), runs
+    lo, n = None, n0
+    while True:
+        good, runs = ok(n)
+        if good:
+            break
+        lo, n = n, n * coarse
+    if lo is None:
+        return n, runs
+    m = lo * fine
+    while m < n:
+        good, r = ok(m)
+        if good:
+            return m, r
+        m *= fine
+    return n, runs
+
+
+QUANTITY_COLUMNS = ("case", "tolerance", "config", "n", "steps_mean", "wall_mean_s") + QUANTITIES
+
+
+def quantity_rows(grid="quick", tolerances=QUANTITY_TOLERANCES, phases=PHASES, progress=False):
+    """Per impact (quantity_impacts) and tolerance: 'normal' (nsd-tolT) and 'all' (nsd-allT) under the stepper and
+    the best fixed step (best_fixed; its n = t_c/dt), each with the steps its contacts lasted (mean over the phases),
+    the wall time of a run and the worst |error| of every quantity over the phases (QUANTITY_COLUMNS)."""
+    imps = quantity_impacts(grid)
+    prog = _runs(progress or None, "quantities", len(imps))
+    rows = []
+    for imp in imps:
+        if prog:
+            prog.start(impact_name(imp))
+        ref = quantity_reference(imp)
+        Kn, mr = imp.kn_mr()
+        tc = analytic.collision_time(Kn, mr, imp.vn)
+        for tol in tolerances:
+            for label, cfg in (("normal", f"nsd-tol{tol:g}"), ("all", f"nsd-all{tol:g}")):
+                runs = run_config(imp, cfg, phases)
+                rows.append({"case": impact_name(imp), "tolerance": tol, "config": label,
+                             "n": float(np.mean([tc * r["steps"] / r["contact_time"] for r in runs])),
+                             "steps_mean": float(np.mean([r["steps"] for r in runs])),
+                             "wall_mean_s": float(np.mean([r["wall_s"] for r in runs])), **_worst(imp, runs, ref)})
+            n, runs = best_fixed(imp, ref, tol, phases)
+            rows.append({"case": impact_name(imp), "tolerance": tol, "config": "best fixed", "n": n,
+                         "steps_mean": float(np.mean([r["steps"] for r in runs])),
+                         "wall_mean_s": float(np.mean([r["wall_s"] for r in runs])), **_worst(imp, runs, ref)})
+        if prog:
+            prog.done()
+    return rows
+
+
 def cost_rows(rows):
     """Per (test, configuration): runs, the steps the contacts lasted (mean, min, max) and the wall time (mean per
     run, total)."""
@@ -528,6 +646,8 @@ DPI = 80
 STYLES = {"hm": dict(color="C0", ls="-", marker="none"), "nsd": dict(color="C1", ls="--", marker="none"),
           "nsd-default": dict(color="C3", ls=":", marker="o"), "nsd-tol0.1": dict(color="C4", ls="none", marker="v"),
           "nsd-tol0.01": dict(color="C2", ls="none", marker="s"), "nsd-tol0.001": dict(color="C5", ls="none", marker="D"),
+          "nsd-all0.1": dict(color="C6", ls="none", marker="^"), "nsd-all0.01": dict(color="C8", ls="none", marker="P"),
+          "nsd-all0.001": dict(color="C9", ls="none", marker="X"),
           "nsd-fine": dict(color="k", ls="-", marker="none"), "hm-fine": dict(color="0.5", ls="-", marker="none")}
 
 

@@ -43,6 +43,7 @@ namespace {
 		boost::weak_ptr<Shape>    heldShape;
 		boost::weak_ptr<Material> heldMaterial;
 		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
+		Vector3r        angVel = Vector3r::Zero(); // read with collisionQuantities 'all' only (a pair's incidence)
 		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
 		Real            mass = 0;                    // State.mass (what the Ip2 functors read)
 		// a sphere's radius growth rate (> 0: a script grows it, as TriaxialStressController's internalCompaction),
@@ -281,8 +282,9 @@ namespace {
 	// w's size, modulus, mass and motion now, and whether the collider's bound of a sphere still covers its
 	// motion within the horizon (else its new pairs are unseen). A growing radius closes its gaps as a speed does:
 	// the rate since the last update that read it is added to the sphere's speed (and to a pair's approach).
-	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon)
+	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, bool spin)
 	{
+		if (spin) w.angVel = b->state->angVel;
 		if (w.kind == Kind::SPHERE) {
 			w.r = static_cast<const Sphere*>(w.shape)->radius;
 			if (!(scene->time == w.tSeen)) { // (a second call in the same update keeps the rate)
@@ -316,8 +318,8 @@ namespace {
 	}
 
 	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
-	// bodies are its to scan), and the extremes over its own bodies.
-	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist)
+	// bodies are its to scan), and the extremes over its own bodies; spin: their angular velocities too.
+	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, bool spin)
 	{
 		const auto& B = scene->bodies->body;
 		T.rows.resize(B.size());
@@ -342,7 +344,7 @@ namespace {
 			}
 			readObjects(w, T, B[k], k);
 			if (w.kind == Kind::NONE) continue;
-			readMotion(w, b, scene, horizon);
+			readMotion(w, b, scene, horizon, spin);
 			if (owns(dist, b)) addToExtremes(x, w, b->id);
 		}
 		return x;
@@ -483,30 +485,6 @@ namespace {
 		bool                         all, hertz;
 	};
 
-	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
-	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material.
-	CollisionOnset unseenCollisions(const Scan& s)
-	{
-		CollisionOnset out;
-		for (size_t id = 0; id < s.T.rows.size(); ++id) {
-			Row& w = s.T.rows[id];
-			if (w.kind != Kind::SPHERE || !w.dyn || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
-			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
-			if (!s.hertz || !w.cand) continue;
-			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
-			const Real           u = worstSpeed(w, long(id), s.x);
-			CollisionSteps::Need need { s.steps.nCollision, NaN };
-			if (s.steps.tolerance > 0)
-				for (const auto& m2 : s.scene->materials)
-					if (m2) {
-						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);
-						if (k.n >= need.n) need = k;
-					}
-			out.keep(found(nsd::hertzCollisionTime(w.Kn, w.mr, u), need.n, u, need.e, long(id), -1, "unseen"));
-		}
-		return out;
-	}
-
 	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
 	// two spheres (the second one's image shifted by shift, moving at shiftVel more) or along a wall's axis, their
 	// radii's growth included. False: two walls, or coincident centres.
@@ -530,6 +508,24 @@ namespace {
 		a.gap           = std::abs(side) - s.r;
 		a.u             = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
 		return true;
+	}
+
+	// tan(theta) = |v_t|/u of the contact point of a pair about to touch (approachOf's u > 0, shift, shiftVel): the
+	// tangential part of its relative velocity, the spins' included (NaN: not approaching).
+	Real incidenceOf(const Row& w1, const Row& w2, const Vector3r& shift, const Vector3r& shiftVel, Real u)
+	{
+		if (!(u > 0)) return NaN;
+		Vector3r n, rel;
+		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
+			n   = (w2.pos - w1.pos + shift).normalized();
+			rel = w2.vel - w1.vel + shiftVel - (w1.r * w1.angVel + w2.r * w2.angVel).cross(n);
+		} else {
+			const Row& sp = w1.kind == Kind::SPHERE ? w1 : w2;
+			const Row& wl = w1.kind == Kind::SPHERE ? w2 : w1;
+			n             = -Vector3r::Unit(wl.axis) * (sp.pos[wl.axis] >= wl.pos[wl.axis] ? 1 : -1); // sphere to wall
+			rel           = sp.vel + sp.r * sp.angVel.cross(n) - wl.vel;
+		}
+		return (rel - rel.dot(n) * n).norm() / u;
 	}
 
 	// A potential (not real) pair of the collider that closes fast enough to touch before the next update: its
@@ -560,8 +556,72 @@ namespace {
 		const Real Rr   = w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE ? nsd::effectiveRadius(w1.r, w2.r) : (w1.kind == Kind::SPHERE ? w1.r : w2.r);
 		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
 		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
-		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u);
+		const Real tanTheta = s.steps.all ? incidenceOf(w1, w2, shift, shiftVel, a.u) : NaN;
+		if (s.steps.all) s.steps.seen(id1, id2, tanTheta);
+		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u, tanTheta);
 		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, "pair");
+	}
+
+	// Whether a sphere other than body id exists (its worst partner may be one).
+	bool otherSphere(long id, const Extremes& x) { return (id == x.largest ? x.rMax2 : x.rMax) > 0; }
+
+	// An unseen sphere's partners are looked at one by one (their incidence matters, with collisionQuantities
+	// 'all') where the scene has at most this many bodies and is not periodic (else: its walls if it has no other
+	// sphere to meet, or the worst partner at the worst angle).
+	const size_t DIRECT_ROWS = 64;
+
+	// Sphere w's collision with body o (a sphere or a wall) if a Hertz pair of them may touch before the next
+	// update: their own Hertz coefficient, effective mass, approach speed and incidence (pairs 0: none).
+	CollisionOnset directCollision(const Row& w, long id, const Row& o, long k, const Scan& s)
+	{
+		if (long(k) == id || o.kind == Kind::NONE || !(w.m > 0 || o.m > 0)) return {};
+		const auto* law = s.steps.laws.find(w.cls, o.cls);
+		Approach    a;
+		if (!law || law->law != PairLaw::HERTZ || !approachOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a)) return {};
+		if (!nsd::mayCollideWithin(a.gap, a.u, s.horizon) || !(a.u > 0)) return {};
+		const Real Rr   = o.kind == Kind::SPHERE ? nsd::effectiveRadius(w.r, o.r) : w.r;
+		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w.mat->young, w.mat->poisson, o.mat->young, o.mat->poisson), Rr);
+		const Real mr   = nsd::effectiveMass(w.m, o.m);
+		const auto need = s.steps.ofPair(w.mat, o.mat, Kn, mr, a.u, incidenceOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a.u));
+		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id, k, "unseen");
+	}
+
+	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
+	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material; with
+	// collisionQuantities 'all', in a small scene or for a sphere with only walls to meet, with each body it may
+	// reach (directCollision).
+	CollisionOnset unseenCollisions(const Scan& s)
+	{
+		CollisionOnset      out;
+		// with collisionQuantities 'all': the partners looked at one by one (DIRECT_ROWS), every body or the walls
+		const bool          direct = s.steps.all && s.steps.tolerance > 0 && !s.scene->isPeriodic;
+		const bool          small  = direct && s.T.rows.size() <= DIRECT_ROWS;
+		std::vector<size_t> partners;
+		if (direct)
+			for (size_t k = 0; k < s.T.rows.size(); ++k)
+				if (small || s.T.rows[k].kind == Kind::WALL) partners.push_back(k);
+		for (size_t id = 0; id < s.T.rows.size(); ++id) {
+			Row& w = s.T.rows[id];
+			if (w.kind != Kind::SPHERE || !w.dyn || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
+			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
+			if (!s.hertz || !w.cand) continue;
+			if (small || (direct && !otherSphere(long(id), s.x))) {
+				for (size_t k : partners)
+					out.keep(directCollision(w, long(id), s.T.rows[k], long(k), s));
+				continue;
+			}
+			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
+			const Real           u = worstSpeed(w, long(id), s.x);
+			CollisionSteps::Need need { s.steps.nCollision, NaN };
+			if (s.steps.tolerance > 0)
+				for (const auto& m2 : s.scene->materials)
+					if (m2) {
+						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);
+						if (k.n >= need.n) need = k;
+					}
+			out.keep(found(nsd::hertzCollisionTime(w.Kn, w.mr, u), need.n, u, need.e, long(id), -1, "unseen"));
+		}
+		return out;
 	}
 
 	// A few bodies looked at: their own interactions, each pair once (from its first body if both are looked at).
@@ -631,7 +691,8 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, OnsetCa
 	if (!(steps.on() && q.dtCandidate > 0 && std::isfinite(q.dtCandidate)) || !(steps.hertzian || steps.linear)) return {};
 	if (!cache.table) cache.table = std::make_shared<OnsetTable>();
 	OnsetTable& T = *cache.table;
-	Extremes    x = readBodies(T, scene, q.horizon, dist);
+	if (steps.all) steps.newScan();
+	Extremes x = readBodies(T, scene, q.horizon, dist, steps.all);
 	if (dist) x = globalExtremes(x, *dist);
 	resolveLaws(T, scene->bodies->body, steps.laws);
 	const bool all = q.reference || shearedCell(scene); // everything scanned

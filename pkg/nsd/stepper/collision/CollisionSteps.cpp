@@ -4,6 +4,7 @@
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
 #include <core/Interaction.hpp>
+#include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
 
 namespace yade {
@@ -24,15 +25,29 @@ void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Re
 	gravity    = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
 }
 
-CollisionSteps::Need CollisionSteps::fromModel(Real e, Real xi)
+CollisionSteps::Need CollisionSteps::fromModel(Real e, Real xi, const Oblique* oblique)
 {
 	const Real tol = reserve ? SHARE * tolerance : tolerance;
+	// (the tangential part, two table nodes, is not remembered: its tan(theta) is every pair's own)
+	const Real tangential = all && oblique ? nsd::collisionStepsTangentialPart(tol, oblique->tanTheta, oblique->mu, oblique->kappa, oblique->exact) : 0;
 	for (const auto& k : nMemo)
-		if (k[0] == tol && k[1] == e && k[2] == xi) return { math::max(nCollision, k[3]), e };
+		if (k[0] == tol && k[1] == e && k[2] == xi && k[3] == Real(all)) return { math::max(math::max(nCollision, k[4]), tangential), e };
 	if (nMemo.size() >= 64) nMemo.clear(); // a scene whose speeds spread e over many bins: start again
-	const Real n = nsd::collisionStepsForTolerance(tol, e, xi);
-	nMemo.push_back({ tol, e, xi, n });
-	return { math::max(nCollision, n), e };
+	const Real n = all ? nsd::collisionStepsNormalQuantities(tol, e, xi) : nsd::collisionStepsForTolerance(tol, e, xi);
+	nMemo.push_back({ tol, e, xi, Real(all), n });
+	return { math::max(math::max(nCollision, n), tangential), e };
+}
+
+void CollisionSteps::seen(long id1, long id2, Real tanTheta) { incidence[{ id1, id2 }] = { tanTheta, scans }; }
+
+void CollisionSteps::newScan()
+{
+	++scans;
+	// pairs that approached but did not touch for many scans: dropped (a contact still in its impact phase that
+	// long falls back to the most over all angles)
+	if (incidence.size() > 4096)
+		for (auto it = incidence.begin(); it != incidence.end();)
+			it = it->second.second + 64 < scans ? incidence.erase(it) : std::next(it);
 }
 
 Real CollisionSteps::fluctuationSpeed2(Real Kn, Real mr) const { return gravity > 0 ? 2 * gravity * std::cbrt(std::pow(mr * gravity / Kn, 2)) : 0; }
@@ -52,7 +67,12 @@ CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Re
 	const IPhys* p = I ? I->phys.get() : nullptr;
 	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
 		if (loadFluctuation(np->kno, mr, v)) return none;
-		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi);
+		Oblique ob { 0, np->tangensOfFrictionAngle, np->kno > 0 ? np->kso / (1.5 * np->kno) : 0, false };
+		if (all) {
+			const auto it = incidence.find({ I->getId1(), I->getId2() });
+			if (it != incidence.end()) ob = { it->second.first, ob.mu, ob.kappa, true };
+		}
+		return fromModel(memo.restitution(nsd::dimensionlessDamping(np->etan, np->xi, np->kno, mr, v), np->xi), np->xi, &ob);
 	}
 	if (const auto* mp = dynamic_cast<const MindlinPhys*>(p)) {
 		if (loadFluctuation(mp->kno, mr, v)) return none;
@@ -64,15 +84,26 @@ CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Re
 	return fromModel(1, 0.25);
 }
 
-CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v)
+CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v, Real tanTheta)
 {
 	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
 	if (const auto* f = nsdIp2) {
 		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
+		// the contact its Ip2 will make: friction tan(phi), kappa = k_so/(1.5 K_n) = 4 G_r/Y_r
+		Oblique     ob { std::isnan(tanTheta) ? 0 : tanTheta, 0, 0, !std::isnan(tanTheta) };
+		const auto* f1 = all ? dynamic_cast<const FrictMat*>(m1) : nullptr;
+		const auto* f2 = all ? dynamic_cast<const FrictMat*>(m2) : nullptr;
+		if (f1 && f2) {
+			const Real phi = f->frictAngle ? (*f->frictAngle)(m1->id, m2->id, f1->frictionAngle, f2->frictionAngle)
+			                               : math::min(f1->frictionAngle, f2->frictionAngle);
+			ob.mu          = std::tan(phi);
+			ob.kappa       = 4 * nsd::effectiveShearModulus(f1->young, f1->poisson, f2->young, f2->poisson)
+			        / nsd::effectiveModulus(f1->young, f1->poisson, f2->young, f2->poisson);
+		}
 		// the target holds at vRef; for xi != 1/4 the pair's damping at its own speed sets its e
-		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi);
+		if (en >= 1 || f->xi == 0.25 || !(v > 0)) return fromModel(en, f->xi, &ob);
 		const Real Pi = memo.damping(en, f->xi) * std::pow(v / f->vRef, (4 * f->xi - 1) / 5);
-		return fromModel(memo.restitution(Pi, f->xi), f->xi);
+		return fromModel(memo.restitution(Pi, f->xi), f->xi, &ob);
 	}
 	if (const auto* f = mindlinIp2) {
 		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en

@@ -2,9 +2,11 @@
 // Steps per collision time a collision needs, for DepthTimeStepper's collision criterion (CollisionOnset.hpp).
 #pragma once
 #include "CollisionErrorModel.hpp"
+#include "CollisionQuantityModel.hpp"
 #include "LinearPairs.hpp"
 #include "SceneEngines.hpp"
 #include <array>
+#include <map>
 #include <vector>
 
 namespace yade {
@@ -18,6 +20,11 @@ class Interaction;
 // Under gravity, a collision slower than a fall over its static overlap under its own weight, v^2 < 2 g d_w
 // with d_w = (m_r g/Kn)^(2/3), is a load fluctuation of a bed, not a binary collision: its restitution
 // does not matter (its energy is below m_r g d_w) and it keeps nCollision (a settled bed is unaffected).
+// With all (collisionQuantities 'all') the model is that of every quantity (CollisionQuantityModel.hpp): the
+// normal ones from e and xi, the tangential ones of an NSD pair from its incidence at the contact point, its
+// friction and kappa = k_s/k_n - a pair's incidence as collisionOnset last saw it approaching (the contact's
+// once it touches: seen()), not known for an unseen partner nor a contact never seen approaching (then the
+// most over all angles).
 class CollisionSteps {
 public:
 	// n steps per collision time, chosen for restitution e (NaN: no tolerance, or a load fluctuation)
@@ -33,12 +40,21 @@ private:
 	Real                 gravity = 0;    // |g| of the scene
 	// the error model's n per (tolerance asked, e, xi), kept between updates: the same few values recur
 	// (e is binned or a material's en), and each evaluation interpolates four table nodes through logs
-	std::vector<std::array<Real, 4>> nMemo;
+	std::vector<std::array<Real, 5>> nMemo; // (tol, e, xi, all, n)
+	// the tangential part's inputs (collisionStepsTangentialPart); exact false: tanTheta a lower bound
+	struct Oblique {
+		Real tanTheta, mu, kappa;
+		bool exact;
+	};
+	// each pair's tan(theta) of its approach and the scan that saw it (seen())
+	std::map<std::pair<long, long>, std::pair<Real, long>> incidence;
+	long                                                   scans = 0;
 	bool                             loadFluctuation(Real Kn, Real mr, Real v) const;
-	Need                             fromModel(Real e, Real xi);
+	Need                             fromModel(Real e, Real xi, const Oblique* oblique = nullptr);
 
 public:
 	Real nCollision = 0, tolerance = 0;
+	bool all = false; // every quantity (collisionQuantities)
 	Real safety   = 1;     // the stepper's: a linear pair's step is safety x its stability limit
 	bool hertzian = false; // the live loops have Hertz contacts (SceneEngines)
 	bool linear   = false; // ... linear ones
@@ -55,8 +71,12 @@ public:
 	bool on() const { return nCollision > 0 || tolerance > 0; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Need ofContact(const Interaction* I, Real mr, Real v);
-	// a pair of these materials (Hertz coefficient Kn, effective mass mr) approaching at v (no physics yet)
-	Need ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v);
+	// a pair of these materials (Hertz coefficient Kn, effective mass mr) approaching at v (no physics yet), its
+	// contact point at tanTheta = |v_t|/v (NaN: not known)
+	Need ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v, Real tanTheta = NaN);
+	// with all: the pair (id1, id2) approaches at tanTheta, as its contact will start (in the scan newScan began)
+	void seen(long id1, long id2, Real tanTheta);
+	void newScan();
 	// an upper bound of ofPair's n over the scene's materials at speeds up to vMax (inf: none known)
 	Real upper(const Scene* scene, Real vMax);
 	// v^2 below which a collision of Hertz coefficient Kn and effective mass mr is a load fluctuation
