@@ -105,6 +105,52 @@ def test_without_the_criterion_the_contact_step_is_far_above_its_limit(yade, law
     assert vmax > 10 * V0, vmax
 
 
+def flat_shot(yade, target, mover):
+    """The light sphere and a fixed (not dynamic) box or facet 2 mm apart, closing at V0 along x: the sphere moving
+    (mover "sphere") or the box/facet moved by its velocity (as an engine moves a triaxial box's wall); the linear
+    law, no gravity. Returns the stepper."""
+    from yade import utils
+    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, FrictMat,
+                              Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
+    O = yade.O
+    mat = O.materials.append(FrictMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5))
+    gap = 2e-3
+    if target == "box":
+        flat = utils.box((-0.5 * R, 0, 0), (0.5 * R, 2 * R, 2 * R), fixed=True, material=mat)  # its face at x = 0
+    else:  # a facet in the plane x = 0, its nearest point to the sphere inside an edge's region
+        flat = utils.facet([(0, -2 * R, -2 * R), (0, 2 * R, -2 * R), (0, 0, 3 * R)], fixed=True, material=mat)
+    O.bodies.append([flat, utils.sphere((R + gap, 0.3 * R, 0.2 * R), R, material=mat)])
+    light = O.bodies[1].state
+    light.mass *= LIGHT
+    light.inertia *= LIGHT
+    (light if mover == "sphere" else O.bodies[0].state).vel = (-V0, 0, 0) if mover == "sphere" else (V0, 0, 0)
+    ts = DepthTimeStepper(timeStepUpdateInterval=10)
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+                 InteractionLoop([Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()]), NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt, O.dynDt = 1e-9, True
+    return ts
+
+
+@pytest.mark.parametrize("target", ["box", "facet"])
+@pytest.mark.parametrize("mover", ["sphere", "target"])
+def test_a_sphere_about_to_touch_a_box_or_facet_takes_its_contact_step(yade, target, mover):
+    """The pair's gap is read from the nearest point of the box or facet and closes at the relative speed there:
+    before the touch the step is the contact's (the smaller of safety x its stability limit on the sphere's mass and
+    its duration over nCollision), with YADE's own contact's kn once it exists (the box's refR the sphere's
+    radius, the facet's twice it)."""
+    O = yade.O
+    ts = flat_shot(yade, target, mover)
+    vmax, dts, (k, c), before = run(yade, ts)
+    mr = O.bodies[1].state.mass  # (the box or facet is immovable)
+    factor = 1.0 if target == "box" else 2.0
+    assert k == pytest.approx(2 * E * factor * R * E * R / (E * factor * R + E * R), rel=1e-12)
+    want = min(ts.safety * limit(k, c, mr), math.pi * math.sqrt(mr / k) / ts.nCollision)
+    assert before == pytest.approx(want, rel=1e-9), (before, want)
+    assert dts and max(dts) <= ts.safety * limit(k, c, mr) * (1 + 1e-9)
+
+
 GROW = 1e-3  # the light sphere's radius grows by this share per step (as TriaxialStressController's internalCompaction)
 
 

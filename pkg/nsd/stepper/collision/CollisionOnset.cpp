@@ -12,6 +12,8 @@
 #include <pkg/dem/ViscoelasticPM.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
+#include <pkg/common/Box.hpp>
+#include <pkg/common/Facet.hpp>
 #include <typeinfo>
 #include <vector>
 
@@ -22,10 +24,37 @@ namespace {
 
 	// E/(1-nu^2), the modulus one side contributes to Y_r
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
+
+	// The point of triangle abc nearest to p: p projected on its plane if that falls inside, else the nearest point
+	// of its nearest edge or vertex (by the regions of the barycentric coordinates, Ericson's Real-Time Collision
+	// Detection, 5.1.5).
+	Vector3r nearestOnTriangle(const Vector3r& p, const Vector3r& a, const Vector3r& b, const Vector3r& c)
+	{
+		const Vector3r ab = b - a, ac = c - a, ap = p - a;
+		const Real     d1 = ab.dot(ap), d2 = ac.dot(ap);
+		if (d1 <= 0 && d2 <= 0) return a;
+		const Vector3r bp = p - b;
+		const Real     d3 = ab.dot(bp), d4 = ac.dot(bp);
+		if (d3 >= 0 && d4 <= d3) return b;
+		const Real vc = d1 * d4 - d3 * d2;
+		if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+		const Vector3r cp = p - c;
+		const Real     d5 = ab.dot(cp), d6 = ac.dot(cp);
+		if (d6 >= 0 && d5 <= d6) return c;
+		const Real vb = d5 * d2 - d1 * d6;
+		if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+		const Real va = d3 * d6 - d5 * d4;
+		if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+		const Real den = 1 / (va + vb + vc);
+		return a + ab * (vb * den) + ac * (vc * den);
+	}
 }
 
 namespace {
-	enum class Kind : unsigned char { NONE, SPHERE, WALL };
+	// A sphere, or a flat body a sphere can touch: an axis-aligned wall, a box, a facet (their shapes read when a pair
+	// of them is evaluated)
+	enum class Kind : unsigned char { NONE, SPHERE, WALL, BOX, FACET };
+	bool flat(Kind k) { return k == Kind::WALL || k == Kind::BOX || k == Kind::FACET; }
 
 	// What the criterion reads of a body, in one pass per update: its shape kind, material, dofs' mass and
 	// motion, and whether a collision of it could bind at all (cand, fast: per-body skip bounds). Kept between
@@ -67,13 +96,55 @@ namespace {
 		bool            lcand = false;
 	};
 
+	// a flat body's refR over its sphere's (PairLaws)
+	Real flatFactor(const PairLaws& l, Kind k) { return k == Kind::WALL ? l.wallFactor : k == Kind::BOX ? l.boxFactor : l.facetFactor; }
+
+	// The farthest a point of a box or a facet is from its centre (its spin moves that point the fastest).
+	Real reach(const Row& w)
+	{
+		if (w.kind == Kind::BOX) return static_cast<const Box*>(w.shape)->extents.norm();
+		Real r = 0;
+		for (const Vector3r& v : static_cast<const Facet*>(w.shape)->vertices)
+			r = math::max(r, v.norm());
+		return r;
+	}
+
+	// The distance from point p to the surface of box or facet w, and the unit normal n from the surface's nearest point
+	// to p (NaN: p on the surface). A point inside a box: minus its distance to the nearest face, n that face's.
+	Real surfaceDistance(const Row& w, const Vector3r& p, Vector3r& n)
+	{
+		const State&   st  = *w.b->state;
+		const Matrix3r rot = st.ori.toRotationMatrix();
+		const Vector3r q   = rot.transpose() * (p - st.pos); // p in the body's frame
+		Vector3r       c;                                     // the nearest point, in that frame
+		if (w.kind == Kind::BOX) {
+			const Vector3r& e = static_cast<const Box*>(w.shape)->extents;
+			c                 = q.cwiseMax(-e).cwiseMin(e);
+			if (c == q) { // inside: the nearest face
+				int k = 0;
+				for (int i = 1; i < 3; ++i)
+					if (e[i] - std::abs(q[i]) < e[k] - std::abs(q[k])) k = i;
+				n    = rot * Vector3r::Unit(k) * (q[k] >= 0 ? 1 : -1);
+				return -(e[k] - std::abs(q[k]));
+			}
+		} else {
+			const auto& v = static_cast<const Facet*>(w.shape)->vertices;
+			c             = nearestOnTriangle(q, v[0], v[1], v[2]);
+		}
+		const Vector3r d    = q - c;
+		const Real     dist = d.norm();
+		if (!(dist > 0)) return NaN;
+		n = rot * (d / dist);
+		return dist;
+	}
+
 	// The scene's partners of a linear pair, by material (its values: YADE's utils give every body a material of
 	// its own by default) and kind: the largest sphere of each (a linear pair's stiffness grows with the radius) or
 	// its walls. A body's worst partner of a group is that radius with the lightest dynamic mass of the scene.
 	struct PartnerGroup {
 		std::array<Real, 9> key;
 		size_t              row; // a body of the group (its material, class)
-		bool                wall;
+		Kind                kind;
 		Real                rMax;
 	};
 	const size_t MAX_GROUPS = 16; // beyond: no bound, every linear pair of the scene evaluated
@@ -125,7 +196,7 @@ namespace {
 	{
 		const Real mp = id == x.lightest ? x.mMin2 : x.mMin;
 		Real       Rr;
-		if (w.kind == Kind::WALL) Rr = x.rMax; // a wall's partner is a sphere
+		if (flat(w.kind)) Rr = x.rMax; // a flat body's partner is a sphere
 		else {
 			const Real rp = x.walls ? INF : (id == x.largest ? x.rMax2 : x.rMax);
 			Rr            = std::isfinite(rp) ? nsd::effectiveRadius(w.r, rp) : w.r;
@@ -173,22 +244,21 @@ namespace {
 			const Row& w = rows[id];
 			if (w.kind == Kind::NONE) continue;
 			const auto key  = materialKey(w);
-			const bool wall = w.kind == Kind::WALL;
-			auto       g    = std::find_if(T.groups.begin(), T.groups.end(), [&](const PartnerGroup& p) { return p.wall == wall && p.key == key; });
+			auto       g    = std::find_if(T.groups.begin(), T.groups.end(), [&](const PartnerGroup& p) { return p.kind == w.kind && p.key == key; });
 			if (g == T.groups.end()) {
 				if (T.groups.size() >= MAX_GROUPS) {
 					overflow = true;
 					continue;
 				}
-				T.groups.push_back({ key, id, wall, 0 });
+				T.groups.push_back({ key, id, w.kind, 0 });
 				g = T.groups.end() - 1;
 			}
-			if (!wall) g->rMax = math::max(g->rMax, w.r);
+			if (w.kind == Kind::SPHERE) g->rMax = math::max(g->rMax, w.r);
 		}
 		const std::array<Real, 3> masses { x.mMin, x.mMin2, Real(x.lightest) };
 		const bool                same = masses == T.linKey && T.groups.size() == T.lastGroups.size()
 		        && std::equal(T.groups.begin(), T.groups.end(), T.lastGroups.begin(), [](const PartnerGroup& a, const PartnerGroup& b) {
-			           return a.key == b.key && a.wall == b.wall && a.rMax == b.rMax && a.row == b.row;
+			           return a.key == b.key && a.kind == b.kind && a.rMax == b.rMax && a.row == b.row;
 		           });
 		if (!same) {
 			T.linKey     = masses;
@@ -211,10 +281,10 @@ namespace {
 					const Row& p   = rows[g.row];
 					const auto* law = steps.laws.find(w.cls, p.cls);
 					if (!law || !(law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL)) continue;
-					if (w.kind == Kind::WALL && g.wall) continue; // two walls
+					if (flat(w.kind) && flat(g.kind)) continue; // two flat bodies
 					PairSide self { w.material, w.r, w.mass, w.m }, other { p.material, g.rMax, mp < INF ? mp : 0, mp < INF ? mp : 0 };
-					if (g.wall) other = { p.material, steps.laws.wallFactor * w.r, 0, 0 };
-					if (w.kind == Kind::WALL) self.R = steps.laws.wallFactor * g.rMax;
+					if (flat(g.kind)) other = { p.material, flatFactor(steps.laws, g.kind) * w.r, 0, 0 };
+					if (flat(w.kind)) self.R = flatFactor(steps.laws, w.kind) * g.rMax;
 					if (!(self.dofMass > 0 || other.dofMass > 0)) continue;
 					Real       tc;
 					const Real dt = PairLaws::step(*law, self, other, steps.safety, steps.nCollision, tc);
@@ -271,7 +341,10 @@ namespace {
 		else if (const auto* wl = cachedCast<Wall>(w.shape)) {
 			w.kind = Kind::WALL;
 			w.axis = wl->axis;
-		}
+		} else if (cachedCast<Box>(w.shape))
+			w.kind = Kind::BOX;
+		else if (cachedCast<Facet>(w.shape))
+			w.kind = Kind::FACET;
 		if (!w.mat) w.kind = Kind::NONE;
 		w.gen   = -1;
 		w.rSeen = w.tSeen = NaN;
@@ -290,7 +363,7 @@ namespace {
 				w.rSeen = w.r;
 				w.tSeen = scene->time;
 			}
-		} else
+		} else if (w.kind == Kind::WALL)
 			w.axis = static_cast<const Wall*>(w.shape)->axis;
 		w.ep   = planeModulus(w.mat);
 		w.pos  = b->state->pos;
@@ -298,18 +371,19 @@ namespace {
 		w.m    = dofMass(b, scene);
 		w.mass = b->state->mass;
 		w.s    = w.vel.norm() + w.grow;
+		// a turning box or facet: its surface's fastest point (a mill's facets turn about the mill's axis)
+		if ((w.kind == Kind::BOX || w.kind == Kind::FACET) && b->state->angVel != Vector3r::Zero()) w.s += b->state->angVel.norm() * reach(w);
 		w.dyn  = b->isDynamic();
-		if (w.kind == Kind::SPHERE) {
-			const Bound* bd    = b->bound.get();
-			const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
-			w.covered          = bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength;
-		}
+		// (a body at rest is covered whatever its bound: a wall, a box or a facet need none to be found by a sphere)
+		const Bound* bd    = b->bound.get();
+		const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
+		w.covered          = w.s == 0 || (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength);
 	}
 
 	void addToExtremes(Extremes& x, const Row& w, long id)
 	{
 		x.eMax  = math::max(x.eMax, w.ep);
-		x.walls = x.walls || w.kind == Kind::WALL;
+		x.walls = x.walls || flat(w.kind);
 		if (w.kind == Kind::SPHERE) top2(w.r, id, x.rMax, x.rMax2, x.largest, true);
 		if (w.m > 0) top2(w.m, id, x.mMin, x.mMin2, x.lightest, false);
 		top2(w.s, id, x.s1, x.s2, x.fastest, true);
@@ -490,7 +564,8 @@ namespace {
 		CollisionOnset out;
 		for (size_t id = 0; id < s.T.rows.size(); ++id) {
 			Row& w = s.T.rows[id];
-			if (w.kind != Kind::SPHERE || !w.dyn || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
+			// a dynamic sphere, or a flat body an engine moves (a wall of a triaxial box, a mill's facet)
+			if (!(w.kind == Kind::SPHERE ? w.dyn : flat(w.kind)) || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
 			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
 			if (!s.hertz || !w.cand) continue;
 			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
@@ -508,8 +583,9 @@ namespace {
 	}
 
 	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
-	// two spheres (the second one's image shifted by shift, moving at shiftVel more) or along a wall's axis, their
-	// radii's growth included. False: two walls, or coincident centres.
+	// two spheres (the second one's image shifted by shift, moving at shiftVel more), along a wall's axis, or from
+	// the nearest point of a box or a facet (its own velocity there, spin included), the radii's growth included.
+	// False: two flat bodies, or coincident centres.
 	struct Approach {
 		Real gap, u;
 	};
@@ -523,9 +599,19 @@ namespace {
 			a.u   = -(w2.vel - w1.vel + shiftVel).dot(d) / dist + (w1.grow + w2.grow);
 			return true;
 		}
-		if (w1.kind == w2.kind) return false;
-		const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
-		const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
+		if (flat(w1.kind) == flat(w2.kind)) return false;
+		const Row& s = w1.kind == Kind::SPHERE ? w1 : w2;
+		const Row& w = w1.kind == Kind::SPHERE ? w2 : w1;
+		if (w.kind != Kind::WALL) {
+			Vector3r   n;
+			const Real dist = surfaceDistance(w, s.pos, n);
+			if (!std::isfinite(dist)) return false;
+			const State&   st = *w.b->state;
+			const Vector3r vp = st.vel + st.angVel.cross(s.pos - dist * n - st.pos); // the surface's nearest point
+			a.gap             = dist - s.r;
+			a.u               = -(s.vel - vp).dot(n) + s.grow;
+			return true;
+		}
 		const Real side = s.pos[w.axis] - w.pos[w.axis];
 		a.gap           = std::abs(side) - s.r;
 		a.u             = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
@@ -551,8 +637,8 @@ namespace {
 		if (!approachOf(w1, w2, shift, shiftVel, a) || !nsd::mayCollideWithin(a.gap, a.u, s.horizon)) return {};
 		if (isLinear) {
 			// each side with the radius its geometry functor gives it (a wall: its factor times the sphere's)
-			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : s.steps.laws.wallFactor * w2.r;
-			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : s.steps.laws.wallFactor * w1.r;
+			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : flatFactor(s.steps.laws, w1.kind) * w2.r;
+			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : flatFactor(s.steps.laws, w2.kind) * w1.r;
 			Real       tc;
 			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, s.steps.safety, s.steps.nCollision, tc);
 			return std::isfinite(dt) ? found(tc, tc / dt, a.u, NaN, id1, id2, "pair") : CollisionOnset();

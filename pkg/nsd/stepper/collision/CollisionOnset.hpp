@@ -5,10 +5,11 @@
 //
 // Two sources, read from the current positions and velocities (the stepper runs before the collider and the
 // loop, so the contacts the collector read are one step old):
-//   pair   - the collider's potential (not real) interactions of spheres and axis-aligned walls whose gap
-//            closes fast enough to start a contact before the next update (nsd::mayCollideWithin), with t_c
-//            of that pair (Hertz coefficient from the materials, as the Ip2 functors compute it);
-//   unseen - a sphere whose bound (Aabb enlarged by the collider's sweep length) stops covering its motion
+//   pair   - the collider's potential (not real) interactions of a sphere with a sphere, an axis-aligned wall, a
+//            box or a facet whose gap closes fast enough to start a contact before the next update
+//            (nsd::mayCollideWithin; a growing radius closes it too), with t_c of that pair (Hertz coefficient
+//            from the materials, as the Ip2 functors compute it);
+//   unseen - a sphere (or a moving wall, box, facet) whose bound (Aabb enlarged by the collider's sweep length) stops covering its motion
 //            within that horizon: the collider will create its new potential pairs only in the step it runs,
 //            which may be the last step before they touch, after this update. Its partner is not known: the
 //            worst one is taken (the fastest other body approaching head on, the lightest dynamic mass and

@@ -4,6 +4,7 @@
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/MatchMaker.hpp>
 #include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/Ig2_Box_Sphere_ScGeom.hpp>
 #include <pkg/dem/Ig2_Facet_Sphere_ScGeom.hpp>
 #include <pkg/dem/ViscoelasticPM.hpp>
 
@@ -23,10 +24,16 @@ void PairLaws::reset(const InteractionLoop* firstLiveLoop)
 {
 	table.clear();
 	loop       = firstLiveLoop;
-	wallFactor = 1;
+	wallFactor  = 1;
+	boxFactor   = 1;
+	facetFactor = 2;
 	if (!loop) return;
-	for (const auto& g : loop->geomDispatcher->functors)
-		if (const auto* w = dynamic_cast<const Ig2_Wall_Sphere_ScGeom*>(g.get())) wallFactor = w->hertzian ? 1e8 : 1; // its hertzFac (private)
+	for (const auto& g : loop->geomDispatcher->functors) // (1e8: their hertzFac, private)
+		if (const auto* w = dynamic_cast<const Ig2_Wall_Sphere_ScGeom*>(g.get())) wallFactor = w->hertzian ? 1e8 : 1;
+		else if (const auto* b = dynamic_cast<const Ig2_Box_Sphere_ScGeom*>(g.get()))
+			boxFactor = b->hertzian ? 1e8 : 1;
+		else if (const auto* f = dynamic_cast<const Ig2_Facet_Sphere_ScGeom*>(g.get()))
+			facetFactor = f->hertzian ? 1e8 : 2;
 }
 
 const PairLaws::Entry* PairLaws::find(int c1, int c2) const

@@ -39,7 +39,9 @@ class PairLaws {
 	const InteractionLoop* loop = nullptr;
 
 public:
-	Real wallFactor = 1; // a wall's refR over its sphere's (Ig2_Wall_Sphere_ScGeom: 1, or 1e8 when hertzian)
+	// a flat body's refR over its sphere's, as the geometry functors give it (1e8 when hertzian; else a wall's and a
+	// box's 1, a facet's 2)
+	Real wallFactor = 1, boxFactor = 1, facetFactor = 2;
 	// the loop whose dispatcher is asked (null: none), read again when the engines changed
 	void reset(const InteractionLoop* firstLiveLoop);
 	// the entry of classes c1, c2 (null until resolved); resolve asks the dispatcher with materials of those classes
