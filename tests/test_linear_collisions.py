@@ -151,6 +151,43 @@ def test_a_sphere_about_to_touch_a_box_or_facet_takes_its_contact_step(yade, tar
     assert dts and max(dts) <= ts.safety * limit(k, c, mr) * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("driver", ["TranslationEngine", "PyRunner"])
+def test_a_box_an_engine_will_move_is_foreseen_at_the_first_update(yade, driver):
+    """The box at rest 0.5 mm from the light sphere; an engine after the stepper sets its velocity V0 towards it
+    from the first step on. A TranslationEngine's velocity is read at the first update, before it has run: the
+    first step is already within the contact's stability limit, and the light sphere leaves at about 2 V0 (an
+    elastic rebound off a wall moving at V0). A PyRunner setting the same velocity is not read (the failing side):
+    the first step is the materials' a-priori one, the box moves past the gap in it, and the sphere is shot off."""
+    import builtins
+    from yade.wrapper import PyRunner, TranslationEngine
+    O = yade.O
+    ts = flat_shot(yade, "box", "sphere")
+    O.bodies[1].state.pos = (R + 0.5e-3, 0.3 * R, 0.2 * R)
+    O.bodies[1].state.vel = (0, 0, 0)
+    if driver == "TranslationEngine":
+        engine = TranslationEngine(ids=[0], velocity=V0, translationAxis=(1, 0, 0))
+    else:
+        builtins._nsd_push_box = lambda: setattr(O.bodies[0].state, "vel", (V0, 0, 0))
+        engine = PyRunner(command="_nsd_push_box()", iterPeriod=1)
+    O.engines = O.engines[:-1] + [engine] + O.engines[-1:]
+    O.bodies[0].state.vel = (0, 0, 0)
+    mr = O.bodies[1].state.mass
+    k = 2 * E * R * E * R / (E * R + E * R)  # Ip2_FrictMat_FrictMat_FrictPhys's, the box's refR the sphere's radius
+    lim = limit(k, 0.0, mr)
+    O.step()
+    first = O.dt
+    vmax = 0.0
+    for _ in range(3000):
+        O.step()
+        vmax = max(vmax, O.bodies[1].state.vel.norm())
+    if driver == "TranslationEngine":
+        assert first <= ts.safety * lim * (1 + 1e-9), (first, lim)
+        assert vmax <= 1.05 * 2 * V0, vmax
+    else:
+        assert first > 5 * lim, (first, lim)
+        assert vmax > 3 * V0, vmax
+
+
 GROW = 1e-3  # the light sphere's radius grows by this share per step (as TriaxialStressController's internalCompaction)
 
 

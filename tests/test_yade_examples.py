@@ -140,3 +140,14 @@ def test_the_elastic_impact_with_the_depth_stepper_is_not_faster_than_with_the_s
     for v in ("depth", "depth_nsd"):
         assert float(rows[v]["max_speed"]) <= 1.1 * float(rows["shipped"]["max_speed"]) + tol, rows[v]
         assert rows[v]["verdict"] != "faster_bodies" and rows[v]["ended"] == "example"
+
+
+def test_the_triaxial_box_with_the_depth_stepper_is_not_faster_than_with_the_shipped_step(quick):
+    """The walls TriaxialCompressionEngine moves (its max_vel read at the first update, before it has run): no
+    sphere faster than under the shipped step (max speed <= 1.1 x shipped's + 3 x scatter), with either law."""
+    rows = {r["variant"]: r for r in quick if r["example"] == "test/triax-basic-without-plots"}
+    shipped = [float(rows[v]["max_speed"]) for v in ("shipped",) + tuple(yade_examples.PERTURB)]
+    tol = 3 * (max(shipped) - min(shipped))
+    for v in ("depth", "depth_nsd"):
+        assert float(rows[v]["max_speed"]) <= 1.1 * max(shipped) + tol, rows[v]
+        assert rows[v]["verdict"] != "faster_bodies", rows[v]

@@ -172,6 +172,7 @@ void DepthTimeStepper::installCollector()
 	if (!collector) {
 		collector = shared_ptr<ContactCollector>(new ContactCollector);
 		loop->callbacks.push_back(collector);
+		engines.update(scene, this); // (a new callback: the signature again)
 	}
 }
 
@@ -412,7 +413,9 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	const Step cut  = proposedStep({ fullDt, fullGoverning + "+check" });
 	const Real safe = safety * limit * fallCut;
 	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
-		c.failed = "stiffer";
+		c.failed  = "stiffer";
+		c.step    = cut; // (tried: its growth cap stands if the full estimate sets no step)
+		c.step.dt = NaN;
 		return c;
 	}
 	c.limit  = limit;
@@ -519,6 +522,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
 	} else {
 		fullReason = check.failed;
+		if (!check.step.governing.empty()) growthCapped = check.step.capped;
 		fullEstimate(fromLoop ? &collected : nullptr, dtBefore, added);
 	}
 	armCollector();
@@ -590,7 +594,10 @@ DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
 	}
 	// the first step's growth reference (growthReference): what the stepper takes before contacts exist
 	if (l.ofContacts && !std::isfinite(previousDt)) rayleighAndDepth(sceneGravity());
-	if (!l.ofContacts) l = aprioriCriterion(); // before contacts exist (or none is loaded)
+	if (!l.ofContacts) { // before contacts exist (or none is loaded); none either: the contacts' name stays
+		const Limit a = aprioriCriterion();
+		if (std::isfinite(a.dt) || l.by.empty()) l = a;
+	}
 	if (!(std::isfinite(l.dt) && l.dt > 0)) { // nothing to base a step on (or invalid materials): keep O.dt
 		if (std::isfinite(l.dt)) LOG_ERROR("criterion " << l.by << " gave dt=" << l.dt << "; O.dt kept at " << scene->dt);
 		return { NaN, l.by, false };
@@ -732,11 +739,13 @@ DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 	// (a scene with collisions always in progress must not keep the smallest step it ever took).
 	if (on.pairs > 0 && previousDt < on.dt && previousDt > on.dt / 1.5) on.dt = previousDt;
 	// only a pair shorter than both the step and the held collisions can bind: the tighter its skip bounds
-	const Real candidate = math::min(s.dt, on.dt), ahead = horizonSteps() * s.dt;
+	const Real              candidate = math::min(s.dt, on.dt), ahead = horizonSteps() * s.dt;
+	// before the engines have run once, the bodies they move are still at rest: the speeds they will give them
+	const std::vector<Real> driven    = computedOnce ? std::vector<Real>() : engines.drivenSpeeds(scene);
 	// A failed check and the full estimate after it ask in the same update, often for the same step (a
 	// collision or the growth cap sets it): the scene has not moved in between, so the answer is the same.
 	if (!(onsetMemo.update == updates && onsetMemo.candidate == candidate && onsetMemo.ahead == ahead) || distribution)
-		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, onsetCache, { candidate, ahead, bool(collisionReference) }, distribution.get()) };
+		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, onsetCache, { candidate, ahead, bool(collisionReference), &driven }, distribution.get()) };
 	const CollisionOnset& near = onsetMemo.onset;
 	if (near.dt < on.dt) on = near;
 	if (!(on.dt < std::numeric_limits<Real>::infinity())) return s;

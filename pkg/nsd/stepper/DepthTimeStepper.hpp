@@ -94,7 +94,7 @@ class DepthTimeStepper : public TimeStepper {
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)
-	bool                 growthCapped = false; // the last proposed step was held by maxGrowth
+	bool                 growthCapped = false; // the last step tried was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
 	Real                 fullUndamped = NaN; // the last full estimate's undamped limit (planWindow)

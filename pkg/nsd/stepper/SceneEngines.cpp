@@ -5,7 +5,9 @@
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/GravityEngines.hpp>
 #include <pkg/dem/HertzMindlin.hpp>
+#include <pkg/common/KinematicEngines.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
+#include <pkg/dem/TriaxialStressController.hpp>
 
 namespace yade {
 
@@ -16,6 +18,10 @@ void SceneEngines::appendLoopEntries(std::vector<const void*>& to) const
 		to.push_back(nullptr);
 		if (loop->physDispatcher)
 			for (const auto& f : loop->physDispatcher->functors)
+				to.push_back(f.get());
+		to.push_back(nullptr);
+		if (loop->geomDispatcher)
+			for (const auto& f : loop->geomDispatcher->functors)
 				to.push_back(f.get());
 		to.push_back(nullptr);
 		if (loop->lawDispatcher)
@@ -47,6 +53,7 @@ void SceneEngines::rescan(const Scene* scene, const Engine* self)
 	loops.clear();
 	newtons.clear();
 	gravities.clear();
+	drivers.clear();
 	loopsBefore   = 0;
 	nsdIp2        = nullptr;
 	mindlinIp2    = nullptr;
@@ -56,9 +63,12 @@ void SceneEngines::rescan(const Scene* scene, const Engine* self)
 	unread.clear();
 	++generation;
 	signature.clear();
-	heldEngines = scene->engines;
+	heldEngines.clear(); // all but the stepper itself (which would hold itself)
+	for (const auto& e : scene->engines)
+		if (e.get() != self) heldEngines.push_back(e);
 	heldPhysFunctors.clear();
 	heldLawFunctors.clear();
+	heldGeomFunctors.clear();
 	heldCallbacks.clear();
 	bool selfSeen = false;
 	for (const auto& e : scene->engines) {
@@ -73,11 +83,15 @@ void SceneEngines::rescan(const Scene* scene, const Engine* self)
 		if (const auto* n = dynamic_cast<const NewtonIntegrator*>(e.get())) newtons.push_back(n);
 		else if (const auto* g = dynamic_cast<const GravityEngine*>(e.get()))
 			gravities.push_back(g);
+		else if (dynamic_cast<const TriaxialStressController*>(e.get()) || dynamic_cast<const TranslationEngine*>(e.get()))
+			drivers.push_back(e.get());
 	}
 	engineEntries = signature.size();
 	appendLoopEntries(signature);
 	for (const InteractionLoop* loop : loops) {
 		if (loop->lawDispatcher) heldLawFunctors.insert(heldLawFunctors.end(), loop->lawDispatcher->functors.begin(), loop->lawDispatcher->functors.end());
+		if (loop->geomDispatcher)
+			heldGeomFunctors.insert(heldGeomFunctors.end(), loop->geomDispatcher->functors.begin(), loop->geomDispatcher->functors.end());
 		heldCallbacks.insert(heldCallbacks.end(), loop->callbacks.begin(), loop->callbacks.end());
 		if (!loop->physDispatcher) continue;
 		for (const auto& f : loop->physDispatcher->functors) {
@@ -104,6 +118,25 @@ Vector3r SceneEngines::gravity() const
 	for (const auto* e : gravities)
 		g += e->gravity;
 	return g;
+}
+
+std::vector<Real> SceneEngines::drivenSpeeds(const Scene* scene) const
+{
+	std::vector<Real> v;
+	if (drivers.empty()) return v;
+	v.assign(scene->bodies->size(), 0);
+	auto set = [&](long id, Real s) {
+		if (id >= 0 && size_t(id) < v.size() && std::isfinite(s)) v[size_t(id)] = math::max(v[size_t(id)], std::abs(s));
+	};
+	for (const Engine* e : drivers)
+		if (const auto* t = dynamic_cast<const TriaxialStressController*>(e)) {
+			// a wall moves at most max_vel times 3 w/(w + h + d) along its axis (TriaxialStressController::max_vel1...)
+			for (const long id : { t->wall_bottom_id, t->wall_top_id, t->wall_left_id, t->wall_right_id, t->wall_front_id, t->wall_back_id })
+				set(id, 3 * t->max_vel);
+		} else if (const auto* k = dynamic_cast<const TranslationEngine*>(e))
+			for (const auto id : k->ids)
+				set(id, k->velocity);
+	return v;
 }
 
 bool SceneEngines::exactAsphericalRot() const

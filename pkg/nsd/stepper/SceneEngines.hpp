@@ -10,6 +10,7 @@ namespace yade {
 class Engine;
 class IPhysFunctor;
 class LawFunctor;
+class IGeomFunctor;
 class IntrCallback;
 class NewtonIntegrator;
 class GravityEngine;
@@ -19,7 +20,8 @@ class Ip2_FrictMat_FrictMat_MindlinPhys;
 
 // The engines the stepper works with - its place among the InteractionLoops, their physics and law functors and
 // callbacks, gravity (NewtonIntegrator, GravityEngine), the Ip2 functor, whether the contacts are Hertzian -
-// read again only when the list changes (the engines, their dead flags, each loop's functors and callbacks):
+// read again only when the list changes (the engines, their dead flags, each loop's geometry, physics and law
+// functors and callbacks):
 // the dynamic_casts and class names of a lookup at every update were a good part of a checked update's cost on
 // a settled bed (docs/cost.md). Gravity and NewtonIntegrator's flags are read at every call (a script may
 // change them between steps).
@@ -31,9 +33,11 @@ class SceneEngines {
 	std::vector<shared_ptr<Engine>>       heldEngines;
 	std::vector<shared_ptr<IPhysFunctor>> heldPhysFunctors;
 	std::vector<shared_ptr<LawFunctor>>   heldLawFunctors;
+	std::vector<shared_ptr<IGeomFunctor>> heldGeomFunctors;
 	std::vector<shared_ptr<IntrCallback>> heldCallbacks;
 	std::vector<const NewtonIntegrator*>  newtons;
 	std::vector<const GravityEngine*>     gravities;
+	std::vector<const Engine*>            drivers; // live engines that set bodies' velocities (drivenSpeeds)
 	void                                  appendLoopEntries(std::vector<const void*>& to) const;
 	void                                  rescan(const Scene* scene, const Engine* self);
 
@@ -52,6 +56,10 @@ public:
 	void     update(const Scene* scene, const Engine* self);
 	Vector3r gravity() const;              // the sum of the live engines' gravity
 	bool     exactAsphericalRot() const;   // a live NewtonIntegrator integrates aspherical rotation exactly
+	// The speeds engines give bodies, for the first update, before they have run (it sees a triaxial box's walls at
+	// rest): a TriaxialStressController's walls max_vel times its largest axis factor (3), a TranslationEngine's
+	// bodies its velocity; by body id (0: none), empty if no such engine is live.
+	std::vector<Real> drivenSpeeds(const Scene* scene) const;
 };
 
 } // namespace yade

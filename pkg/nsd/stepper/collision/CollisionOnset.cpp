@@ -80,7 +80,7 @@ namespace {
 		int             cls  = -1;                   // the material's class index (its pairs' laws: PairLaws)
 		int             axis = 0;                    // a wall's
 		Kind            kind = Kind::NONE;
-		bool            dyn = false, covered = false; // isDynamic; a sphere's collider bound covers its motion
+		bool            dyn = false, covered = false; // isDynamic; its collider bound covers its motion
 		bool            cand = false, fast = false;
 		// the worst partner's terms (worstPartner) for r, m, ep of generation gen of the extremes: Hertz
 		// coefficient, effective mass, q = C^5 (m_r/Kn)^2 and the load-fluctuation speed (0: none)
@@ -146,12 +146,13 @@ namespace {
 		size_t              row; // a body of the group (its material, class)
 		Kind                kind;
 		Real                rMax;
+		bool                dyn; // a flat group with a dynamic body (its partner mass: the lightest dynamic one)
 	};
 	const size_t MAX_GROUPS = 16; // beyond: no bound, every linear pair of the scene evaluated
 	std::array<Real, 9> materialKey(const Row& w);
 }
 
-// collisionOnset's table of the bodies (CollisionSteps::table) and the extremes its partner terms were
+// collisionOnset's table of the bodies (OnsetCache::table) and the extremes its partner terms were
 // computed for (a new generation when they change)
 struct OnsetTable {
 	std::vector<Row>           rows;
@@ -250,15 +251,16 @@ namespace {
 					overflow = true;
 					continue;
 				}
-				T.groups.push_back({ key, id, w.kind, 0 });
+				T.groups.push_back({ key, id, w.kind, 0, false });
 				g = T.groups.end() - 1;
 			}
 			if (w.kind == Kind::SPHERE) g->rMax = math::max(g->rMax, w.r);
+			g->dyn = g->dyn || w.m > 0;
 		}
 		const std::array<Real, 3> masses { x.mMin, x.mMin2, Real(x.lightest) };
 		const bool                same = masses == T.linKey && T.groups.size() == T.lastGroups.size()
 		        && std::equal(T.groups.begin(), T.groups.end(), T.lastGroups.begin(), [](const PartnerGroup& a, const PartnerGroup& b) {
-			           return a.key == b.key && a.kind == b.kind && a.rMax == b.rMax && a.row == b.row;
+			           return a.key == b.key && a.kind == b.kind && a.rMax == b.rMax && a.row == b.row && a.dyn == b.dyn;
 		           });
 		if (!same) {
 			T.linKey     = masses;
@@ -283,7 +285,10 @@ namespace {
 					if (!law || !(law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL)) continue;
 					if (flat(w.kind) && flat(g.kind)) continue; // two flat bodies
 					PairSide self { w.material, w.r, w.mass, w.m }, other { p.material, g.rMax, mp < INF ? mp : 0, mp < INF ? mp : 0 };
-					if (flat(g.kind)) other = { p.material, flatFactor(steps.laws, g.kind) * w.r, 0, 0 };
+					if (flat(g.kind)) { // immovable, unless an engine-free body of the group is dynamic
+						const Real m = g.dyn && mp < INF ? mp : 0;
+						other        = { p.material, flatFactor(steps.laws, g.kind) * w.r, m, m };
+					}
 					if (flat(w.kind)) self.R = flatFactor(steps.laws, w.kind) * g.rMax;
 					if (!(self.dofMass > 0 || other.dofMass > 0)) continue;
 					Real       tc;
@@ -354,7 +359,7 @@ namespace {
 	// w's size, modulus, mass and motion now, and whether the collider's bound of a sphere still covers its
 	// motion within the horizon (else its new pairs are unseen). A growing radius closes its gaps as a speed does:
 	// the rate since the last update that read it is added to the sphere's speed (and to a pair's approach).
-	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon)
+	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, Real driven)
 	{
 		if (w.kind == Kind::SPHERE) {
 			w.r = static_cast<const Sphere*>(w.shape)->radius;
@@ -373,11 +378,13 @@ namespace {
 		w.s    = w.vel.norm() + w.grow;
 		// a turning box or facet: its surface's fastest point (a mill's facets turn about the mill's axis)
 		if ((w.kind == Kind::BOX || w.kind == Kind::FACET) && b->state->angVel != Vector3r::Zero()) w.s += b->state->angVel.norm() * reach(w);
+		w.s = math::max(w.s, driven);
 		w.dyn  = b->isDynamic();
 		// (a body at rest is covered whatever its bound: a wall, a box or a facet need none to be found by a sphere)
 		const Bound* bd    = b->bound.get();
 		const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
-		w.covered          = w.s == 0 || (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength);
+		w.covered          = w.s == 0 || (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength)
+		            || (flat(w.kind) && !b->isBounded()); // (an unbounded wall, box or facet meets no sphere)
 	}
 
 	void addToExtremes(Extremes& x, const Row& w, long id)
@@ -391,7 +398,7 @@ namespace {
 
 	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
 	// bodies are its to scan), and the extremes over its own bodies.
-	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist)
+	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, const std::vector<Real>* driven)
 	{
 		const auto& B = scene->bodies->body;
 		T.rows.resize(B.size());
@@ -416,7 +423,7 @@ namespace {
 			}
 			readObjects(w, T, B[k], k);
 			if (w.kind == Kind::NONE) continue;
-			readMotion(w, b, scene, horizon);
+			readMotion(w, b, scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0));
 			if (owns(dist, b)) addToExtremes(x, w, b->id);
 		}
 		return x;
@@ -568,7 +575,7 @@ namespace {
 			if (!(w.kind == Kind::SPHERE ? w.dyn : flat(w.kind)) || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
 			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
 			if (!s.hertz || !w.cand) continue;
-			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
+			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor flat body: nothing to collide with
 			const Real           u = worstSpeed(w, long(id), s.x);
 			CollisionSteps::Need need { s.steps.nCollision, NaN };
 			if (s.steps.tolerance > 0)
@@ -599,22 +606,26 @@ namespace {
 			a.u   = -(w2.vel - w1.vel + shiftVel).dot(d) / dist + (w1.grow + w2.grow);
 			return true;
 		}
-		if (flat(w1.kind) == flat(w2.kind)) return false;
-		const Row& s = w1.kind == Kind::SPHERE ? w1 : w2;
-		const Row& w = w1.kind == Kind::SPHERE ? w2 : w1;
+		const bool sphere1 = w1.kind == Kind::SPHERE;
+		if (!(sphere1 ? flat(w2.kind) : w2.kind == Kind::SPHERE && flat(w1.kind))) return false; // (a body of kind NONE: no pair)
+		const Row& s = sphere1 ? w1 : w2;
+		const Row& w = sphere1 ? w2 : w1;
+		// the sphere's image relative to the flat body (the shift is body 2's)
+		const Real     sg = sphere1 ? -1 : 1;
+		const Vector3r p = s.pos + sg * shift, vs = s.vel + sg * shiftVel;
 		if (w.kind != Kind::WALL) {
 			Vector3r   n;
-			const Real dist = surfaceDistance(w, s.pos, n);
+			const Real dist = surfaceDistance(w, p, n);
 			if (!std::isfinite(dist)) return false;
 			const State&   st = *w.b->state;
-			const Vector3r vp = st.vel + st.angVel.cross(s.pos - dist * n - st.pos); // the surface's nearest point
+			const Vector3r vp = st.vel + st.angVel.cross(p - dist * n - st.pos); // the surface's nearest point
 			a.gap             = dist - s.r;
-			a.u               = -(s.vel - vp).dot(n) + s.grow;
+			a.u               = -(vs - vp).dot(n) + s.grow;
 			return true;
 		}
-		const Real side = s.pos[w.axis] - w.pos[w.axis];
+		const Real side = p[w.axis] - w.pos[w.axis];
 		a.gap           = std::abs(side) - s.r;
-		a.u             = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
+		a.u             = -(vs[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
 		return true;
 	}
 
@@ -636,7 +647,7 @@ namespace {
 		Approach       a;
 		if (!approachOf(w1, w2, shift, shiftVel, a) || !nsd::mayCollideWithin(a.gap, a.u, s.horizon)) return {};
 		if (isLinear) {
-			// each side with the radius its geometry functor gives it (a wall: its factor times the sphere's)
+			// each side with the radius its geometry functor gives it (a flat body: its factor times the sphere's)
 			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : flatFactor(s.steps.laws, w1.kind) * w2.r;
 			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : flatFactor(s.steps.laws, w2.kind) * w1.r;
 			Real       tc;
@@ -717,7 +728,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, OnsetCa
 	if (!(steps.on() && q.dtCandidate > 0 && std::isfinite(q.dtCandidate)) || !(steps.hertzian || steps.linear)) return {};
 	if (!cache.table) cache.table = std::make_shared<OnsetTable>();
 	OnsetTable& T = *cache.table;
-	Extremes    x = readBodies(T, scene, q.horizon, dist);
+	Extremes    x = readBodies(T, scene, q.horizon, dist, q.driven);
 	if (dist) x = globalExtremes(x, *dist);
 	resolveLaws(T, scene->bodies->body, steps.laws);
 	const bool all = q.reference || shearedCell(scene); // everything scanned

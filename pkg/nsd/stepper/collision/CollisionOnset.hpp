@@ -56,10 +56,12 @@ struct OnsetCache {
 };
 
 // The question: the step the other criteria give (dtCandidate), the simulated time until the next update
-// (horizon); reference: without the skips, every sphere and potential pair evaluated (tests).
+// (horizon); reference: without the skips, every sphere and potential pair evaluated (tests); driven: a body's speed
+// is at least the one an engine gives it.
 struct OnsetQuery {
-	Real dtCandidate, horizon;
-	bool reference = false;
+	Real                     dtCandidate, horizon;
+	bool                     reference = false;
+	const std::vector<Real>* driven    = nullptr; // speeds engines give bodies (SceneEngines::drivenSpeeds; null: none)
 };
 
 // dist (a scene split over MPI processes, else null): the scene-wide bounds over all processes' own bodies,

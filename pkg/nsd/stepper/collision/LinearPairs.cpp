@@ -27,7 +27,7 @@ void PairLaws::reset(const InteractionLoop* firstLiveLoop)
 	wallFactor  = 1;
 	boxFactor   = 1;
 	facetFactor = 2;
-	if (!loop) return;
+	if (!loop || !loop->geomDispatcher) return;
 	for (const auto& g : loop->geomDispatcher->functors) // (1e8: their hertzFac, private)
 		if (const auto* w = dynamic_cast<const Ig2_Wall_Sphere_ScGeom*>(g.get())) wallFactor = w->hertzian ? 1e8 : 1;
 		else if (const auto* b = dynamic_cast<const Ig2_Box_Sphere_ScGeom*>(g.get()))

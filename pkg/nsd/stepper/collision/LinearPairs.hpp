@@ -28,7 +28,7 @@ struct PairSide {
 };
 
 // The law of each pair of material classes, asked of the first live InteractionLoop's dispatcher once per pair
-// (the dispatch depends on the classes only), and the geometry functor's radius of a wall.
+// (the dispatch depends on the classes only), and the geometry functors' radius of a wall, box or facet.
 class PairLaws {
 	struct Entry {
 		int                 c1, c2;
