@@ -111,6 +111,18 @@ def freeze(yade):
     next(e for e in yade.O.engines if isinstance(e, yade.wrapper.NewtonIntegrator)).dead = True
 
 
+def frozen_checked_bed(yade):
+    """The settled bed under a stepper at interval 1, run 30 steps, then frozen for 3: its updates are checked ones.
+    Returns the stepper."""
+    from yade_nsd import scenes
+    settled_bed(yade)
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    yade.O.run(30, True)
+    freeze(yade)
+    yade.O.run(3, True)
+    return ts
+
+
 @pytest.mark.parametrize("position", ["before", "after"])
 def test_first_updates_at_iteration_0_read_the_contacts(yade, position):
     from yade_nsd import stability
@@ -155,13 +167,8 @@ def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):
     interval. Revived after loops that were not watched, the stepper cannot check against its last estimate:
     a full estimate ('last loop not seen'), then checks again. The failing side: with the watch running on
     while the stepper is dead, the revived update of this frozen bed is a checked one."""
-    from yade_nsd import scenes
-    settled_bed(yade)
     O = yade.O
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
-    O.run(30, True)
-    freeze(yade)
-    O.run(3, True)
+    ts = frozen_checked_bed(yade)
     assert ts.checked, ts.fullReason
     assert ts.watchUntil == O.iter - 1  # the stepper runs before the loop: its next update follows this loop
     ts.dead = True
@@ -222,13 +229,8 @@ def test_raising_the_interval_above_1_makes_the_next_update_a_full_estimate(yade
     at a larger interval it must hold until the next update (closing contacts at the overlap they will reach,
     lookAhead, set at a full estimate). Raised to an interval whose first update follows the one loop watched,
     the check would pass without looking ahead: it is a full estimate ('interval changed'), then checks again."""
-    from yade_nsd import scenes
-    settled_bed(yade)
     O = yade.O
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
-    O.run(30, True)
-    freeze(yade)
-    O.run(3, True)
+    ts = frozen_checked_bed(yade)
     while O.iter % 10:
         O.step()
     assert ts.checked, ts.fullReason

@@ -556,37 +556,51 @@ def cmd_limits(law, which=None):
 ONSET = (0.8, 0.9, 1.0, 1.05, 1.1, 1.15, 1.2, 1.3, 1.4, 1.6)  # x the variant-a limit
 
 
+def alternation_run(dt, T):
+    """The loaded state run at the fixed step dt for the simulated time T: the alternation (alternation()) and the
+    kinetic energy at four points of the second half, a mean over those points by key, and the share of sliding
+    contacts at the end."""
+    O.dt = dt
+    steps = int(round(T / dt))
+    O.run(steps // 2, True)
+    alts, eks = [], []
+    for _ in range(4):
+        O.run(max(1, steps // 8), True)
+        alts.append(alternation())
+        eks.append(kinetic_energy())
+    sl = [I.phys.isSliding for I in O.interactions if I.isReal and hasattr(I.phys, "isSliding")]
+    return alts, eks, (lambda k: float(np.mean([x[k] for x in alts]))), ((sum(sl) / len(sl)) if sl else None)
+
+
+def fixed_step_runs(law, factors, prepare=None):
+    """For every analysed state but the opening and every multiple f of its variant-a limit: the state loaded
+    (then prepare()), run at that fixed step over WINDOW of the stepper's steps (alternation_run). Yields (state,
+    its analysis, f, dt, the run's result)."""
+    ana = {r["state"]: r for r in load_json(f"analyse_{law}.json")}
+    for name in [n for n in ana if n != "open"]:
+        a = ana[name]
+        for f in factors:
+            dt = f * a["variants"]["a"]["limit"]
+            load_state(law, name, stepper=False)
+            if prepare:
+                prepare()
+            yield name, a, f, dt, alternation_run(dt, WINDOW * a["stepper_dt"])
+
+
 def cmd_onset(law):
     """Where the alternating (eigenvalue <= -1) motion starts: single runs at fixed steps that are multiples of the
     variant-a limit of each state, over the same simulated time; the alternation (see alternation()) averaged over
     four points of the second half of the window."""
-    ana = {r["state"]: r for r in load_json(f"analyse_{law}.json")}
     rows = []
-    for name in [n for n in ana if n != "open"]:
-        a = ana[name]
-        la = a["variants"]["a"]["limit"]
-        T = WINDOW * a["stepper_dt"]
-        for f in ONSET:
-            dt = f * la
-            load_state(law, name, stepper=False)
-            O.dt = dt
-            steps = int(round(T / dt))
-            O.run(steps // 2, True)
-            alts = []
-            for _ in range(4):
-                O.run(max(1, steps // 8), True)
-                alts.append(alternation())
-            mean = lambda k: float(np.mean([x[k] for x in alts]))
-            sl = [I.phys.isSliding for I in O.interactions if I.isReal and hasattr(I.phys, "isSliding")]
-            row = dict(state=name, over_limit_a=f, dt=dt, over_limit_b=dt / a["variants"]["b"]["limit"],
-                       over_limit_c=dt / a["variants"]["c"]["limit"], Ek=kinetic_energy(),
-                       sliding_share=(sum(sl) / len(sl)) if sl else None,
-                       **{k: mean(k) for k in ("alt_rot_rms", "alt_rot_max", "alt_vel_rms", "alt_vel_max", "rot_rms")})
-            rows.append(row)
-            print(f"{law} {name} dt/limit_a {f}: (b {row['over_limit_b']:.2f}, c {row['over_limit_c']:.2f}) alt R w rms "
-                  f"{row['alt_rot_rms']:.2e} max {row['alt_rot_max']:.2e}; v rms {row['alt_vel_rms']:.2e}; Ek {row['Ek']:.4e}; "
-                  f"sliding {row['sliding_share'] if row['sliding_share'] is not None else float('nan'):.3f}", flush=True)
-            save_json(f"onset_{law}.json", rows)
+    for name, a, f, dt, (alts, _, mean, share) in fixed_step_runs(law, ONSET):
+        row = dict(state=name, over_limit_a=f, dt=dt, over_limit_b=dt / a["variants"]["b"]["limit"],
+                   over_limit_c=dt / a["variants"]["c"]["limit"], Ek=kinetic_energy(), sliding_share=share,
+                   **{k: mean(k) for k in ("alt_rot_rms", "alt_rot_max", "alt_vel_rms", "alt_vel_max", "rot_rms")})
+        rows.append(row)
+        print(f"{law} {name} dt/limit_a {f}: (b {row['over_limit_b']:.2f}, c {row['over_limit_c']:.2f}) alt R w rms "
+              f"{row['alt_rot_rms']:.2e} max {row['alt_rot_max']:.2e}; v rms {row['alt_vel_rms']:.2e}; Ek {row['Ek']:.4e}; "
+              f"sliding {row['sliding_share'] if row['sliding_share'] is not None else float('nan'):.3f}", flush=True)
+        save_json(f"onset_{law}.json", rows)
 
 
 NOSLIP = tuple(float(x) for x in os.environ.get("NOSLIP", "0.9 1.0 1.05 1.1 1.2 1.4").split())  # x the variant-a limit
@@ -597,39 +611,23 @@ def cmd_noslip(law):
     """Whether Coulomb sliding is what bounds the alternating motion above the variant-a limit: the same runs as
     onset, with friction NOSLIP_MU on every contact (existing and new), so that no contact slides and HM keeps every
     shear dashpot. Variant a is then the linearisation of every contact as it acts."""
-    ana = {r["state"]: r for r in load_json(f"analyse_{law}.json")}
+    def no_slip():
+        for m in O.materials:
+            m.frictionAngle = math.atan(NOSLIP_MU)
+        for I in O.interactions:
+            if I.isReal:
+                I.phys.tangensOfFrictionAngle = NOSLIP_MU
+
     rows = []
-    for name in [n for n in ana if n != "open"]:
-        a = ana[name]
-        la = a["variants"]["a"]["limit"]
-        T = WINDOW * a["stepper_dt"]
-        for f in NOSLIP:
-            dt = f * la
-            load_state(law, name, stepper=False)
-            for m in O.materials:
-                m.frictionAngle = math.atan(NOSLIP_MU)
-            for I in O.interactions:
-                if I.isReal:
-                    I.phys.tangensOfFrictionAngle = NOSLIP_MU
-            O.dt = dt
-            steps = int(round(T / dt))
-            O.run(steps // 2, True)
-            alts, eks = [], []
-            for _ in range(4):
-                O.run(max(1, steps // 8), True)
-                alts.append(alternation())
-                eks.append(kinetic_energy())
-            mean = lambda k: float(np.mean([x[k] for x in alts]))
-            sl = [I.phys.isSliding for I in O.interactions if I.isReal and hasattr(I.phys, "isSliding")]
-            row = dict(state=name, over_limit_a=f, dt=dt, Ek=eks[-1], Ek_max=max(eks),
-                       sliding_share=(sum(sl) / len(sl)) if sl else None,
-                       max_overlap=max([I.geom.penetrationDepth / R_MEAN for I in O.interactions if I.isReal] or [0.0]),
-                       **{k: mean(k) for k in ("alt_rot_rms", "alt_rot_max", "alt_vel_rms", "rot_rms")})
-            rows.append(row)
-            print(f"{law} no-slip {name} dt/limit_a {f}: alt R w rms {row['alt_rot_rms']:.2e} max {row['alt_rot_max']:.2e}; "
-                  f"Ek {row['Ek']:.4e} (max {row['Ek_max']:.3e}); max overlap/R {row['max_overlap']:.3g}; sliding "
-                  f"{row['sliding_share'] if row['sliding_share'] is not None else float('nan'):.3f}", flush=True)
-            save_json(f"noslip_{law}.json", rows)
+    for name, a, f, dt, (alts, eks, mean, share) in fixed_step_runs(law, NOSLIP, no_slip):
+        row = dict(state=name, over_limit_a=f, dt=dt, Ek=eks[-1], Ek_max=max(eks), sliding_share=share,
+                   max_overlap=max([I.geom.penetrationDepth / R_MEAN for I in O.interactions if I.isReal] or [0.0]),
+                   **{k: mean(k) for k in ("alt_rot_rms", "alt_rot_max", "alt_vel_rms", "rot_rms")})
+        rows.append(row)
+        print(f"{law} no-slip {name} dt/limit_a {f}: alt R w rms {row['alt_rot_rms']:.2e} max {row['alt_rot_max']:.2e}; "
+              f"Ek {row['Ek']:.4e} (max {row['Ek_max']:.3e}); max overlap/R {row['max_overlap']:.3g}; sliding "
+              f"{row['sliding_share'] if row['sliding_share'] is not None else float('nan'):.3f}", flush=True)
+        save_json(f"noslip_{law}.json", rows)
 
 
 # ----------------------------------------------------------------------------------------------------------
