@@ -105,6 +105,89 @@ def test_without_the_criterion_the_contact_step_is_far_above_its_limit(yade, law
     assert vmax > 10 * V0, vmax
 
 
+def flat_shot(yade, target, mover):
+    """The light sphere and a fixed (not dynamic) box or facet 2 mm apart, closing at V0 along x: the sphere moving
+    (mover "sphere") or the box/facet moved by its velocity (as an engine moves a triaxial box's wall); the linear
+    law, no gravity. Returns the stepper."""
+    from yade import utils
+    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, FrictMat,
+                              Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
+    O = yade.O
+    mat = O.materials.append(FrictMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5))
+    gap = 2e-3
+    if target == "box":
+        flat = utils.box((-0.5 * R, 0, 0), (0.5 * R, 2 * R, 2 * R), fixed=True, material=mat)  # its face at x = 0
+    else:  # a facet in the plane x = 0, its nearest point to the sphere inside an edge's region
+        flat = utils.facet([(0, -2 * R, -2 * R), (0, 2 * R, -2 * R), (0, 0, 3 * R)], fixed=True, material=mat)
+    O.bodies.append([flat, utils.sphere((R + gap, 0.3 * R, 0.2 * R), R, material=mat)])
+    light = O.bodies[1].state
+    light.mass *= LIGHT
+    light.inertia *= LIGHT
+    (light if mover == "sphere" else O.bodies[0].state).vel = (-V0, 0, 0) if mover == "sphere" else (V0, 0, 0)
+    ts = DepthTimeStepper(timeStepUpdateInterval=10)
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+                 InteractionLoop([Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()]), NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt, O.dynDt = 1e-9, True
+    return ts
+
+
+@pytest.mark.parametrize("target", ["box", "facet"])
+@pytest.mark.parametrize("mover", ["sphere", "target"])
+def test_a_sphere_about_to_touch_a_box_or_facet_takes_its_contact_step(yade, target, mover):
+    """The pair's gap is read from the nearest point of the box or facet and closes at the relative speed there:
+    before the touch the step is the contact's (the smaller of safety x its stability limit on the sphere's mass and
+    its duration over nCollision), with YADE's own contact's kn once it exists (the box's refR the sphere's
+    radius, the facet's twice it)."""
+    O = yade.O
+    ts = flat_shot(yade, target, mover)
+    vmax, dts, (k, c), before = run(yade, ts)
+    mr = O.bodies[1].state.mass  # (the box or facet is immovable)
+    factor = 1.0 if target == "box" else 2.0
+    assert k == pytest.approx(2 * E * factor * R * E * R / (E * factor * R + E * R), rel=1e-12)
+    want = min(ts.safety * limit(k, c, mr), math.pi * math.sqrt(mr / k) / ts.nCollision)
+    assert before == pytest.approx(want, rel=1e-9), (before, want)
+    assert dts and max(dts) <= ts.safety * limit(k, c, mr) * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("driver", ["TranslationEngine", "PyRunner"])
+def test_a_box_an_engine_will_move_is_foreseen_at_the_first_update(yade, driver):
+    """The box at rest 0.5 mm from the light sphere; an engine after the stepper sets its velocity V0 towards it
+    from the first step on. A TranslationEngine's velocity is read at the first update, before it has run: the
+    first step is already within the contact's stability limit, and the light sphere leaves at about 2 V0 (an
+    elastic rebound off a wall moving at V0). A PyRunner setting the same velocity is not read (the failing side):
+    the first step is the materials' a-priori one, the box moves past the gap in it, and the sphere is shot off."""
+    import builtins
+    from yade.wrapper import PyRunner, TranslationEngine
+    O = yade.O
+    ts = flat_shot(yade, "box", "sphere")
+    O.bodies[1].state.pos = (R + 0.5e-3, 0.3 * R, 0.2 * R)
+    O.bodies[1].state.vel = (0, 0, 0)
+    if driver == "TranslationEngine":
+        engine = TranslationEngine(ids=[0], velocity=V0, translationAxis=(1, 0, 0))
+    else:
+        builtins._nsd_push_box = lambda: setattr(O.bodies[0].state, "vel", (V0, 0, 0))
+        engine = PyRunner(command="_nsd_push_box()", iterPeriod=1)
+    O.engines = O.engines[:-1] + [engine] + O.engines[-1:]
+    O.bodies[0].state.vel = (0, 0, 0)
+    mr = O.bodies[1].state.mass
+    k = 2 * E * R * E * R / (E * R + E * R)  # Ip2_FrictMat_FrictMat_FrictPhys's, the box's refR the sphere's radius
+    lim = limit(k, 0.0, mr)
+    O.step()
+    first = O.dt
+    vmax = 0.0
+    for _ in range(3000):
+        O.step()
+        vmax = max(vmax, O.bodies[1].state.vel.norm())
+    if driver == "TranslationEngine":
+        assert first <= ts.safety * lim * (1 + 1e-9), (first, lim)
+        assert vmax <= 1.05 * 2 * V0, vmax
+    else:
+        assert first > 5 * lim, (first, lim)
+        assert vmax > 3 * V0, vmax
+
+
 GROW = 1e-3  # the light sphere's radius grows by this share per step (as TriaxialStressController's internalCompaction)
 
 

@@ -12,6 +12,8 @@
 #include <pkg/dem/ViscoelasticPM.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/common/Wall.hpp>
+#include <pkg/common/Box.hpp>
+#include <pkg/common/Facet.hpp>
 #include <typeinfo>
 #include <vector>
 
@@ -22,10 +24,37 @@ namespace {
 
 	// E/(1-nu^2), the modulus one side contributes to Y_r
 	Real planeModulus(const ElastMat* m) { return m->young / (1 - m->poisson * m->poisson); }
+
+	// The point of triangle abc nearest to p: p projected on its plane if that falls inside, else the nearest point
+	// of its nearest edge or vertex (by the regions of the barycentric coordinates, Ericson's Real-Time Collision
+	// Detection, 5.1.5).
+	Vector3r nearestOnTriangle(const Vector3r& p, const Vector3r& a, const Vector3r& b, const Vector3r& c)
+	{
+		const Vector3r ab = b - a, ac = c - a, ap = p - a;
+		const Real     d1 = ab.dot(ap), d2 = ac.dot(ap);
+		if (d1 <= 0 && d2 <= 0) return a;
+		const Vector3r bp = p - b;
+		const Real     d3 = ab.dot(bp), d4 = ac.dot(bp);
+		if (d3 >= 0 && d4 <= d3) return b;
+		const Real vc = d1 * d4 - d3 * d2;
+		if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+		const Vector3r cp = p - c;
+		const Real     d5 = ab.dot(cp), d6 = ac.dot(cp);
+		if (d6 >= 0 && d5 <= d6) return c;
+		const Real vb = d5 * d2 - d1 * d6;
+		if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+		const Real va = d3 * d6 - d5 * d4;
+		if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+		const Real den = 1 / (va + vb + vc);
+		return a + ab * (vb * den) + ac * (vc * den);
+	}
 }
 
 namespace {
-	enum class Kind : unsigned char { NONE, SPHERE, WALL };
+	// A sphere, or a flat body a sphere can touch: an axis-aligned wall, a box, a facet (their shapes read when a pair
+	// of them is evaluated)
+	enum class Kind : unsigned char { NONE, SPHERE, WALL, BOX, FACET };
+	bool flat(Kind k) { return k == Kind::WALL || k == Kind::BOX || k == Kind::FACET; }
 
 	// What the criterion reads of a body, in one pass per update: its shape kind, material, dofs' mass and
 	// motion, and whether a collision of it could bind at all (cand, fast: per-body skip bounds). Kept between
@@ -52,7 +81,7 @@ namespace {
 		int             cls  = -1;                   // the material's class index (its pairs' laws: PairLaws)
 		int             axis = 0;                    // a wall's
 		Kind            kind = Kind::NONE;
-		bool            dyn = false, covered = false; // isDynamic; a sphere's collider bound covers its motion
+		bool            dyn = false, covered = false; // isDynamic; its collider bound covers its motion
 		bool            cand = false, fast = false;
 		// the worst partner's terms (worstPartner) for r, m, ep of generation gen of the extremes: Hertz
 		// coefficient, effective mass, q = C^5 (m_r/Kn)^2 and the load-fluctuation speed (0: none)
@@ -68,20 +97,63 @@ namespace {
 		bool            lcand = false;
 	};
 
+	// a flat body's refR over its sphere's (PairLaws)
+	Real flatFactor(const PairLaws& l, Kind k) { return k == Kind::WALL ? l.wallFactor : k == Kind::BOX ? l.boxFactor : l.facetFactor; }
+
+	// The farthest a point of a box or a facet is from its centre (its spin moves that point the fastest).
+	Real reach(const Row& w)
+	{
+		if (w.kind == Kind::BOX) return static_cast<const Box*>(w.shape)->extents.norm();
+		Real r = 0;
+		for (const Vector3r& v : static_cast<const Facet*>(w.shape)->vertices)
+			r = math::max(r, v.norm());
+		return r;
+	}
+
+	// The distance from point p to the surface of box or facet w, and the unit normal n from the surface's nearest point
+	// to p (NaN: p on the surface). A point inside a box: minus its distance to the nearest face, n that face's.
+	Real surfaceDistance(const Row& w, const Vector3r& p, Vector3r& n)
+	{
+		const State&   st  = *w.b->state;
+		const Matrix3r rot = st.ori.toRotationMatrix();
+		const Vector3r q   = rot.transpose() * (p - st.pos); // p in the body's frame
+		Vector3r       c;                                     // the nearest point, in that frame
+		if (w.kind == Kind::BOX) {
+			const Vector3r& e = static_cast<const Box*>(w.shape)->extents;
+			c                 = q.cwiseMax(-e).cwiseMin(e);
+			if (c == q) { // inside: the nearest face
+				int k = 0;
+				for (int i = 1; i < 3; ++i)
+					if (e[i] - std::abs(q[i]) < e[k] - std::abs(q[k])) k = i;
+				n    = rot * Vector3r::Unit(k) * (q[k] >= 0 ? 1 : -1);
+				return -(e[k] - std::abs(q[k]));
+			}
+		} else {
+			const auto& v = static_cast<const Facet*>(w.shape)->vertices;
+			c             = nearestOnTriangle(q, v[0], v[1], v[2]);
+		}
+		const Vector3r d    = q - c;
+		const Real     dist = d.norm();
+		if (!(dist > 0)) return NaN;
+		n = rot * (d / dist);
+		return dist;
+	}
+
 	// The scene's partners of a linear pair, by material (its values: YADE's utils give every body a material of
 	// its own by default) and kind: the largest sphere of each (a linear pair's stiffness grows with the radius) or
 	// its walls. A body's worst partner of a group is that radius with the lightest dynamic mass of the scene.
 	struct PartnerGroup {
 		std::array<Real, 9> key;
 		size_t              row; // a body of the group (its material, class)
-		bool                wall;
+		Kind                kind;
 		Real                rMax;
+		bool                dyn; // a flat group with a dynamic body (its partner mass: the lightest dynamic one)
 	};
 	const size_t MAX_GROUPS = 16; // beyond: no bound, every linear pair of the scene evaluated
 	std::array<Real, 9> materialKey(const Row& w);
 }
 
-// collisionOnset's table of the bodies (CollisionSteps::table) and the extremes its partner terms were
+// collisionOnset's table of the bodies (OnsetCache::table) and the extremes its partner terms were
 // computed for (a new generation when they change)
 struct OnsetTable {
 	std::vector<Row>           rows;
@@ -126,7 +198,7 @@ namespace {
 	{
 		const Real mp = id == x.lightest ? x.mMin2 : x.mMin;
 		Real       Rr;
-		if (w.kind == Kind::WALL) Rr = x.rMax; // a wall's partner is a sphere
+		if (flat(w.kind)) Rr = x.rMax; // a flat body's partner is a sphere
 		else {
 			const Real rp = x.walls ? INF : (id == x.largest ? x.rMax2 : x.rMax);
 			Rr            = std::isfinite(rp) ? nsd::effectiveRadius(w.r, rp) : w.r;
@@ -174,22 +246,22 @@ namespace {
 			const Row& w = rows[id];
 			if (w.kind == Kind::NONE) continue;
 			const auto key  = materialKey(w);
-			const bool wall = w.kind == Kind::WALL;
-			auto       g    = std::find_if(T.groups.begin(), T.groups.end(), [&](const PartnerGroup& p) { return p.wall == wall && p.key == key; });
+			auto       g    = std::find_if(T.groups.begin(), T.groups.end(), [&](const PartnerGroup& p) { return p.kind == w.kind && p.key == key; });
 			if (g == T.groups.end()) {
 				if (T.groups.size() >= MAX_GROUPS) {
 					overflow = true;
 					continue;
 				}
-				T.groups.push_back({ key, id, wall, 0 });
+				T.groups.push_back({ key, id, w.kind, 0, false });
 				g = T.groups.end() - 1;
 			}
-			if (!wall) g->rMax = math::max(g->rMax, w.r);
+			if (w.kind == Kind::SPHERE) g->rMax = math::max(g->rMax, w.r);
+			g->dyn = g->dyn || w.m > 0;
 		}
 		const std::array<Real, 3> masses { x.mMin, x.mMin2, Real(x.lightest) };
 		const bool                same = masses == T.linKey && T.groups.size() == T.lastGroups.size()
 		        && std::equal(T.groups.begin(), T.groups.end(), T.lastGroups.begin(), [](const PartnerGroup& a, const PartnerGroup& b) {
-			           return a.key == b.key && a.wall == b.wall && a.rMax == b.rMax && a.row == b.row;
+			           return a.key == b.key && a.kind == b.kind && a.rMax == b.rMax && a.row == b.row && a.dyn == b.dyn;
 		           });
 		if (!same) {
 			T.linKey     = masses;
@@ -212,10 +284,13 @@ namespace {
 					const Row& p   = rows[g.row];
 					const auto* law = steps.laws.find(w.cls, p.cls);
 					if (!law || !(law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL)) continue;
-					if (w.kind == Kind::WALL && g.wall) continue; // two walls
+					if (flat(w.kind) && flat(g.kind)) continue; // two flat bodies
 					PairSide self { w.material, w.r, w.mass, w.m }, other { p.material, g.rMax, mp < INF ? mp : 0, mp < INF ? mp : 0 };
-					if (g.wall) other = { p.material, steps.laws.wallFactor * w.r, 0, 0 };
-					if (w.kind == Kind::WALL) self.R = steps.laws.wallFactor * g.rMax;
+					if (flat(g.kind)) { // immovable, unless an engine-free body of the group is dynamic
+						const Real m = g.dyn && mp < INF ? mp : 0;
+						other        = { p.material, flatFactor(steps.laws, g.kind) * w.r, m, m };
+					}
+					if (flat(w.kind)) self.R = flatFactor(steps.laws, w.kind) * g.rMax;
 					if (!(self.dofMass > 0 || other.dofMass > 0)) continue;
 					Real       tc;
 					const Real dt = PairLaws::step(*law, self, other, steps.safety, steps.nCollision, tc);
@@ -272,7 +347,10 @@ namespace {
 		else if (const auto* wl = cachedCast<Wall>(w.shape)) {
 			w.kind = Kind::WALL;
 			w.axis = wl->axis;
-		}
+		} else if (cachedCast<Box>(w.shape))
+			w.kind = Kind::BOX;
+		else if (cachedCast<Facet>(w.shape))
+			w.kind = Kind::FACET;
 		if (!w.mat) w.kind = Kind::NONE;
 		w.gen   = -1;
 		w.rSeen = w.tSeen = NaN;
@@ -282,7 +360,7 @@ namespace {
 	// w's size, modulus, mass and motion now, and whether the collider's bound of a sphere still covers its
 	// motion within the horizon (else its new pairs are unseen). A growing radius closes its gaps as a speed does:
 	// the rate since the last update that read it is added to the sphere's speed (and to a pair's approach).
-	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, bool spin)
+	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, Real driven, bool spin)
 	{
 		if (spin) w.angVel = b->state->angVel;
 		if (w.kind == Kind::SPHERE) {
@@ -292,7 +370,7 @@ namespace {
 				w.rSeen = w.r;
 				w.tSeen = scene->time;
 			}
-		} else
+		} else if (w.kind == Kind::WALL)
 			w.axis = static_cast<const Wall*>(w.shape)->axis;
 		w.ep   = planeModulus(w.mat);
 		w.pos  = b->state->pos;
@@ -300,18 +378,21 @@ namespace {
 		w.m    = dofMass(b, scene);
 		w.mass = b->state->mass;
 		w.s    = w.vel.norm() + w.grow;
+		// a turning box or facet: its surface's fastest point (a mill's facets turn about the mill's axis)
+		if ((w.kind == Kind::BOX || w.kind == Kind::FACET) && b->state->angVel != Vector3r::Zero()) w.s += b->state->angVel.norm() * reach(w);
+		w.s = math::max(w.s, driven);
 		w.dyn  = b->isDynamic();
-		if (w.kind == Kind::SPHERE) {
-			const Bound* bd    = b->bound.get();
-			const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
-			w.covered          = bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength;
-		}
+		// (a body at rest is covered whatever its bound: a wall, a box or a facet need none to be found by a sphere)
+		const Bound* bd    = b->bound.get();
+		const Real   moved = bd ? (w.pos - bd->refPos).norm() : NaN;
+		w.covered          = w.s == 0 || (bd && std::isfinite(moved) && moved + 2 * w.s * horizon < bd->sweepLength)
+		            || (flat(w.kind) && !b->isBounded()); // (an unbounded wall, box or facet meets no sphere)
 	}
 
 	void addToExtremes(Extremes& x, const Row& w, long id)
 	{
 		x.eMax  = math::max(x.eMax, w.ep);
-		x.walls = x.walls || w.kind == Kind::WALL;
+		x.walls = x.walls || flat(w.kind);
 		if (w.kind == Kind::SPHERE) top2(w.r, id, x.rMax, x.rMax2, x.largest, true);
 		if (w.m > 0) top2(w.m, id, x.mMin, x.mMin2, x.lightest, false);
 		top2(w.s, id, x.s1, x.s2, x.fastest, true);
@@ -319,7 +400,7 @@ namespace {
 
 	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
 	// bodies are its to scan), and the extremes over its own bodies; spin: their angular velocities too.
-	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, bool spin)
+	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, const std::vector<Real>* driven, bool spin)
 	{
 		const auto& B = scene->bodies->body;
 		T.rows.resize(B.size());
@@ -344,7 +425,7 @@ namespace {
 			}
 			readObjects(w, T, B[k], k);
 			if (w.kind == Kind::NONE) continue;
-			readMotion(w, b, scene, horizon, spin);
+			readMotion(w, b, scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0), spin);
 			if (owns(dist, b)) addToExtremes(x, w, b->id);
 		}
 		return x;
@@ -486,8 +567,9 @@ namespace {
 	};
 
 	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
-	// two spheres (the second one's image shifted by shift, moving at shiftVel more) or along a wall's axis, their
-	// radii's growth included. False: two walls, or coincident centres.
+	// two spheres (the second one's image shifted by shift, moving at shiftVel more), along a wall's axis, or from
+	// the nearest point of a box or a facet (its own velocity there, spin included), the radii's growth included.
+	// False: two flat bodies, or coincident centres.
 	struct Approach {
 		Real gap, u;
 	};
@@ -501,12 +583,26 @@ namespace {
 			a.u   = -(w2.vel - w1.vel + shiftVel).dot(d) / dist + (w1.grow + w2.grow);
 			return true;
 		}
-		if (w1.kind == w2.kind) return false;
-		const Row& s    = w1.kind == Kind::SPHERE ? w1 : w2;
-		const Row& w    = w1.kind == Kind::SPHERE ? w2 : w1;
-		const Real side = s.pos[w.axis] - w.pos[w.axis];
+		const bool sphere1 = w1.kind == Kind::SPHERE;
+		if (!(sphere1 ? flat(w2.kind) : w2.kind == Kind::SPHERE && flat(w1.kind))) return false; // (a body of kind NONE: no pair)
+		const Row& s = sphere1 ? w1 : w2;
+		const Row& w = sphere1 ? w2 : w1;
+		// the sphere's image relative to the flat body (the shift is body 2's)
+		const Real     sg = sphere1 ? -1 : 1;
+		const Vector3r p = s.pos + sg * shift, vs = s.vel + sg * shiftVel;
+		if (w.kind != Kind::WALL) {
+			Vector3r   n;
+			const Real dist = surfaceDistance(w, p, n);
+			if (!std::isfinite(dist)) return false;
+			const State&   st = *w.b->state;
+			const Vector3r vp = st.vel + st.angVel.cross(p - dist * n - st.pos); // the surface's nearest point
+			a.gap             = dist - s.r;
+			a.u               = -(vs - vp).dot(n) + s.grow;
+			return true;
+		}
+		const Real side = p[w.axis] - w.pos[w.axis];
 		a.gap           = std::abs(side) - s.r;
-		a.u             = -(s.vel[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
+		a.u             = -(vs[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
 		return true;
 	}
 
@@ -520,10 +616,22 @@ namespace {
 			n   = (w2.pos - w1.pos + shift).normalized();
 			rel = w2.vel - w1.vel + shiftVel - (w1.r * w1.angVel + w2.r * w2.angVel).cross(n);
 		} else {
-			const Row& sp = w1.kind == Kind::SPHERE ? w1 : w2;
-			const Row& wl = w1.kind == Kind::SPHERE ? w2 : w1;
-			n             = -Vector3r::Unit(wl.axis) * (sp.pos[wl.axis] >= wl.pos[wl.axis] ? 1 : -1); // sphere to wall
-			rel           = sp.vel + sp.r * sp.angVel.cross(n) - wl.vel;
+			const bool     sphere1 = w1.kind == Kind::SPHERE;
+			const Row&     sp      = sphere1 ? w1 : w2;
+			const Row&     w       = sphere1 ? w2 : w1;
+			const Real     sg      = sphere1 ? -1 : 1;
+			const Vector3r p = sp.pos + sg * shift, vs = sp.vel + sg * shiftVel;
+			Vector3r       vp; // the flat body's surface where the sphere will touch it; n from there to the sphere
+			if (w.kind == Kind::WALL) {
+				n  = Vector3r::Unit(w.axis) * (p[w.axis] >= w.pos[w.axis] ? 1 : -1);
+				vp = w.vel;
+			} else {
+				const Real dist = surfaceDistance(w, p, n);
+				if (!std::isfinite(dist)) return NaN;
+				const State& st = *w.b->state;
+				vp              = st.vel + st.angVel.cross(p - dist * n - st.pos);
+			}
+			rel = vs - sp.r * sp.angVel.cross(n) - vp;
 		}
 		return (rel - rel.dot(n) * n).norm() / u;
 	}
@@ -546,9 +654,9 @@ namespace {
 		Approach       a;
 		if (!approachOf(w1, w2, shift, shiftVel, a) || !nsd::mayCollideWithin(a.gap, a.u, s.horizon)) return {};
 		if (isLinear) {
-			// each side with the radius its geometry functor gives it (a wall: its factor times the sphere's)
-			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : s.steps.laws.wallFactor * w2.r;
-			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : s.steps.laws.wallFactor * w1.r;
+			// each side with the radius its geometry functor gives it (a flat body: its factor times the sphere's)
+			const Real R1 = w1.kind == Kind::SPHERE ? w1.r : flatFactor(s.steps.laws, w1.kind) * w2.r;
+			const Real R2 = w2.kind == Kind::SPHERE ? w2.r : flatFactor(s.steps.laws, w2.kind) * w1.r;
 			Real       tc;
 			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, s.steps.safety, s.steps.nCollision, tc);
 			return std::isfinite(dt) ? found(tc, tc / dt, a.u, NaN, id1, id2, "pair") : CollisionOnset();
@@ -566,8 +674,8 @@ namespace {
 	bool otherSphere(long id, const Extremes& x) { return (id == x.largest ? x.rMax2 : x.rMax) > 0; }
 
 	// An unseen sphere's partners are looked at one by one (their incidence matters, with collisionQuantities
-	// 'all') where the scene has at most this many bodies and is not periodic (else: its walls if it has no other
-	// sphere to meet, or the worst partner at the worst angle).
+	// 'all') where the scene has at most this many bodies and is not periodic (else: its walls, boxes and facets if
+	// it has no other sphere to meet, or the worst partner at the worst angle).
 	const size_t DIRECT_ROWS = 64;
 
 	// Sphere w's collision with body o (a sphere or a wall) if a Hertz pair of them may touch before the next
@@ -588,29 +696,30 @@ namespace {
 
 	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
 	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material; with
-	// collisionQuantities 'all', in a small scene or for a sphere with only walls to meet, with each body it may
-	// reach (directCollision).
+	// collisionQuantities 'all', in a small scene or for a sphere with only flat bodies to meet, with each body it
+	// may reach (directCollision).
 	CollisionOnset unseenCollisions(const Scan& s)
 	{
 		CollisionOnset      out;
-		// with collisionQuantities 'all': the partners looked at one by one (DIRECT_ROWS), every body or the walls
+		// with collisionQuantities 'all': the partners looked at one by one (DIRECT_ROWS), every body or the flat ones
 		const bool          direct = s.steps.all && s.steps.tolerance > 0 && !s.scene->isPeriodic;
 		const bool          small  = direct && s.T.rows.size() <= DIRECT_ROWS;
 		std::vector<size_t> partners;
 		if (direct)
 			for (size_t k = 0; k < s.T.rows.size(); ++k)
-				if (small || s.T.rows[k].kind == Kind::WALL) partners.push_back(k);
+				if (small || flat(s.T.rows[k].kind)) partners.push_back(k);
 		for (size_t id = 0; id < s.T.rows.size(); ++id) {
 			Row& w = s.T.rows[id];
-			if (w.kind != Kind::SPHERE || !w.dyn || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
+			// a dynamic sphere, or a flat body an engine moves (a wall of a triaxial box, a mill's facet)
+			if (!(w.kind == Kind::SPHERE ? w.dyn : flat(w.kind)) || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
 			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
 			if (!s.hertz || !w.cand) continue;
-			if (small || (direct && !otherSphere(long(id), s.x))) {
+			if (w.kind == Kind::SPHERE && (small || (direct && !otherSphere(long(id), s.x)))) {
 				for (size_t k : partners)
 					out.keep(directCollision(w, long(id), s.T.rows[k], long(k), s));
 				continue;
 			}
-			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor wall: nothing to collide with
+			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor flat body: nothing to collide with
 			const Real           u = worstSpeed(w, long(id), s.x);
 			CollisionSteps::Need need { s.steps.nCollision, NaN };
 			if (s.steps.tolerance > 0)
@@ -692,7 +801,7 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, OnsetCa
 	if (!cache.table) cache.table = std::make_shared<OnsetTable>();
 	OnsetTable& T = *cache.table;
 	if (steps.all) steps.newScan();
-	Extremes x = readBodies(T, scene, q.horizon, dist, steps.all);
+	Extremes x = readBodies(T, scene, q.horizon, dist, q.driven, steps.all);
 	if (dist) x = globalExtremes(x, *dist);
 	resolveLaws(T, scene->bodies->body, steps.laws);
 	const bool all = q.reference || shearedCell(scene); // everything scanned

@@ -28,7 +28,7 @@ struct PairSide {
 };
 
 // The law of each pair of material classes, asked of the first live InteractionLoop's dispatcher once per pair
-// (the dispatch depends on the classes only), and the geometry functor's radius of a wall.
+// (the dispatch depends on the classes only), and the geometry functors' radius of a wall, box or facet.
 class PairLaws {
 	struct Entry {
 		int                 c1, c2;
@@ -39,7 +39,9 @@ class PairLaws {
 	const InteractionLoop* loop = nullptr;
 
 public:
-	Real wallFactor = 1; // a wall's refR over its sphere's (Ig2_Wall_Sphere_ScGeom: 1, or 1e8 when hertzian)
+	// a flat body's refR over its sphere's, as the geometry functors give it (1e8 when hertzian; else a wall's and a
+	// box's 1, a facet's 2)
+	Real wallFactor = 1, boxFactor = 1, facetFactor = 2;
 	// the loop whose dispatcher is asked (null: none), read again when the engines changed
 	void reset(const InteractionLoop* firstLiveLoop);
 	// the entry of classes c1, c2 (null until resolved); resolve asks the dispatcher with materials of those classes
