@@ -94,7 +94,7 @@ def quantity_tables(rows):
     fixed step with the ratio all / best fixed."""
     worst = []
     for tol in dict.fromkeys(r["tolerance"] for r in rows):
-        for c in ("normal", "all", "best fixed"):
+        for c in ("normal", "all", "best fixed", "best fixed from on"):
             sub = [r for r in rows if r["tolerance"] == tol and r["config"] == c]
             row = {"tolerance": f"{tol:g}", "config": c}
             for q in V.QUANTITIES:
@@ -105,15 +105,15 @@ def quantity_tables(rows):
     steps = []
     for key in dict.fromkeys((r["case"], r["tolerance"]) for r in rows):
         by = {r["config"]: r for r in rows if (r["case"], r["tolerance"]) == key}
-        steps.append({"case": key[0], "tolerance": f"{key[1]:g}", "normal": by["normal"]["steps_mean"],
-                      "all": by["all"]["steps_mean"], "best fixed": by["best fixed"]["steps_mean"],
-                      "all / best fixed": by["all"]["steps_mean"] / by["best fixed"]["steps_mean"],
+        a, b, c = by["all"]["steps_mean"], by["best fixed"]["steps_mean"], by["best fixed from on"]["steps_mean"]
+        steps.append({"case": key[0], "tolerance": f"{key[1]:g}", "normal": by["normal"]["steps_mean"], "all": a,
+                      "best fixed": b, "from on": c, "all / best fixed": a / b, "all / from on": a / c,
                       "all: worst / tol": max(by["all"][q] for q in V.QUANTITIES if math.isfinite(by["all"][q])) / key[1],
                       "wall all [ms]": 1e3 * by["all"]["wall_mean_s"], "wall best fixed [ms]": 1e3 * by["best fixed"]["wall_mean_s"]})
+    f1 = {k: ".1f" for k in ("normal", "all", "best fixed", "from on", "wall all [ms]", "wall best fixed [ms]")}
+    f2 = {k: ".2f" for k in ("all / best fixed", "all / from on", "all: worst / tol")}
     return (report.md_table(("tolerance", "config") + V.QUANTITIES, worst, {q: str for q in V.QUANTITIES}),
-            report.md_table(tuple(steps[0]), steps, {"normal": ".1f", "all": ".1f", "best fixed": ".1f",
-                                                     "all / best fixed": ".2f", "all: worst / tol": ".2f",
-                                                     "wall all [ms]": ".1f", "wall best fixed [ms]": ".1f"}))
+            report.md_table(tuple(steps[0]), steps, {**f1, **f2}))
 
 
 def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu, quantities):
@@ -178,7 +178,9 @@ def write_summary(a, argv, rows, cost, ref_err, touch, wall, cpu, quantities):
           "The worst |error| over the phases and cases (tests 1-2 against Hertz, 3-4 against nsd-fine, e against en) of "
           "the largest overlap and force, the contact time, e, et (relative), the rebound spin in rolling-off units "
           "(|d omega' R/(v sin theta)| / (5/7)) and the rebound angle over the incidence angle; 'normal': nsd-tolT, "
-          "'all': nsd-allT; best fixed: the largest fixed step at which every quantity is within T at every phase.",
+          "'all': nsd-allT; best fixed: the largest fixed step at which every quantity is within T at every phase (the "
+          "first met scanning n up by 2 %: the error is a sawtooth in n, so it may be one of its dips); from on: the "
+          "first n from which every n scanned up to 2x meets it.",
           table=worst)
     s.add("Steps per contact: 'normal', 'all' and the best fixed step", "Mean over the phases of the steps the "
           "contact lasted, and the wall time of a run (quantities.csv).", table=steps)

@@ -567,10 +567,11 @@ def fixed_runs(imp, n, phases=PHASES):
             for ph in phase_grid(phases)]
 
 
-def best_fixed(imp, ref, tol, phases=PHASES, n0=4.0, coarse=1.1, fine=1.01):
-    """The largest fixed step at which every quantity is within tol at every phase: n from n0 up by the factor
-    `coarse` to the first n that meets it, then from the last one that did not up by `fine` (the error is not
-    monotone in n: the first n met, scanning up). Returns (n, its runs)."""
+def best_fixed(imp, ref, tol, phases=PHASES, n0=4.0, coarse=1.1, fine=1.02, span=2.0):
+    """The largest fixed steps at which every quantity is within tol at every phase: n from n0 up by the factor
+    `coarse` to the first n that meets it, then from the last one that did not up by `fine`: the first n met
+    (`first`; the error is a sawtooth in n, so it may be a dip of it), and scanning on by `fine` up to span x that
+    n, the first n from which on every n scanned meets it (`from_on`). Returns {kind: (n, its runs)}."""
     def ok(n):
         runs = fixed_runs(imp, n, phases)
         return all(not (v > tol) for v in _worst(imp, runs, ref).values()), runs
@@ -580,23 +581,32 @@ def best_fixed(imp, ref, tol, phases=PHASES, n0=4.0, coarse=1.1, fine=1.01):
         if good:
             break
         lo, n = n, n * coarse
-    if lo is None:
-        return n, runs
-    m = lo * fine
-    while m < n:
+    first = (n, runs)
+    m = lo * fine if lo is not None else n
+    while lo is not None and m < n:
         good, r = ok(m)
         if good:
-            return m, r
+            first = (m, r)
+            break
         m *= fine
-    return n, runs
+    top, m, on = first[0] * span, first[0], first
+    while m < top:
+        good, r = ok(m)
+        if not good:
+            on = None
+        elif on is None:
+            on = (m, r)
+        m *= fine
+    return {"first": first, "from_on": on if on is not None else (math.inf, [])}
 
 
 QUANTITY_COLUMNS = ("case", "tolerance", "config", "n", "steps_mean", "wall_mean_s") + QUANTITIES
+FIXED_LABELS = {"first": "best fixed", "from_on": "best fixed from on"}
 
 
 def quantity_rows(grid="quick", tolerances=QUANTITY_TOLERANCES, phases=PHASES, progress=False):
     """Per impact (quantity_impacts) and tolerance: 'normal' (nsd-tolT) and 'all' (nsd-allT) under the stepper and
-    the best fixed step (best_fixed; its n = t_c/dt), each with the steps its contacts lasted (mean over the phases),
+    the best fixed steps (best_fixed, FIXED_LABELS; n = t_c/dt), each with the steps its contacts lasted (mean over the phases),
     the wall time of a run and the worst |error| of every quantity over the phases (QUANTITY_COLUMNS)."""
     imps = quantity_impacts(grid)
     prog = _runs(progress or None, "quantities", len(imps))
@@ -614,10 +624,11 @@ def quantity_rows(grid="quick", tolerances=QUANTITY_TOLERANCES, phases=PHASES, p
                              "n": float(np.mean([tc * r["steps"] / r["contact_time"] for r in runs])),
                              "steps_mean": float(np.mean([r["steps"] for r in runs])),
                              "wall_mean_s": float(np.mean([r["wall_s"] for r in runs])), **_worst(imp, runs, ref)})
-            n, runs = best_fixed(imp, ref, tol, phases)
-            rows.append({"case": impact_name(imp), "tolerance": tol, "config": "best fixed", "n": n,
-                         "steps_mean": float(np.mean([r["steps"] for r in runs])),
-                         "wall_mean_s": float(np.mean([r["wall_s"] for r in runs])), **_worst(imp, runs, ref)})
+            for kind, (n, runs) in best_fixed(imp, ref, tol, phases).items():
+                rows.append({"case": impact_name(imp), "tolerance": tol, "config": FIXED_LABELS[kind], "n": n,
+                             "steps_mean": float(np.mean([r["steps"] for r in runs])) if runs else math.inf,
+                             "wall_mean_s": float(np.mean([r["wall_s"] for r in runs])) if runs else math.nan,
+                             **(_worst(imp, runs, ref) if runs else {q: math.nan for q in QUANTITIES})})
         if prog:
             prog.done()
     return rows
