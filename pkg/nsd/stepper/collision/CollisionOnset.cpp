@@ -665,7 +665,7 @@ namespace {
 		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
 		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
 		const Real tanTheta = s.steps.all ? incidenceOf(w1, w2, shift, shiftVel, a.u) : NaN;
-		if (s.steps.all) s.steps.seen(id1, id2, tanTheta);
+		if (std::isfinite(tanTheta)) s.steps.seen(id1, id2, tanTheta); // (NaN: not approaching, its incidence not known)
 		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u, tanTheta);
 		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, "pair");
 	}
