@@ -67,12 +67,12 @@ def build(n=2000, radius=0.5e-3, young=1e7, en=0.5, impact=0.0, seed=1, workers=
         PyRunner(iterPeriod=1, initRun=True, command="import yade_nsd.study.mpibed as m; m.record()", label="recorder"),
     ]
     O.dt = 1e-9  # DepthTimeStepper sets the step from iteration 0
-    global _dts, _exact
-    _dts, _exact = [], []
+    global _dts, _exact, _why
+    _dts, _exact, _why = [], [], []
     return workers
 
 
-_dts, _exact = [], []
+_dts, _exact, _why = [], [], []
 
 
 def record_exact():
@@ -82,8 +82,10 @@ def record_exact():
 
 
 def record():
-    """PyRunner hook: the step of this iteration (after the stepper)."""
+    """PyRunner hook: the step of this iteration (after the stepper), and what set it (governing, collisionSource)."""
     _dts.append(O.dt)
+    ts = next(e for e in O.engines if e.label == "timeStepper")
+    _why.append((ts.governing, ts.collisionSource))
 
 
 def run(steps, out, workers=None):
@@ -105,7 +107,7 @@ def run(steps, out, workers=None):
         O.run(steps, True)
     wall = time.time() - t0
     engines = {(e.label or type(e).__name__): e.execTime * 1e-9 for e in O.engines}
-    json.dump(dict(rank=rank, dts=_dts, exact=_exact, wall_s=wall, engine_s=engines), open(os.path.join(out, f"dt_rank{rank}.json"), "w"))
+    json.dump(dict(rank=rank, dts=_dts, why=_why, exact=_exact, wall_s=wall, engine_s=engines), open(os.path.join(out, f"dt_rank{rank}.json"), "w"))
     if rank == 0:
         json.dump({str(b.id): list(b.state.pos) for b in O.bodies}, open(os.path.join(out, "positions.json"), "w"))
         json.dump(dict(steps=steps, wall_s=wall, s_per_step=wall / steps, processes=size), open(os.path.join(out, "timing.json"), "w"))

@@ -635,7 +635,10 @@ namespace {
 	{
 		const long id1 = I->getId1(), id2 = I->getId2();
 		const Row &w1 = s.T.rows[size_t(id1)], &w2 = s.T.rows[size_t(id2)];
-		if (I->isReal() || !(owns(s.dist, w1.b) || owns(s.dist, w2.b)) || !(w1.m > 0 || w2.m > 0)) return {};
+		// a pair with a flat body is its sphere's owner's: a flat body is on every process, and the one that owns it may
+		// hold stale copies of the others' spheres (yade.mpy's master)
+		const bool ours = flat(w1.kind) ? owns(s.dist, w2.b) : flat(w2.kind) ? owns(s.dist, w1.b) : owns(s.dist, w1.b) || owns(s.dist, w2.b);
+		if (I->isReal() || !ours || !(w1.m > 0 || w2.m > 0)) return {};
 		const auto* law = s.steps.laws.find(w1.cls, w2.cls);
 		if (!law) return {};
 		const bool isLinear = law->law == PairLaw::FRICT || law->law == PairLaw::VISCEL;
