@@ -72,6 +72,7 @@ namespace {
 		boost::weak_ptr<Shape>    heldShape;
 		boost::weak_ptr<Material> heldMaterial;
 		Vector3r        pos = Vector3r::Zero(), vel = Vector3r::Zero();
+		Vector3r        angVel = Vector3r::Zero(); // read with collisionQuantities 'all' only (a pair's incidence)
 		Real            r = 0, m = 0, s = 0, ep = 0; // sphere radius, dofMass, speed, planeModulus(mat)
 		Real            mass = 0;                    // State.mass (what the Ip2 functors read)
 		// a sphere's radius growth rate (> 0: a script grows it, as TriaxialStressController's internalCompaction),
@@ -359,8 +360,9 @@ namespace {
 	// w's size, modulus, mass and motion now, and whether the collider's bound of a sphere still covers its
 	// motion within the horizon (else its new pairs are unseen). A growing radius closes its gaps as a speed does:
 	// the rate since the last update that read it is added to the sphere's speed (and to a pair's approach).
-	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, Real driven)
+	void readMotion(Row& w, const Body* b, const Scene* scene, Real horizon, Real driven, bool spin)
 	{
+		if (spin) w.angVel = b->state->angVel;
 		if (w.kind == Kind::SPHERE) {
 			w.r = static_cast<const Sphere*>(w.shape)->radius;
 			if (!(scene->time == w.tSeen)) { // (a second call in the same update keeps the rate)
@@ -397,8 +399,8 @@ namespace {
 	}
 
 	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
-	// bodies are its to scan), and the extremes over its own bodies.
-	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, const std::vector<Real>* driven)
+	// bodies are its to scan), and the extremes over its own bodies; spin: their angular velocities too.
+	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, const std::vector<Real>* driven, bool spin)
 	{
 		const auto& B = scene->bodies->body;
 		T.rows.resize(B.size());
@@ -423,7 +425,7 @@ namespace {
 			}
 			readObjects(w, T, B[k], k);
 			if (w.kind == Kind::NONE) continue;
-			readMotion(w, b, scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0));
+			readMotion(w, b, scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0), spin);
 			if (owns(dist, b)) addToExtremes(x, w, b->id);
 		}
 		return x;
@@ -564,31 +566,6 @@ namespace {
 		bool                         all, hertz;
 	};
 
-	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
-	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material.
-	CollisionOnset unseenCollisions(const Scan& s)
-	{
-		CollisionOnset out;
-		for (size_t id = 0; id < s.T.rows.size(); ++id) {
-			Row& w = s.T.rows[id];
-			// a dynamic sphere, or a flat body an engine moves (a wall of a triaxial box, a mill's facet)
-			if (!(w.kind == Kind::SPHERE ? w.dyn : flat(w.kind)) || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
-			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
-			if (!s.hertz || !w.cand) continue;
-			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor flat body: nothing to collide with
-			const Real           u = worstSpeed(w, long(id), s.x);
-			CollisionSteps::Need need { s.steps.nCollision, NaN };
-			if (s.steps.tolerance > 0)
-				for (const auto& m2 : s.scene->materials)
-					if (m2) {
-						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);
-						if (k.n >= need.n) need = k;
-					}
-			out.keep(found(nsd::hertzCollisionTime(w.Kn, w.mr, u), need.n, u, need.e, long(id), -1, "unseen"));
-		}
-		return out;
-	}
-
 	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
 	// two spheres (the second one's image shifted by shift, moving at shiftVel more), along a wall's axis, or from
 	// the nearest point of a box or a facet (its own velocity there, spin included), the radii's growth included.
@@ -629,6 +606,36 @@ namespace {
 		return true;
 	}
 
+	// tan(theta) = |v_t|/u of the contact point of a pair about to touch (approachOf's u > 0, shift, shiftVel): the
+	// tangential part of its relative velocity, the spins' included (NaN: not approaching).
+	Real incidenceOf(const Row& w1, const Row& w2, const Vector3r& shift, const Vector3r& shiftVel, Real u)
+	{
+		if (!(u > 0)) return NaN;
+		Vector3r n, rel;
+		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
+			n   = (w2.pos - w1.pos + shift).normalized();
+			rel = w2.vel - w1.vel + shiftVel - (w1.r * w1.angVel + w2.r * w2.angVel).cross(n);
+		} else {
+			const bool     sphere1 = w1.kind == Kind::SPHERE;
+			const Row&     sp      = sphere1 ? w1 : w2;
+			const Row&     w       = sphere1 ? w2 : w1;
+			const Real     sg      = sphere1 ? -1 : 1;
+			const Vector3r p = sp.pos + sg * shift, vs = sp.vel + sg * shiftVel;
+			Vector3r       vp; // the flat body's surface where the sphere will touch it; n from there to the sphere
+			if (w.kind == Kind::WALL) {
+				n  = Vector3r::Unit(w.axis) * (p[w.axis] >= w.pos[w.axis] ? 1 : -1);
+				vp = w.vel;
+			} else {
+				const Real dist = surfaceDistance(w, p, n);
+				if (!std::isfinite(dist)) return NaN;
+				const State& st = *w.b->state;
+				vp              = st.vel + st.angVel.cross(p - dist * n - st.pos);
+			}
+			rel = vs - sp.r * sp.angVel.cross(n) - vp;
+		}
+		return (rel - rel.dot(n) * n).norm() / u;
+	}
+
 	// A potential (not real) pair of the collider that closes fast enough to touch before the next update: its
 	// collision (pairs 0: none, or it cannot bind).
 	CollisionOnset pairCollision(const Interaction* I, const Scan& s)
@@ -660,8 +667,73 @@ namespace {
 		const Real Rr   = w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE ? nsd::effectiveRadius(w1.r, w2.r) : (w1.kind == Kind::SPHERE ? w1.r : w2.r);
 		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
 		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
-		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u);
+		const Real tanTheta = s.steps.all ? incidenceOf(w1, w2, shift, shiftVel, a.u) : NaN;
+		if (s.steps.all) s.steps.seen(id1, id2, tanTheta);
+		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u, tanTheta);
 		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, "pair");
+	}
+
+	// Whether a sphere other than body id exists (its worst partner may be one).
+	bool otherSphere(long id, const Extremes& x) { return (id == x.largest ? x.rMax2 : x.rMax) > 0; }
+
+	// An unseen sphere's partners are looked at one by one (their incidence matters, with collisionQuantities
+	// 'all') where the scene has at most this many bodies and is not periodic (else: its walls, boxes and facets if
+	// it has no other sphere to meet, or the worst partner at the worst angle).
+	const size_t DIRECT_ROWS = 64;
+
+	// Sphere w's collision with body o (a sphere or a wall) if a Hertz pair of them may touch before the next
+	// update: their own Hertz coefficient, effective mass, approach speed and incidence (pairs 0: none).
+	CollisionOnset directCollision(const Row& w, long id, const Row& o, long k, const Scan& s)
+	{
+		if (long(k) == id || o.kind == Kind::NONE || !(w.m > 0 || o.m > 0)) return {};
+		const auto* law = s.steps.laws.find(w.cls, o.cls);
+		Approach    a;
+		if (!law || law->law != PairLaw::HERTZ || !approachOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a)) return {};
+		if (!nsd::mayCollideWithin(a.gap, a.u, s.horizon) || !(a.u > 0)) return {};
+		const Real Rr   = o.kind == Kind::SPHERE ? nsd::effectiveRadius(w.r, o.r) : w.r;
+		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w.mat->young, w.mat->poisson, o.mat->young, o.mat->poisson), Rr);
+		const Real mr   = nsd::effectiveMass(w.m, o.m);
+		const auto need = s.steps.ofPair(w.mat, o.mat, Kn, mr, a.u, incidenceOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a.u));
+		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id, k, "unseen");
+	}
+
+	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's
+	// collision with its worst partner (worstPartner; linear: linearBounds'), and the most damped material; with
+	// collisionQuantities 'all', in a small scene or for a sphere with only flat bodies to meet, with each body it
+	// may reach (directCollision).
+	CollisionOnset unseenCollisions(const Scan& s)
+	{
+		CollisionOnset      out;
+		// with collisionQuantities 'all': the partners looked at one by one (DIRECT_ROWS), every body or the flat ones
+		const bool          direct = s.steps.all && s.steps.tolerance > 0 && !s.scene->isPeriodic;
+		const bool          small  = direct && s.T.rows.size() <= DIRECT_ROWS;
+		std::vector<size_t> partners;
+		if (direct)
+			for (size_t k = 0; k < s.T.rows.size(); ++k)
+				if (small || flat(s.T.rows[k].kind)) partners.push_back(k);
+		for (size_t id = 0; id < s.T.rows.size(); ++id) {
+			Row& w = s.T.rows[id];
+			// a dynamic sphere, or a flat body an engine moves (a wall of a triaxial box, a mill's facet)
+			if (!(w.kind == Kind::SPHERE ? w.dyn : flat(w.kind)) || !owns(s.dist, w.b) || !(w.s > 0) || w.covered) continue;
+			if (w.lcand && std::isfinite(w.lin)) out.keep(found(w.linTc, w.linTc / w.lin, worstSpeed(w, long(id), s.x), NaN, long(id), -1, "unseen"));
+			if (!s.hertz || !w.cand) continue;
+			if (w.kind == Kind::SPHERE && (small || (direct && !otherSphere(long(id), s.x)))) {
+				for (size_t k : partners)
+					out.keep(directCollision(w, long(id), s.T.rows[k], long(k), s));
+				continue;
+			}
+			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor flat body: nothing to collide with
+			const Real           u = worstSpeed(w, long(id), s.x);
+			CollisionSteps::Need need { s.steps.nCollision, NaN };
+			if (s.steps.tolerance > 0)
+				for (const auto& m2 : s.scene->materials)
+					if (m2) {
+						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);
+						if (k.n >= need.n) need = k;
+					}
+			out.keep(found(nsd::hertzCollisionTime(w.Kn, w.mr, u), need.n, u, need.e, long(id), -1, "unseen"));
+		}
+		return out;
 	}
 
 	// A few bodies looked at: their own interactions, each pair once (from its first body if both are looked at).
@@ -731,7 +803,8 @@ CollisionOnset collisionOnset(const Scene* scene, CollisionSteps& steps, OnsetCa
 	if (!(steps.on() && q.dtCandidate > 0 && std::isfinite(q.dtCandidate)) || !(steps.hertzian || steps.linear)) return {};
 	if (!cache.table) cache.table = std::make_shared<OnsetTable>();
 	OnsetTable& T = *cache.table;
-	Extremes    x = readBodies(T, scene, q.horizon, dist, q.driven);
+	if (steps.all) steps.newScan();
+	Extremes x = readBodies(T, scene, q.horizon, dist, q.driven, steps.all);
 	if (dist) x = globalExtremes(x, *dist);
 	resolveLaws(T, scene->bodies->body, steps.laws);
 	const bool all = q.reference || shearedCell(scene); // everything scanned
