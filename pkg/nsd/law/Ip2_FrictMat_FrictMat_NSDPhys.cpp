@@ -71,6 +71,11 @@ void Ip2_FrictMat_FrictMat_NSDPhys::postLoad(Ip2_FrictMat_FrictMat_NSDPhys&)
 	}
 }
 
+Real Ip2_FrictMat_FrictMat_NSDPhys::pairFrictionAngle(const FrictMat* m1, const FrictMat* m2) const
+{
+	return frictAngle ? Real((*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle)) : math::min(m1->frictionAngle, m2->frictionAngle);
+}
+
 Real Ip2_FrictMat_FrictMat_NSDPhys::Calibration::get(Real e, Real xi_)
 {
 	const int n = size.load(std::memory_order_acquire);
@@ -158,7 +163,7 @@ void Ip2_FrictMat_FrictMat_NSDPhys::go(const shared_ptr<Material>& b1, const sha
 			return reportInputError(std::string("Ip2_FrictMat_FrictMat_NSDPhys: calibration of en failed: ") + err.what(), I);
 		}
 	}
-	const Real phi = frictAngle ? (*frictAngle)(m1->id, m2->id, m1->frictionAngle, m2->frictionAngle) : math::min(m1->frictionAngle, m2->frictionAngle);
+	const Real phi = pairFrictionAngle(m1, m2);
 	if (!validFrictionAngle(phi)) return reportInputError("Ip2_FrictMat_FrictMat_NSDPhys.frictAngle must be in [0, pi/2), got " + std::to_string(phi), I);
 	phys->tangensOfFrictionAngle = std::tan(phi);
 	if (phys->isFrictional() && phys->kno > 0) phys->kso = nsd::mindlinCoefficient(nsd::effectiveShearModulus(m1->young, m1->poisson, m2->young, m2->poisson), Rr);

@@ -36,6 +36,8 @@ class Ip2_FrictMat_FrictMat_NSDPhys : public IPhysFunctor {
 
 public:
 	void go(const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& I) override;
+	// the pair's friction angle: frictAngle's, else the smaller of the two materials'
+	Real pairFrictionAngle(const FrictMat* m1, const FrictMat* m2) const;
 	void postLoad(Ip2_FrictMat_FrictMat_NSDPhys&);
 	FUNCTOR2D(FrictMat, FrictMat);
 	// clang-format off

@@ -569,18 +569,22 @@ namespace {
 	// The gap of two bodies and the speed at which it closes (> 0 approaching), along the line of the centres of
 	// two spheres (the second one's image shifted by shift, moving at shiftVel more), along a wall's axis, or from
 	// the nearest point of a box or a facet (its own velocity there, spin included), the radii's growth included.
-	// False: two flat bodies, or coincident centres.
+	// False: two flat bodies, or coincident centres. What the incidence reads too (incidenceOf): n, the line of the
+	// centres (d, unnormalised, and |d|) or a flat body's normal from its surface to the sphere; v, the centres'
+	// relative velocity (body 2's minus body 1's) or the sphere image's; vSurface, the flat body's surface point's.
 	struct Approach {
-		Real gap, u;
+		Real     gap, u, dist;
+		Vector3r n, v, vSurface;
 	};
 	bool approachOf(const Row& w1, const Row& w2, const Vector3r& shift, const Vector3r& shiftVel, Approach& a)
 	{
 		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
-			const Vector3r d    = w2.pos - w1.pos + shift; // (in this order: the rounding of the periodic scan's)
-			const Real     dist = d.norm();
-			if (!(dist > 0)) return false;
-			a.gap = dist - w1.r - w2.r;
-			a.u   = -(w2.vel - w1.vel + shiftVel).dot(d) / dist + (w1.grow + w2.grow);
+			a.n    = w2.pos - w1.pos + shift; // (in this order: the rounding of the periodic scan's)
+			a.dist = a.n.norm();
+			if (!(a.dist > 0)) return false;
+			a.v   = w2.vel - w1.vel + shiftVel;
+			a.gap = a.dist - w1.r - w2.r;
+			a.u   = -a.v.dot(a.n) / a.dist + (w1.grow + w2.grow);
 			return true;
 		}
 		const bool sphere1 = w1.kind == Kind::SPHERE;
@@ -589,51 +593,51 @@ namespace {
 		const Row& w = sphere1 ? w2 : w1;
 		// the sphere's image relative to the flat body (the shift is body 2's)
 		const Real     sg = sphere1 ? -1 : 1;
-		const Vector3r p = s.pos + sg * shift, vs = s.vel + sg * shiftVel;
+		const Vector3r p = s.pos + sg * shift;
+		a.v              = s.vel + sg * shiftVel;
 		if (w.kind != Kind::WALL) {
-			Vector3r   n;
-			const Real dist = surfaceDistance(w, p, n);
-			if (!std::isfinite(dist)) return false;
-			const State&   st = *w.b->state;
-			const Vector3r vp = st.vel + st.angVel.cross(p - dist * n - st.pos); // the surface's nearest point
-			a.gap             = dist - s.r;
-			a.u               = -(vs - vp).dot(n) + s.grow;
+			a.dist = surfaceDistance(w, p, a.n);
+			if (!std::isfinite(a.dist)) return false;
+			const State& st = *w.b->state;
+			a.vSurface      = st.vel + st.angVel.cross(p - a.dist * a.n - st.pos); // the surface's nearest point
+			a.gap           = a.dist - s.r;
+			a.u             = -(a.v - a.vSurface).dot(a.n) + s.grow;
 			return true;
 		}
 		const Real side = p[w.axis] - w.pos[w.axis];
+		a.n             = Vector3r::Unit(w.axis) * (side >= 0 ? 1 : -1);
+		a.vSurface      = w.vel;
 		a.gap           = std::abs(side) - s.r;
-		a.u             = -(vs[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
+		a.u             = -(a.v[w.axis] - w.vel[w.axis]) * (side >= 0 ? 1 : -1) + s.grow;
 		return true;
 	}
 
-	// tan(theta) = |v_t|/u of the contact point of a pair about to touch (approachOf's u > 0, shift, shiftVel): the
-	// tangential part of its relative velocity, the spins' included (NaN: not approaching).
-	Real incidenceOf(const Row& w1, const Row& w2, const Vector3r& shift, const Vector3r& shiftVel, Real u)
+	// tan(theta) = |v_t|/u of the contact point of a pair about to touch (a: approachOf's): the tangential part of its
+	// relative velocity, the spins' included (NaN: not approaching).
+	Real incidenceOf(const Row& w1, const Row& w2, const Approach& a)
 	{
-		if (!(u > 0)) return NaN;
+		if (!(a.u > 0)) return NaN;
 		Vector3r n, rel;
 		if (w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE) {
-			n   = (w2.pos - w1.pos + shift).normalized();
-			rel = w2.vel - w1.vel + shiftVel - (w1.r * w1.angVel + w2.r * w2.angVel).cross(n);
+			n   = a.n / a.dist;
+			rel = a.v - (w1.r * w1.angVel + w2.r * w2.angVel).cross(n);
 		} else {
-			const bool     sphere1 = w1.kind == Kind::SPHERE;
-			const Row&     sp      = sphere1 ? w1 : w2;
-			const Row&     w       = sphere1 ? w2 : w1;
-			const Real     sg      = sphere1 ? -1 : 1;
-			const Vector3r p = sp.pos + sg * shift, vs = sp.vel + sg * shiftVel;
-			Vector3r       vp; // the flat body's surface where the sphere will touch it; n from there to the sphere
-			if (w.kind == Kind::WALL) {
-				n  = Vector3r::Unit(w.axis) * (p[w.axis] >= w.pos[w.axis] ? 1 : -1);
-				vp = w.vel;
-			} else {
-				const Real dist = surfaceDistance(w, p, n);
-				if (!std::isfinite(dist)) return NaN;
-				const State& st = *w.b->state;
-				vp              = st.vel + st.angVel.cross(p - dist * n - st.pos);
-			}
-			rel = vs - sp.r * sp.angVel.cross(n) - vp;
+			const Row& sp = w1.kind == Kind::SPHERE ? w1 : w2;
+			n             = a.n;
+			rel           = a.v - sp.r * sp.angVel.cross(n) - a.vSurface;
 		}
-		return (rel - rel.dot(n) * n).norm() / u;
+		return (rel - rel.dot(n) * n).norm() / a.u;
+	}
+
+	// The collision of a Hertz pair closing as a says, its incidence tanTheta (NaN: not known): its own Hertz
+	// coefficient (a flat body's R_r the sphere's radius), effective mass and steps.
+	CollisionOnset hertzCollision(const Row& w1, long id1, const Row& w2, long id2, const Approach& a, Real tanTheta, const char* source, const Scan& s)
+	{
+		const Real Rr   = w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE ? nsd::effectiveRadius(w1.r, w2.r) : (w1.kind == Kind::SPHERE ? w1.r : w2.r);
+		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
+		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
+		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u, tanTheta);
+		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, source);
 	}
 
 	// A potential (not real) pair of the collider that closes fast enough to touch before the next update: its
@@ -664,13 +668,9 @@ namespace {
 			const Real dt = PairLaws::step(*law, { w1.material, R1, w1.mass, w1.m }, { w2.material, R2, w2.mass, w2.m }, s.steps.safety, s.steps.nCollision, tc);
 			return std::isfinite(dt) ? found(tc, tc / dt, a.u, NaN, id1, id2, "pair") : CollisionOnset();
 		}
-		const Real Rr   = w1.kind == Kind::SPHERE && w2.kind == Kind::SPHERE ? nsd::effectiveRadius(w1.r, w2.r) : (w1.kind == Kind::SPHERE ? w1.r : w2.r);
-		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w1.mat->young, w1.mat->poisson, w2.mat->young, w2.mat->poisson), Rr);
-		const Real mr   = nsd::effectiveMass(w1.m, w2.m);
-		const Real tanTheta = s.steps.all ? incidenceOf(w1, w2, shift, shiftVel, a.u) : NaN;
+		const Real tanTheta = s.steps.all ? incidenceOf(w1, w2, a) : NaN;
 		if (std::isfinite(tanTheta)) s.steps.seen(id1, id2, tanTheta); // (NaN: not approaching, its incidence not known)
-		const auto need = s.steps.ofPair(w1.mat, w2.mat, Kn, mr, a.u, tanTheta);
-		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id1, id2, "pair");
+		return hertzCollision(w1, id1, w2, id2, a, tanTheta, "pair", s);
 	}
 
 	// Whether a sphere other than body id exists (its worst partner may be one).
@@ -690,11 +690,7 @@ namespace {
 		Approach    a;
 		if (!law || law->law != PairLaw::HERTZ || !approachOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a)) return {};
 		if (!nsd::mayCollideWithin(a.gap, a.u, s.horizon) || !(a.u > 0)) return {};
-		const Real Rr   = o.kind == Kind::SPHERE ? nsd::effectiveRadius(w.r, o.r) : w.r;
-		const Real Kn   = nsd::hertzCoefficient(nsd::effectiveModulus(w.mat->young, w.mat->poisson, o.mat->young, o.mat->poisson), Rr);
-		const Real mr   = nsd::effectiveMass(w.m, o.m);
-		const auto need = s.steps.ofPair(w.mat, o.mat, Kn, mr, a.u, incidenceOf(w, o, Vector3r::Zero(), Vector3r::Zero(), a.u));
-		return found(nsd::hertzCollisionTime(Kn, mr, a.u), need.n, a.u, need.e, id, k, "unseen");
+		return hertzCollision(w, id, o, k, a, incidenceOf(w, o, a), "unseen", s);
 	}
 
 	// Spheres whose bounds lapse within the horizon: their new pairs are not in the container yet. Each one's

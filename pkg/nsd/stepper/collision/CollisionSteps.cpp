@@ -94,9 +94,7 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 		const auto* f1 = all ? dynamic_cast<const FrictMat*>(m1) : nullptr;
 		const auto* f2 = all ? dynamic_cast<const FrictMat*>(m2) : nullptr;
 		if (f1 && f2) {
-			const Real phi = f->frictAngle ? (*f->frictAngle)(m1->id, m2->id, f1->frictionAngle, f2->frictionAngle)
-			                               : math::min(f1->frictionAngle, f2->frictionAngle);
-			ob.mu          = std::tan(phi);
+			ob.mu          = std::tan(f->pairFrictionAngle(f1, f2));
 			ob.kappa       = 4 * nsd::effectiveShearModulus(f1->young, f1->poisson, f2->young, f2->poisson)
 			        / nsd::effectiveModulus(f1->young, f1->poisson, f2->young, f2->poisson);
 		}
