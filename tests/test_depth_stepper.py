@@ -133,6 +133,12 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=2))
     O.run(10, True)
     assert ts.contactSource == "loop"
+    # the step grows from the a-priori one to the spectral estimate (while it grows, no sweep is made)
+    for _ in range(100):
+        O.step()
+        if ts.governing.startswith("spectral"):
+            break
+    assert ts.governing.startswith("spectral")
     dt = O.dt
     f = str(tmp_path / "s.yade")
     O.save(f)

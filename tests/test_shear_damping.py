@@ -168,8 +168,12 @@ def test_depth_stepper_reads_the_shear_dashpot(yade):
         O, s = pressed_sphere(yade, es=es, turns=True)
         settle(O)
         st = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
-        for _ in range(3):  # the power iteration converges over the first updates
+        # the step grows by maxGrowth from the a-priori one until the contacts' limit sets it, which the power
+        # iteration then estimates (while the cap sets it below the certified bound, no sweep is made)
+        for _ in range(300):
             O.step()
+            if st.governing.startswith("spectral"):
+                break
         exact[es] = stability.scene_critical_dt()
         assert st.dtSpectral * st.dampingFactor == pytest.approx(exact[es], rel=0.02), (es, st.dtSpectral, st.dampingFactor)
         assert O.dt <= st.safety * exact[es] * (1 + 1e-3)
