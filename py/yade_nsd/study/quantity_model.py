@@ -15,7 +15,7 @@ pkg/nsd/kernels/CollisionQuantityModelTable.hpp (read by CollisionQuantityModel.
   = 4 G_r/Y_r). Below psi = 1 the shear spring's force over the normal force, kappa tan(theta) early in the
   contact, stays below mu: it sticks at the onset and micro-slips at the end, the costliest regime (the spin
   nearly undone by the spring's oscillation); above it it slips at the onset, then micro-slips; from about
-  psi = kappa (m_r/m_t) (1+e) on (6.0 here, 32.5 deg) the sphere slides throughout and the shear spring no
+  psi = kappa (m_r/m_t) (1+e) on (6.0 at kappa = 0.870, 5.6 at 0.802; 32.5 deg) the sphere slides throughout and the shear spring no
   longer matters.
 
 Both are measured with tangential_accuracy.model_run, the law replicated outside YADE step by step (the normal
@@ -23,8 +23,8 @@ force from the plugin's kernels, the shear spring time-centred as the law; tests
 checks it against the law to rounding), on Chung & Ooi's test 3 and 4 set-ups (aluminium oxide on the plane,
 3.9 m/s; the dimensionless collision is the same for every Hertz pair at a given en and xi, and for the plane and
 two equal spheres at a given psi), against Hertz (elastic) or the same replay at REF_STEPS steps per t_c. The
-tangential table is measured for test 4: en = 0.98, xi = 1/4, mu = 0.092, solid spheres (m_r/m_t = 2/7),
-kappa = 0.870.
+tangential table is measured for test 4: en = 0.98, xi = 1/4, mu = 0.092, solid spheres (m_r/m_t = 2/7), both
+its materials (kappa = 0.870 and 0.802: the envelope over them).
 
 The check (check_rows, scripts/study/quantity_model.py --check-model) runs the replay at the model's own n (with
 its margin) for other onset phases and points between the nodes: its largest error over the tolerance sets
@@ -35,15 +35,21 @@ import random
 
 from . import accuracy
 from . import tangential_accuracy as T
+from . import validation as V
 
 NORMAL = ("max_overlap", "max_force", "contact_time", "e")
 TANGENTIAL = ("et", "omega_roll", "rebound")
-# the stick parameter's nodes: dense where the regime changes (psi = 1, and 4.5-5.5 where the micro-slip at the
-# end gives way to sliding), to beyond gross sliding (6.0)
-PSI_NODES = (0.05, 0.25, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0, 1.025, 1.05, 1.075, 1.1, 1.2, 1.35, 1.5, 1.75, 2.0, 2.5,
-             3.0, 3.5, 4.0, 4.25, 4.5, 4.75, 5.0, 5.25, 5.5, 5.75, 6.0, 6.5, 7.0, 8.0)
+# the stick parameter's nodes: dense where the need changes fast (below 0.25, where the rebound angle over a small
+# incidence angle is the quantity; psi = 1; 2-4.5, where it halves; 4.5-5.5, where the micro-slip at the end gives
+# way to sliding), to beyond gross sliding (6.0 at kappa = 0.87)
+PSI_NODES = (0.05, 0.1, 0.15, 0.2, 0.25, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0, 1.025, 1.05, 1.075, 1.1, 1.2, 1.35, 1.5,
+             1.75, 2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.25, 4.5, 4.75, 5.0, 5.25, 5.5, 5.75, 6.0, 6.5,
+             7.0, 8.0)
 PHASES = 24  # as the restitution model's fit
-SWEEP_COLUMNS = ("kind", "en", "xi", "psi", "angle", "steps_per_contact") + tuple(
+# the tangential table's materials: test 4's, whose stiffness ratios kappa = 0.870 and 0.802 (Poisson's ratios
+# 0.23 and 0.33) move the regime boundaries in psi; each node is the envelope over both
+TANGENTIAL_MATERIALS = tuple(V.MATERIALS[4])
+SWEEP_COLUMNS = ("kind", "en", "xi", "psi", "kappa", "angle", "steps_per_contact") + tuple(
     "err_" + q for q in NORMAL + TANGENTIAL) + ("e_err_worst",)
 
 
@@ -52,10 +58,11 @@ def normal_case(en, xi):
     return T.Case(3, "wall", 0.0, en, xi=xi)
 
 
-def tangential_case(psi):
-    """The oblique node psi: test 4 on the plane at tan(theta) = psi mu/kappa."""
-    c = T.Case(4, "wall", 10.0, T.EN_OBLIQUE)
-    return T.Case(4, "wall", math.degrees(math.atan(psi * c.mu / c.kappa())), T.EN_OBLIQUE)
+def tangential_case(psi, material=None):
+    """The oblique node psi: test 4 on the plane at tan(theta) = psi mu/kappa (material: a name of
+    validation.MATERIALS[4], which sets kappa; None: the first, kappa = 0.870)."""
+    c = T.Case(4, "wall", 10.0, T.EN_OBLIQUE, material=material)
+    return T.Case(4, "wall", math.degrees(math.atan(psi * c.mu / c.kappa())), T.EN_OBLIQUE, material=material)
 
 
 def reference(case, ref_steps=T.REF_STEPS):
@@ -91,15 +98,24 @@ def worst(case, n, ref, nphases=PHASES, seed=1, quantities=NORMAL):
     return w
 
 
+SWEEP_DIGITS = 4  # significant digits of the sweep's errors, those of the generated table: the stored sweep refits it
+
+
+def rounded(v, digits=SWEEP_DIGITS):
+    return float(f"{v:.{digits}g}") if math.isfinite(v) else v
+
+
 def sweep(case, kind, quantities, ns=accuracy.FIT_NS, nphases=PHASES, progress=None):
     """Rows (SWEEP_COLUMNS) of one node over ns until accuracy.FIT_BELOW_RUN consecutive n are below
-    accuracy.FIT_SMALLEST_ERROR (its tail law beyond)."""
+    accuracy.FIT_SMALLEST_ERROR (its tail law beyond); the errors rounded to SWEEP_DIGITS."""
     ref = reference(case)
-    psi = case.kappa() * math.tan(math.radians(case.angle)) / case.mu if case.vt > 0 else math.nan
+    oblique = case.vt > 0
+    psi = case.kappa() * math.tan(math.radians(case.angle)) / case.mu if oblique else math.nan
+    kappa = round(case.kappa(), 6) if oblique else math.nan
     rows, below = [], 0
     for n in ns:
-        w = worst(case, n, ref, nphases, quantities=quantities)
-        rows.append({"kind": kind, "en": case.en, "xi": case.xi, "psi": round(psi, 6), "angle": case.angle,
+        w = {k: rounded(v) for k, v in worst(case, n, ref, nphases, quantities=quantities).items()}
+        rows.append({"kind": kind, "en": case.en, "xi": case.xi, "psi": round(psi, 6), "kappa": kappa, "angle": case.angle,
                      "steps_per_contact": float(n), **w})
         below = below + 1 if w["e_err_worst"] < accuracy.FIT_SMALLEST_ERROR else 0
         if below >= accuracy.FIT_BELOW_RUN:
@@ -126,24 +142,27 @@ def psi_samples(psis=PSI_NODES):
     return tuple(sorted(set(psis) | set(mids)))
 
 
-def tangential_rows(psis=PSI_NODES, ns=accuracy.FIT_NS, nphases=PHASES, progress=None):
+def tangential_rows(psis=PSI_NODES, ns=accuracy.FIT_NS, nphases=PHASES, progress=None, materials=TANGENTIAL_MATERIALS):
     rows = []
-    for psi in psi_samples(psis):
-        if progress:
-            progress.start(f"tangential psi={psi:g}")
-        rows += sweep(tangential_case(psi), "tangential", TANGENTIAL, ns, nphases)
-        if progress:
-            progress.done()
+    for m in materials:
+        for psi in psi_samples(psis):
+            if progress:
+                progress.start(f"tangential {m} psi={psi:g}")
+            rows += sweep(tangential_case(psi, m), "tangential", TANGENTIAL, ns, nphases)
+            if progress:
+                progress.done()
     return rows
 
 
 def psi_envelope(rows, psis=PSI_NODES):
-    """Per node psi_i and n: the largest e_err_worst of the samples in [psi_(i-1), psi_(i+1)], so that the
-    interpolation between two nodes, above the smaller of their n, covers every sample between them."""
+    """Per node psi_i and n: the largest e_err_worst of the samples in [m_(i-1), m_i] (every material's), m the
+    midpoints between the nodes (psi_samples), so that the interpolation between two nodes covers every sample between them: at the
+    midpoint both nodes' n are at least its own, at the nodes their own."""
+    mids = [(a + b) / 2 for a, b in zip(psis[:-1], psis[1:])]
     out = []
     for i, p in enumerate(psis):
-        lo, hi = psis[max(i - 1, 0)], psis[min(i + 1, len(psis) - 1)]
-        near = [r for r in rows if lo - 1e-9 <= r["psi"] <= hi + 1e-9]
+        lo, hi = mids[i - 1] if i > 0 else p, mids[i] if i + 1 < len(psis) else p
+        near = [r for r in rows if lo - 1e-6 <= r["psi"] <= hi + 1e-6]
         for n in sorted({r["steps_per_contact"] for r in near}):
             out.append({"psi": p, "steps_per_contact": n,
                         "e_err_worst": max(r["e_err_worst"] for r in near if r["steps_per_contact"] == n)})
@@ -178,8 +197,9 @@ def header(normal, normal_tails, tangential, tangential_tails):
              "// (CollisionErrorModelTable.hpp's grid and nodes), made monotone in N (envelope); beyond the last N it",
              "// falls as N^-TAIL. NORMAL: the largest of e, largest overlap, largest force, contact time (relative),",
              "// per node (EN, XI); TANGENTIAL: the largest of et, the rebound spin in rolling-off units and the rebound",
-             "// angle over the incidence angle, per stick parameter PSI = kappa tan(theta)/mu. Data docs/data/quantity_model_sweep.csv",
-             "// (scripts/study/quantity_model.py --fit), tail orders docs/data/quantity_model_tail.csv.",
+             "// angle over the incidence angle, per stick parameter PSI = kappa tan(theta)/mu, the envelope over test 4's",
+             "// kappa = 0.870 and 0.802. Data docs/data/quantity_model_sweep.csv.gz (scripts/study/quantity_model.py --fit;",
+             "// --fit --from-sweep refits it), tail orders docs/data/quantity_model_tail.csv.",
              "#pragma once", "#include \"CollisionErrorModelTable.hpp\"", "",
              "namespace nsd { namespace quantitymodel {",
              "using errormodel::NEN;", "using errormodel::NN;", "using errormodel::NXI;",
@@ -203,20 +223,34 @@ def header(normal, normal_tails, tangential, tangential_tails):
 
 CHECK_PHASES = 20
 CHECK_TOLS = (0.1, 0.03, 0.01, 0.003, 0.001)
-CHECK_COLUMNS = ("kind", "en", "xi", "psi", "angle", "tolerance", "steps_model", "error", "quantity", "ratio")
+CHECK_ANGLES = (5, 10, 15, 20, 25, 30)  # test 4's angles below gross sliding (validation.GRIDS['full'])
+CHECK_COLUMNS = ("kind", "en", "xi", "psi", "kappa", "angle", "tolerance", "steps_model", "error", "quantity", "ratio")
+
+
+def angle_psi(angle, material=None):
+    """psi of test 4 at the incidence angle [deg] (material as tangential_case)."""
+    c = T.Case(4, "wall", angle, T.EN_OBLIQUE, material=material)
+    return c.kappa() * math.tan(math.radians(angle)) / c.mu
 
 
 def check_points(samples=60, seed=11):
-    """(kind, en, xi, psi, tol): head-on at the restitution model's check grid and random (en, xi, tol), oblique at
-    random psi in [0.05, 8] (test 4) and tol log-uniform in [1e-3, 0.1]."""
-    pts = [("normal", en, xi, math.nan, tol) for en in (0.1, 0.3, 0.5, 0.7, 0.9, 1.0) for xi in (0.25, 0.5)
+    """(kind, en, xi, psi, tol, material): head-on at the restitution model's check grid and random (en, xi, tol);
+    oblique (test 4) at a psi grid, at random psi in [0.05, 8] and tol log-uniform in [1e-3, 0.1], and for each of
+    test 4's materials (kappa 0.870 and 0.802) at its angles below gross sliding, and random psi for the
+    second."""
+    pts = [("normal", en, xi, math.nan, tol, None) for en in (0.1, 0.3, 0.5, 0.7, 0.9, 1.0) for xi in (0.25, 0.5)
            for tol in CHECK_TOLS]
     rnd = random.Random(seed)
     pts += [("normal", round(rnd.uniform(0.1, 1.0), 4), round(rnd.uniform(0.25, 0.5), 4), math.nan,
-             round(10 ** rnd.uniform(-3, -1), 6)) for _ in range(samples)]
-    pts += [("tangential", T.EN_OBLIQUE, T.XI, psi, tol) for psi in (0.5, 1.0, 2.0, 4.0) for tol in CHECK_TOLS]
-    pts += [("tangential", T.EN_OBLIQUE, T.XI, round(10 ** rnd.uniform(math.log10(0.05), math.log10(8)), 4),
-             round(10 ** rnd.uniform(-3, -1), 6)) for _ in range(samples)]
+             round(10 ** rnd.uniform(-3, -1), 6), None) for _ in range(samples)]
+    pts += [("tangential", T.EN_OBLIQUE, T.XI, psi, tol, None) for psi in (0.5, 1.0, 2.0, 4.0) for tol in CHECK_TOLS]
+    rand_psi = lambda: round(10 ** rnd.uniform(math.log10(0.05), math.log10(8)), 4)  # noqa: E731
+    rand_tol = lambda: round(10 ** rnd.uniform(-3, -1), 6)  # noqa: E731
+    pts += [("tangential", T.EN_OBLIQUE, T.XI, rand_psi(), rand_tol(), None) for _ in range(samples)]
+    mats = list(V.MATERIALS[4])
+    pts += [("tangential", T.EN_OBLIQUE, T.XI, round(angle_psi(a, m), 4), tol, m) for m in mats
+            for a in CHECK_ANGLES for tol in (0.1, 0.01, 0.001)]
+    pts += [("tangential", T.EN_OBLIQUE, T.XI, rand_psi(), rand_tol(), mats[1]) for _ in range(samples // 2)]
     return pts
 
 
@@ -227,17 +261,18 @@ def check_rows(points=None, nphases=CHECK_PHASES, seed=3, progress=None):
     import _nsd_kernels as K
     points = check_points() if points is None else points
     rows = []
-    for k, (kind, en, xi, psi, tol) in enumerate(points):
+    for k, (kind, en, xi, psi, tol, material) in enumerate(points):
         if progress and k % 20 == 0:
             progress.start(f"check points {k + 1}-{min(k + 20, len(points))} of {len(points)}")
         if kind == "normal":
             case, qs, n = normal_case(en, xi), NORMAL, K.collisionStepsNormalQuantities(tol, en, xi)
         else:
-            case, qs, n = tangential_case(psi), TANGENTIAL, K.collisionStepsTangential(tol, psi)
+            case, qs, n = tangential_case(psi, material), TANGENTIAL, K.collisionStepsTangential(tol, psi)
         w = worst(case, n, reference(case), nphases, seed, qs)
         q = max(qs, key=lambda q: w["err_" + q])
-        rows.append({"kind": kind, "en": en, "xi": xi, "psi": psi, "angle": case.angle, "tolerance": tol,
-                     "steps_model": n, "error": w["e_err_worst"], "quantity": q, "ratio": w["e_err_worst"] / tol})
+        rows.append({"kind": kind, "en": en, "xi": xi, "psi": psi, "kappa": case.kappa() if kind != "normal" else math.nan,
+                     "angle": case.angle, "tolerance": tol, "steps_model": n, "error": w["e_err_worst"], "quantity": q,
+                     "ratio": w["e_err_worst"] / tol})
         if progress and (k % 20 == 19 or k == len(points) - 1):
             progress.done()
     return rows

@@ -7,6 +7,8 @@ study: one CSV per benchmark, its columns fixed by a tuple declared next to the 
 fills it (write_csv refuses a row with other keys), floats written with repr precision, NaN as 'nan'.
 """
 import csv
+import gzip
+import io
 import math
 import os
 import sys
@@ -77,8 +79,17 @@ def _cell(v):
     return "" if v is None else str(v)
 
 
+def _text(path, mode):
+    """The file as text; a path ending in .gz gzip-compressed, written without a time stamp (the same rows, the same
+    bytes)."""
+    if not path.endswith(".gz"):
+        return open(path, mode, newline="")
+    return io.TextIOWrapper(gzip.GzipFile(path, mode + "b", mtime=0), newline="")
+
+
 def write_csv(path, columns, rows):
-    """Write rows (dicts) with exactly `columns` (ValueError naming the missing or extra keys)."""
+    """Write rows (dicts) with exactly `columns` (ValueError naming the missing or extra keys); gzip-compressed if
+    the path ends in .gz."""
     columns = list(columns)
     for r in rows:
         missing, extra = set(columns) - set(r), set(r) - set(columns)
@@ -86,7 +97,7 @@ def write_csv(path, columns, rows):
             raise ValueError(f"{os.path.basename(path)}: row keys differ from the columns: missing {sorted(missing)},"
                              f" extra {sorted(extra)}")
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w", newline="") as f:
+    with _text(path, "w") as f:
         w = csv.writer(f)
         w.writerow(columns)
         for r in rows:
@@ -105,8 +116,9 @@ def _parse(v):
 
 
 def read_csv(path):
-    """(columns, rows): rows as dicts with numbers parsed (int, then float; 'nan' -> nan; others str)."""
-    with open(path, newline="") as f:
+    """(columns, rows): rows as dicts with numbers parsed (int, then float; 'nan' -> nan; others str); a path ending
+    in .gz is read decompressed."""
+    with _text(path, "r") as f:
         r = csv.reader(f)
         columns = next(r)
         rows = [dict(zip(columns, map(_parse, line))) for line in r if line]
