@@ -56,10 +56,26 @@ def test_tangential_model_meets_tolerance_and_not_at_fewer_steps(angle):
     """5 deg: the spring sticks at the onset (kappa tan theta < mu); 20 deg: it slips at the onset, then micro-slips."""
     K = kernels()
     case = T.Case(4, "wall", angle, T.EN_OBLIQUE)
-    psi = case.kappa() * math.tan(math.radians(angle)) / case.mu
+    psi = Q.angle_psi(angle)
+    assert psi == pytest.approx(case.kappa() * math.tan(math.radians(angle)) / case.mu)
     n = K.collisionStepsTangential(TOL, psi)
     assert worst_error(case, n, Q.TANGENTIAL) <= TOL
     assert worst_error(case, n / 1.5, Q.TANGENTIAL) > TOL
+
+
+@pytest.mark.yade_free
+@pytest.mark.parametrize("angle", [0.5, 5, 20])
+def test_tangential_model_holds_for_the_softer_shear_spring(angle):
+    """Test 4's aluminium alloy (kappa = 0.802 against the oxide's 0.870): at the same psi its sticking regime needs
+    more steps (0.5 and 5 deg), its micro-slip fewer (20 deg); the model's n meets the tolerance at each, and where
+    the alloy's own needs set the table (sticking) n/1.5 does not."""
+    K = kernels()
+    case = T.Case(4, "wall", angle, T.EN_OBLIQUE, material="aluminium_alloy")
+    assert case.kappa() == pytest.approx(0.802, abs=5e-4)
+    n = K.collisionStepsTangential(TOL, Q.angle_psi(angle, "aluminium_alloy"))
+    assert worst_error(case, n, Q.TANGENTIAL) <= TOL
+    if angle == 5:
+        assert worst_error(case, n / 1.5, Q.TANGENTIAL) > TOL
 
 
 @pytest.mark.yade_free

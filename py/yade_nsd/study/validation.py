@@ -539,15 +539,19 @@ def quantity_errors(imp, r, ref):
 
 
 def quantity_impacts(grid):
-    """The impacts of the every-quantity comparison: tests 1 and 2, test 3 at the grid's en below 1, test 4 at its
-    angles (the first material of each)."""
+    """The impacts of the every-quantity comparison: tests 1 and 2, test 3 at the grid's en below 1 (the first
+    material of each: the dimensionless normal collision is the same for any Hertz pair at a given en), test 4 at its
+    angles for the grid's materials (the stiffness ratio kappa, which the tangential quantities depend on, differs)."""
     g = GRIDS[grid]
     return ([Impact(1), Impact(2)] + [Impact(3, en=en) for en in g["ens"] if en < 1]
-            + [Impact(4, en=TEST4_EN, angle=a) for a in g["angles"]])
+            + [Impact(4, m, en=TEST4_EN, angle=a) for m in list(MATERIALS[4])[:g["materials"]] for a in g["angles"]])
 
 
 def impact_name(imp):
-    return f"T{imp.test}" + (f" en={imp.en:g}" if imp.test == 3 else "") + (f" {imp.angle:g} deg" if imp.test == 4 else "")
+    """T1, T2, T3 en=.., T4 .. deg; test 4's second material named after the angle."""
+    second = imp.material != next(iter(MATERIALS[imp.test]))
+    return (f"T{imp.test}" + (f" en={imp.en:g}" if imp.test == 3 else "") + (f" {imp.angle:g} deg" if imp.test == 4 else "")
+            + (f" {imp.material}" if second else ""))
 
 
 def _worst(imp, runs, ref):
