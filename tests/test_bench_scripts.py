@@ -79,3 +79,20 @@ def test_a_settled_bed_is_saved_once_and_loaded_as_it_was(yade, tmp_path, monkey
             scenes.settled_compacted_bed(3, 2, **bad)
     with pytest.raises(ValueError, match="layers"):
         scenes.settled_compacted_bed(3, 0)
+
+
+def test_the_bed_key_follows_the_saved_attributes_only():
+    """The settled beds' cache key reads what a class's archive holds: a saved attribute added, removed or made
+    noSave changes it; a report attribute (noSave) added, or a docstring changed, does not."""
+    from yade_nsd import scenes
+    decl = '''YADE_CLASS_BASE_DOC_ATTRS(Foo,Bar,"doc",
+        ((Real,a,1,,"saved"))
+        ((int,b,0,(Attr::readonly|Attr::noSave),"a report"))
+    );'''
+    form = scenes.saved_form(decl)
+    assert form == ["Foo Bar", "Real a"]
+    assert scenes.saved_form(decl.replace('"a report"', '"another text"').replace('"doc"', '"other"')) == form
+    report = decl.replace("((int,b", '((bool,c,false,(Attr::readonly|Attr::noSave),"new report"))\n        ((int,b')
+    assert scenes.saved_form(report) == form
+    assert scenes.saved_form(decl.replace("((Real,a,1,,", "((Real,a,1,Attr::noSave,")) != form
+    assert scenes.saved_form(decl.replace("((int,b,0,(Attr::readonly|Attr::noSave)", "((int,b,0,Attr::readonly")) != form

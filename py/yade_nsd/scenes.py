@@ -247,13 +247,13 @@ _ATTR_DECL = re.compile(r"^\s*\(\(\s*([^,]+?)\s*,\s*(\w+)\s*,")
 
 def saved_form(declaration):
     """The part of a class declaration (a header's text) its binary archive depends on, as lines: the class and
-    base names of each YADE_CLASS_BASE_DOC* macro, then each attribute's type and name, with "nosave" if it is
-    not saved."""
+    base names of each YADE_CLASS_BASE_DOC* macro, then the type and name of each attribute that is saved (an
+    Attr::noSave one, a report, is not in the archive)."""
     lines = [" ".join(m.groups()) for m in _CLASS_DECL.finditer(declaration)]
     for line in declaration.splitlines():
         m = _ATTR_DECL.match(line)
-        if m:
-            lines.append(" ".join(m.groups()) + (" nosave" if "Attr::noSave" in line else ""))
+        if m and "Attr::noSave" not in line:
+            lines.append(" ".join(m.groups()))
     return lines
 
 
