@@ -388,8 +388,9 @@ DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
 	const auto est = spectrum.bounds();
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
-	Limit l      = dampingReported({ est.dtBound, "gershgorin" }, dtGershgorin);
-	l.bound      = l.ofContacts;
+	Limit l       = dampingReported({ est.dtBound, "gershgorin" }, dtGershgorin);
+	l.bound       = l.ofContacts;
+	estimateBound = l.dt;
 	return l;
 }
 
@@ -472,7 +473,7 @@ void DepthTimeStepper::resetReport()
 
 void DepthTimeStepper::resetEstimateReport()
 {
-	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = NaN;
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = estimateBound = NaN;
 	zeta          = 0;
 	dampingFactor = 1;
 	sweeps        = 0;
@@ -597,8 +598,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	// A bound that something else kept the step below is checked as well (the check needs only a lower bound of the
 	// limit): the iteration is not needed while that lasts.
 	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
-	const Real lastFullDt = fullDt, lastUndamped = fullUndamped;
-	const long lastFullIter = fullIter;
+	const WindowRef last = limit.bound ? boundRef : iteratedRef;
 	fullDt       = limit.dt;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
@@ -615,7 +615,12 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, step.collision, checkTolerance);
-	planWindow(limit.dt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || added, fullUndamped, lastUndamped);
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, fullUndamped, last.undamped);
+	if (limit.ofContacts) {
+		boundRef = { estimateBound, dtGershgorin, fullIter };
+		if (!limit.bound) iteratedRef = { limit.dt, fullUndamped, fullIter };
+	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts
+		boundRef = iteratedRef = { limit.dt, NaN, fullIter };
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::fullLimit()

@@ -105,7 +105,15 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 growthCapped = false; // the last step tried was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
-	Real                 fullUndamped = NaN; // the last full estimate's undamped limit (planWindow)
+	Real                 fullUndamped = NaN; // the last full estimate's undamped limit
+	// what the automatic interval compares a full estimate's limit with: the last one of the same kind (a bound with
+	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
+	struct WindowRef {
+		Real dt = NaN, undamped = NaN;
+		long iter = -1;
+	};
+	WindowRef            boundRef, iteratedRef;
+	Real                 estimateBound = NaN; // the certified bound of the current full estimate (boundCriterion)
 	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
 	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
 	bool                 watchHolds(Real& limit, std::string* why = nullptr);
