@@ -8,6 +8,7 @@
 #pragma once
 #include "CollisionErrorModelTable.hpp"
 #include "NSDKernels.hpp"
+#include "PointForceTable.hpp"
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -67,6 +68,26 @@ inline double tableSteps(double tol, double en, double xi, const NodeTable& err,
 inline double collisionStepsForTolerance(double tol, double en, double xi)
 {
 	return tableSteps(tol / MODEL_MARGIN, en, xi, errormodel::ERR, errormodel::TAIL);
+}
+
+// Steps per collision time at which a Hertz law with point forces (YADE's Hertz-Mindlin: no share of the window of
+// a step a contact starts or ends in) rebounds at no onset phase faster than e (1 + 0.5 %) (PointForceTable.hpp,
+// which holds 0.4 %): the larger of the two nodes at or around e (the need is not monotone in e), linear in xi
+// between the measured exponents (clamped outside them). At a node alone, a pair's e (its Ip2's en) and its
+// contact's (from betan, binned a little lower) fall on two sides of it: their steps differ, the step changes as the
+// contact starts, and without collisionTolerance's StepChange that kicks it (e = 0.9 under DepthTimeStepper():
+// +1.24 %; e = 1 at 8.95 steps: +0.53 %).
+inline double pointForceSteps(double en, double xi)
+{
+	using namespace pointforce;
+	en             = std::min(en, 1.);
+	const double x = std::min(std::max(xi, XI[0]), XI[NXI - 1]);
+	int          i = 0;
+	while (i + 2 < NEN && en > EN[i + 1]) ++i;
+	const bool below = en <= EN[0];
+	auto       at    = [&](int k) { return below ? STEPS[k][0] : std::max(STEPS[k][i], STEPS[k][i + 1]); };
+	const double w = (x - XI[0]) / (XI[NXI - 1] - XI[0]);
+	return (1 - w) * at(0) + w * at(NXI - 1);
 }
 
 // The realised restitution of the clipped law at dimensionless damping Pi (restitutionOfDamping, an ODE

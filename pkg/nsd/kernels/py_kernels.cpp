@@ -70,5 +70,7 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        "the most collisionStepsTangential asks for at a stick parameter >= psiLow");
 	py::def("collisionStepsAllQuantities", nsd::collisionStepsAllQuantities, (py::arg("tol"), "en", "xi", "tanTheta", "mu", "kappa", py::arg("exact") = true),
 	        "steps per collision time at which every quantity of the collision is within tol (collisionQuantities='all'); exact False: tanTheta a lower bound");
+	py::def("pointForceSteps", nsd::pointForceSteps, (py::arg("en"), "xi"),
+	        "steps per collision time at which Hertz-Mindlin's point forces over-restitute by at most 0.5 % (PointForceTable.hpp)");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

@@ -9,6 +9,21 @@
 
 namespace yade {
 
+namespace {
+	// A MatchMaker's value for two materials; false where it has none for them (no match, no algo values): its Ip2
+	// raises for such a pair when it touches, so no collision of that pair is resolved (the facets of a
+	// spheresFactory's floor: en matched for sphere pairs only).
+	bool matched(const shared_ptr<MatchMaker>& mm, const Material* m1, const Material* m2, Real& value)
+	{
+		try {
+			value = (*mm)(m1->id, m2->id);
+			return true;
+		} catch (const std::exception&) {
+			return false;
+		}
+	}
+}
+
 void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Real tolerance_, Real safety_)
 {
 	nCollision = nCollision_;
@@ -21,8 +36,15 @@ void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Re
 		lawsOf = engines.generation;
 	}
 	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
-	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
-	gravity    = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
+	mindlinIp2 = engines.mindlinIp2; // its point forces need more than nCollision, with a tolerance or without
+	gravity    = tolerance > 0 || mindlinIp2 ? Real(engines.gravity().norm()) : 0;
+}
+
+CollisionSteps::Need CollisionSteps::pointForces(Real e, Real xi)
+{
+	Need k = tolerance > 0 ? fromModel(e, xi) : Need { nCollision, e };
+	k.n    = math::max(k.n, Real(nsd::pointForceSteps(e, xi)));
+	return k;
 }
 
 CollisionSteps::Need CollisionSteps::fromModel(Real e, Real xi, const Oblique* oblique)
@@ -63,9 +85,9 @@ bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
 CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 {
 	const Need none { nCollision, NaN };
-	if (!(tolerance > 0)) return none;
+	if (!(tolerance > 0) && !mindlinIp2) return none;
 	const IPhys* p = I ? I->phys.get() : nullptr;
-	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
+	if (const auto* np = dynamic_cast<const NSDPhys*>(p); np && tolerance > 0) {
 		if (loadFluctuation(np->kno, mr, v)) return none;
 		Oblique ob { 0, np->tangensOfFrictionAngle, np->kno > 0 ? np->kso / (1.5 * np->kno) : 0, false };
 		if (all) {
@@ -78,17 +100,19 @@ CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Re
 		if (loadFluctuation(mp->kno, mr, v)) return none;
 		// its dashpots as ContactCollector reads them: c = 2 betan sqrt(m_r 1.5 Kn sqrt(d)), i.e. Pi = 2 sqrt(1.5)
 		// betan at xi = 1/4; or Mueller's c = (2/3) beta (Kn/m_r)^-0.4 kn, i.e. Pi = beta v^(1/5) at xi = 1/2
-		if (mp->betan != 0) return fromModel(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
-		if (mp->beta != 0) return fromModel(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
+		if (mp->betan != 0) return pointForces(memo.restitution(2 * std::sqrt(1.5) * mp->betan, 0.25), 0.25);
+		if (mp->beta != 0) return pointForces(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
+		return pointForces(1, 0.25);
 	}
-	return fromModel(1, 0.25);
+	return tolerance > 0 ? fromModel(1, 0.25) : none;
 }
 
 CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v, Real tanTheta)
 {
-	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
+	if ((!(tolerance > 0) && !mindlinIp2) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
 	if (const auto* f = nsdIp2) {
-		const Real en = f->en ? (*f->en)(m1->id, m2->id) : 1;
+		Real en = 1;
+		if (f->en && !matched(f->en, m1, m2, en)) return { nCollision, NaN };
 		// the contact its Ip2 will make: friction tan(phi), kappa = k_so/(1.5 K_n) = 4 G_r/Y_r
 		Oblique     ob { std::isnan(tanTheta) ? 0 : tanTheta, 0, 0, !std::isnan(tanTheta) };
 		const auto* f1 = all ? dynamic_cast<const FrictMat*>(m1) : nullptr;
@@ -105,15 +129,17 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 	}
 	if (const auto* f = mindlinIp2) {
 		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
-		if (f->en) return fromModel((*f->en)(m1->id, m2->id), f->vn ? 0.5 : 0.25);
-		if (f->betan) return fromModel(memo.restitution(2 * std::sqrt(1.5) * (*f->betan)(m1->id, m2->id), 0.25), 0.25);
+		Real v;
+		if (f->en) return matched(f->en, m1, m2, v) ? pointForces(v, f->vn ? 0.5 : 0.25) : Need { nCollision, NaN };
+		if (f->betan) return matched(f->betan, m1, m2, v) ? pointForces(memo.restitution(2 * std::sqrt(1.5) * v, 0.25), 0.25) : Need { nCollision, NaN };
+		return pointForces(1, 0.25);
 	}
 	return fromModel(1, 0.25);
 }
 
 Real CollisionSteps::upper(const Scene* scene, Real vMax)
 {
-	if (!(tolerance > 0)) return nCollision;
+	if (!(tolerance > 0) && !mindlinIp2) return nCollision;
 	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
 	if (nsdIp2 && nsdIp2->xi < 0.25) return std::numeric_limits<Real>::infinity();
 	Real n = nCollision;

@@ -25,6 +25,10 @@ class Interaction;
 // friction and kappa = k_s/k_n - a pair's incidence as collisionOnset last saw it approaching (the contact's
 // once it touches: seen()), not known for an unseen partner nor a contact never seen approaching (then the
 // most over all angles).
+// Hertz-Mindlin acts with point forces at the steps a contact starts and ends in (the NSD law with the force's mean
+// over their window): at nCollision = 7 a binary collision rebounds up to 0.7 % faster than elastic, 6 % faster than
+// e = 0.5 at some onset phases. Its pairs and contacts get at least nsd::pointForceSteps(e, xi), with a tolerance or
+// without (docs/stepper.md).
 class CollisionSteps {
 public:
 	// n steps per collision time, chosen for restitution e (NaN: no tolerance, or a load fluctuation)
@@ -51,6 +55,7 @@ private:
 	long                                                   scans = 0;
 	bool                             loadFluctuation(Real Kn, Real mr, Real v) const;
 	Need                             fromModel(Real e, Real xi, const Oblique* oblique = nullptr);
+	Need                             pointForces(Real e, Real xi); // a Hertz-Mindlin collision's: fromModel's, floored
 
 public:
 	Real nCollision = 0, tolerance = 0;
@@ -69,6 +74,8 @@ public:
 	// gravity (|g|) is read from the engines only with a tolerance (the load-fluctuation floor needs it)
 	void configure(const SceneEngines& engines, Real nCollision_, Real tolerance_, Real safety_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
+	// a pair's or contact's steps depend on its materials or physics, not nCollision alone (a tolerance, Hertz-Mindlin)
+	bool perPair() const { return tolerance > 0 || mindlinIp2; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Need ofContact(const Interaction* I, Real mr, Real v);
 	// a pair of these materials (Hertz coefficient Kn, effective mass mr) approaching at v (no physics yet), its
