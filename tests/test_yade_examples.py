@@ -113,7 +113,12 @@ def test_quick_table_has_every_variant_of_its_examples_and_no_crash(quick):
     names = {e.name for e in yade_examples.chosen("quick")}
     assert {r["example"] for r in quick} == names
     for name in names:
-        assert [r["variant"] for r in quick if r["example"] == name] == list(yade_examples.VARIANTS)
+        got = [r["variant"] for r in quick if r["example"] == name]
+        shipped_nsd = next(r for r in quick if r["example"] == name and r["variant"] == "shipped_nsd")
+        want = list(yade_examples.VARIANTS)
+        if shipped_nsd["note"].startswith("not a reference"):  # the fine NSD reference, before depth_nsd
+            want[want.index("depth_nsd"):want.index("depth_nsd")] = yade_examples.FINE_VARIANTS
+        assert got == want
     crashed = [(r["example"], r["variant"], r["note"]) for r in quick if r["verdict"] == "crash"]
     assert not crashed
 
@@ -135,7 +140,7 @@ def test_the_probe_saw_the_stepper_the_rewrite_put_in_while_the_scene_ran(quick)
 def test_the_elastic_impact_with_the_depth_stepper_is_not_faster_than_with_the_shipped_step(quick):
     """Where the current code meets it (the two-sphere Hertz impact): max speed <= 1.1 x shipped's + 3 x scatter."""
     rows = {r["variant"]: r for r in quick if r["example"] == "Benchmarks_Chung_and_Ooi/Test1"}
-    shipped = [float(rows[v]["max_speed"]) for v in ("shipped",) + tuple(yade_examples.PERTURB)]
+    shipped = [float(rows[v]["max_speed"]) for v in yade_examples.SHIPPED_TRIO]
     tol = 3 * (max(shipped) - min(shipped))
     for v in ("depth", "depth_nsd"):
         assert float(rows[v]["max_speed"]) <= 1.1 * float(rows["shipped"]["max_speed"]) + tol, rows[v]
@@ -146,8 +151,34 @@ def test_the_triaxial_box_with_the_depth_stepper_is_not_faster_than_with_the_shi
     """The walls TriaxialCompressionEngine moves (its max_vel read at the first update, before it has run): no
     sphere faster than under the shipped step (max speed <= 1.1 x shipped's + 3 x scatter), with either law."""
     rows = {r["variant"]: r for r in quick if r["example"] == "test/triax-basic-without-plots"}
-    shipped = [float(rows[v]["max_speed"]) for v in ("shipped",) + tuple(yade_examples.PERTURB)]
+    shipped = [float(rows[v]["max_speed"]) for v in yade_examples.SHIPPED_TRIO]
     tol = 3 * (max(shipped) - min(shipped))
     for v in ("depth", "depth_nsd"):
         assert float(rows[v]["max_speed"]) <= 1.1 * max(shipped) + tol, rows[v]
         assert rows[v]["verdict"] != "faster_bodies", rows[v]
+
+
+def test_an_example_that_fixes_its_seed_gets_other_seeds_in_its_scatter_runs():
+    """The scatter of an example whose packing is drawn from a fixed seed is that of other draws (its step x 0.999 and
+    x 1.001 alone replay the same packing: a scatter of rounding, not of the outcome)."""
+    ex = next(e for e in yade_examples.EXAMPLES if e.name == "timeStepperUsage")
+    with open(os.path.join(yade_examples.examples_dir(), ex.path)) as f:
+        source = f.read()
+    for edits in ex.perturb_edits:
+        assert edits and all(old in source for old, _ in edits)
+        text, _ = example_rewrite.rewrite(source, "", edits=ex.edits + tuple(edits))
+        assert "seed=1" not in text and any(new in text for _, new in edits)
+
+
+def test_the_nsd_rows_without_a_shipped_reference_are_judged_against_the_fine_fixed_step(quick):
+    """GSTS with NSD from the triaxial box's loose cloud takes two steps to the end: depth_nsd is judged against the
+    NSD script at a fixed fine step instead, whose scatter is measured as the shipped runs' and whose half step
+    shows whether it is fine enough."""
+    rows = {r["variant"]: r for r in quick if r["example"] == "test/triax-basic-without-plots"}
+    assert rows["shipped_nsd"]["note"].startswith("not a reference")
+    assert rows["depth_nsd"]["note"].startswith("judged against fine_nsd")
+    fine = [float(rows[v]["outcome"]) for v in yade_examples.FINE_TRIO]
+    assert float(rows["depth_nsd"]["scatter"]) == pytest.approx(max(fine) - min(fine))
+    assert "halving the step moved the outcome by" in rows["fine_nsd_half"]["note"]
+    for v in yade_examples.FINE_VARIANTS:
+        assert rows[v]["verdict"] == "ok" and rows[v]["ended"] == "cap_time", rows[v]

@@ -65,7 +65,7 @@ class Probe:
 
 
 def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, perturb=1.0, outcome=None, extras=None,
-        progress=5.0):
+        progress=5.0, fixed=None):
     """Run the example's scene (set up by the script, not yet run) to its cap and write `out` (JSON).
 
     steps: at most this many steps; sim_time: until O.time reaches it; wall: seconds of wall time at most; every:
@@ -73,11 +73,17 @@ def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, pertur
     GlobalStiffnessTimeStepper's timestepSafetyCoefficient (0.999, 1.001: the tiny change that shows the
     run-to-run scatter); outcome: a Python expression evaluated in the script's namespace at the end (the
     example's natural outcome quantity); extras: {name: expression} of other quantities worth recording. An
-    example that stops itself (O.pause in its own engines, O.stopAtIter) ends there ('ended': 'example'). Prints
-    progress every `progress` seconds of wall time."""
+    example that stops itself (O.pause in its own engines, O.stopAtIter) ends there ('ended': 'example'); fixed: a
+    fixed step, this fraction of RayleighWaveTimeStep() (before perturb), every GlobalStiffnessTimeStepper made
+    dead. Prints progress every `progress` seconds of wall time."""
     from yade import utils
     from yade.wrapper import PyRunner
     O = _O()
+    if fixed is not None:
+        for e in O.engines:
+            if type(e).__name__ == "GlobalStiffnessTimeStepper":
+                e.dead = True
+        O.dt = fixed * utils.RayleighWaveTimeStep()
     if perturb != 1.0:
         O.dt *= perturb
         for e in O.engines:

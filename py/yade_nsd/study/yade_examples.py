@@ -7,12 +7,17 @@ where O.dt was fixed, the NSD law for the FrictMat laws) and run in its own YADE
 ending in the probe (yade_nsd.study.example_probe). Variants, in this order:
 
 * shipped: as shipped, capped at the example's steps (quick or full); its simulated time T caps the others;
-* shipped_perturbed, shipped_perturbed2: the same with O.dt (and GSTS's safety coefficient) x 0.999 and x 1.001:
-  the run-to-run scatter (with the examples' own random packings, drawn anew in every run);
+* shipped_perturbed, shipped_perturbed2: the same with O.dt (and GSTS's safety coefficient) x 0.999 and x 1.001,
+  and where the example draws its packing from a fixed seed, with other seeds (Example.perturb_edits): the
+  run-to-run scatter (the other examples' random packings are drawn anew in every run);
 * depth: DepthTimeStepper() for the shipped step;
 * shipped_nsd, depth_nsd: the same two with the NSD law (only where the scene's contacts are FrictMat ones):
   depth_nsd is judged against shipped_nsd, the same physics at the shipped step, where that is a reference
-  (sound()), else against shipped, with a note.
+  (sound()); else
+* fine_nsd, fine_nsd_perturbed, fine_nsd_perturbed2, fine_nsd_half: the NSD script at the fixed step FINE x
+  RayleighWaveTimeStep() (GSTS made dead), perturbed as the shipped runs, and at half that step: depth_nsd is
+  judged against fine_nsd with the scatter of the three fine runs; fine_nsd_half shows whether the step is fine
+  enough (a note where halving it moves the outcome by more than that scatter).
 
 A variant other than shipped runs until the simulated time T (or, where the shipped run ended by itself, until
 it ends by itself, at most 2 T), at most STEP_FACTOR x the shipped steps and the wall cap.
@@ -44,9 +49,15 @@ SPEED_FACTOR = 1.1
 SCATTER_FACTOR = 3.0
 STEP_FACTOR = 20
 SOUND_STEPS = 0.05
+FINE = 0.1  # fixed step of the NSD reference where the shipped step is none, of RayleighWaveTimeStep()
 TIMEOUT_MARGIN = 30.0  # s beyond the wall cap before a run is killed (the probe checks the cap between steps)
 VARIANTS = ("shipped", "shipped_perturbed", "shipped_perturbed2", "depth", "shipped_nsd", "depth_nsd")
-PERTURB = {"shipped_perturbed": 0.999, "shipped_perturbed2": 1.001}
+FINE_VARIANTS = ("fine_nsd", "fine_nsd_perturbed", "fine_nsd_perturbed2", "fine_nsd_half")  # where shipped_nsd is none
+PERTURB = {"shipped_perturbed": 0.999, "shipped_perturbed2": 1.001, "fine_nsd_perturbed": 0.999,
+           "fine_nsd_perturbed2": 1.001}
+SHIPPED_TRIO = ("shipped", "shipped_perturbed", "shipped_perturbed2")  # the shipped runs' scatter
+FINE_TRIO = ("fine_nsd", "fine_nsd_perturbed", "fine_nsd_perturbed2")  # the fine NSD reference's
+FIXED = {"fine_nsd": FINE, "fine_nsd_perturbed": FINE, "fine_nsd_perturbed2": FINE, "fine_nsd_half": FINE / 2}
 REFERENCE = {"depth": "shipped", "depth_nsd": "shipped_nsd"}
 FIELDS = ("example", "variant", "rc", "steps", "sim_time", "wall_s", "max_speed", "outcome_name", "outcome", "scatter",
           "verdict", "kinetic", "dt_end", "ended", "note")
@@ -57,10 +68,13 @@ class Example:
     script's namespace at the end; extras: {name: expression} of other quantities, put in the row's note), steps
     of the shipped run (quick, full; quick None: not in --quick), text edits before the rewrite, nsd: the NSD law
     can be swapped in, skip: why this YADE cannot run it, args:
-    the script's arguments, what: one line on what it shows."""
+    the script's arguments, what: one line on what it shows; perturb_edits: two lists of text edits, those of the
+    first and the second perturbed run (another seed where the script fixes its packing's)."""
 
-    def __init__(self, path, outcome, steps, edits=(), nsd=True, skip=None, args=(), what="", extras=None):
+    def __init__(self, path, outcome, steps, edits=(), nsd=True, skip=None, args=(), what="", extras=None,
+                 perturb_edits=((), ())):
         self.path, self.outcome, self.steps, self.edits = path, outcome, steps, tuple(edits)
+        self.perturb_edits = tuple(tuple(e) for e in perturb_edits)
         self.extras = dict(extras or {})
         self.nsd, self.skip, self.args, self.what = nsd, skip, tuple(args), what
 
@@ -102,8 +116,9 @@ EXAMPLES = (
     Example("timeStepperUsage.py", ("porosity", "porosity()"), (None, 6000),
             extras={"unbalanced": "unbalancedForce()", "stress_xx": "triax.stress[0]"},
             edits=[("ts.active = False", "ts.active = True")],
-            what="1000 periodic spheres, PeriTriaxController to 10 kPa, linear law, GSTS (its second phase: the "
-                 "stepper active from the start); ends itself when the stress is reached"),
+            perturb_edits=([("seed=1", "seed=2")], [("seed=1", "seed=3")]),
+            what="1000 periodic spheres (makeCloud seed 1), PeriTriaxController to 10 kPa, linear law, GSTS (its "
+                 "second phase: the stepper active from the start); ends itself when the stress is reached"),
     Example("clumps/triax-basic-with-clumps.py", ("porosity", "triax.porosity"), (None, 3000),
             extras={"unbalanced": "unbalancedForce()"},
             what="512 clumps compacted by TriaxialCompressionEngine, linear law, GSTS (safety 0.6)"),
@@ -123,24 +138,27 @@ def examples_dir():
     return os.path.join(cache, "yade-2025.2.0", "src", "examples")
 
 
-def epilogue(out, steps, sim_time, wall, perturb, outcome, extras):
+def epilogue(out, steps, sim_time, wall, perturb, outcome, extras, fixed=None):
     return ("import yade_nsd.study.example_probe as _yade_examples_probe\n"
             f"_yade_examples_probe.run(globals(), {out!r}, steps={steps!r}, sim_time={sim_time!r}, wall={wall!r}, "
-            f"perturb={perturb!r}, outcome={outcome!r}, extras={extras!r})\n")
+            f"perturb={perturb!r}, outcome={outcome!r}, extras={extras!r}, fixed={fixed!r})\n")
 
 
 def run_variant(ex, variant, src_dir, work, steps, sim_time, wall, threads=1):
     """Rewrite the example for `variant` into `work` (a copy of its directory) and run it; returns the row dict
     (rc, the probe's JSON, the marker's engines, stdout/stderr tails)."""
     stepper = "depth" if variant.startswith("depth") else "shipped"
-    law = "nsd" if variant.endswith("_nsd") else "shipped"
+    law = "nsd" if "_nsd" in variant else "shipped"
+    edits = ex.edits + (ex.perturb_edits[0] if variant.endswith("_perturbed") else
+                        ex.perturb_edits[1] if variant.endswith("_perturbed2") else ())
     script_dir = os.path.join(work, variant)
     shutil.copytree(src_dir, script_dir)
     out = os.path.join(script_dir, "probe.json")
     with open(os.path.join(src_dir, os.path.basename(ex.path))) as f:
         source = f.read()
     text, changes = example_rewrite.rewrite(source, epilogue(out, steps, sim_time, wall, PERTURB.get(variant, 1.0),
-                                                             ex.outcome[1], ex.extras), stepper, law, ex.edits)
+                                                             ex.outcome[1], ex.extras, FIXED.get(variant)),
+                                            stepper, law, edits)
     script = os.path.join(script_dir, "rewritten_" + os.path.basename(ex.path))
     with open(script, "w") as f:
         f.write(text)
@@ -212,10 +230,12 @@ def run_example(ex, mode, wall, log=print, threads=1):
                      outcome_name=ex.outcome[0], outcome="", scatter="", verdict=f"skipped:{ex.skip}", kinetic="",
                      dt_end="", ended="", note=ex.what, marker_engines=[], changes="")]
     src_dir = os.path.join(examples_dir(), os.path.dirname(ex.path))
-    variants = [v for v in VARIANTS if ex.nsd or not v.endswith("_nsd")]
-    res = {}
+    todo = [v for v in VARIANTS if ex.nsd or not v.endswith("_nsd")]
+    variants, res = [], {}
     with tempfile.TemporaryDirectory(prefix="yade_examples_") as work:
-        for v in variants:
+        while todo:
+            v = todo.pop(0)
+            variants.append(v)
             if v == "shipped":
                 cap_steps, cap_time = steps, None
             else:
@@ -225,38 +245,59 @@ def run_example(ex, mode, wall, log=print, threads=1):
                 else:
                     cap_time = s["sim_time"] * (2.0 if s["ended"] == "example" else 1.0)
                     cap_steps = STEP_FACTOR * max(steps, s["steps"])
+                if v in FIXED:  # a fixed fine step: as many steps as its simulated time needs
+                    cap_steps = None
             t0 = time.time()
             r = run_variant(ex, v, src_dir, work, cap_steps, cap_time, wall, threads)
             res[v] = r
-            log(f"  {ex.name} {v:17s} rc {r['rc']} steps {r.get('steps', '-')} t {r.get('sim_time', math.nan):.4g} s "
+            log(f"  {ex.name} {v:19s} rc {r['rc']} steps {r.get('steps', '-')} t {r.get('sim_time', math.nan):.4g} s "
                 f"max speed {r.get('max_speed', math.nan):.4g} {ex.outcome[0]} {r.get('outcome', math.nan):.6g} "
                 f"ended {r.get('ended', '-')} ({time.time() - t0:.1f} s wall)")
             if crashed(r):
                 log("    " + r["tail"].replace("\n", "\n    ")[-1200:])
+            if v == "shipped_nsd" and not crashed(res["shipped"]) and not sound(r, res["shipped"]):
+                todo = list(FINE_VARIANTS) + todo  # the NSD reference at a fixed fine step, before depth_nsd
     s = res["shipped"]
-    trio = [res[v] for v in ("shipped",) + tuple(PERTURB)]
-    ok_pair = not any(crashed(x) for x in trio)
-    scatter = spread([x["outcome"] for x in trio]) if ok_pair else math.nan
-    speed_scatter = spread([x["max_speed"] for x in trio]) if ok_pair else math.nan
+
+    def scatter_of(names):
+        runs = [res[v] for v in names if v in res]
+        if len(runs) < len(names) or any(crashed(x) for x in runs):
+            return math.nan, math.nan
+        return spread([x["outcome"] for x in runs]), spread([x["max_speed"] for x in runs])
+
+    scatter, speed_scatter = scatter_of(SHIPPED_TRIO)
+    fine_scatter, fine_speed_scatter = scatter_of(FINE_TRIO)
     rows = []
     for v in variants:
         r = res[v]
         ref = res.get(REFERENCE.get(v)) if v in REFERENCE else None
+        sc, ssc = scatter, speed_scatter
         note = ""
         if v == "shipped_nsd" and not crashed(r) and not sound(r, s):
             note = (f"not a reference: the shipped step with NSD reached the simulated time in {r.get('steps')} steps "
                     f"against {s['steps']} with the shipped law (last dt {fmt(r.get('dt_end'))} s); ")
+        if v in FIXED:
+            sc, ssc = fine_scatter, fine_speed_scatter
+            note = f"NSD at a fixed {FIXED[v]:g} x RayleighWaveTimeStep(); "
+            if v == "fine_nsd_half" and "fine_nsd" in res and not crashed(r) and not crashed(res["fine_nsd"]):
+                moved = abs(r["outcome"] - res["fine_nsd"]["outcome"])
+                note += (f"halving the step moved the outcome by {fmt(moved)}: "
+                         + ("within" if moved <= fine_scatter else "MORE than") + " the fine runs' scatter; ")
         if v == "depth_nsd" and ref is not None and not sound(ref, s):
-            ref = s
-            note = "judged against shipped (the shipped law): shipped_nsd is not a reference; "
+            if "fine_nsd" in res:
+                ref, sc, ssc = res["fine_nsd"], fine_scatter, fine_speed_scatter
+                note = f"judged against fine_nsd (NSD at a fixed {FINE:g} x RayleighWaveTimeStep()): shipped_nsd is not a reference; "
+            else:
+                ref = s
+                note = "judged against shipped (the shipped law): shipped_nsd is not a reference; "
         if ref is not None and crashed(ref):
             verdict = "crash" if crashed(r) else "ok"
             note += "reference crashed; "
-        elif v in REFERENCE and not ok_pair:
+        elif v in REFERENCE and not math.isfinite(sc):
             verdict = "crash" if crashed(r) else "ok"
-            note += "no scatter (a shipped run crashed); "
+            note += "no scatter (a reference run crashed); "
         else:
-            verdict = verdict_of(r, ref, speed_scatter, scatter, ref["sim_time"] if ref else 0.0)
+            verdict = verdict_of(r, ref, ssc, sc, ref["sim_time"] if ref else 0.0)
         if r.get("extras"):
             note += ", ".join(f"{k} {fmt(x)}" for k, x in r["extras"].items()) + "; "
         if r.get("error"):
@@ -264,7 +305,7 @@ def run_example(ex, mode, wall, log=print, threads=1):
         rows.append(dict(example=ex.name, variant=v, rc=r["rc"], steps=r.get("steps", ""),
                          sim_time=r.get("sim_time", ""), wall_s=r.get("wall_s", ""), max_speed=r.get("max_speed", ""),
                          outcome_name=ex.outcome[0],
-                         outcome=r.get("outcome", ""), scatter=scatter, verdict=verdict, kinetic=r.get("kinetic", ""),
+                         outcome=r.get("outcome", ""), scatter=sc, verdict=verdict, kinetic=r.get("kinetic", ""),
                          dt_end=r.get("dt_end", ""), ended=r.get("ended", ""), note=note.strip("; "),
                          marker_engines=r["marker_engines"], changes=r["changes"]))
     return rows
@@ -307,7 +348,8 @@ def write(rows, out, command, mode, wall_s):
                 "scatter.\n\n")
         f.write(f"{len(judged)} DepthTimeStepper rows judged, {len(judged) - len(failing)} ok; not ok: "
                 + (", ".join(f"{r['example']} {r['variant']} ({r['verdict']})" for r in failing) or "none") + ".")
-        refs = [r for r in rows if r["variant"] in VARIANTS and r["variant"] not in REFERENCE and r["verdict"] != "ok"]
+        refs = [r for r in rows if r["variant"] in VARIANTS + FINE_VARIANTS and r["variant"] not in REFERENCE
+                and r["verdict"] != "ok"]
         if refs:
             f.write(" Reference rows not ok: " + ", ".join(f"{r['example']} {r['variant']} ({r['verdict']})"
                                                           for r in refs) + ".")
@@ -318,10 +360,15 @@ def write(rows, out, command, mode, wall_s):
         f.write("How the rows are made and judged (`py/yade_nsd/study/yade_examples.py`): the shipped run is capped at a "
                 "number of steps and ends at simulated time T; every other variant runs to T (or to its own end, "
                 "at most 2 T, where the example ends itself). scatter = the largest difference of the outcome "
-                "between shipped and shipped_perturbed, shipped_perturbed2 (O.dt and GSTS safety x 0.999, x 1.001). "
+                "between shipped and shipped_perturbed, shipped_perturbed2 (O.dt and GSTS safety x 0.999, x 1.001, "
+                "and other seeds where the example fixes its packing's: timeStepperUsage's makeCloud seed 2 and 3). "
                 "depth is judged against shipped, "
-                f"depth_nsd against shipped_nsd: `faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
-                f"{SCATTER_FACTOR:g} x the shipped runs' max-speed scatter, `outcome_off` when the outcome is more "
+                "depth_nsd against shipped_nsd, or where that is no reference (GSTS with NSD from a loose packing: "
+                f"a few steps of seconds) against fine_nsd, the NSD script at a fixed {FINE:g} x "
+                "RayleighWaveTimeStep() with GSTS dead, with the scatter of fine_nsd and its two perturbed twins "
+                "(the same perturbations), fine_nsd_half (half the step) showing whether the step is fine enough: "
+                f"`faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
+                f"{SCATTER_FACTOR:g} x its runs' max-speed scatter, `outcome_off` when the outcome is more "
                 f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
                 "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 "
                 "steps, then about 300 times per run. wall: the run itself, without YADE's start. The examples' "
