@@ -1,10 +1,11 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Hertz-Mindlin acts with point forces at the steps a contact starts and ends in: at DepthTimeStepper's nCollision
 (7 steps per collision time) a binary collision rebounds faster than its restitution at some onset phases (+0.7 %
-elastic, +6 % at e = 0.5). The collision criterion gives its pairs and contacts the steps of
-pkg/nsd/kernels/PointForceTable.hpp (yade_nsd.study.point_force), at which none over-restitutes by more than 0.5 %:
-the table against the dimensionless leapfrog it was built from, and YADE's Hertz-Mindlin under DepthTimeStepper()
-at every onset phase, against the same collision at a fixed step of t_c/nCollision (the failing side)."""
+elastic, +6 % at e = 0.5). Under a collisionTolerance the criterion gives its pairs and contacts at least the steps
+of pkg/nsd/kernels/PointForceTable.hpp (yade_nsd.study.point_force), at which none over-restitutes by more than
+0.5 %: the table against the dimensionless leapfrog it was built from, and YADE's Hertz-Mindlin under
+DepthTimeStepper(collisionTolerance=0.01) at every onset phase, against the same collision at a fixed step of
+t_c/nCollision (the failing side, which the default takes: docs/stepper.md, nCollision)."""
 import pytest
 
 from yade_nsd.study import point_force as P
@@ -30,10 +31,10 @@ def _fixed_n_fraction(imp, n):
 
 
 @pytest.mark.parametrize("en", [0.5, 1.0])
-def test_hertz_mindlin_under_the_default_stepper_never_over_restitutes(yade, en):
+def test_hertz_mindlin_under_a_tolerance_never_over_restitutes(yade, en):
     from yade.wrapper import DepthTimeStepper
     imp = V.Impact(3, en=en)
-    runs = V.run_config(imp, "hm-default", V.PHASES)
+    runs = V.run_config(imp, "hm-tol0.01", V.PHASES)
     worst = max(r["e"] for r in runs) / en - 1
     assert worst <= P.OVER, (en, worst, [r["steps"] for r in runs])
     # the failing side: the same collision at t_c/nCollision, the step the criterion gave it before, at the same phases
@@ -60,7 +61,7 @@ def test_a_material_pair_the_matchmaker_does_not_know_is_no_collision_to_resolve
     ip2 = Ip2_FrictMat_FrictMat_MindlinPhys(en=MatchMaker(matches=((steel, shots, .4), (shots, shots, 1))))
     O.engines = scenes.engines(ip2, Law2_ScGeom_MindlinPhys_Mindlin(), gravity=(0, 0, 0), facets=True)
     O.dt = 1e-9
-    ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+    ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, collisionTolerance=0.01))
     most = 0.0
     for _ in range(5000):  # the sphere hits the facet and rebounds
         O.step()
@@ -69,4 +70,4 @@ def test_a_material_pair_the_matchmaker_does_not_know_is_no_collision_to_resolve
             break
     assert O.bodies[b].state.vel[2] > 0
     import _nsd_kernels as K
-    assert most == pytest.approx(K.pointForceSteps(0.4, 0.25))  # the steel-shot pair's floor
+    assert most >= K.pointForceSteps(0.4, 0.25)  # the steel-shot pair's floor (the tolerance may ask more)

@@ -444,8 +444,11 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
 	const Step cut  = proposedStep({ fullDt, fullGoverning + "+check" });
 	const Real safe = safety * limit * fallCut;
-	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
-		c.failed  = "stiffer";
+	// a bound without sweeps stands for the limit only while something else keeps the step below it: where it
+	// would set the step, the iteration may give a larger one
+	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * fullDt * fallCut);
+	if (boundSets || !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
+		c.failed  = boundSets ? "bound" : "stiffer";
 		c.step    = cut; // (tried: its growth cap stands if the full estimate sets no step)
 		c.step.dt = NaN;
 		return c;
@@ -600,6 +603,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
 	const WindowRef last = limit.bound ? boundRef : iteratedRef;
 	fullDt       = limit.dt;
+	fullBound    = limit.bound;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
 	fullBodies = scene->bodies->size();

@@ -82,7 +82,7 @@ def _cell(v):
 def _text(path, mode):
     """The file as text; a path ending in .gz gzip-compressed, written without a time stamp (the same rows, the same
     bytes)."""
-    if not path.endswith(".gz"):
+    if not os.fspath(path).endswith(".gz"):
         return open(path, mode, newline="")
     return io.TextIOWrapper(gzip.GzipFile(path, mode + "b", mtime=0), newline="")
 

@@ -80,6 +80,7 @@ CONFIGS = {
     "nsd-all0.01": ("nsd", None, {"collisionTolerance": 0.01, "collisionQuantities": "all"}),
     "nsd-all0.001": ("nsd", None, {"collisionTolerance": 0.001, "collisionQuantities": "all"}),
     "hm-default": ("hm", None, {}),
+    "hm-tol0.01": ("hm", None, {"collisionTolerance": 0.01}),
     "nsd-fine": ("nsd", REFERENCE_FRACTION, None),
     "hm-fine": ("hm", REFERENCE_FRACTION, None),
 }

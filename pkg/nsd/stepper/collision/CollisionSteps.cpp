@@ -36,8 +36,10 @@ void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Re
 		lawsOf = engines.generation;
 	}
 	nsdIp2     = tolerance > 0 ? engines.nsdIp2 : nullptr;
-	mindlinIp2 = engines.mindlinIp2; // its point forces need more than nCollision, with a tolerance or without
-	gravity    = tolerance > 0 || mindlinIp2 ? Real(engines.gravity().norm()) : 0;
+	// its point forces need more than nCollision for a collision's restitution: under a tolerance (the default's
+	// nCollision, given to Hertz-Mindlin's start-up contacts as to NSD's, keeps a just-touching lattice's energy)
+	mindlinIp2 = tolerance > 0 ? engines.mindlinIp2 : nullptr;
+	gravity    = tolerance > 0 ? Real(engines.gravity().norm()) : 0;
 }
 
 CollisionSteps::Need CollisionSteps::pointForces(Real e, Real xi)
