@@ -50,8 +50,7 @@ namespace {
 
 void ContactSpectrum::reset(int nBodies, int dofsPerBody)
 {
-	dofs     = dofsPerBody;
-	prepared = false;
+	dofs = dofsPerBody;
 	s.assign(size_t(nBodies) * dofs, 0.);
 	frameOf.clear();
 	frames.clear();
@@ -324,9 +323,11 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 	return true;
 }
 
-void ContactSpectrum::prepare()
+ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
 {
 	orderContacts();
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
+	if (normalise(v) == 0.) return est;
 	if (dofs == 6) {
 		buildT<6>();
 		activeBodies<6>();
@@ -334,23 +335,6 @@ void ContactSpectrum::prepare()
 		buildT<3>();
 		activeBodies<3>();
 	}
-	prepared = true;
-}
-
-ContactSpectrum::Estimate ContactSpectrum::bounds()
-{
-	if (!prepared) prepare();
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false };
-	rowBounds(est);
-	return est;
-}
-
-ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
-{
-	if (!prepared) prepare();
-	prepared = false; // the next estimate reads the contacts again
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
-	if (normalise(v) == 0.) return est;
 	// the later sweeps over the active bodies only where they are at most half the dofs: over nearly all of them
 	// (a bed) the contiguous loops cost less than the blocks
 	const bool sparse = 2 * active.size() * size_t(dofs) <= s.size();
