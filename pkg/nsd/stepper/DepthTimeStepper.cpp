@@ -726,9 +726,8 @@ DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 		const Body* b2 = bodyAt(scene, c.id2);
 		if (!b1 || !b2) continue; // erased since the loop read it: no collision left
 		const Real  mr = nsd::effectiveMass(dofMass(b1, scene), dofMass(b2, scene));
-		// (the contact's physics matter only to a tolerance or Hertz-Mindlin: the lookup, a map search per contact, is
-		// skipped without)
-		const auto  I  = steps.perPair() ? scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)) : shared_ptr<Interaction>();
+		// (the contact's physics matter only to a tolerance: the lookup, a map search per contact, is skipped without)
+		const auto  I  = steps.tolerance > 0 ? scene->interactions->find(Body::id_t(c.id1), Body::id_t(c.id2)) : shared_ptr<Interaction>();
 		const auto  need = steps.ofContact(I.get(), mr, c.v);
 		if (c.tc / need.n < dtFree) hold.add(c.id1, c.id2, c.tc, c.v, need.n, need.e, scene->time);
 		// a binary collision (not a load fluctuation) that does not bind: kept for StepChange only

@@ -721,7 +721,7 @@ namespace {
 			if (!partnerTerms(w, long(id), s.x, s.T.gen, s.steps)) continue; // no other sphere nor flat body: nothing to collide with
 			const Real           u = worstSpeed(w, long(id), s.x);
 			CollisionSteps::Need need { s.steps.nCollision, NaN };
-			if (s.steps.perPair())
+			if (s.steps.tolerance > 0)
 				for (const auto& m2 : s.scene->materials)
 					if (m2) {
 						const CollisionSteps::Need k = s.steps.ofPair(w.mat, m2.get(), w.Kn, w.mr, u);

@@ -44,7 +44,7 @@ void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Re
 
 CollisionSteps::Need CollisionSteps::pointForces(Real e, Real xi)
 {
-	Need k = tolerance > 0 ? fromModel(e, xi) : Need { nCollision, e };
+	Need k = fromModel(e, xi);
 	k.n    = math::max(k.n, Real(nsd::pointForceSteps(e, xi)));
 	return k;
 }
@@ -87,9 +87,9 @@ bool CollisionSteps::loadFluctuation(Real Kn, Real mr, Real v) const
 CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Real v)
 {
 	const Need none { nCollision, NaN };
-	if (!(tolerance > 0) && !mindlinIp2) return none;
+	if (!(tolerance > 0)) return none;
 	const IPhys* p = I ? I->phys.get() : nullptr;
-	if (const auto* np = dynamic_cast<const NSDPhys*>(p); np && tolerance > 0) {
+	if (const auto* np = dynamic_cast<const NSDPhys*>(p)) {
 		if (loadFluctuation(np->kno, mr, v)) return none;
 		Oblique ob { 0, np->tangensOfFrictionAngle, np->kno > 0 ? np->kso / (1.5 * np->kno) : 0, false };
 		if (all) {
@@ -106,12 +106,12 @@ CollisionSteps::Need CollisionSteps::ofContact(const Interaction* I, Real mr, Re
 		if (mp->beta != 0) return pointForces(memo.restitution(mp->beta * std::pow(v, 0.2), 0.5), 0.5);
 		return pointForces(1, 0.25);
 	}
-	return tolerance > 0 ? fromModel(1, 0.25) : none;
+	return fromModel(1, 0.25);
 }
 
 CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* m2, Real Kn, Real mr, Real v, Real tanTheta)
 {
-	if ((!(tolerance > 0) && !mindlinIp2) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
+	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
 	if (const auto* f = nsdIp2) {
 		Real en = 1;
 		if (f->en && !matched(f->en, m1, m2, en)) return { nCollision, NaN };
@@ -141,7 +141,7 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 
 Real CollisionSteps::upper(const Scene* scene, Real vMax)
 {
-	if (!(tolerance > 0) && !mindlinIp2) return nCollision;
+	if (!(tolerance > 0)) return nCollision;
 	// for xi >= 1/4 the restitution falls with the speed (or does not change): vMax gives the most steps
 	if (nsdIp2 && nsdIp2->xi < 0.25) return std::numeric_limits<Real>::infinity();
 	Real n = nCollision;

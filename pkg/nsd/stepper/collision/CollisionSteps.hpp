@@ -27,8 +27,8 @@ class Interaction;
 // most over all angles).
 // Hertz-Mindlin acts with point forces at the steps a contact starts and ends in (the NSD law with the force's mean
 // over their window): at nCollision = 7 a binary collision rebounds up to 0.7 % faster than elastic, 6 % faster than
-// e = 0.5 at some onset phases. Its pairs and contacts get at least nsd::pointForceSteps(e, xi), with a tolerance or
-// without (docs/stepper.md).
+// e = 0.5 at some onset phases. Under a tolerance its pairs and contacts get at least nsd::pointForceSteps(e, xi)
+// (docs/stepper.md, nCollision: why not at the default).
 class CollisionSteps {
 public:
 	// n steps per collision time, chosen for restitution e (NaN: no tolerance, or a load fluctuation)
@@ -74,8 +74,6 @@ public:
 	// gravity (|g|) is read from the engines only with a tolerance (the load-fluctuation floor needs it)
 	void configure(const SceneEngines& engines, Real nCollision_, Real tolerance_, Real safety_);
 	bool on() const { return nCollision > 0 || tolerance > 0; }
-	// a pair's or contact's steps depend on its materials or physics, not nCollision alone (a tolerance, Hertz-Mindlin)
-	bool perPair() const { return tolerance > 0 || mindlinIp2; }
 	// a real contact (physics of I) of effective mass mr at equivalent impact speed v
 	Need ofContact(const Interaction* I, Real mr, Real v);
 	// a pair of these materials (Hertz coefficient Kn, effective mass mr) approaching at v (no physics yet), its
