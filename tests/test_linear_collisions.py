@@ -340,3 +340,44 @@ def test_linear_skips_never_drop_the_binding_pair(yade, law):
         assert not diff, (seed, diff[:3])
         sources |= {r[2][0] for r in runs[0] if r[2]}
     assert {"pair", "unseen"} <= sources, sources
+
+
+def test_a_material_pair_its_matchmakers_do_not_know_is_no_collision_to_resolve(yade):
+    """A ViscElPhys en MatchMaker that knows the shot-shot and shot-steel pairs only (as YADE scripts write them for
+    a steel floor that never touches itself): the criterion reads every pair of the scene's materials for its bound
+    and must not raise for steel-steel (the Ip2 would, for a contact that cannot happen); the shot-steel pair keeps
+    its contact step."""
+    from yade import utils
+    from yade.wrapper import (Bo1_Facet_Aabb, Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, Ig2_Facet_Sphere_ScGeom,
+                              Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                              Ip2_ViscElMat_ViscElMat_ViscElPhys, Law2_ScGeom_ViscElPhys_Basic, MatchMaker,
+                              NewtonIntegrator, ViscElMat)
+    O = yade.O
+    shots = O.materials.append(ViscElMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5, en=0.5))
+    steel = O.materials.append(ViscElMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5, en=0.5))
+    floor = [utils.facet([(0, -2 * R, -2 * R), (0, 2 * R, -2 * R), (0, 0, 3 * R)], fixed=True, material=steel),
+             utils.facet([(-5 * R, -2 * R, -2 * R), (-5 * R, 2 * R, -2 * R), (-5 * R, 0, 3 * R)], fixed=True, material=steel)]
+    O.bodies.append(floor + [utils.sphere((R + 2e-3, 0.3 * R, 0.2 * R), R, material=shots)])
+    ball = O.bodies[2].state
+    ball.mass *= LIGHT
+    ball.inertia *= LIGHT
+    ball.vel = (-V0, 0, 0)
+    ts = DepthTimeStepper(timeStepUpdateInterval=10)
+    ip2 = Ip2_ViscElMat_ViscElMat_ViscElPhys(en=MatchMaker(matches=((shots, shots, 0.5), (steel, shots, 0.4))))
+    O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [ip2],
+                                 [Law2_ScGeom_ViscElPhys_Basic()]), NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt, O.dynDt = 1e-9, True
+    before, kc = math.nan, None
+    for _ in range(400):
+        touching = O.interactions.has(0, 2) and O.interactions[0, 2].isReal
+        if not touching and kc is None:
+            before = ts.dtCollision
+        O.step()
+        if O.interactions.has(0, 2) and O.interactions[0, 2].isReal:
+            kc = (O.interactions[0, 2].phys.kn, O.interactions[0, 2].phys.cn)
+    assert kc is not None and ball.vel[0] > 0  # it hit the facet and rebounded
+    k, c = kc
+    mr = ball.mass
+    want = min(ts.safety * limit(k, c, mr), math.pi * math.sqrt(mr / k) / ts.nCollision)
+    assert before == pytest.approx(want, rel=5e-3), (before, want)  # (YADE's en iteration stops within 1 %)

@@ -9,21 +9,6 @@
 
 namespace yade {
 
-namespace {
-	// A MatchMaker's value for two materials; false where it has none for them (no match, no algo values): its Ip2
-	// raises for such a pair when it touches, so no collision of that pair is resolved (the facets of a
-	// spheresFactory's floor: en matched for sphere pairs only).
-	bool matched(const shared_ptr<MatchMaker>& mm, const Material* m1, const Material* m2, Real& value)
-	{
-		try {
-			value = (*mm)(m1->id, m2->id);
-			return true;
-		} catch (const std::exception&) {
-			return false;
-		}
-	}
-}
-
 void CollisionSteps::configure(const SceneEngines& engines, Real nCollision_, Real tolerance_, Real safety_)
 {
 	nCollision = nCollision_;
@@ -114,7 +99,7 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
 	if (const auto* f = nsdIp2) {
 		Real en = 1;
-		if (f->en && !matched(f->en, m1, m2, en)) return { nCollision, NaN };
+		if (f->en && !matched(*f->en, m1, m2, en)) return { nCollision, NaN };
 		// the contact its Ip2 will make: friction tan(phi), kappa = k_so/(1.5 K_n) = 4 G_r/Y_r
 		Oblique     ob { std::isnan(tanTheta) ? 0 : tanTheta, 0, 0, !std::isnan(tanTheta) };
 		const auto* f1 = all ? dynamic_cast<const FrictMat*>(m1) : nullptr;
@@ -132,8 +117,8 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 	if (const auto* f = mindlinIp2) {
 		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
 		Real v;
-		if (f->en) return matched(f->en, m1, m2, v) ? pointForces(v, f->vn ? 0.5 : 0.25) : Need { nCollision, NaN };
-		if (f->betan) return matched(f->betan, m1, m2, v) ? pointForces(memo.restitution(2 * std::sqrt(1.5) * v, 0.25), 0.25) : Need { nCollision, NaN };
+		if (f->en) return matched(*f->en, m1, m2, v) ? pointForces(v, f->vn ? 0.5 : 0.25) : Need { nCollision, NaN };
+		if (f->betan) return matched(*f->betan, m1, m2, v) ? pointForces(memo.restitution(2 * std::sqrt(1.5) * v, 0.25), 0.25) : Need { nCollision, NaN };
 		return pointForces(1, 0.25);
 	}
 	return fromModel(1, 0.25);

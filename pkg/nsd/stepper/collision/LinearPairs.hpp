@@ -6,6 +6,7 @@
 #pragma once
 #include "LinearContact.hpp"
 #include <core/Material.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,13 @@ namespace yade {
 
 class IPhysFunctor;
 class InteractionLoop;
+class MatchMaker;
+
+// A MatchMaker's value for two materials (with their own values v1, v2 for its algo); false where it has none for
+// them (no match, no algo values): its Ip2 raises for such a pair when it touches, so the pair is no collision to
+// resolve (the facets of a spheresFactory's floor, matched for sphere pairs only, never touch each other).
+bool matched(const MatchMaker& mm, const Material* m1, const Material* m2, Real& value,
+             Real v1 = std::numeric_limits<Real>::quiet_NaN(), Real v2 = std::numeric_limits<Real>::quiet_NaN());
 
 // NONE: no functor for the pair (no contact force); HERTZ: NSD or Hertz-Mindlin; FRICT, VISCEL: the linear
 // laws; UNREAD: another functor, whose contact the criterion cannot predict
@@ -48,7 +56,7 @@ public:
 	const Entry* find(int c1, int c2) const;
 	const Entry* resolve(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2);
 	// A linear pair's spring and dashpot as its functor computes them (law FRICT or VISCEL); k NaN: materials that
-	// functor refuses (it throws when the pair touches)
+	// functor refuses or its MatchMakers do not match (it throws when the pair touches)
 	static nsd::LinearSpring linear(const Entry& e, const PairSide& s1, const PairSide& s2);
 	// The pair's step: the smaller of safety x the leapfrog limit of that contact on the pair's effective mass and
 	// tc / nCollision (nCollision > 0), and its duration tc (inf, inf: no force)
