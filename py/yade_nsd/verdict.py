@@ -204,6 +204,47 @@ def energy_total():
     return total
 
 
+def motion():
+    """The dynamic bodies' positions, velocities and angular velocities now: {id: (pos, vel, angVel)}, for
+    mechanical_energy one step later."""
+    from yade.minieigenHP import Vector3  # (copies: a State's vectors are views that the next step overwrites)
+    O = _O()
+    return {b.id: (Vector3(b.state.pos), Vector3(b.state.vel), Vector3(b.state.angVel)) for b in O.bodies
+            if b is not None and b.dynamic and not b.isClumpMember}
+
+
+def mechanical_energy(before):
+    """The leapfrog's mechanical energy at the last step's start [J], from the current state: kinetic
+    1/2 m v(-).v(+) of the velocities before that step (`before`, motion() taken one step earlier) and after
+    it, the laws' elastic energies of the contacts that step read (NSD's elastPotential; Hertz-Mindlin's
+    normElastEnergy() and shearEnergy) and the gravitational potential -m g.x at the positions that step started
+    from. At a fixed step it is conserved exactly by a free flight (the half-step kinetic energy
+    and the tracker's gravWork, m g.v(-) dt, each drift by 1/2 m g^2 dt^2 a step); energy created shows as a rise
+    of it, whatever a law's dissipation counters say. Bodies not in `before` (new ones) are not counted."""
+    O = _O()
+    g = next((e.gravity for e in O.engines if type(e).__name__ == "NewtonIntegrator"), None)
+    e = 0.0
+    for b in O.bodies:
+        if b is None or not b.dynamic or b.isClumpMember or b.id not in before:
+            continue
+        s = b.state
+        x0, v0, w0 = before[b.id]
+        e += 0.5 * s.mass * s.vel.dot(v0)
+        w, w_ = s.ori.conjugate() * s.angVel, s.ori.conjugate() * w0
+        e += 0.5 * (s.inertia[0] * w[0] * w_[0] + s.inertia[1] * w[1] * w_[1] + s.inertia[2] * w[2] * w_[2])
+        if g is not None:
+            e -= s.mass * g.dot(x0)
+    try:
+        e += float(O.energy["elastPotential"])
+    except (KeyError, IndexError):
+        pass
+    for law in _mindlin_laws():
+        if not law.calcEnergy:
+            raise ValueError("Law2_ScGeom_MindlinPhys_Mindlin.calcEnergy must be True for its elastic energy")
+        e += law.normElastEnergy() + float(law.shearEnergy)
+    return e
+
+
 class EnergyWatch:
     """Energy balance of a run with YADE's energy tracker (turned on here, O.energy cleared).
 

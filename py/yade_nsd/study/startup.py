@@ -43,24 +43,13 @@ def verdict_of(escaped, worst, mech_gain):
     return "energy_gain" if mech_gain > MECH_GAIN else "stable"
 
 
-def dissipated():
-    """Energy dissipated so far as the tracker (and Hertz-Mindlin's own accumulators) count it [J]."""
-    from yade import O
-    d = 0.0
-    for k, v in O.energy.items():
-        if k in ("viscDissip", "plastDissip", "nonviscDamp"):
-            d += float(v)
-    for law in verdict._mindlin_laws():
-        d += float(law.frictionDissipation) + float(law.normDampDissip) + float(law.shearDampDissip)
-    return d
-
-
 class Run:
     """Outcome of one start-up run: state, container, placement, law; first_dt and first_governing (the step of
     the first update and the criterion that set it); escaped (spheres outside the container); drift (largest
     energy-balance drift, fraction of the energy put in: the initial elastic and kinetic energy plus the work of
-    gravity); mech_gain (the largest rise of the mechanical energy, kinetic + elastic - work of gravity, above its
-    start, same fraction: what the scene holds beyond what it was given, whatever the dissipation's accounting);
+    gravity); mech_gain (the largest rise of the mechanical energy, kinetic + elastic + gravitational potential at the
+    bodies' positions (verdict.mechanical_energy), above its start, same fraction: what the scene holds beyond what
+    it was given, whatever the dissipation's accounting);
     worst (largest O.dt / exact limit of the state read over the samples); steps; verdict ('unstable': a sphere
     escaped or the energy is not finite; 'above_limit': a step above the exact limit; 'energy_gain': the mechanical
     gain above MECH_GAIN; else 'stable'). The drift is reported, not judged here: it also measures how the laws count
@@ -206,20 +195,23 @@ def run(state, container, placement, law, steps=1000, samples=SAMPLES):
     builtins.yade_nsd_startup_probe = sample
     O.engines = O.engines[:k + 1] + [probe] + O.engines[k + 1:]
     watch = verdict.EnergyWatch()
+    before = verdict.motion()
     O.step()
     watch.check()  # the energies at the start
     watch.energy_in = max(watch.energy_in, watch.total0)  # an overlapping packing's elastic energy is put in too
-    mech0, mech_gain = watch.total0 - dissipated(), 0.0
+    mech0, mech_gain = verdict.mechanical_energy(before), 0.0
     first = dict(first_dt=O.dt, first_governing=_stepper().governing)
     bounds = ((lo[0] - 0.5 * R, lo[1] - 0.5 * R, lo[2] - 0.5 * R), (hi[0] + 0.5 * R, hi[1] + 0.5 * R, math.inf))
     escaped, drift = 0, 0.0
     done = 1
     while done < steps:
         chunk = min(100, steps - done)
-        O.run(chunk, True)
+        O.run(chunk - 1, True)
+        before = verdict.motion()
+        O.step()
         done += chunk
         drift = watch.check()
-        mech_gain = max(mech_gain, (verdict.energy_total() - dissipated() - mech0) / watch.energy_in)
+        mech_gain = max(mech_gain, (verdict.mechanical_energy(before) - mech0) / watch.energy_in)
         escaped = verdict.count_escaped(bounds)
         if escaped or not math.isfinite(drift):
             break

@@ -34,10 +34,16 @@ Protocol for one scene and law (prepare, then rounds):
 Verdicts (verdict.judge): 'unstable' for a NaN, a body out of the scene's box, energy created beyond
 verdict.ENERGY_RUNAWAY x the energy put in, kinetic energy KINETIC_GROWTH x the reference's largest, or an
 energy gain with the step at the end above the exact limit of the reference's end state; 'energy_gain' for a drift above its allowance
-otherwise; else 'stable'. A run that broke stops early: its wall time does not reach the duration.
+otherwise; else 'stable'. A run that broke stops early: its wall time does not reach the duration. The gain of a
+Hertz-Mindlin scene is not read from the balance: that law counts its dashpots' work at the previous half step's
+rate and over-counts it at coarse steps (its pour's balance drifts +2 % at a fixed 0.2 T_R, +7 % at the default,
+while its mechanical energy stays below the fine step's), so its gain is its mechanical energy (kinetic + elastic
++ gravitational potential at the bodies' positions, verdict.mechanical_energy) above the reference's at the same
+simulated time by more than verdict.ENERGY_DRIFT_UNSTABLE of the energy put in (mech_excess()).
 
 outcome_err: the largest difference from the reference of these dimensionless numbers: final kinetic energy
-over the energy put in, final energy drift (fractions of the energy put in), for pours the fraction of spheres
+over the energy put in, final energy drift (Hertz-Mindlin: final change of the mechanical energy) (fractions of
+the energy put in), for pours the fraction of spheres
 below the reference's median height, for the impact the impactor's final vertical velocity over its initial
 speed (its rebound).
 
@@ -326,6 +332,15 @@ def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps
     chunk = max(10, int(math.ceil(duration / step / CHECKS))) if step > 0 else 50
     wall, kmax, dt_max, broke, note = 0.0, watch.kinetic(), 0.0, False, ""
     first = True
+    # Hertz-Mindlin's own dissipation counters over-count at coarse steps: its energy is judged by the mechanical
+    # energy against the reference's at the same times (mech), not by the balance
+    balance = not any(True for _ in verdict._mindlin_laws())
+    # the energy of the start: the first step's, from the saved state (timed as any step)
+    before = verdict.motion()
+    t0 = time.perf_counter()
+    _run(1)
+    wall += time.perf_counter() - t0
+    mech0, mech = verdict.mechanical_energy(before), []
     while O.time < end * (1 - 1e-12):
         if max_steps and O.iter - i_start >= max_steps:
             note = f"capped at {max_steps} steps ({(O.time - t_start) / duration:.2f} of the time)"
@@ -334,12 +349,18 @@ def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps
         n = chunk if first and stepper is not None else max(1, min(chunk, int(math.ceil((end - O.time) / O.dt - 1e-9))))
         first = False
         t0 = time.perf_counter()
-        _run(n)
+        if n > 1:
+            _run(n - 1)
+        wall += time.perf_counter() - t0
+        before, t_before = verdict.motion(), O.time - t_start  # (outside the timed part: the energy needs the step's velocities)
+        t0 = time.perf_counter()
+        _run(1)
         wall += time.perf_counter() - t0
         dt_max = max(dt_max, O.dt)
         drift = watch.check()
         k = watch.kinetic()
         kmax = max(kmax, k) if math.isfinite(k) else math.inf
+        mech.append((t_before, verdict.mechanical_energy(before) - mech0))  # (the energy at that step's start)
         if not (math.isfinite(k) and math.isfinite(drift)):
             broke, note = True, "NaN"
             break
@@ -360,11 +381,17 @@ def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps
     k_end = watch.kinetic()
     oc = outcome(info, None if ref is None else ref["outcome"].get("h"))
     oc["ke"] = k_end / watch.energy_in if watch.energy_in > 0 else math.nan
-    oc["drift"] = watch.last_drift
+    energy_in = watch.energy_in if watch.energy_in > 0 else math.nan
+    if balance:
+        oc["drift"] = watch.last_drift
+    else:
+        oc["mech"] = mech[-1][1] / energy_in if mech else math.nan
     if broke:
         oc = {k: math.inf for k in oc}
     row["outcome"] = oc
+    row["mech"], row["energy_in"], row["balance"] = mech, energy_in, balance
     if ref is not None:
+        row["mech_excess"] = mech_excess(mech, ref)
         limit = ref.get("limit", math.nan)
         row["dt_over_limit"] = O.dt / limit if limit > 0 else math.nan  # the end's step, the end's limit
         row["kinetic_growth"] = kmax / ref["kmax"] if ref["kmax"] > 0 else math.nan
@@ -373,10 +400,30 @@ def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps
     return row
 
 
+def mech_excess(mech, ref):
+    """The largest excess of a run's mechanical energy (its (t, E - E0) list) over the reference's at the same
+    simulated time (linear between the reference's checks, from E - E0 = 0 at its start), over the reference's
+    energy put in; NaN without a reference history."""
+    import numpy as np
+    rm = ref.get("mech")
+    if not rm or not mech or not ref.get("energy_in", 0) > 0:
+        return math.nan
+    ts = np.array([0.0] + [t for t, _ in rm])
+    es = np.array([0.0] + [e for _, e in rm])
+    t, e = np.array([t for t, _ in mech]), np.array([e for _, e in mech])
+    inside = t <= ts[-1] * (1 + 1e-9)
+    if not inside.any():
+        return math.nan
+    return float(np.max(e[inside] - np.interp(t[inside], ts, es)) / ref["energy_in"])
+
+
 def judge(row, ref):
     """verdict.judge of a run against the reference (module docstring)."""
     runaway = row["broke"] or not row["kinetic_growth"] < verdict.KINETIC_GROWTH
-    gain = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, ref["drift_floor"])
+    if row.get("balance", True):
+        gain = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, ref["drift_floor"])
+    else:
+        gain = row["mech_excess"] > verdict.ENERGY_DRIFT_UNSTABLE
     return verdict.judge(gain, row["dt_over_limit"], runaway)
 
 
@@ -407,6 +454,10 @@ def prepare(scene, cache=None, progress=None, slot="tts.scene"):
     O.saveTmp(slot)
     if cache is not None and scene.key() in cache:
         prep = cache[scene.key()]
+        if "mech" not in prep["ref"]:  # a cache from before the mechanical energy was kept: the reference again
+            r = run(info, f"fixed:{REFERENCE_FRACTION!r}", prep["duration"], prep["base_dt"], slot=slot)
+            prep["ref"].update(mech=r["mech"], energy_in=r["energy_in"], outcome=r["outcome"])
+            prep.pop("accurate_fraction", None)  # its default_err was measured with the old outcome
         if "accurate_fraction" not in prep:
             prep.update(accurate(info, prep, say, slot))
         return info, prep
@@ -430,7 +481,7 @@ def prepare(scene, cache=None, progress=None, slot="tts.scene"):
     if r["broke"]:
         raise RuntimeError(f"{scene}: the reference run at {REFERENCE_FRACTION} x the default's mean step broke ({r['note']})")
     ref = dict(outcome=r["outcome"], kmax=r["kmax"], drift_floor=r["energy_drift"], limit=exact_limit(info),
-               steps=r["steps"])
+               steps=r["steps"], mech=r["mech"], energy_in=r["energy_in"])
     say(f"  reference: {r['steps']} steps, drift {r['energy_drift']:+.4f}, exact limit at its end {ref['limit']:.4g} s"
         f" ({ref['limit'] / base:.3f} x the base)")
     # the oracle: bisection over fixed fractions of the base step
