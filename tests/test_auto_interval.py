@@ -181,6 +181,7 @@ def test_impact_under_its_collision_step_is_checked(yade, n_collision):
     O.dt = 1e-9
     O.step()
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, nCollision=n_collision))
+    ts.refreshInterval = 1000  # no periodic refresh during the impact: only the impact can make full estimates
     while O.bodies[falling].state.pos[2] - top.state.pos[2] - 2 * R > 0:
         O.step()
     full, worst, governing = ts.fullUpdates, 0.0, set()

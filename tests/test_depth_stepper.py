@@ -186,3 +186,48 @@ def test_growth_cap_over_a_window_is_per_update(yade):
     n = next_update() - first
     assert n > 1
     assert O.dt == pytest.approx(ts.maxGrowth * free / 1000, rel=1e-9)  # per update, whatever its window
+
+
+def _bouncing_on_a_column(yade, **kw):
+    """A sphere falling at 0.5 m/s onto a settled 1-D column (NSD, en 0.5), the stepper at every step: the (dt,
+    governing) of the first 60 steps."""
+    from yade import utils, Vector3
+    from yade_nsd import scenes
+    O = yade.O
+    R = 0.5e-3
+    scenes.column_1d(20, radius=R, en=0.5, preloaded=True)
+    top = max((b for b in O.bodies if type(b.shape).__name__ == "Sphere"), key=lambda b: b.state.pos[2])
+    s = utils.sphere(top.state.pos + Vector3(0, 0, 2 * R + 1.6e-3), R, material=top.material)
+    s.state.blockedDOFs, s.state.vel = top.state.blockedDOFs, (0, 0, -0.5)
+    O.bodies.append(s)
+    O.dt = 1e-9
+    O.step()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, **kw))
+    out = []
+    for _ in range(60):
+        O.step()
+        out.append((O.dt, ts.governing))
+    return out, ts
+
+
+def _around_first_collision(steps):
+    """The step before the first collision-governed one, the last of that collision, and the one after it."""
+    i = next(k for k, (_, g) in enumerate(steps) if g == "collision")
+    j = next(k for k in range(i, len(steps)) if steps[k][1] != "collision")
+    return steps[i - 1][0], steps[j - 1][0], steps[j][0]
+
+
+def test_after_a_collision_the_step_returns_to_the_one_before_it(yade):
+    """The collision criterion cuts the step for the impact's duration; when it ends the step is the one before
+    it (the limit read again), not maxGrowth above the cut: a flow whose collisions cut the step grew it back
+    5 % an update and spent most of its steps far below its limit. The failing side: under a collisionTolerance
+    (a slow collision in progress must not see a jump) it grows back by maxGrowth."""
+    steps, ts = _bouncing_on_a_column(yade)
+    before, cut, after = _around_first_collision(steps)
+    assert cut < 0.5 * before  # the impact did cut it
+    assert after == pytest.approx(before, rel=0.02)
+    yade.O.reset()
+    steps, ts = _bouncing_on_a_column(yade, collisionTolerance=0.01)
+    before, cut, after = _around_first_collision(steps)
+    assert cut < 0.5 * before
+    assert after <= ts.maxGrowth * cut * (1 + 1e-9)

@@ -99,7 +99,10 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 {
 	if (timeStepUpdateInterval != 0) return;
 	auto d = [](Real x) { return std::isfinite(x) ? double(x) : NAN; };
-	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef));
+	// the step just applied (applyStep) below safety x this limit: its headroom
+	const Real headroom = limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
+	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef),
+	            std::isfinite(headroom) ? double(math::max(Real(0), headroom)) : 0.);
 	horizon = window.steps;
 }
 
@@ -634,6 +637,7 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l)
 		s.dt        = dtAll;
 		s.governing = "collision(subdomain)";
 		s.collision = false;
+		s.elsewhere = true;
 	}
 	return s;
 }
@@ -651,6 +655,7 @@ void DepthTimeStepper::applyStep(const Step& s)
 		collisionPair        = Vector2i(int(on.id1), int(on.id2));
 		collisionSource      = on.source;
 	}
+	if (!s.collision && !s.elsewhere) lastFreeDt = s.dt; // (the same on every process)
 	setSceneStep(s.dt);
 }
 
@@ -682,7 +687,13 @@ Real DepthTimeStepper::growthReference() const
 	// The first update is capped like every other (docs/physics.md §11): contacts that no load has built up yet (a
 	// lattice just touching, read by a stepper after InteractionLoop) have almost no Hertz stiffness, so their
 	// criterion is no step at all; the step starts from the a-priori one, Rayleigh and depth, as before contacts.
-	if (std::isfinite(previousDt)) return previousDt;
+	// After a collision's cut the step returns to the last one no collision set (taken before, the limit read
+	// again now), not by maxGrowth an update from the cut: growing back from it held a flow's step far below its
+	// limit. Not under a collisionTolerance: a jump within a slow collision in progress costs it its accuracy
+	// (StepChange corrects a change's kick to first order). A previousDt written from Python, or loaded, is the
+	// reference as given.
+	if (std::isfinite(previousDt))
+		return std::isfinite(lastFreeDt) && previousDt == lastSetDt && !(collisionTolerance > 0) ? math::max(previousDt, lastFreeDt) : previousDt;
 	Real apriori = math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
 	apriori      = math::min(apriori, materialContactStep());
 	return apriori < Mathr::MAX_REAL ? safety * apriori : NaN;
@@ -693,6 +704,7 @@ void DepthTimeStepper::setSceneStep(Real dt)
 	if (collisionTolerance > 0 && dt != scene->dt) change.record(scene, hold.bodies(scene), scene->dt, dt);
 	scene->dt    = dt;
 	previousDt   = dt;
+	lastSetDt    = dt;
 	computedOnce = true;
 }
 
