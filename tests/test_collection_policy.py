@@ -8,7 +8,7 @@ from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/r
 def replay(kinds, tolerance, refresh):
     """The documented rule, computed independently of the C++: per update (iteration, full, collision, margin,
     checkable), whether the loop before the next update (at interval 1: the next iteration) collects. Certainly
-    full: the last full estimate not checkable (not converged), or refreshInterval steps since it. Else, after a full
+    full: the last full estimate not checkable (DepthTimeStepper.checkable), or refreshInterval steps since it. Else, after a full
     estimate: the kind that followed the last full estimate of the same collision state (at first: a full one); after
     a checked update: a full estimate if its margin minus its fall since the update before is not positive (a full
     estimate's margin: checkTolerance)."""
@@ -42,7 +42,7 @@ def test_the_loop_collects_only_for_updates_predicted_full(yade, tmp_path, monke
         c0, it = ts.collections, O.iter
         O.step()
         had.append(ts.collections - c0)
-        kinds.append((it, not ts.checked, ts.governing == "collision", ts.checkMargin, ts.converged))
+        kinds.append((it, not ts.checked, ts.governing == "collision", ts.checkMargin, ts.checkable))
         if not ts.checked:
             assert ts.contactSource == ("loop" if had[-1] else "scan")
     predicted = replay(kinds, ts.checkTolerance, ts.refreshInterval)

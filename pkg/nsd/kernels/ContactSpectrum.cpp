@@ -50,7 +50,8 @@ namespace {
 
 void ContactSpectrum::reset(int nBodies, int dofsPerBody)
 {
-	dofs = dofsPerBody;
+	dofs     = dofsPerBody;
+	prepared = false;
 	s.assign(size_t(nBodies) * dofs, 0.);
 	frameOf.clear();
 	frames.clear();
@@ -323,11 +324,9 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 	return true;
 }
 
-ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
+void ContactSpectrum::prepare()
 {
 	orderContacts();
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
-	if (normalise(v) == 0.) return est;
 	if (dofs == 6) {
 		buildT<6>();
 		activeBodies<6>();
@@ -335,6 +334,23 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		buildT<3>();
 		activeBodies<3>();
 	}
+	prepared = true;
+}
+
+ContactSpectrum::Estimate ContactSpectrum::bounds()
+{
+	if (!prepared) prepare();
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false };
+	rowBounds(est);
+	return est;
+}
+
+ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
+{
+	if (!prepared) prepare();
+	prepared = false; // the next estimate reads the contacts again
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
+	if (normalise(v) == 0.) return est;
 	// the later sweeps over the active bodies only where they are at most half the dofs: over nearly all of them
 	// (a bed) the contiguous loops cost less than the blocks
 	const bool sparse = 2 * active.size() * size_t(dofs) <= s.size();

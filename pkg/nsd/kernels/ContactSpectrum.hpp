@@ -83,6 +83,9 @@ public:
 	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
 	// vector with the vector's own weight and the iteration goes on from there.
 	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
+	// The certified part alone, without a sweep: gershgorin and dtBound (lambda, dt 0; sweeps 0). A
+	// powerIteration after it on the same contacts uses the terms it built (no second ordering or build).
+	Estimate bounds();
 
 private:
 	Distribution*                dist = nullptr;
@@ -106,6 +109,8 @@ private:
 	std::vector<char>                         touched; // scratch: per body, whether a term touches it
 	template <int D> void activeBodies();
 	void                                      orderContacts();
+	bool                                      prepared = false; // terms, rows and active bodies built for the current contacts
+	void                                      prepare();
 	// the steps of powerIteration: the start vector (returns whether it was a cold start), a unit vector in the
 	// own rows' norm (returns its squared norm before), one sweep (yK, yC of v; all: every dof, else the active bodies'), the Gershgorin bounds of the rows, the
 	// seed at the stiffest row, and the damped Rayleigh step: h from v's quotients, v = B(h) v / |B(h) v|

@@ -73,7 +73,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	// at the last estimate for its interval)
 	if (timeStepUpdateInterval != 1 && !watch->lookAhead) return no("interval changed");
 	if (distribution) return no("distributed");
-	if (!watchAll) return no("last estimate not checkable");
+	if (!checkable) return no("last estimate not checkable");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
 	if (m.fresh > 0) return no("new contacts");
 	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
@@ -312,7 +312,7 @@ void DepthTimeStepper::armCollector()
 	const long next = nextUpdate();
 	// Switched off, or the next update predicted to be checked (it reads the law's impacts only; a full estimate
 	// then scans): collect nothing. Certainly full: no checkable estimate, or a refresh due.
-	const bool full = !computedOnce || !watchAll || refreshDue(next) || predictor.fullNext();
+	const bool full = !computedOnce || !checkable || refreshDue(next) || predictor.fullNext();
 	if (!collect || !full) {
 		collector->collectAt = -1;
 		return;
@@ -379,16 +379,46 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	}
 	if (converged) trustedRatio = ratio; // follows slow changes of the bed, not jumps
 	residual = est.residual;
-	// the damped limit itself (any mix of damping), or its certified lower bound; the factor is reported
-	Limit      l { converged ? est.dt : est.dtBound, converged ? "spectral" : "gershgorin" };
-	l.ofContacts        = std::isfinite(l.dt);
-	const Real undamped = converged ? dtSpectral : dtGershgorin;
+	// the damped limit itself (any mix of damping), or its certified lower bound
+	return dampingReported({ converged ? est.dt : est.dtBound, converged ? "spectral" : "gershgorin" }, converged ? dtSpectral : dtGershgorin);
+}
+
+DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
+{
+	const auto est = spectrum.bounds();
+	if (!(est.gershgorin > 0)) return {};
+	dtGershgorin = 2 / std::sqrt(est.gershgorin);
+	Limit l       = dampingReported({ est.dtBound, "gershgorin" }, dtGershgorin);
+	l.bound       = l.ofContacts;
+	estimateBound = l.dt;
+	return l;
+}
+
+DepthTimeStepper::Limit DepthTimeStepper::dampingReported(Limit l, Real undamped)
+{
+	l.ofContacts  = std::isfinite(l.dt);
+	dampingFactor = 1;
+	zeta          = 0;
 	if (l.dt < (1 - 1e-12) * undamped) {
 		dampingFactor = l.dt / undamped;
 		zeta          = (1 - dampingFactor * dampingFactor) / (2 * dampingFactor); // f = sqrt(1+z^2) - z
 		l.by += "+damping";
 	}
 	return l;
+}
+
+DepthTimeStepper::Step DepthTimeStepper::estimatedStep(Limit& limit)
+{
+	// the collisions in progress that would bind below the limit are held (CollisionHold): the last iterated limit
+	// stands for the one the iteration would find
+	const Real free = safety * (std::isfinite(iteratedDt) ? math::max(limit.dt, iteratedDt) : limit.dt);
+	Step       s    = proposedStep(limit, free);
+	// the bound itself sets the step (within rounding): only the iteration can raise it; the decision is the same
+	// on every process (limit, growth cap and collision are reduced)
+	if (!limit.bound || s.dt < (1 - 1e-12) * safety * limit.dt * fallCut) return s;
+	limit = contactCriterion();
+	if (converged) iteratedDt = limit.dt;
+	return proposedStep(limit);
 }
 
 DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collected)
@@ -414,8 +444,11 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
 	const Step cut  = proposedStep({ fullDt, fullGoverning + "+check" });
 	const Real safe = safety * limit * fallCut;
-	if (!(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
-		c.failed  = "stiffer";
+	// a bound without sweeps stands for the limit only while something else keeps the step below it: where it
+	// would set the step, the iteration may give a larger one
+	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * fullDt * fallCut);
+	if (boundSets || !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
+		c.failed  = boundSets ? "bound" : "stiffer";
 		c.step    = cut; // (tried: its growth cap stands if the full estimate sets no step)
 		c.step.dt = NaN;
 		return c;
@@ -443,7 +476,7 @@ void DepthTimeStepper::resetReport()
 
 void DepthTimeStepper::resetEstimateReport()
 {
-	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = NaN;
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = estimateBound = NaN;
 	zeta          = 0;
 	dampingFactor = 1;
 	sweeps        = 0;
@@ -556,8 +589,8 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		limit     = fullLimit();
 		governing = limit.by;
 		if (std::isfinite(limit.dt)) {
+			step          = estimatedStep(limit);
 			fullGoverning = limit.by;
-			step          = proposedStep(limit);
 			applyStep(step);
 		}
 	}
@@ -565,10 +598,12 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	// the reference of the next checks: every contact just read got its own (linearisedContact)
 	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
 	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
-	watchAll   = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && converged && std::isfinite(limit.dt);
-	const Real lastFullDt = fullDt, lastUndamped = fullUndamped;
-	const long lastFullIter = fullIter;
+	// A bound that something else kept the step below is checked as well (the check needs only a lower bound of the
+	// limit): the iteration is not needed while that lasts.
+	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
+	const WindowRef last = limit.bound ? boundRef : iteratedRef;
 	fullDt       = limit.dt;
+	fullBound    = limit.bound;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
 	fullBodies = scene->bodies->size();
@@ -584,7 +619,12 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, step.collision, checkTolerance);
-	planWindow(limit.dt, lastFullDt, lastFullIter, dtBefore, !contactError.empty() || added, fullUndamped, lastUndamped);
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, fullUndamped, last.undamped);
+	if (limit.ofContacts) {
+		boundRef = { estimateBound, dtGershgorin, fullIter };
+		if (!limit.bound) iteratedRef = { limit.dt, fullUndamped, fullIter };
+	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts
+		boundRef = iteratedRef = { limit.dt, NaN, fullIter };
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
@@ -592,7 +632,7 @@ DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
 	Limit l;
 	if (contacts > 0) {
 		gatherBodies(rotations);
-		l = contactCriterion();
+		l = boundCriterion();
 	}
 	// the first step's growth reference (growthReference): what the stepper takes before contacts exist
 	if (l.ofContacts && !std::isfinite(previousDt)) rayleighAndDepth(sceneGravity());
@@ -618,7 +658,7 @@ DepthTimeStepper::Limit DepthTimeStepper::aprioriCriterion()
 	return l;
 }
 
-DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l)
+DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 {
 	Step       s { safety * l.dt * fallCut, l.by };
 	const Real ref = growthReference();
@@ -627,7 +667,7 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l)
 		s.dt = maxGrowth * ref;
 		s.governing += "+growth";
 	}
-	s = collisionCriterion(s, safety * l.dt);
+	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
 	// a collision in one subdomain sets the step of all (the others are identical already)
 	const Real dtAll = globalMin(s.dt);
 	if (dtAll < s.dt) {

@@ -44,6 +44,7 @@ class DepthTimeStepper : public TimeStepper {
 		Real        dt = NaN;
 		std::string by;
 		bool        ofContacts = false;
+		bool        bound      = false; // the contacts' certified bound, before any sweep (boundCriterion)
 	};
 	// A step and why: the limit's name, qualified (+growth, +check), or the collision that set it
 	struct Step {
@@ -67,12 +68,20 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
 	long                 latestLoopIter() const; // the iteration of the InteractionLoop this update follows
 	void                 gatherBodies(bool rotations);
-	Limit                contactCriterion();      // the gathered contacts' (Gershgorin / power iteration, damping)
+	Limit                boundCriterion();        // the gathered contacts' certified one (Gershgorin on the damped B(h))
+	Limit                contactCriterion();      // the gathered contacts' power iteration (its bound if not converged)
+	Limit                dampingReported(Limit l, Real undamped); // l.by "+damping" and dampingFactor, zeta if damping lowers it
 	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
-	Limit                fullLimit();             // the contacts', else the a-priori one (dt NaN: none)
+	Limit                fullLimit();             // the contacts' bound, else the a-priori one (dt NaN: none)
+	// the step of a full estimate: of the contacts' bound if something else (growth cap, collision) sets it below
+	// safety x that bound (a larger limit cannot change it: no sweep), else of the power iteration
+	Step                 estimatedStep(Limit& limit);
 	// the full estimate: the contacts collected (null: scanned), its limit and step, the references of the next checks
 	void                 fullEstimate(ContactBatch* collected, Real dtBefore, bool added);
-	Step                 proposedStep(const Limit& l); // safety, growth cap, collision criterion (its holds updated)
+	// safety, growth cap, collision criterion (its holds updated: the collisions that bind below free, by default
+	// safety x l.dt)
+	Step                 proposedStep(const Limit& l, Real free = NaN);
+	Real                 iteratedDt = NaN; // the last converged power iteration's limit (estimatedStep's holds)
 	void                 applyStep(const Step& s);     // O.dt and the report of that step
 	Real                 growthReference() const; // the step the growth cap multiplies: the previous one, else the a-priori one
 	void                 setSceneStep(Real dt);   // O.dt = dt (StepChange recorded)
@@ -84,9 +93,9 @@ class DepthTimeStepper : public TimeStepper {
 	shared_ptr<nsd::StiffnessWatch> watch;
 	bool                 otherLaws = false; // the loop has laws besides the NSD one (their contacts are not watched)
 	void                 installWatch();
-	bool                 watchAll   = false; // every loaded contact of the last full estimate is watched
 	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
 	Real                 fullDt     = NaN;   // the limit of the last full estimate (before safety)
+	bool                 fullBound  = false; // that limit is the contacts' bound, no sweep made (estimatedStep)
 	long                 fullIter   = -1;    // its iteration
 	size_t               fullBodies = 0;
 	std::string          fullGoverning;
@@ -97,7 +106,15 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 growthCapped = false; // the last step tried was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
-	Real                 fullUndamped = NaN; // the last full estimate's undamped limit (planWindow)
+	Real                 fullUndamped = NaN; // the last full estimate's undamped limit
+	// what the automatic interval compares a full estimate's limit with: the last one of the same kind (a bound with
+	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
+	struct WindowRef {
+		Real dt = NaN, undamped = NaN;
+		long iter = -1;
+	};
+	WindowRef            boundRef, iteratedRef;
+	Real                 estimateBound = NaN; // the certified bound of the current full estimate (boundCriterion)
 	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
 	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
 	bool                 watchHolds(Real& limit, std::string* why = nullptr);
@@ -193,6 +210,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,residual,NaN,(Attr::readonly|Attr::noSave),"Relative residual of the iterated vector in the last update (NaN if none)."))
 		((int,sweeps,0,(Attr::readonly|Attr::noSave),"Power-iteration sweeps used in the last update."))
 		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update and is trusted."))
+		((bool,checkable,false,(Attr::readonly|Attr::noSave),"Whether the next updates may check against the last full estimate: every loaded contact of it watched, and its limit a converged spectral estimate or a bound that the growth cap or a collision kept the step below."))
 		((bool,distrusting,false,(Attr::readonly|Attr::noSave),"Whether the spectral estimate is distrusted after a new stiff, localised mode appeared (an impact): the Gershgorin bound governs until it converges again."))
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction, or a normal force off a moving body's centre)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
