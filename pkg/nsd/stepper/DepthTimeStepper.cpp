@@ -74,15 +74,18 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	if (timeStepUpdateInterval != 1 && !watch->lookAhead) return no("interval changed");
 	if (distribution) return no("distributed");
 	if (!checkable) return no("last estimate not checkable");
+	if (engines.numericalDamping() != fullDamping) return no("damping changed");
 	if (scene->bodies->size() != fullBodies) return no("bodies");
 	if (m.fresh > 0) return no("new contacts");
 	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
 	// K' <= r K + dK (r = min(largest ratio, bulk); dK: new contacts and the excess of those above bulk), so
 	// lambda(B'(h)) <= r lambda(B(h)) + h^2 fK + 2h fC, and lambda(B(h)) <= 4 h / fullDt for h <= fullDt:
-	// the limit is at least the root of h^2 fK + h (4r/fullDt + 2 fC) = 4 (r >= 1 keeps h <= fullDt)
+	// the limit is at least the root of h^2 fK + h (4r/fullDt + 2 fC) = 4 (r >= 1 keeps h <= fullDt); the law's
+	// terms have the plain masses, the estimate's those of NewtonIntegrator's damping (gatherBodies)
 	checkRatio   = m.ratio;
-	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / fullDt + 2 * m.freshC;
-	limit        = 8 / (b + std::sqrt(b * b + 16 * m.freshK));
+	const Real a = 1 + fullDamping;
+	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / fullDt + 2 * a * m.freshC;
+	limit        = 8 / (b + std::sqrt(b * b + 16 * a * m.freshK));
 	checkLimit   = limit;
 	return std::isfinite(limit);
 }
@@ -330,14 +333,18 @@ void DepthTimeStepper::gatherBodies(bool rot)
 	// aspherical body under its exact aspherical integrator with no rotation blocked, else diag(I) in the
 	// global axes (its spherical integrator divides the torque by inertia component-wise).
 	const bool exactAspherical = engines.exactAsphericalRot();
+	// NewtonIntegrator's damping D scales a damped body's acceleration by 1 + D where it opposes the velocity,
+	// as it does at every step of the leapfrog's sign-flipping mode: that body's mass enters as m / (1 + D)
+	const double amplified = std::sqrt(1 + double(fullDamping = engines.numericalDamping()));
 	for (const auto& b : *scene->bodies) {
 		// immovable bodies and clump members (their clump carries their dofs) keep 0
 		if (!b || b->isClumpMember() || !b->isDynamic()) continue;
 		const unsigned blocked = b->state->blockedDOFs;
 		double*        sb      = &s[size_t(b->id) * dofs];
+		const double   amp     = b->state->isDamped ? amplified : 1.;
 		for (int a = 0; a < 3; ++a) {
-			if (!(blocked & (State::DOF_X << a)) && b->state->mass > 0) sb[a] = 1 / std::sqrt(b->state->mass);
-			if (rot && !(blocked & (State::DOF_RX << a)) && b->state->inertia[a] > 0) sb[3 + a] = 1 / std::sqrt(b->state->inertia[a]);
+			if (!(blocked & (State::DOF_X << a)) && b->state->mass > 0) sb[a] = amp / std::sqrt(b->state->mass);
+			if (rot && !(blocked & (State::DOF_RX << a)) && b->state->inertia[a] > 0) sb[3 + a] = amp / std::sqrt(b->state->inertia[a]);
 		}
 		if (rot && exactAspherical && b->isAspherical() && !(blocked & State::DOF_RXRYRZ)) {
 			const Matrix3r         R = b->state->ori.toRotationMatrix();

@@ -95,6 +95,7 @@ class DepthTimeStepper : public TimeStepper {
 	void                 installWatch();
 	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
 	Real                 fullDt     = NaN;   // the limit of the last full estimate (before safety)
+	Real                 fullDamping = 0;    // NewtonIntegrator's damping it was computed with (gatherBodies)
 	bool                 fullBound  = false; // that limit is the contacts' bound, no sweep made (estimatedStep)
 	long                 fullIter   = -1;    // its iteration
 	size_t               fullBodies = 0;

@@ -146,4 +146,12 @@ bool SceneEngines::exactAsphericalRot() const
 	return false;
 }
 
+Real SceneEngines::numericalDamping() const
+{
+	Real d = 0;
+	for (const auto* n : newtons)
+		d = math::max(d, Real(n->damping));
+	return d;
+}
+
 } // namespace yade

@@ -56,6 +56,7 @@ public:
 	void     update(const Scene* scene, const Engine* self);
 	Vector3r gravity() const;              // the sum of the live engines' gravity
 	bool     exactAsphericalRot() const;   // a live NewtonIntegrator integrates aspherical rotation exactly
+	Real     numericalDamping() const;     // the largest damping of the live NewtonIntegrators (0: none)
 	// The speeds engines give bodies, for the first update, before they have run (it sees a triaxial box's walls at
 	// rest): a TriaxialStressController's walls max_vel times its largest axis factor (3), a TranslationEngine's
 	// bodies its velocity; by body id (0: none), empty if no such engine is live.
