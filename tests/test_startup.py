@@ -56,3 +56,25 @@ def test_the_first_update_after_the_loop_is_capped_and_the_uncapped_step_drops_t
     O.run(20, True)
     bounds = ((lo[0] - 0.5 * startup.R, -1, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, 1, math.inf))
     assert verdict.count_escaped(bounds) > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", ["nsd", "hm"])
+def test_at_a_fixed_interval_the_first_contacts_are_read_at_the_next_step(yade, law):
+    """A lattice created overlapping, the stepper before the loop at timeStepUpdateInterval 8: its first update reads
+    no contacts (Rayleigh), the loop then makes them, and the next update is at the next step, not 8 steps later.
+    The failing side: that first step is above the exact limit of the contacts the loop made."""
+    from yade.wrapper import DepthTimeStepper
+    from yade_nsd import stability
+    O = yade.O
+    ts, _ = startup.build("overlap", "box", "before", law, stepper=DepthTimeStepper(timeStepUpdateInterval=8))
+    O.step()
+    first = O.dt
+    assert ts.contacts == 0 and ts.updates == 1
+    assert first > stability.scene_critical_dt(O)  # the step the first update took, for the contacts that exist now
+    worst = 0.0
+    for _ in range(8):
+        O.step()
+        worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    assert ts.updates == 1 + 1 + 1  # the next step, then at iteration 8
+    assert worst <= 1, worst

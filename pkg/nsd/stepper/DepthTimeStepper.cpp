@@ -45,7 +45,11 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 bool DepthTimeStepper::isActivated()
 {
 	if (!active) return false;
-	updateDue = !computedOnce || (timeStepUpdateInterval == 0 ? autoDue() : scene->iter % timeStepUpdateInterval == 0);
+	// an update that read no contacts (the first step, the stepper before the loop) while the collider has pairs:
+	// the next one is due at the next step, whatever the interval (a packing created overlapping touches in the
+	// loop after it). (Distributed: the pairs are each process's; every process updates at every step there.)
+	const bool firstContacts = computedOnce && contacts == 0 && !distribution && scene->interactions->size() > 0;
+	updateDue = !computedOnce || firstContacts || (timeStepUpdateInterval == 0 ? autoDue() : scene->iter % timeStepUpdateInterval == 0);
 	// also in the step after a change of the step, whatever the interval: to apply StepChange's correction
 	return updateDue || change.due(scene);
 }
