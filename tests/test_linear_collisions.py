@@ -342,19 +342,22 @@ def test_linear_skips_never_drop_the_binding_pair(yade, law):
     assert {"pair", "unseen"} <= sources, sources
 
 
-def test_a_material_pair_its_matchmakers_do_not_know_is_no_collision_to_resolve(yade):
-    """A ViscElPhys en MatchMaker that knows the shot-shot and shot-steel pairs only (as YADE scripts write them for
-    a steel floor that never touches itself): the criterion reads every pair of the scene's materials for its bound
-    and must not raise for steel-steel (the Ip2 would, for a contact that cannot happen); the shot-steel pair keeps
-    its contact step."""
+@pytest.mark.parametrize("given", ["young", "tc"])
+def test_a_material_pair_its_matchmakers_do_not_know_is_no_collision_to_resolve(yade, given):
+    """ViscElPhys MatchMakers that know the shot-shot and shot-steel pairs only (as YADE scripts write them for a
+    steel floor that never touches itself), the materials given by young and en or by tc, en and et: the criterion
+    reads every pair of the scene's materials for its bound and must not raise for steel-steel (the Ip2 would, for
+    a contact that cannot happen); the shot-steel pair keeps its contact step (young and en: the limit of YADE's
+    own contact)."""
     from yade import utils
     from yade.wrapper import (Bo1_Facet_Aabb, Bo1_Sphere_Aabb, DepthTimeStepper, ForceResetter, Ig2_Facet_Sphere_ScGeom,
                               Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
                               Ip2_ViscElMat_ViscElMat_ViscElPhys, Law2_ScGeom_ViscElPhys_Basic, MatchMaker,
                               NewtonIntegrator, ViscElMat)
     O = yade.O
-    shots = O.materials.append(ViscElMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5, en=0.5))
-    steel = O.materials.append(ViscElMat(young=E, poisson=0.3, density=RHO, frictionAngle=0.5, en=0.5))
+    kw = dict(young=E, en=0.5) if given == "young" else dict(tc=1e-3, en=0.5, et=0.5)
+    shots = O.materials.append(ViscElMat(poisson=0.3, density=RHO, frictionAngle=0.5, **kw))
+    steel = O.materials.append(ViscElMat(poisson=0.3, density=RHO, frictionAngle=0.5, **kw))
     floor = [utils.facet([(0, -2 * R, -2 * R), (0, 2 * R, -2 * R), (0, 0, 3 * R)], fixed=True, material=steel),
              utils.facet([(-5 * R, -2 * R, -2 * R), (-5 * R, 2 * R, -2 * R), (-5 * R, 0, 3 * R)], fixed=True, material=steel)]
     O.bodies.append(floor + [utils.sphere((R + 2e-3, 0.3 * R, 0.2 * R), R, material=shots)])
@@ -363,12 +366,14 @@ def test_a_material_pair_its_matchmakers_do_not_know_is_no_collision_to_resolve(
     ball.inertia *= LIGHT
     ball.vel = (-V0, 0, 0)
     ts = DepthTimeStepper(timeStepUpdateInterval=10)
-    ip2 = Ip2_ViscElMat_ViscElMat_ViscElPhys(en=MatchMaker(matches=((shots, shots, 0.5), (steel, shots, 0.4))))
+    pairs = lambda v: MatchMaker(matches=((shots, shots, v), (steel, shots, v)))
+    ip2 = (Ip2_ViscElMat_ViscElMat_ViscElPhys(en=pairs(0.4)) if given == "young"
+           else Ip2_ViscElMat_ViscElMat_ViscElPhys(tc=pairs(1e-3), en=pairs(0.4), et=pairs(0.4)))
     O.engines = [ForceResetter(), ts, InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
                  InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [ip2],
                                  [Law2_ScGeom_ViscElPhys_Basic()]), NewtonIntegrator(gravity=(0, 0, 0))]
     O.dt, O.dynDt = 1e-9, True
-    before, kc = math.nan, None
+    before, kc, dts = math.nan, None, []
     for _ in range(400):
         touching = O.interactions.has(0, 2) and O.interactions[0, 2].isReal
         if not touching and kc is None:
@@ -376,8 +381,11 @@ def test_a_material_pair_its_matchmakers_do_not_know_is_no_collision_to_resolve(
         O.step()
         if O.interactions.has(0, 2) and O.interactions[0, 2].isReal:
             kc = (O.interactions[0, 2].phys.kn, O.interactions[0, 2].phys.cn)
+            dts.append(O.dt)
     assert kc is not None and ball.vel[0] > 0  # it hit the facet and rebounded
     k, c = kc
     mr = ball.mass
-    want = min(ts.safety * limit(k, c, mr), math.pi * math.sqrt(mr / k) / ts.nCollision)
-    assert before == pytest.approx(want, rel=5e-3), (before, want)  # (YADE's en iteration stops within 1 %)
+    assert max(dts) <= ts.safety * limit(k, c, mr) * (1 + 5e-3)  # in contact, within its limit
+    if given == "young":
+        want = min(ts.safety * limit(k, c, mr), math.pi * math.sqrt(mr / k) / ts.nCollision)
+        assert before == pytest.approx(want, rel=5e-3), (before, want)  # (YADE's en iteration stops within 1 %)

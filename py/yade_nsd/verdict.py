@@ -218,11 +218,20 @@ def mechanical_energy(before):
     1/2 m v(-).v(+) of the velocities before that step (`before`, motion() taken one step earlier) and after
     it, the laws' elastic energies of the contacts that step read (NSD's elastPotential; Hertz-Mindlin's
     normElastEnergy() and shearEnergy) and the gravitational potential -m g.x at the positions that step started
-    from. At a fixed step it is conserved exactly by a free flight (the half-step kinetic energy
-    and the tracker's gravWork, m g.v(-) dt, each drift by 1/2 m g^2 dt^2 a step); energy created shows as a rise
-    of it, whatever a law's dissipation counters say. Bodies not in `before` (new ones) are not counted."""
+    from. At a fixed step it is conserved exactly by a free flight and by a linear spring (the half-step kinetic
+    energy and the tracker's gravWork, m g.v(-) dt, each drift by 1/2 m g^2 dt^2 a step); energy created shows as a
+    rise of it, whatever a law's dissipation counters say. Inside a Hertz contact it reads low by a few per cent of
+    the collision's kinetic energy at 7 steps per contact (0.3 % at 30): a comparison at one instant can hide a gain
+    of that size. Bodies not in `before` (new ones) are not counted. Gravity: NewtonIntegrator's and GravityEngines'.
+    An NSD law's elastic energy needs O.trackEnergy: ValueError naming it otherwise."""
     O = _O()
-    g = next((e.gravity for e in O.engines if type(e).__name__ == "NewtonIntegrator"), None)
+    g = None
+    for eng in O.engines:
+        if type(eng).__name__ in ("NewtonIntegrator", "GravityEngine") and not getattr(eng, "dead", False):
+            g = eng.gravity if g is None else g + eng.gravity
+    nsd = any("NSD" in type(f).__name__ for eng in O.engines for f in getattr(getattr(eng, "lawDispatcher", None), "functors", []))
+    if nsd and not O.trackEnergy:
+        raise ValueError("O.trackEnergy must be True for the NSD law's elastic energy (elastPotential)")
     e = 0.0
     for b in O.bodies:
         if b is None or not b.dynamic or b.isClumpMember or b.id not in before:

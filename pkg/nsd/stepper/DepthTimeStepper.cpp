@@ -45,10 +45,10 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 bool DepthTimeStepper::isActivated()
 {
 	if (!active) return false;
-	// an update that read no contacts (the first step, the stepper before the loop) while the collider has pairs:
-	// the next one is due at the next step, whatever the interval (a packing created overlapping touches in the
-	// loop after it). (Distributed: the pairs are each process's; every process updates at every step there.)
-	const bool firstContacts = computedOnce && contacts == 0 && !distribution && scene->interactions->size() > 0;
+	// a first update that read no contacts (the stepper before the loop) while the collider has pairs: the second is
+	// due at the next step, whatever the interval (a packing created overlapping touches in the loop after it).
+	// (Distributed: the pairs are each process's; every process updates at every step there.)
+	const bool firstContacts = updates == 1 && contacts == 0 && !distribution && scene->interactions->size() > 0;
 	updateDue = !computedOnce || firstContacts || (timeStepUpdateInterval == 0 ? autoDue() : scene->iter % timeStepUpdateInterval == 0);
 	// also in the step after a change of the step, whatever the interval: to apply StepChange's correction
 	return updateDue || change.due(scene);
@@ -102,12 +102,13 @@ bool DepthTimeStepper::autoDue()
 	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != fullBodies;
 }
 
-void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped, Real undampedRef)
+void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, bool byCollision, Real undamped, Real undampedRef)
 {
 	if (timeStepUpdateInterval != 0) return;
 	auto d = [](Real x) { return std::isfinite(x) ? double(x) : NAN; };
-	// the step just applied (applyStep) below safety x this limit: its headroom
-	const Real headroom = limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
+	// a step a collision set (applyStep) below safety x this limit: its headroom (a step the growth cap holds has
+	// none: the limit of contacts no load has built up is no limit)
+	const Real headroom = byCollision && limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
 	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef),
 	            std::isfinite(headroom) ? double(math::max(Real(0), headroom)) : 0.);
 	horizon = window.steps;
@@ -430,7 +431,9 @@ DepthTimeStepper::Step DepthTimeStepper::estimatedStep(Limit& limit)
 	// the bound itself sets the step (within rounding): only the iteration can raise it; the decision is the same
 	// on every process (limit, growth cap and collision are reduced)
 	if (!limit.bound || s.dt < (1 - 1e-12) * safety * limit.dt * fallCut) return s;
-	limit = contactCriterion();
+	const Limit iterated = contactCriterion();
+	if (!std::isfinite(iterated.dt)) return s; // no iterated limit (a null start vector): the bound's step stands
+	limit = iterated;
 	if (converged) iteratedDt = limit.dt;
 	return proposedStep(limit);
 }
@@ -568,7 +571,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		checkMargin = check.margin;
 		applyStep(check.step);
 		predictor.observe(false, check.step.collision, check.margin);
-		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
+		planWindow(check.limit, fullDt, fullIter, dtBefore, false, check.step.collision || check.step.elsewhere);
 	} else {
 		fullReason = check.failed;
 		if (!check.step.governing.empty()) growthCapped = check.step.capped;
@@ -633,7 +636,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, step.collision, checkTolerance);
-	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, fullUndamped, last.undamped);
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, step.collision || step.elsewhere, fullUndamped, last.undamped);
 	if (limit.ofContacts) {
 		boundRef = { estimateBound, dtGershgorin, fullIter };
 		if (!limit.bound) iteratedRef = { limit.dt, fullUndamped, fullIter };
@@ -664,9 +667,10 @@ DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
 DepthTimeStepper::Limit DepthTimeStepper::aprioriCriterion()
 {
 	rayleighAndDepth(sceneGravity());
-	Limit l;
-	if (std::isfinite(dtRayleigh)) l = { dtRayleigh, "rayleigh" };
-	if (std::isfinite(dtDepth) && !(dtDepth >= l.dt)) l = { dtDepth, "depth" };
+	Limit      l;
+	const Real n = newtonScale();
+	if (std::isfinite(dtRayleigh)) l = { n * dtRayleigh, "rayleigh" };
+	if (std::isfinite(dtDepth) && !(n * dtDepth >= l.dt)) l = { n * dtDepth, "depth" };
 	const Real tcStep = materialContactStep();
 	if (std::isfinite(tcStep) && !(tcStep >= l.dt)) l = { tcStep, "contact time" };
 	return l;
@@ -720,11 +724,19 @@ Real DepthTimeStepper::materialContactStep() const
 		if (!v || !definedByContactTime(v)) continue;
 		// and within the leapfrog's damped limit of such a pair, dt^2 w0^2 + 2 dt g <= 4, at its most damped
 		// restitution (w0^2 = (pi^2 + ln^2 e)/tc^2, g = -2 ln e/tc: YADE's ViscEl calibration)
+		// (NewtonIntegrator's damping D: (1 + D) w0^2 and (1 + D) g, as for every contact's mode: §9)
+		const Real a  = 1 + engines.numericalDamping();
 		const Real l  = std::log(math::min(Real(v->en), Real(v->et)));
-		const Real w2 = (Mathr::PI * Mathr::PI + l * l) / (v->tc * v->tc), g = -2 * l / v->tc;
+		const Real w2 = a * (Mathr::PI * Mathr::PI + l * l) / (v->tc * v->tc), g = -2 * a * l / v->tc;
 		dt            = math::min(dt, math::min(Real(v->tc / n), Real(4 / (g + std::sqrt(g * g + 4 * w2)))));
 	}
 	return dt;
+}
+
+Real DepthTimeStepper::newtonScale() const
+{
+	// the a-priori criteria of undamped modes, lowered as NewtonIntegrator's damping D lowers every mode's limit (§9)
+	return 1 / std::sqrt(1 + engines.numericalDamping());
 }
 
 bool DepthTimeStepper::definedByContactTime(const ViscElMat* v)
@@ -739,13 +751,12 @@ Real DepthTimeStepper::growthReference() const
 	// lattice just touching, read by a stepper after InteractionLoop) have almost no Hertz stiffness, so their
 	// criterion is no step at all; the step starts from the a-priori one, Rayleigh and depth, as before contacts.
 	// After a collision's cut the step returns to the last one no collision set (taken before, the limit read
-	// again now), not by maxGrowth an update from the cut: growing back from it held a flow's step far below its
-	// limit. Not under a collisionTolerance: a jump within a slow collision in progress costs it its accuracy
-	// (StepChange corrects a change's kick to first order). A previousDt written from Python, or loaded, is the
-	// reference as given.
+	// again now): growing back by maxGrowth from the cut keeps a flow's steps far below its limit. Not under a
+	// collisionTolerance: a jump within a slow collision in progress costs it its accuracy (StepChange corrects a
+	// change's kick to first order). A previousDt written from Python, or loaded, is the reference as given.
 	if (std::isfinite(previousDt))
 		return std::isfinite(lastFreeDt) && previousDt == lastSetDt && !(collisionTolerance > 0) ? math::max(previousDt, lastFreeDt) : previousDt;
-	Real apriori = math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
+	Real apriori = newtonScale() * math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
 	apriori      = math::min(apriori, materialContactStep());
 	return apriori < Mathr::MAX_REAL ? safety * apriori : NaN;
 }

@@ -109,7 +109,7 @@ class DepthTimeStepper : public TimeStepper {
 	Real                 lastFreeDt   = NaN;   // the last step applied that no collision set (growthReference)
 	Real                 lastSetDt    = NaN;   // the last step set (previousDt unless written from Python)
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
-	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
+	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, bool byCollision, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
 	Real                 fullUndamped = NaN; // the last full estimate's undamped limit
 	// what the automatic interval compares a full estimate's limit with: the last one of the same kind (a bound with
 	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
@@ -134,6 +134,7 @@ class DepthTimeStepper : public TimeStepper {
 	// Before anything reads them: the physics functors the collision criterion cannot predict (unprotectedLaws), and
 	// the bodies' materials, refused with the attribute named (a ValueError from O.run / O.step) at the first update
 	void                       checkScene();
+	Real                       newtonScale() const; // 1/sqrt(1 + D), D NewtonIntegrator's damping
 	static std::string         materialError(const Material* m, bool hertz, bool linear); // "" if usable
 	size_t                     checkedBodies  = 0;
 	long                       checkedEngines = -1;

@@ -206,7 +206,8 @@ def run(state, container, placement, law, steps=1000, samples=SAMPLES):
     done = 1
     while done < steps:
         chunk = min(100, steps - done)
-        O.run(chunk - 1, True)
+        if chunk > 1:
+            O.run(chunk - 1, True)
         before = verdict.motion()
         O.step()
         done += chunk

@@ -422,7 +422,11 @@ def judge(row, ref):
     runaway = row["broke"] or not row["kinetic_growth"] < verdict.KINETIC_GROWTH
     if row.get("balance", True):
         gain = row["energy_drift"] > verdict.ENERGY_DRIFT_UNSTABLE + max(0.0, ref["drift_floor"])
+    elif runaway:
+        gain = False  # (unstable whatever the energy says)
     else:
+        if not math.isfinite(row["mech_excess"]):
+            raise ValueError("a Hertz-Mindlin run is judged by its mechanical energy against the reference's: the reference has none")
         gain = row["mech_excess"] > verdict.ENERGY_DRIFT_UNSTABLE
     return verdict.judge(gain, row["dt_over_limit"], runaway)
 
@@ -454,7 +458,7 @@ def prepare(scene, cache=None, progress=None, slot="tts.scene"):
     O.saveTmp(slot)
     if cache is not None and scene.key() in cache:
         prep = cache[scene.key()]
-        if "mech" not in prep["ref"]:  # a cache from before the mechanical energy was kept: the reference again
+        if "mech" not in prep["ref"]:  # a cache without the reference's mechanical energy: the reference again
             r = run(info, f"fixed:{REFERENCE_FRACTION!r}", prep["duration"], prep["base_dt"], slot=slot)
             prep["ref"].update(mech=r["mech"], energy_in=r["energy_in"], outcome=r["outcome"])
             prep.pop("accurate_fraction", None)  # its default_err was measured with the old outcome

@@ -1,5 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "CollisionSteps.hpp"
+#include "MatchMakerValue.hpp"
 #include "Ip2_FrictMat_FrictMat_NSDPhys.hpp"
 #include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
@@ -99,7 +100,7 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 	if (!(tolerance > 0) || loadFluctuation(Kn, mr, v)) return { nCollision, NaN };
 	if (const auto* f = nsdIp2) {
 		Real en = 1;
-		if (f->en && !matched(*f->en, m1, m2, en)) return { nCollision, NaN };
+		if (f->en && !matchMakerValue(*f->en, m1, m2, en)) return { nCollision, NaN };
 		// the contact its Ip2 will make: friction tan(phi), kappa = k_so/(1.5 K_n) = 4 G_r/Y_r
 		Oblique     ob { std::isnan(tanTheta) ? 0 : tanTheta, 0, 0, !std::isnan(tanTheta) };
 		const auto* f1 = all ? dynamic_cast<const FrictMat*>(m1) : nullptr;
@@ -117,8 +118,8 @@ CollisionSteps::Need CollisionSteps::ofPair(const Material* m1, const Material* 
 	if (const auto* f = mindlinIp2) {
 		// en: Thornton's betan (xi = 1/4) or, with vn, Mueller's beta (xi = 1/2), both made to realise en
 		Real v;
-		if (f->en) return matched(*f->en, m1, m2, v) ? pointForces(v, f->vn ? 0.5 : 0.25) : Need { nCollision, NaN };
-		if (f->betan) return matched(*f->betan, m1, m2, v) ? pointForces(memo.restitution(2 * std::sqrt(1.5) * v, 0.25), 0.25) : Need { nCollision, NaN };
+		if (f->en) return matchMakerValue(*f->en, m1, m2, v) ? pointForces(v, f->vn ? 0.5 : 0.25) : Need { nCollision, NaN };
+		if (f->betan) return matchMakerValue(*f->betan, m1, m2, v) ? pointForces(memo.restitution(2 * std::sqrt(1.5) * v, 0.25), 0.25) : Need { nCollision, NaN };
 		return pointForces(1, 0.25);
 	}
 	return fromModel(1, 0.25);

@@ -1,5 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "LinearPairs.hpp"
+#include "MatchMakerValue.hpp"
 #include "NSDKernels.hpp"
 #include <core/InteractionLoop.hpp>
 #include <pkg/common/MatchMaker.hpp>
@@ -9,16 +10,6 @@
 #include <pkg/dem/ViscoelasticPM.hpp>
 
 namespace yade {
-
-bool matched(const MatchMaker& mm, const Material* m1, const Material* m2, Real& value, Real v1, Real v2)
-{
-	try {
-		value = mm(m1->id, m2->id, v1, v2);
-		return true;
-	} catch (const std::exception&) {
-		return false;
-	}
-}
 
 PairLaw lawOfFunctor(const IPhysFunctor* f)
 {
@@ -79,7 +70,7 @@ nsd::LinearSpring PairLaws::linear(const Entry& e, const PairSide& s1, const Pai
 		const auto* m1 = static_cast<const FrictMat*>(s1.mat);
 		const auto* m2 = static_cast<const FrictMat*>(s2.mat);
 		Real        kn = nsd::frictPhysStiffness(m1->young, s1.R, m2->young, s2.R);
-		if (f->kn && !matched(*f->kn, m1, m2, kn, m1->young * s1.R, m2->young * s2.R)) return { nan, nan };
+		if (f->kn && !matchMakerValue(*f->kn, m1, m2, kn, m1->young * s1.R, m2->young * s2.R)) return { nan, nan };
 		return { kn, 0 };
 	}
 	if (e.law != PairLaw::VISCEL) return { nan, nan };
@@ -89,7 +80,7 @@ nsd::LinearSpring PairLaws::linear(const Entry& e, const PairSide& s1, const Pai
 	const Real  mR = nsd::viscElMass(s1.mass, s2.mass);
 	if ((finite(m1->tc) && finite(m1->en) && finite(m1->et)) || (f->tc && f->en && f->et)) {
 		Real tc = (m1->tc + m2->tc) / 2, en = (m1->en + m2->en) / 2;
-		if ((f->tc && !matched(*f->tc, m1, m2, tc)) || (f->en && !matched(*f->en, m1, m2, en))) return { nan, nan };
+		if ((f->tc && !matchMakerValue(*f->tc, m1, m2, tc)) || (f->en && !matchMakerValue(*f->en, m1, m2, en))) return { nan, nan };
 		if (!(tc > 0 && en > 0 && en <= 1)) return { nan, nan };
 		const nsd::LinearSpring s = nsd::viscElOfContactTime(tc, en, mR);
 		return { s.k, s.c };
@@ -100,7 +91,7 @@ nsd::LinearSpring PairLaws::linear(const Entry& e, const PairSide& s1, const Pai
 	if (finite(m1->cn) && finite(m1->cs)) return { k, nsd::seriesParameter(m1->cn, m2->cn) };
 	if (!finite(m1->en)) return { nan, nan };
 	Real en = (m1->en + m2->en) / 2;
-	if (f->en && !matched(*f->en, m1, m2, en)) return { nan, nan };
+	if (f->en && !matchMakerValue(*f->en, m1, m2, en)) return { nan, nan };
 	if (!(en > 0 && en <= 1)) return { nan, nan };
 	// the ratio its Newton iteration finds for en, on its pair mass (a few recurring values: remembered)
 	thread_local Real lastEn = nan, lastZeta = nan;

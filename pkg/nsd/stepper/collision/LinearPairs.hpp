@@ -6,7 +6,6 @@
 #pragma once
 #include "LinearContact.hpp"
 #include <core/Material.hpp>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,13 +13,6 @@ namespace yade {
 
 class IPhysFunctor;
 class InteractionLoop;
-class MatchMaker;
-
-// A MatchMaker's value for two materials (with their own values v1, v2 for its algo); false where it has none for
-// them (no match, no algo values): its Ip2 raises for such a pair when it touches, so the pair is no collision to
-// resolve (the facets of a spheresFactory's floor, matched for sphere pairs only, never touch each other).
-bool matched(const MatchMaker& mm, const Material* m1, const Material* m2, Real& value,
-             Real v1 = std::numeric_limits<Real>::quiet_NaN(), Real v2 = std::numeric_limits<Real>::quiet_NaN());
 
 // NONE: no functor for the pair (no contact force); HERTZ: NSD or Hertz-Mindlin; FRICT, VISCEL: the linear
 // laws; UNREAD: another functor, whose contact the criterion cannot predict
