@@ -42,18 +42,20 @@ if mode == "frozen":
     for e in O.engines:
         if isinstance(e, NewtonIntegrator):
             e.dead = True
-dts, sources = [], set()
+dts, sources, governing = [], set(), []
 for k in range(steps):
     if replay:
         O.dt = replay[k]  # a fixed step sequence: YADE alone
     O.step()
     dts += [O.dt, ts.dtGershgorin, ts.dtSpectral] if ts else [O.dt]  # the criteria too: before growth cap and safety
+    governing.append(ts.governing if ts else "")
     if ts and O.iter % ts.timeStepUpdateInterval == 1:
         sources.add(ts.contactSource)
 with open(out, "w") as f:
     f.write("threads %d contacts %d sources %s\n" % (O.numThreads, sum(1 for i in O.interactions if i.isReal),
                                                    ",".join(sorted(s for s in sources if s))))
     f.write(" ".join(float(d).hex() for d in dts) + "\n")
+    f.write(";".join(governing) + "\n")
     for i in ids:
         f.write(" ".join(float(x).hex() for x in O.bodies[i].state.pos) + "\n")
 O.exitNoBacktrace()
@@ -71,9 +73,9 @@ def run(tmp_path, threads, mode, steps, replay=None, name=""):
     r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", str(script), *args], cwd=ROOT,
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
-    head, dts, *pos = out.read_text().splitlines()
+    head, dts, governing, *pos = out.read_text().splitlines()
     w = head.split()
-    info = {"threads": int(w[1]), "contacts": int(w[3]), "sources": w[5] if len(w) > 5 else ""}
+    info = {"threads": int(w[1]), "contacts": int(w[3]), "sources": w[5] if len(w) > 5 else "", "governing": governing}
     assert info["threads"] == threads  # -j2 really ran two threads
     # steps as hex strings: bit for bit, NaN (a criterion not computed) equal to NaN
     return info, dts.split(), [[float.fromhex(x) for x in p.split()] for p in pos]
@@ -101,14 +103,20 @@ def max_difference(p1, p2):
 def test_live_bed_positions_differ_between_thread_counts_no_more_than_yade_alone(tmp_path):
     """1000 steps of a settling bed with the stepper, with 1 and 2 threads; YADE alone: the same step
     sequence (the 1-thread run's) replayed at fixed steps, twice with 2 threads (its scheduling varies).
-    Measured (positions, m; radius 5e-4): YADE alone 4e-15 - 5e-14 over 7 runs, the stepper 3e-15 -
-    4e-14 over 5 - the stepper adds no divergence of its own. With a reproducible YADE (0) the bound
-    is bit-identity."""
+    YADE's own sums differ in their last bits with the threads, so the states the stepper reads do, and a step
+    set by a bound of the state (a checked update's) differs with them, in its last bits (measured: 6e-9 relative
+    at most over the run, the same criterion at every step). The stepper adds no divergence of its own: the same
+    criterion sets every step with both thread counts, and the positions differ no more than YADE alone makes
+    them differ, with 2 threads or with the other run's step sequence (one thread, both sequences replayed).
+    With a reproducible YADE (0) the bound is bit-identity."""
     steps = 1000
     s1, s2 = run(tmp_path, 1, "stepper", steps), run(tmp_path, 2, "stepper", steps)
-    replay = s1[1][0::3]
+    assert s1[0]["governing"] == s2[0]["governing"]  # no decision of the stepper went the other way
+    replay, replay2 = s1[1][0::3], s2[1][0::3]
     assert run(tmp_path, 1, "replay", steps, replay)[2] == s1[2]  # the replay is the 1-thread trajectory
     d_yade = max(max_difference(s1[2], run(tmp_path, 2, "replay", steps, replay, name=str(k))[2]) for k in range(2))
+    d_steps = max_difference(s1[2], run(tmp_path, 1, "replay", steps, replay2, name="other")[2])
     d_stepper = max_difference(s1[2], s2[2])
-    print(f"max position difference -j1 vs -j2 after {steps} steps: YADE alone {d_yade:.3e} m, stepper {d_stepper:.3e} m")
-    assert d_stepper <= 10 * d_yade
+    print(f"max position difference -j1 vs -j2 after {steps} steps: YADE alone {d_yade:.3e} m, with the other run's"
+          f" steps {d_steps:.3e} m, stepper {d_stepper:.3e} m")
+    assert d_stepper <= 10 * max(d_yade, d_steps)
