@@ -198,18 +198,6 @@ def test_impact_under_its_collision_step_is_checked(yade, n_collision):
         assert ts.fullUpdates - full >= 5  # (9 when measured: the first step still within the bound)
 
 
-def test_a_collision_held_step_plans_its_window_from_its_headroom():
-    """UpdateHorizon.plan: the limit fell 10 % over one step. With the 5 % budget (no headroom) the window is one
-    step (the failing side); a step a collision holds at 0.4 of safety x the limit (headroom 0.6) doubles its window
-    up to headroom / rate = 6 steps; a fall beyond the headroom starts again at one step."""
-    import _nsd_kernels as K
-    plan = lambda steps, headroom, lim=0.9: K.updateHorizonPlan(steps, 0.0, 11, lim, 1.0, 10, 0.3, 64, False, False, headroom)
-    assert plan(4, 0.0)[0] == 1
-    assert plan(1, 0.6) == (2, pytest.approx(0.1))
-    assert plan(4, 0.6)[0] == 6  # 2 x 4, cut to 0.6 / 0.1
-    assert plan(4, 0.6, lim=0.3)[0] == 1  # a 70 % fall: beyond the headroom
-
-
 def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_limit(yade):
     """The NSD pour of the time-to-solution benchmark: its collisions hold the step below safety x the contacts'
     certified bound, so most full estimates read that bound and make no power-iteration sweep; at those the step

@@ -6,10 +6,7 @@
 // again at one step when the step taken over the last window was above the limit found at its end. The step of
 // the window is lowered by the fall predicted over it, so that it stays within safety of the extrapolated limit.
 // Between updates nothing is read: what changes faster than its last rate is seen at the next update only (the
-// collision criterion looks ahead over the window for the pairs about to collide). A step set below safety x the
-// limit by something else (a collision's steps) has that headroom as its budget instead of FALL, the larger of
-// the two: the window may last while the extrapolated fall stays within it (a pour whose collisions hold the step
-// at 0.4 of it need not update at every step). docs/physics.md §12.
+// collision criterion looks ahead over the window for the pairs about to collide). docs/physics.md §12.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -41,22 +38,20 @@ struct UpdateHorizon {
 	// undamped, undampedRef: the undamped limits of the same two estimates (NaN if not known): a damped limit falls
 	// slowly while the damping ratio falls with a stiffening, then as fast as the undamped one - the larger of the
 	// two rates is taken.
-	// headroom: 1 - dt / (safety lim) of the step taken from this update on (0 if not known)
 	void plan(long it, double lim, double ref, long refIter, double dtBefore, long longest, bool restart, bool capped = false,
-	          double undamped = NAN, double undampedRef = NAN, double headroom = 0)
+	          double undamped = NAN, double undampedRef = NAN)
 	{
 		longest = std::max(1L, longest);
 		if (restart || !(ref > 0) || it <= refIter || !(lim > 0)) return this->restart();
-		const double fall   = std::max(0., 1 - lim / ref);
-		const double fallU  = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
-		const double budget = std::max(FALL, std::min(headroom, 1.));
-		rate                = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
+		const double fall  = std::max(0., 1 - lim / ref);
+		const double fallU = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
+		rate               = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
 		// the last window outran its limit, or the limit fell by more than any window may: faster than its rate said
-		if (dtBefore > lim || fall > budget) steps = 1;
+		if (dtBefore > lim || fall > FALL) steps = 1;
 		else {
 			// a step held by the growth cap is not at its limit yet: the limit it would meet is not known
 			if (!capped) steps = std::min(2 * steps, longest);
-			if (rate > 0) steps = std::max(1L, std::min(steps, long(budget / rate)));
+			if (rate > 0) steps = std::max(1L, std::min(steps, long(FALL / rate)));
 		}
 	}
 };

@@ -4,7 +4,6 @@
 #include "CollisionQuantityModel.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
-#include "UpdateHorizon.hpp"
 #include <boost/python.hpp>
 #include <stdexcept>
 
@@ -35,16 +34,6 @@ static py::tuple loadingContact(double kt, double Kn, double mr, double u)
 	return py::make_tuple(c.d, c.dMax, c.share, c.v, c.stiffening(), nsd::inImpactPhase(c));
 }
 
-static py::tuple updateHorizonPlan(long steps, double rate, long it, double lim, double ref, long refIter, double dtBefore, long longest,
-                                   bool restart, bool capped, double headroom)
-{
-	nsd::UpdateHorizon h;
-	h.steps = steps;
-	h.rate  = rate;
-	h.plan(it, lim, ref, refIter, dtBefore, longest, restart, capped, NAN, NAN, headroom);
-	return py::make_tuple(h.steps, h.rate);
-}
-
 static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
 
 BOOST_PYTHON_MODULE(_nsd_kernels)
@@ -70,9 +59,6 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        "False only where loadingContact's contact is not in an impact phase (the law's root-free prefilter)");
 	py::def("loadingContact", loadingContact, (py::arg("kt"), "Kn", "mr", "u"),
 	        "(overlap, peak overlap, kinetic share, equivalent impact speed, peak/current stiffness, in impact phase) of a Hertz contact of tangent stiffness kt closing at u");
-	py::def("updateHorizonPlan", updateHorizonPlan,
-	        (py::arg("steps"), "rate", "it", "lim", "ref", "refIter", "dtBefore", "longest", "restart", "capped", "headroom"),
-	        "UpdateHorizon.plan from a window of steps and a rate: the next (steps, rate)");
 	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
 	py::def("collisionStepsForTolerance", nsd::collisionStepsForTolerance, (py::arg("tol"), "en", "xi"),
 	        "steps per collision time at which the worst-phase restitution error of a binary Hertz collision is <= tol (error model, docs/accuracy.md)");

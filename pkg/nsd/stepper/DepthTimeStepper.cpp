@@ -102,15 +102,11 @@ bool DepthTimeStepper::autoDue()
 	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != fullBodies;
 }
 
-void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, bool byCollision, Real undamped, Real undampedRef)
+void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped, Real undampedRef)
 {
 	if (timeStepUpdateInterval != 0) return;
 	auto d = [](Real x) { return std::isfinite(x) ? double(x) : NAN; };
-	// a step a collision set (applyStep) below safety x this limit: its headroom (a step the growth cap holds has
-	// none: the limit of contacts no load has built up is no limit)
-	const Real headroom = byCollision && limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
-	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef),
-	            std::isfinite(headroom) ? double(math::max(Real(0), headroom)) : 0.);
+	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef));
 	horizon = window.steps;
 }
 
@@ -571,7 +567,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		checkMargin = check.margin;
 		applyStep(check.step);
 		predictor.observe(false, check.step.collision, check.margin);
-		planWindow(check.limit, fullDt, fullIter, dtBefore, false, check.step.collision || check.step.elsewhere);
+		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
 	} else {
 		fullReason = check.failed;
 		if (!check.step.governing.empty()) growthCapped = check.step.capped;
@@ -636,7 +632,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		watch->adopt(batch.target); // this estimate's reading is the reference now
 	}
 	predictor.observe(true, step.collision, checkTolerance);
-	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, step.collision || step.elsewhere, fullUndamped, last.undamped);
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, fullUndamped, last.undamped);
 	if (limit.ofContacts) {
 		boundRef = { estimateBound, dtGershgorin, fullIter };
 		if (!limit.bound) iteratedRef = { limit.dt, fullUndamped, fullIter };
@@ -692,7 +688,6 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 		s.dt        = dtAll;
 		s.governing = "collision(subdomain)";
 		s.collision = false;
-		s.elsewhere = true;
 	}
 	return s;
 }
@@ -710,7 +705,6 @@ void DepthTimeStepper::applyStep(const Step& s)
 		collisionPair        = Vector2i(int(on.id1), int(on.id2));
 		collisionSource      = on.source;
 	}
-	if (!s.collision && !s.elsewhere) lastFreeDt = s.dt; // (the same on every process)
 	setSceneStep(s.dt);
 }
 
@@ -750,12 +744,7 @@ Real DepthTimeStepper::growthReference() const
 	// The first update is capped like every other (docs/physics.md §11): contacts that no load has built up yet (a
 	// lattice just touching, read by a stepper after InteractionLoop) have almost no Hertz stiffness, so their
 	// criterion is no step at all; the step starts from the a-priori one, Rayleigh and depth, as before contacts.
-	// After a collision's cut the step returns to the last one no collision set (taken before, the limit read
-	// again now): growing back by maxGrowth from the cut keeps a flow's steps far below its limit. Not under a
-	// collisionTolerance: a jump within a slow collision in progress costs it its accuracy (StepChange corrects a
-	// change's kick to first order). A previousDt written from Python, or loaded, is the reference as given.
-	if (std::isfinite(previousDt))
-		return std::isfinite(lastFreeDt) && previousDt == lastSetDt && !(collisionTolerance > 0) ? math::max(previousDt, lastFreeDt) : previousDt;
+	if (std::isfinite(previousDt)) return previousDt;
 	Real apriori = newtonScale() * math::min(std::isfinite(dtRayleigh) ? dtRayleigh : Mathr::MAX_REAL, std::isfinite(dtDepth) ? dtDepth : Mathr::MAX_REAL);
 	apriori      = math::min(apriori, materialContactStep());
 	return apriori < Mathr::MAX_REAL ? safety * apriori : NaN;
@@ -766,7 +755,6 @@ void DepthTimeStepper::setSceneStep(Real dt)
 	if (collisionTolerance > 0 && dt != scene->dt) change.record(scene, hold.bodies(scene), scene->dt, dt);
 	scene->dt    = dt;
 	previousDt   = dt;
-	lastSetDt    = dt;
 	computedOnce = true;
 }
 

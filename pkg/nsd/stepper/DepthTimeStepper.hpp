@@ -52,7 +52,6 @@ class DepthTimeStepper : public TimeStepper {
 		std::string    governing;
 		bool           capped    = false; // held by maxGrowth
 		bool           collision = false; // set by a collision of this process's bodies
-		bool           elsewhere = false; // set by a collision of another process's bodies
 		CollisionOnset onset;             // the collision criterion's shortest collision (its report)
 	};
 	// A checked update's step (dt NaN: the check failed, why in failed), its bound of the limit and its margin
@@ -106,10 +105,8 @@ class DepthTimeStepper : public TimeStepper {
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)
 	bool                 growthCapped = false; // the last step tried was held by maxGrowth
-	Real                 lastFreeDt   = NaN;   // the last step applied that no collision set (growthReference)
-	Real                 lastSetDt    = NaN;   // the last step set (previousDt unless written from Python)
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
-	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, bool byCollision, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
+	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
 	Real                 fullUndamped = NaN; // the last full estimate's undamped limit
 	// what the automatic interval compares a full estimate's limit with: the last one of the same kind (a bound with
 	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
@@ -191,7 +188,7 @@ The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per upda
 
 Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; another class's dashpots are named in :yref:`unreadDamping<DepthTimeStepper.unreadDamping>`. The derivations, the full rules and every attribute: docs/stepper.md in yade-nsd.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
-		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); at the first update, to the a-priori step (Rayleigh, depth); after a collision's cut (without collisionTolerance), to the last step no collision set."))
+		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); at the first update, to the a-priori step (Rayleigh, depth)."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"Sweeps (>= 1, over updates) after which a converged estimate is trusted again after a new stiff mode appeared (docs/stepper.md)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
