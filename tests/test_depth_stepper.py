@@ -186,4 +186,3 @@ def test_growth_cap_over_a_window_is_per_update(yade):
     n = next_update() - first
     assert n > 1
     assert O.dt == pytest.approx(ts.maxGrowth * free / 1000, rel=1e-9)  # per update, whatever its window
-

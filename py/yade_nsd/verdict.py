@@ -180,12 +180,25 @@ def measured_limit(is_stable, guess, rel_tol=0.01, bracket=(0.93, 1.04), expand=
 # ---------------------------------------------------------------------------------------------------
 # energy balance and rest
 
-def _mindlin_laws():
+def _laws(name):
+    """The Law2 functors of class `name` in the engines' law dispatchers."""
     O = _O()
     for e in O.engines:
         for f in getattr(getattr(e, "lawDispatcher", None), "functors", []):
-            if type(f).__name__ == "Law2_ScGeom_MindlinPhys_Mindlin":
+            if type(f).__name__ == name:
                 yield f
+
+
+def _mindlin_laws():
+    return _laws("Law2_ScGeom_MindlinPhys_Mindlin")
+
+
+def _mindlin_energy_laws(purpose):
+    """The Hertz-Mindlin laws, each with calcEnergy on (its energies exist only then): ValueError naming it otherwise."""
+    for law in _mindlin_laws():
+        if not law.calcEnergy:
+            raise ValueError(f"Law2_ScGeom_MindlinPhys_Mindlin.calcEnergy must be True for {purpose}")
+        yield law
 
 
 def energy_total():
@@ -196,9 +209,7 @@ def energy_total():
     A Hertz-Mindlin law without calcEnergy cannot be balanced: ValueError naming the attribute."""
     O = _O()
     total = float(O.energy.total())
-    for law in _mindlin_laws():
-        if not law.calcEnergy:
-            raise ValueError("Law2_ScGeom_MindlinPhys_Mindlin.calcEnergy must be True for an energy balance")
+    for law in _mindlin_energy_laws("an energy balance"):
         total += (law.normElastEnergy() + float(law.shearEnergy) + float(law.frictionDissipation)
                   + float(law.normDampDissip) + float(law.shearDampDissip))
     return total
@@ -229,8 +240,7 @@ def mechanical_energy(before):
     for eng in O.engines:
         if type(eng).__name__ in ("NewtonIntegrator", "GravityEngine") and not getattr(eng, "dead", False):
             g = eng.gravity if g is None else g + eng.gravity
-    nsd = any("NSD" in type(f).__name__ for eng in O.engines for f in getattr(getattr(eng, "lawDispatcher", None), "functors", []))
-    if nsd and not O.trackEnergy:
+    if not O.trackEnergy and any(True for _ in _laws("Law2_ScGeom_NSDPhys_NSD")):
         raise ValueError("O.trackEnergy must be True for the NSD law's elastic energy (elastPotential)")
     e = 0.0
     for b in O.bodies:
@@ -247,9 +257,7 @@ def mechanical_energy(before):
         e += float(O.energy["elastPotential"])
     except (KeyError, IndexError):
         pass
-    for law in _mindlin_laws():
-        if not law.calcEnergy:
-            raise ValueError("Law2_ScGeom_MindlinPhys_Mindlin.calcEnergy must be True for its elastic energy")
+    for law in _mindlin_energy_laws("its elastic energy"):
         e += law.normElastEnergy() + float(law.shearEnergy)
     return e
 

@@ -339,7 +339,8 @@ void DepthTimeStepper::gatherBodies(bool rot)
 	const bool exactAspherical = engines.exactAsphericalRot();
 	// NewtonIntegrator's damping D scales a damped body's acceleration by 1 + D where it opposes the velocity,
 	// as it does at every step of the leapfrog's sign-flipping mode: that body's mass enters as m / (1 + D)
-	const double amplified = std::sqrt(1 + double(fullDamping = engines.numericalDamping()));
+	fullDamping            = engines.numericalDamping();
+	const double amplified = std::sqrt(1 + double(fullDamping));
 	for (const auto& b : *scene->bodies) {
 		// immovable bodies and clump members (their clump carries their dofs) keep 0
 		if (!b || b->isClumpMember() || !b->isDynamic()) continue;
@@ -713,13 +714,13 @@ Real DepthTimeStepper::materialContactStep() const
 	// (nCollision 0: the collision criterion is off; tc/pi stays below the undamped limit 2 tc/pi of such a contact)
 	const Real n  = nCollision > 0 ? Real(nCollision) : Mathr::PI;
 	Real       dt = std::numeric_limits<Real>::infinity();
+	// (NewtonIntegrator's damping D: (1 + D) w0^2 and (1 + D) g, as for every contact's mode: §9)
+	const Real a  = 1 + engines.numericalDamping();
 	for (const auto& m : scene->materials) {
 		const auto* v = dynamic_cast<const ViscElMat*>(m.get());
 		if (!v || !definedByContactTime(v)) continue;
 		// and within the leapfrog's damped limit of such a pair, dt^2 w0^2 + 2 dt g <= 4, at its most damped
 		// restitution (w0^2 = (pi^2 + ln^2 e)/tc^2, g = -2 ln e/tc: YADE's ViscEl calibration)
-		// (NewtonIntegrator's damping D: (1 + D) w0^2 and (1 + D) g, as for every contact's mode: §9)
-		const Real a  = 1 + engines.numericalDamping();
 		const Real l  = std::log(math::min(Real(v->en), Real(v->et)));
 		const Real w2 = a * (Mathr::PI * Mathr::PI + l * l) / (v->tc * v->tc), g = -2 * a * l / v->tc;
 		dt            = math::min(dt, math::min(Real(v->tc / n), Real(4 / (g + std::sqrt(g * g + 4 * w2)))));
