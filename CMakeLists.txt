@@ -85,6 +85,7 @@ target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
 add_library(yade_nsd SHARED
   pkg/nsd/law/Ip2_FrictMat_FrictMat_NSDPhys.cpp
   pkg/nsd/law/Law2_ScGeom_NSDPhys_NSD.cpp
+  pkg/nsd/stepper/CellRamp.cpp
   pkg/nsd/stepper/ContactCollector.cpp
   pkg/nsd/stepper/DepthTimeStepper.cpp
   pkg/nsd/stepper/SceneEngines.cpp

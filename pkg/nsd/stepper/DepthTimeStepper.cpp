@@ -1,5 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 #include "DepthTimeStepper.hpp"
+#include "CellRamp.hpp"
 #include "CollisionOnset.hpp"
 #include "InputErrorRaiser.hpp"
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
@@ -39,6 +40,7 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (collisionQuantities != "normal" && collisionQuantities != "all")
 		throw std::invalid_argument("DepthTimeStepper.collisionQuantities must be 'normal' or 'all', got '" + collisionQuantities + "'");
 	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
+	if (!(rampSteps >= 0)) bad("rampSteps", ">= 0 (0: off)", rampSteps);
 	if (!(checkTolerance >= 0 && checkTolerance < 1)) bad("checkTolerance", "in [0, 1)", checkTolerance);
 }
 
@@ -681,6 +683,14 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 	if (s.capped) {
 		s.dt = maxGrowth * ref;
 		s.governing += "+growth";
+	}
+	// a periodic cell whose strain rate a controller ramps explicitly (CellRamp.hpp: an accuracy limit, not safety's)
+	engines.update(scene, this);
+	const Real ramp = cellRampStep(scene, engines.cellControllers, rampSteps);
+	if (ramp < s.dt) {
+		s.dt        = ramp;
+		s.governing = "ramp";
+		s.capped    = false;
 	}
 	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
 	// a collision in one subdomain sets the step of all (the others are identical already)

@@ -178,6 +178,8 @@ public:
 * contacts (NSD, Hertz-Mindlin, any ``NormShearPhys``): the largest eigenvalue of the linearised stiffness and damping, by warm-started power iteration (``spectral``) or by the certified Gershgorin bound (``gershgorin``), from the damped leapfrog's exact criterion when contacts are damped; closing Hertz contacts count at the overlap they will reach;
 * ``collision``: at least :yref:`nCollision<DepthTimeStepper.nCollision>` steps per collision time for contacts in impact and for pairs about to touch (linear laws' pairs too, from the contact their Ip2 will make); :yref:`collisionTolerance<DepthTimeStepper.collisionTolerance>` asks for a relative accuracy of each collision's restitution, or with :yref:`collisionQuantities<DepthTimeStepper.collisionQuantities>` ``'all'`` of every quantity of it (peaks, contact time, et, rebound spin and angle) at any incidence angle.
 
+* ``ramp``: :yref:`rampSteps<DepthTimeStepper.rampSteps>` steps per ramp time of a periodic cell's strain rate that a :yref:`PeriTriaxController` with ``dynCell`` accelerates (an accuracy limit of the cell's strain, not of stability).
+
 The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update, the first one included, so a packing created just touching cannot give a huge first step.
 
 **Where it goes**: anywhere in O.engines - after ForceResetter, after InteractionLoop (where YADE's scripts put GlobalStiffnessTimeStepper) or after NewtonIntegrator; the steps are the same.
@@ -194,6 +196,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"Relative residual of the iterated vector (> 0) below which the iteration has converged."))
 		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion (>= 1; 0: off)."))
+		((Real,rampSteps,100,Attr::triggerPostLoad,"Steps per ramp time of a periodic cell's strain rate that PeriTriaxController with dynCell integrates explicitly toward its maxStrainRate (>= 0; 0: off): the cell's strain then overshoots the ramp's own by at most 1/rampSteps (docs/physics.md §14)."))
 		((Real,collisionTolerance,0,Attr::triggerPostLoad,"Largest relative error of each collision's realised restitution, in (0, 1) (0: off): the step also gives each collision the steps the error model asks for (docs/accuracy.md)."))
 		((std::string,collisionQuantities,"normal",Attr::triggerPostLoad,"What collisionTolerance bounds: 'normal', the restitution e; 'all', every quantity of a binary collision - e, the largest overlap and normal force, the contact time, et, the rebound spin (in rolling-off units) and the rebound angle (relative to the incidence angle) - at every incidence angle and onset phase, for the NSD law (Hertz-Mindlin's contacts: the normal ones). More steps, most where the shear spring sticks at the onset (kappa tan(theta) <= mu): about 45 per collision time at 0.01 (docs/stepper.md)."))
 		((Real,checkTolerance,0.02,Attr::triggerPostLoad,"How far below the step of a full estimate a checked update's step may fall, relative, in [0, 1) (0: every update a full estimate)."))
@@ -234,7 +237,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
 		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of those updates for which the loop before them collected the contacts."))
-		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, contact time, spectral, gershgorin or collision; '+damping', '+growth' (capped by maxGrowth) and '+check' (a checked update) qualify it."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, contact time, spectral, gershgorin, ramp or collision; '+damping', '+growth' (capped by maxGrowth) and '+check' (a checked update) qualify it."))
 		,
 		/*ctor*/ timeStepUpdateInterval = 0;,
 		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0 (the default): automatic.")

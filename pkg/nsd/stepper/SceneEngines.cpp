@@ -7,6 +7,7 @@
 #include <pkg/dem/HertzMindlin.hpp>
 #include <pkg/common/KinematicEngines.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
+#include <pkg/dem/PeriIsoCompressor.hpp>
 #include <pkg/dem/TriaxialStressController.hpp>
 
 namespace yade {
@@ -54,6 +55,7 @@ void SceneEngines::rescan(const Scene* scene, const Engine* self)
 	newtons.clear();
 	gravities.clear();
 	drivers.clear();
+	cellControllers.clear();
 	loopsBefore   = 0;
 	nsdIp2        = nullptr;
 	mindlinIp2    = nullptr;
@@ -85,6 +87,8 @@ void SceneEngines::rescan(const Scene* scene, const Engine* self)
 			gravities.push_back(g);
 		else if (dynamic_cast<const TriaxialStressController*>(e.get()) || dynamic_cast<const TranslationEngine*>(e.get()))
 			drivers.push_back(e.get());
+		else if (const auto* p = dynamic_cast<const PeriTriaxController*>(e.get()))
+			cellControllers.push_back(p);
 	}
 	engineEntries = signature.size();
 	appendLoopEntries(signature);

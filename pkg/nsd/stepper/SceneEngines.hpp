@@ -17,6 +17,7 @@ class GravityEngine;
 class InteractionLoop;
 class Ip2_FrictMat_FrictMat_NSDPhys;
 class Ip2_FrictMat_FrictMat_MindlinPhys;
+class PeriTriaxController;
 
 // The engines the stepper works with - its place among the InteractionLoops, their physics and law functors and
 // callbacks, gravity (NewtonIntegrator, GravityEngine), the Ip2 functor, whether the contacts are Hertzian -
@@ -51,6 +52,7 @@ public:
 	bool                   linear   = false;   // ... or Ip2_FrictMat_FrictMat_FrictPhys, Ip2_ViscElMat_ViscElMat_ViscElPhys
 	std::string            unread;             // the live loops' other physics functors, whose pairs are not predicted
 	const InteractionLoop* firstLiveLoop = nullptr; // its dispatcher gives each pair's law
+	std::vector<const PeriTriaxController*> cellControllers; // the live ones (their dynCell is read when used)
 	long                   generation = 0;     // counts the rescans
 	// self: the stepper, whose place in the list is read
 	void     update(const Scene* scene, const Engine* self);

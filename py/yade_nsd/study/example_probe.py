@@ -36,12 +36,37 @@ def max_speed():
 class Probe:
     """State of the probe between its calls (tick() is the PyRunner's command)."""
 
-    def __init__(self, steps, sim_time, wall, every):
+    def __init__(self, steps, sim_time, wall, every, outcome=None, namespace=None):
         O = _O()
         self.start_iter, self.start_wall = O.iter, time.time()
         self.steps, self.sim_time, self.wall, self.every = steps, sim_time, wall, max(1, int(every))
         self.dense = DENSE
         self.max_speed, self.samples, self.stopped, self.marked = 0.0, 0, None, False
+        self.outcome, self.namespace = outcome, namespace
+        self.before = None  # (state time, outcome) of the last step before sim_time, once near it
+        self.at_time = None  # the outcome at sim_time exactly (at_sim_time)
+
+    def at_sim_time(self, t):
+        """Whether the state (at time t) has reached sim_time; the outcome there, interpolated linearly between the
+        two steps around it: a run's last step overshoots sim_time by up to its own dt, and an outcome that moves with
+        time (a cell's porosity under a strain rate) would differ by that much between runs of different steps."""
+        O = _O()
+        if not self.outcome or t < self.sim_time - 2 * O.dt:
+            return t >= self.sim_time
+        try:
+            v = float(eval(self.outcome, self.namespace))
+        except Exception:  # not evaluable during the run: at the end, as before
+            self.outcome = None
+            return t >= self.sim_time
+        if t < self.sim_time:
+            self.before = (t, v)
+            return False
+        if self.before is not None and t > self.before[0]:
+            t0, v0 = self.before
+            self.at_time = v0 + (v - v0) * (self.sim_time - t0) / (t - t0)
+        else:
+            self.at_time = v
+        return True
 
     def tick(self):
         O = _O()
@@ -54,7 +79,7 @@ class Probe:
             self.samples += 1
         if self.steps is not None and done >= self.steps:
             self.stopped = "cap_steps"
-        elif self.sim_time is not None and O.time >= self.sim_time:
+        elif self.sim_time is not None and self.at_sim_time(O.time + O.dt):  # (the probe runs last: the state is at O.time + O.dt)
             self.stopped = "cap_time"
         elif time.time() - self.start_wall > self.wall:
             self.stopped = "cap_wall"
@@ -68,7 +93,8 @@ def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, pertur
         progress=5.0, fixed=None):
     """Run the example's scene (set up by the script, not yet run) to its cap and write `out` (JSON).
 
-    steps: at most this many steps; sim_time: until O.time reaches it; wall: seconds of wall time at most; every:
+    steps: at most this many steps; sim_time: until the state reaches it (the outcome then at sim_time exactly,
+    Probe.at_sim_time); wall: seconds of wall time at most; every:
     steps between speed samples (default: steps / 300, or 20); perturb: a factor on O.dt and on every
     GlobalStiffnessTimeStepper's timestepSafetyCoefficient (0.999, 1.001: the tiny change that shows the
     run-to-run scatter); outcome: a Python expression evaluated in the script's namespace at the end (the
@@ -91,7 +117,7 @@ def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, pertur
                 e.timestepSafetyCoefficient *= perturb
     if every is None:
         every = max(1, steps // 300) if steps else 20
-    probe = Probe(steps, sim_time, wall, every)
+    probe = Probe(steps, sim_time, wall, every, outcome, namespace)
     namespace["_yade_examples_probe_state"] = probe
     O.engines = O.engines + [PyRunner(iterPeriod=1, command="_yade_examples_probe_state.tick()",
                                       label="yadeExamplesProbe")]
@@ -128,6 +154,8 @@ def run(namespace, out, steps=None, sim_time=None, wall=60.0, every=None, pertur
             others[name] = math.nan
             error = error or f"{name} {expr!r}: {type(e).__name__}: {e}"
     value = others.pop("outcome", math.nan)
+    if probe.stopped == "cap_time" and probe.at_time is not None:
+        value = probe.at_time
     try:
         kinetic = float(utils.kineticEnergy())
     except Exception:
