@@ -182,3 +182,25 @@ def test_the_nsd_rows_without_a_shipped_reference_are_judged_against_the_fine_fi
     assert "halving the step moved the outcome by" in rows["fine_nsd_half"]["note"]
     for v in yade_examples.FINE_VARIANTS:
         assert rows[v]["verdict"] == "ok" and rows[v]["ended"] == "cap_time", rows[v]
+
+
+def test_a_time_capped_outcome_is_read_at_the_simulated_time_not_one_step_past_it(yade, tmp_path):
+    """A sphere drifting at a constant 3 m/s, steps of 7e-4 s that do not divide the cap of 0.01 s: its x is read
+    at 0.01 s exactly (3e-2 m, linear between the two steps around the cap), while the run's last step ends past it
+    by up to one step (the value read there: the failing side)."""
+    from yade import O, utils
+    from yade.wrapper import ForceResetter, NewtonIntegrator
+    from yade_nsd.study import example_probe
+    O.bodies.append(utils.sphere((0, 0, 0), 0.01))
+    O.bodies[0].state.vel = (3, 0, 0)
+    O.engines = [ForceResetter(), NewtonIntegrator(gravity=(0, 0, 0))]
+    O.dt = 7e-4
+    out = tmp_path / "probe.json"
+    main = sys.modules["__main__"].__dict__  # where PyRunner runs its command, as a script's globals() are
+    main["O"] = O
+    example_probe.run(main, str(out), sim_time=0.01, outcome="O.bodies[0].state.pos[0]")
+    row = json.loads(out.read_text())
+    assert row["ended"] == "cap_time" and row["sim_time"] >= 0.01
+    assert row["outcome"] == pytest.approx(3 * 0.01, rel=1e-12)
+    assert O.bodies[0].state.pos[0] == pytest.approx(3 * row["sim_time"], rel=1e-12)
+    assert O.bodies[0].state.pos[0] > 3 * 0.01 * (1 + 1e-3)
