@@ -7,30 +7,45 @@ spheres whose collider bound lapses: the same steps, bit for bit, and the same b
 """
 import math
 import random
+import re
 
 import pytest
 
 
-def random_scene(seed, gravity, tolerance, interval, n=60, pairs=8):
+def random_scene(seed, gravity, tolerance, interval, n=60, pairs=8, flats=False):
     """Spheres of two materials and radii 0.4-1.2 mm in a box of walls, most at a few mm/s (near the speed of a
     load fluctuation, CollisionSteps), some at 0.05-3 m/s, and `pairs` pairs (and as many spheres over the floor)
     a few micrometres apart closing at 0.01-3 m/s. Odd seeds give the collider a sweep length large enough that
-    fast spheres stay covered (their potential pairs bind), even ones its default (their lapsing bounds bind)."""
+    fast spheres stay covered (their potential pairs bind), even ones its default (their lapsing bounds bind).
+    flats: the floor two facets tilted along x (one of them rising and turning), and a box in the middle with
+    `pairs` spheres closing on its faces."""
     from yade import O, utils
-    from yade.wrapper import DepthTimeStepper, InsertionSortCollider
+    from yade.wrapper import Bo1_Box_Aabb, Bo1_Facet_Aabb, DepthTimeStepper, Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom
+    from yade.wrapper import InsertionSortCollider, InteractionLoop
     from yade_nsd import scenes
     rnd = random.Random(seed)
     O.reset()
     soft = O.materials.append(scenes.Material(young=5e7, poisson=0.3, density=2500.0).frictmat("soft"))
     hard = O.materials.append(scenes.Material(young=4e8, poisson=0.25, density=7800.0).frictmat("hard"))
     L = 0.012
-    O.bodies.append([utils.wall(0, axis=2, sense=1, material=soft), utils.wall(0, axis=0, sense=1, material=hard),
-                     utils.wall(L, axis=0, sense=-1, material=soft)])
+    tilt = 0.1 if flats else 0.0  # the floor z = tilt x
+    box = ((L / 2, L / 2, L / 2), (1.5e-3, 1e-3, 2e-3))  # centre, half-extents
+    if flats:
+        corners = [(x, y, tilt * x) for x, y in ((0, 0), (L, 0), (L, L), (0, L))]
+        floor = [utils.facet((corners[0], corners[1], corners[2]), material=soft),
+                 utils.facet((corners[0], corners[2], corners[3]), material=hard)]
+        floor[1].state.vel, floor[1].state.angVel = (0, 0, 0.02), (0.5, -0.3, 2.0)
+        O.bodies.append(floor + [utils.box(box[0], box[1], material=hard, fixed=True)])
+    else:
+        O.bodies.append(utils.wall(0, axis=2, sense=1, material=soft))
+    O.bodies.append([utils.wall(0, axis=0, sense=1, material=hard), utils.wall(L, axis=0, sense=-1, material=soft)])
     placed = []
 
     def free(p, r):
         # a little overlap allowed: some real contacts (loading ones too)
-        return all(r <= c < L - r for c in p) and all(math.dist(p, q) > 0.98 * (r + s) for q, s in placed)
+        clear = not flats or any(abs(p[k] - box[0][k]) > box[1][k] + r for k in range(3))
+        return (clear and all(r <= c < L - r for c in p[:2]) and tilt * p[0] + r <= p[2] < L - r
+                and all(math.dist(p, q) > 0.98 * (r + s) for q, s in placed))
 
     def add(p, r, v):
         placed.append((p, r))
@@ -52,9 +67,17 @@ def random_scene(seed, gravity, tolerance, interval, n=60, pairs=8):
             add(p2, r2, tuple(-0.5 * u * x for x in d))
     for _ in range(pairs):  # spheres about to hit the floor
         r = rnd.uniform(0.4e-3, 1.2e-3)
-        p = (rnd.uniform(r, L - r), rnd.uniform(r, L - r), r + rnd.uniform(0, 20e-6))
+        x = rnd.uniform(r, L - r)
+        p = (x, rnd.uniform(r, L - r), tilt * x + r * math.hypot(1, tilt) + rnd.uniform(0, 20e-6))
         if free(p, r):
             add(p, r, (0, 0, -rnd.choice((0.01, 0.2, 1.0, 3.0))))
+    if flats:
+        for _ in range(pairs):  # spheres about to hit a face of the box
+            r, k, side = rnd.uniform(0.4e-3, 1.2e-3), rnd.randrange(3), rnd.choice((-1, 1))
+            p = [c + rnd.uniform(-e, e) for c, e in zip(*box)]
+            p[k] = box[0][k] + side * (box[1][k] + r + rnd.uniform(0, 20e-6))
+            if free(p, r):
+                add(tuple(p), r, tuple(-side * rnd.choice((1.0, 3.0, 10.0)) * (j == k) for j in range(3)))
     while len(placed) < n + 3 * pairs:
         r = rnd.uniform(0.4e-3, 1.2e-3)
         p = (rnd.uniform(r, L - r), rnd.uniform(r, L - r), rnd.uniform(r, L - r))
@@ -62,7 +85,10 @@ def random_scene(seed, gravity, tolerance, interval, n=60, pairs=8):
             s = rnd.choice((0.05, 0.3, 1.0, 3.0)) if rnd.random() < 0.15 else rnd.expovariate(1 / 0.003)
             add(p, r, tuple(s * x for x in direction()))
     ip2, law2 = scenes.nsd_functors(en=0.5, xi=0.25 if seed % 4 < 2 else 0.5, vRef=0.5)
-    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -gravity))
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -gravity), facets=flats)
+    if flats:
+        [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].boundDispatcher.functors += [Bo1_Box_Aabb()]
+        [e for e in O.engines if isinstance(e, InteractionLoop)][0].geomDispatcher.functors += [Ig2_Box_Sphere_ScGeom()]
     if seed % 2:
         [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].verletDist = 2e-3
     O.dt = 1e-7
@@ -101,6 +127,59 @@ def test_skips_never_drop_the_binding_collision(yade):
         sources |= found
     # the scenes exercise what the skips may drop: collisions binding from pairs and from lapsing bounds
     assert {"pair", "unseen"} <= sources, sources
+
+
+def test_skips_never_drop_the_binding_collision_of_facets_and_boxes(yade):
+    """The same on a floor of tilted facets, one of them rising and turning, and a box with spheres closing on its
+    faces: the pair scan's screens by a body's reach and a facet's plane drop no binding pair."""
+    from yade import O
+    bound = set()
+    for gravity, tolerance, interval in [(9.81, 0.0, 1), (0.0, 0.01, 3)]:
+        for seed in range(4):
+            random_scene(seed, gravity, tolerance, interval, flats=True)
+            flat = {b.id for b in O.bodies if b.shape.__class__.__name__ in ("Facet", "Box")}
+            ref = run(True, 60)
+            assert run(False, 60) == ref, (gravity, tolerance, interval, seed)
+            bound.update(r[2][-2] for r in ref if r[2])
+    # collisions of the facets and the box set the step
+    assert any({int(i) for i in re.findall(r"-?\d+", pair.split("(")[1])} & flat for pair in bound), bound
+
+
+@pytest.mark.parametrize("turning", [False, True])
+def test_a_pair_with_a_facet_or_a_box_binds_through_the_screens(yade, turning):
+    """One sphere closing on a tilted facet, one on a box's face, among spheres at rest: each pair sets the step from
+    the pair scan (its bounds cover it) before it touches, as in the full scan; turning: the facet and the box spin."""
+    from yade import O, utils
+    from yade.wrapper import Bo1_Box_Aabb, DepthTimeStepper, Ig2_Box_Sphere_ScGeom, InsertionSortCollider, InteractionLoop
+    from yade_nsd import scenes
+    O.reset()
+    mat = O.materials.append(scenes.Material(young=5e7, poisson=0.3, density=2500.0).frictmat("soft"))
+    hard = O.materials.append(scenes.Material(young=4e8, poisson=0.25, density=7800.0).frictmat("hard"))
+    L, r, t = 0.01, 0.5e-3, 0.2  # the facet z = t x
+    facet = O.bodies.append(utils.facet(((0, 0, 0), (L, 0, t * L), (0, L, 0)), material=hard))
+    box = O.bodies.append(utils.box((0.7 * L, 0.7 * L, 0.5 * L), (1e-3, 2e-3, 1.5e-3), material=hard, fixed=True))
+    if turning:
+        O.bodies[facet].state.angVel, O.bodies[box].state.angVel = (0, 0, 3.0), (1.0, 0, 0)
+    x = 0.2 * L
+    a = utils.sphere((x, 0.2 * L, t * x + r * math.hypot(1, t) + 150e-6), r, material=mat)
+    a.state.vel = (0, 0, -3.0)
+    b = utils.sphere((0.7 * L - 1e-3 - r - 250e-6, 0.7 * L, 0.5 * L), r, material=mat)
+    b.state.vel = (3.0, 0, 0)
+    ids = O.bodies.append([a, b])
+    for i in range(12):  # at rest, away from both
+        O.bodies.append(utils.sphere((3 * r * i, 0.9 * L, 0.9 * L), r, material=mat))
+    ip2, law2 = scenes.nsd_functors(en=0.5)
+    O.engines = scenes.engines(ip2, law2, gravity=(0, 0, 0), facets=True)
+    [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].boundDispatcher.functors += [Bo1_Box_Aabb()]
+    [e for e in O.engines if isinstance(e, InteractionLoop)][0].geomDispatcher.functors += [Ig2_Box_Sphere_ScGeom()]
+    [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].verletDist = 2e-3
+    O.dt = 1e-7
+    scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+    O.saveTmp("onset")
+    ref = run(True, 80)
+    assert run(False, 80) == ref
+    pairs = {r[2][-2] for r in ref if r[2] and r[2][-1] == "pair"}
+    assert {f"Vector2i({facet},{ids[0]})", f"Vector2i({box},{ids[1]})"} <= pairs, pairs
 
 
 def test_a_sheared_periodic_cell_moves_images_of_bodies_at_rest(yade):

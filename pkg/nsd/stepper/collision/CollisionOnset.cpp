@@ -150,6 +150,17 @@ namespace {
 		bool                dyn; // a flat group with a dynamic body (its partner mass: the lightest dynamic one)
 	};
 	const size_t MAX_GROUPS = 16; // beyond: no bound, every linear pair of the scene evaluated
+
+	// What pairsOfContainer's screen reads of a flagged body: the ball about its centre that the pair tests cannot see
+	// it leave before the next update - what the body spans (a sphere's radius, a box's or a facet's reach) and
+	// twice its speed over the horizon, as a pair's gap closes no faster than the sum of the two speeds and
+	// mayCollideWithin passes it only below 2 u horizon (NaN: none, a wall spans a plane); and a facet's plane
+	// (unit normal, offset from the centre) with the part of the ball that is not its span. Enlarged above
+	// pairsOfContainer's own margins and their rounding.
+	struct Reach {
+		Vector3r c, n;
+		Real     ball, plane = NaN, sweep = NaN;
+	};
 	std::array<Real, 9> materialKey(const Row& w);
 }
 
@@ -158,6 +169,7 @@ namespace {
 struct OnsetTable {
 	std::vector<Row>           rows;
 	std::vector<unsigned char> flag;
+	std::vector<Reach>         reaches; // each flagged body's (pairsOfContainer)
 	std::array<Real, 9>        key {};
 	long                       gen = 0;
 	std::vector<std::pair<int, size_t>> classes; // the material classes seen, each with a body of it
@@ -748,6 +760,40 @@ namespace {
 		return out;
 	}
 
+	// body w's Reach in this update
+	Reach reachOf(const Row& w, Real horizon)
+	{
+		const Real up   = 1 + 4 * MARGIN;
+		const Real span = w.kind == Kind::SPHERE ? w.r : w.kind == Kind::BOX || w.kind == Kind::FACET ? reach(w) : NaN;
+		Reach      r;
+		r.c    = w.pos;
+		r.ball = (span + 2 * w.s * horizon) * up;
+		if (w.kind == Kind::FACET) {
+			// the plane of its vertices (not Facet.normal, which only postLoad updates); none for a degenerate one
+			const auto&    v    = static_cast<const Facet*>(w.shape)->vertices;
+			const Vector3r a    = (v[1] - v[0]).cross(v[2] - v[0]);
+			const Real     area = a.norm();
+			if (area > 0) {
+				r.n     = w.b->state->ori * (a / area);
+				r.plane = (a / area).dot(v[0]); // (a rotation keeps it)
+				r.sweep = 2 * w.s * horizon * up + 4 * MARGIN * span;
+			}
+		}
+		return r;
+	}
+
+	// Whether no gap of two bodies can pass pairsOfContainer's test: their balls apart (a box or a facet lies in the
+	// ball of its reach, a box's inside too: minus the depth below its nearest face is at least the centre's
+	// distance less the reach), or one's ball beyond the other's facet plane (a facet's nearest point is no nearer
+	// than its plane). Only a finite sum is compared: a square that overflows proves nothing.
+	bool apart(const Reach& r1, const Reach& r2)
+	{
+		const Real sum2 = (r1.ball + r2.ball) * (r1.ball + r2.ball);
+		if (sum2 < INF && (r1.c - r2.c).squaredNorm() >= sum2) return true;
+		auto beyond = [](const Reach& f, const Reach& o) { return std::abs(f.n.dot(o.c - f.c) - f.plane) >= o.ball + f.sweep; };
+		return (std::isfinite(r1.plane) && beyond(r1, r2)) || (std::isfinite(r2.plane) && beyond(r2, r1));
+	}
+
 	// Many: every entry, but the interactions themselves (scattered in memory, most of the cost) are read only for
 	// the pairs that pass the flags and, unless periodic, the gap test on the table's copies (an upper bound of
 	// pairCollision's: its ids may have been swapped since, which changes the rounding of the gap only).
@@ -765,14 +811,19 @@ namespace {
 		// cand and fast of every body in a byte: the first test of every entry reads only these (L1-sized)
 		const auto&                 rows = s.T.rows;
 		std::vector<unsigned char>& flag = s.T.flag;
+		std::vector<Reach>&         reaches = s.T.reaches;
 		flag.resize(rows.size());
-		for (size_t id = 0; id < rows.size(); ++id)
+		reaches.resize(rows.size());
+		for (size_t id = 0; id < rows.size(); ++id) {
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
+			if (flag[id]) reaches[id] = reachOf(rows[id], s.horizon);
+		}
 		CollisionOnset out;
 		for (size_t k = 0; k < C.size(); ++k) {
 			const Body::id_t i1 = entries[k].second[0], i2 = entries[k].second[1];
 			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
 			if ((!(f1 & f2 & 1) || !((f1 | f2) & 2)) && !(f1 & f2 & 4)) continue;
+			if (!s.scene->isPeriodic && apart(reaches[size_t(i1)], reaches[size_t(i2)])) continue;
 			Approach a;
 			if (!s.scene->isPeriodic
 			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
