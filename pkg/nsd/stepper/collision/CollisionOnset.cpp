@@ -799,15 +799,9 @@ namespace {
 	// pairCollision's: its ids may have been swapped since, which changes the rounding of the gap only).
 	CollisionOnset pairsOfContainer(const Scan& s, OnsetCache& cache, InteractionContainer& C)
 	{
-		auto& entries = cache.pairs;
-		if (entries.size() > C.size()) entries.resize(C.size());
-		for (size_t k = 0; k < C.size(); ++k)
-			if (k >= entries.size() || entries[k].first.get() != C[k].get()) {
-				const std::array<Body::id_t, 2> ids { C[k]->getId1(), C[k]->getId2() };
-				if (k >= entries.size()) entries.emplace_back(C[k], ids);
-				else
-					entries[k] = { C[k], ids };
-			}
+		auto&        entries = cache.pairs;
+		const size_t n       = C.size();
+		entries.resize(n);
 		// cand and fast of every body in a byte: the first test of every entry reads only these (L1-sized)
 		const auto&                 rows = s.T.rows;
 		std::vector<unsigned char>& flag = s.T.flag;
@@ -819,8 +813,10 @@ namespace {
 			if (flag[id]) reaches[id] = reachOf(rows[id], s.horizon);
 		}
 		CollisionOnset out;
-		for (size_t k = 0; k < C.size(); ++k) {
-			const Body::id_t i1 = entries[k].second[0], i2 = entries[k].second[1];
+		for (size_t k = 0; k < n; ++k) {
+			auto& e = entries[k];
+			if (e.first.get() != C[k].get()) e = { C[k], { C[k]->getId1(), C[k]->getId2() } };
+			const Body::id_t i1 = e.second[0], i2 = e.second[1];
 			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
 			if ((!(f1 & f2 & 1) || !((f1 | f2) & 2)) && !(f1 & f2 & 4)) continue;
 			if (!s.scene->isPeriodic && apart(reaches[size_t(i1)], reaches[size_t(i2)])) continue;
@@ -829,7 +825,7 @@ namespace {
 			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
 			         && nsd::mayCollideWithin(a.gap - 1e-9 * (rows[size_t(i1)].r + rows[size_t(i2)].r), a.u * (1 + MARGIN), s.horizon)))
 				continue;
-			out.keep(pairCollision(entries[k].first.get(), s));
+			out.keep(pairCollision(e.first.get(), s));
 		}
 		return out;
 	}
