@@ -498,18 +498,21 @@ namespace {
 
 	// Body w's worst partner's terms (worstPartner), computed again only when the body's radius, mass or modulus
 	// or the extremes they depend on changed (generation gen; a settled bed: never). False: no partner.
-	bool partnerTerms(Row& w, long id, const Extremes& x, long gen, const CollisionSteps& steps)
+	void computePartnerTerms(Row& w, long id, const Extremes& x, long gen, const CollisionSteps& steps)
 	{
 		static const Real C5 = std::pow(nsd::hertzCollisionTime(1, 1, 1), 5);
-		if (w.gen != gen || w.keyR != w.r || w.keyM != w.m || w.keyE != w.ep) {
-			w.gen     = gen;
-			w.keyR    = w.r;
-			w.keyM    = w.m;
-			w.keyE    = w.ep;
-			w.partner = worstPartner(w, id, x, w.Kn, w.mr);
-			w.q       = C5 * (w.mr / w.Kn) * (w.mr / w.Kn);
-			w.vf      = std::sqrt(steps.fluctuationSpeed2(w.Kn, w.mr)) * (1 - MARGIN);
-		}
+		w.gen     = gen;
+		w.keyR    = w.r;
+		w.keyM    = w.m;
+		w.keyE    = w.ep;
+		w.partner = worstPartner(w, id, x, w.Kn, w.mr);
+		w.q       = C5 * (w.mr / w.Kn) * (w.mr / w.Kn);
+		w.vf      = std::sqrt(steps.fluctuationSpeed2(w.Kn, w.mr)) * (1 - MARGIN);
+	}
+	// (the test inline, the computation out of line: a call per body and update was most of their cost)
+	inline bool partnerTerms(Row& w, long id, const Extremes& x, long gen, const CollisionSteps& steps)
+	{
+		if (w.gen != gen || w.keyR != w.r || w.keyM != w.m || w.keyE != w.ep) computePartnerTerms(w, id, x, gen, steps);
 		return w.partner;
 	}
 
