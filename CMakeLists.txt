@@ -79,6 +79,8 @@ set_target_properties(nsd_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kernels/: free of YADE; law/ and stepper/ the YADE adapters. Sources include each other by file name.
 target_include_directories(nsd_kernels PUBLIC pkg/nsd/kernels ${Boost_INCLUDE_DIRS})
 target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
+# ContactSpectrum's estimate runs on the caller's OpenMP threads (YADE's -j)
+target_link_libraries(nsd_kernels PUBLIC OpenMP::OpenMP_CXX)
 
 # The YADE plugin. YADE loads every lib*.so in its library directory; scripts/setup links this one into
 # a shadow prefix. Class indices live in inline statics shared across libraries: default visibility.

@@ -3,6 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#ifdef _OPENMP
+#include <omp.h>
+// a loop over the team of this estimate (prepare: 1 below ContactSpectrum::parallelTerms terms)
+#define NSD_PARALLEL_FOR _Pragma("omp parallel for schedule(static) num_threads(team)")
+#else
+#define NSD_PARALLEL_FOR
+#endif
 
 namespace nsd {
 
@@ -69,12 +76,16 @@ template <int D> void ContactSpectrum::buildT()
 	// Each direction's S w (the mass scaling applied to the map w) is the same in every sweep: built once
 	// per estimate, with the Gershgorin rows, so that a sweep streams over the terms (no tangents, crosses
 	// or frames recomputed). The same operations in the same order as a sweep that built them itself.
-	const size_t n = s.size();
+	const size_t          n     = s.size();
+	std::vector<Term<D>>& terms = termsOf<D>();
+	if constexpr (D == 3) std::vector<Term<6>>().swap(terms6); // back to 3 dofs: the 6-dof terms' memory goes
+	if (team > 1) {
+		buildTThreaded<D>();
+		return;
+	}
 	rowK.assign(n, 0.);
 	rowC.assign(n, 0.);
-	std::vector<Term<D>>& terms = termsOf<D>();
 	terms.clear();
-	if constexpr (D == 3) std::vector<Term<6>>().swap(terms6); // back to 3 dofs: the 6-dof terms' memory goes
 	for (const SpectralContact* kp : c) {
 		const SpectralContact& k  = *kp;
 		const double*          s1 = &s[size_t(k.body1) * D];
@@ -120,21 +131,183 @@ template <int D> void ContactSpectrum::buildT()
 	}
 }
 
+template <int D> void ContactSpectrum::buildTThreaded()
+{
+	// The terms built in parallel over the contacts, each into its own slots; each Gershgorin row gathered
+	// over its body's contacts in their order: the terms the serial scatter adds into it, in its order - the
+	// same sums to the last bit.
+	const size_t          n = s.size(), nc = c.size(), nb = n / size_t(D);
+	std::vector<Term<D>>& terms = termsOf<D>();
+	buildRows();
+	size_t nt = nc;
+	if constexpr (D == 6) { // 1 term a contact without tangential stiffness and damping, else 3
+		termStart.resize(nc + 1);
+		nt = 0;
+		for (size_t j = 0; j < nc; ++j) {
+			termStart[j] = nt;
+			nt += (c[j]->ks == 0. && c[j]->cs == 0.) ? 1 : 3;
+		}
+		termStart[nc] = nt;
+	}
+	terms.resize(nt);
+	termQ.resize(nt);
+	NSD_PARALLEL_FOR
+	for (long j = 0; j < long(nc); ++j) {
+		const SpectralContact& k  = *c[size_t(j)];
+		const double*          s1 = &s[size_t(k.body1) * D];
+		const double*          s2 = &s[size_t(k.body2) * D];
+		const double*          R1 = nullptr;
+		const double*          R2 = nullptr;
+		if (D == 6 && !frameOf.empty()) {
+			if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
+			if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
+		}
+		size_t t   = D == 6 ? termStart[size_t(j)] : size_t(j);
+		auto   add = [&](const W<D>& w, double kk, double cc) {
+			Term<D>& T = terms[t];
+			T.o1       = k.body1 * D;
+			T.o2       = k.body2 * D;
+			T.kk       = kk;
+			T.cc       = cc;
+			double q   = 0.;
+			for (int a = 0; a < D; ++a) {
+				T.sw1[a] = s1[a] * w.w1[a];
+				T.sw2[a] = s2[a] * w.w2[a];
+				q += std::fabs(T.sw1[a]) + std::fabs(T.sw2[a]);
+			}
+			termQ[t++] = q;
+		};
+		add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
+		if constexpr (D == 6) {
+			if (k.ks == 0. && k.cs == 0.) continue;
+			Vec t1, t2;
+			tangents(k.n, t1, t2);
+			add(W<D>(k, t1, R1, R2), k.ks, k.cs);
+			add(W<D>(k, t2, R1, R2), k.ks, k.cs);
+		}
+	}
+	rowK.resize(n);
+	rowC.resize(n);
+	NSD_PARALLEL_FOR
+	for (long b = 0; b < long(nb); ++b) {
+		double g[D] = {}, h[D] = {};
+		for (size_t e = rowStart[size_t(b)]; e < rowStart[size_t(b) + 1]; ++e) {
+			const size_t j      = rowEntry[e] >> 1;
+			const bool   second = rowEntry[e] & 1;
+			const size_t t1     = D == 6 ? termStart[j + 1] : j + 1;
+			for (size_t t = D == 6 ? termStart[j] : j; t < t1; ++t) {
+				const Term<D>& T  = terms[t];
+				const double*  sw = second ? T.sw2 : T.sw1;
+				const double   kq = T.kk * termQ[t], cq = T.cc * termQ[t]; // (kk q) |S w|, as the scatter
+				for (int a = 0; a < D; ++a) {
+					g[a] += kq * std::fabs(sw[a]);
+					h[a] += cq * std::fabs(sw[a]);
+				}
+			}
+		}
+		for (int a = 0; a < D; ++a) {
+			rowK[size_t(b) * D + size_t(a)] = g[a];
+			rowC[size_t(b) * D + size_t(a)] = h[a];
+		}
+	}
+}
+
+void ContactSpectrum::buildRows()
+{
+	// each body's contacts in their order (serial: O(contacts + bodies))
+	const size_t nb = s.size() / size_t(dofs), nc = c.size();
+	rowStart.assign(nb + 1, 0);
+	for (const SpectralContact* k : c) {
+		++rowStart[size_t(k->body1) + 1];
+		++rowStart[size_t(k->body2) + 1];
+	}
+	for (size_t i = 0; i < nb; ++i)
+		rowStart[i + 1] += rowStart[i];
+	rowEntry.resize(2 * nc);
+	bucket.assign(rowStart.begin(), rowStart.end() - 1); // the cursors
+	for (size_t j = 0; j < nc; ++j) {
+		rowEntry[bucket[size_t(c[j]->body1)]++] = 2 * j;
+		rowEntry[bucket[size_t(c[j]->body2)]++] = 2 * j + 1;
+	}
+}
+
 template <int D> void ContactSpectrum::activeBodies()
 {
+	active.clear();
+	if (team > 1) { // the bodies some contact touches: those with a row
+		for (size_t b = 0; b + 1 < rowStart.size(); ++b)
+			if (rowStart[b + 1] > rowStart[b]) active.push_back(b * D);
+		return;
+	}
 	touched.assign(s.size() / size_t(D), 0);
 	for (const Term<D>& t : termsOf<D>()) {
 		touched[size_t(t.o1 / D)] = 1;
 		touched[size_t(t.o2 / D)] = 1;
 	}
-	active.clear();
 	for (size_t b = 0; b < touched.size(); ++b)
 		if (touched[b]) active.push_back(b * D);
+}
+
+void ContactSpectrum::activeBlocks()
+{
+	// per block of blockBodies bodies, its first entry of active (ascending)
+	const size_t nblocks = blockCount(), per = blockBodies * size_t(dofs);
+	blockActive.assign(nblocks + 1, active.size());
+	size_t k = 0;
+	for (size_t b = 0; b < nblocks; ++b) {
+		while (k < active.size() && active[k] < b * per)
+			++k;
+		blockActive[b] = k;
+	}
+}
+
+template <class F> void ContactSpectrum::eachDof(bool all, F&& f) const
+{
+	if (team == 1) {
+		forDofs(all, f);
+		return;
+	}
+	NSD_PARALLEL_FOR
+	for (long b = 0; b < long(blockCount()); ++b)
+		forBlockDofs(all, size_t(b), f);
+}
+
+template <int K, class F> void ContactSpectrum::sumDofs(bool all, F&& f, double* out)
+{
+	for (int j = 0; j < K; ++j)
+		out[j] = 0.;
+	if (!blocked) {
+		forDofs(all, [&](size_t i) { f(i, out); });
+		return;
+	}
+	// the blocks' bounds depend on the size only, never on the team
+	const size_t nblocks = blockCount();
+	partial.resize(nblocks * K);
+	auto block = [&](size_t b) {
+		double acc[K] = {};
+		forBlockDofs(all, b, [&](size_t i) { f(i, acc); });
+		for (int j = 0; j < K; ++j)
+			partial[b * K + size_t(j)] = acc[j];
+	};
+	if (team > 1) {
+		NSD_PARALLEL_FOR
+		for (long b = 0; b < long(nblocks); ++b)
+			block(size_t(b));
+	} else
+		for (size_t b = 0; b < nblocks; ++b)
+			block(b);
+	for (size_t b = 0; b < nblocks; ++b)
+		for (int j = 0; j < K; ++j)
+			out[j] += partial[b * K + size_t(j)];
 }
 
 template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
 {
 	const size_t n = s.size();
+	if (team > 1) {
+		sweepTThreaded<D>(x, all);
+		return;
+	}
 	if (all) {
 		yK.assign(n, 0.);
 		yC.assign(n, 0.);
@@ -162,6 +335,57 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 			c1[a] += cp * t.sw1[a];
 			c2[a] += cp * t.sw2[a];
 		}
+	}
+}
+
+template <int D> void ContactSpectrum::sweepTThreaded(const std::vector<double>& x, bool all)
+{
+	// each term's projection in parallel over the terms, then each row gathered over its body's terms in the
+	// order the serial scatter adds them: the same rows to the last bit
+	const std::vector<Term<D>>& terms = termsOf<D>();
+	const size_t                nt    = terms.size();
+	termP.resize(nt);
+	yK.resize(s.size());
+	yC.resize(s.size());
+	NSD_PARALLEL_FOR
+	for (long j = 0; j < long(nt); ++j) {
+		const Term<D>& t  = terms[size_t(j)];
+		const double*  x1 = &x[size_t(t.o1)];
+		const double*  x2 = &x[size_t(t.o2)];
+		double         p  = 0.;
+		for (int a = 0; a < D; ++a)
+			p += t.sw1[a] * x1[a] + t.sw2[a] * x2[a];
+		termP[size_t(j)] = p;
+	}
+	auto row = [&](size_t b) {
+		double k[D] = {}, d[D] = {};
+		for (size_t e = rowStart[b]; e < rowStart[b + 1]; ++e) {
+			const size_t j      = rowEntry[e] >> 1;
+			const bool   second = rowEntry[e] & 1;
+			const size_t t1     = D == 6 ? termStart[j + 1] : j + 1;
+			for (size_t t = D == 6 ? termStart[j] : j; t < t1; ++t) {
+				const Term<D>& T  = terms[t];
+				const double*  sw = second ? T.sw2 : T.sw1;
+				const double   kp = T.kk * termP[t], cp = T.cc * termP[t];
+				for (int a = 0; a < D; ++a) {
+					k[a] += kp * sw[a];
+					d[a] += cp * sw[a];
+				}
+			}
+		}
+		for (int a = 0; a < D; ++a) {
+			yK[b * D + size_t(a)] = k[a];
+			yC[b * D + size_t(a)] = d[a];
+		}
+	};
+	if (all) {
+		NSD_PARALLEL_FOR
+		for (long b = 0; b < long(s.size() / size_t(D)); ++b)
+			row(size_t(b));
+	} else {
+		NSD_PARALLEL_FOR
+		for (long k = 0; k < long(active.size()); ++k)
+			row(active[size_t(k)] / size_t(D));
 	}
 }
 
@@ -197,9 +421,20 @@ void ContactSpectrum::orderContacts()
 	for (const auto& p : parts)
 		for (const SpectralContact& k : p)
 			c[bucket[size_t(k.body1)]++] = &k;
-	for (size_t i = 1; i < c.size(); ++i)
-		for (size_t j = i; j > 0 && before(*c[j], *c[j - 1]); --j)
-			std::swap(c[j], c[j - 1]);
+	if (team == 1) {
+		for (size_t i = 1; i < c.size(); ++i)
+			for (size_t j = i; j > 0 && before(*c[j], *c[j - 1]); --j)
+				std::swap(c[j], c[j - 1]);
+		return;
+	}
+	// the same, a body1's contacts (bucket[b - 1] .. bucket[b] now) at a time: no contact moves past another body1
+	NSD_PARALLEL_FOR
+	for (long b = 0; b < long(nb); ++b) {
+		const size_t first = b == 0 ? 0 : bucket[size_t(b) - 1];
+		for (size_t i = first + 1; i < bucket[size_t(b)]; ++i)
+			for (size_t j = i; j > first && before(*c[j], *c[j - 1]); --j)
+				std::swap(c[j], c[j - 1]);
+	}
 }
 
 bool ContactSpectrum::startVector()
@@ -215,42 +450,47 @@ bool ContactSpectrum::startVector()
 	const bool coldStart = reducedMax(v.size() != n ? 1. : 0.) > 0.;
 	if (coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
-		for (size_t i = 0; i < n; ++i)
-			v[i] = coldStartEntry(i);
+		eachDof(true, [&](size_t i) { v[i] = coldStartEntry(i); });
 	}
 	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
 	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
-	double sums[2] = { 0., 0. };
-	for (size_t i = 0; i < n; ++i)
-		if (owned(i)) {
-			sums[0] += v[i] * v[i];
-			sums[1] += 1.;
-		}
+	double sums[2];
+	sumDofs<2>(
+	        true,
+	        [&](size_t i, double* acc) {
+		        if (owned(i)) {
+			        acc[0] += v[i] * v[i];
+			        acc[1] += 1.;
+		        }
+	        },
+	        sums);
 	if (dist) dist->sum(sums, 2);
 	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
 	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry would be costly)
 		floorSign.resize(n);
-		for (size_t i = 0; i < n; ++i)
-			floorSign[i] = coldStartEntry(i) >= 0.;
+		eachDof(true, [&](size_t i) { floorSign[i] = coldStartEntry(i) >= 0.; });
 	}
-	for (size_t i = 0; i < n; ++i) {
+	eachDof(true, [&](size_t i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
 		else if (std::fabs(v[i]) < floor)
 			v[i] = floorSign[i] ? floor : -floor;
-	}
+	});
 	return coldStart;
 }
 
 double ContactSpectrum::normalise(std::vector<double>& x)
 {
-	double nn = 0.;
-	for (size_t i = 0; i < x.size(); ++i)
-		if (owned(i)) nn += x[i] * x[i];
+	double nn;
+	sumDofs<1>(
+	        true,
+	        [&](size_t i, double* acc) {
+		        if (owned(i)) acc[0] += x[i] * x[i];
+	        },
+	        &nn);
 	nn = reducedSum(nn);
 	if (nn > 0.) {
 		const double norm = std::sqrt(nn);
-		for (double& e : x)
-			e /= norm;
+		eachDof(true, [&](size_t i) { x[i] /= norm; });
 	}
 	return nn;
 }
@@ -263,16 +503,35 @@ void ContactSpectrum::sweep(bool all)
 		sweepT<3>(v, all);
 }
 
-void ContactSpectrum::rowBounds(Estimate& est) const
+void ContactSpectrum::rowBounds(Estimate& est)
 {
-	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none)
+	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none);
+	// on threads per block, then over the blocks (maxima: exact in any order)
+	auto rows = [&](size_t i0, size_t i1, double* m) {
+		for (size_t i = i0; i < i1; ++i) {
+			if (!owned(i)) continue;
+			m[0] = std::max(m[0], rowK[i]);
+			if (rowK[i] > 0. || rowC[i] > 0.) {
+				const double h = dampedRoot(rowK[i], rowC[i]);
+				if (m[1] == 0. || -h > m[1]) m[1] = -h;
+			}
+		}
+	};
 	double m[2] = { 0., 0. };
-	for (size_t i = 0; i < s.size(); ++i) {
-		if (!owned(i)) continue;
-		m[0] = std::max(m[0], rowK[i]);
-		if (rowK[i] > 0. || rowC[i] > 0.) {
-			const double h = dampedRoot(rowK[i], rowC[i]);
-			if (m[1] == 0. || -h > m[1]) m[1] = -h;
+	if (team == 1) rows(0, s.size(), m);
+	else {
+		const size_t nblocks = blockCount(), per = blockBodies * size_t(dofs);
+		partial.resize(2 * nblocks);
+		NSD_PARALLEL_FOR
+		for (long b = 0; b < long(nblocks); ++b) {
+			double* mb = &partial[2 * size_t(b)];
+			mb[0] = mb[1] = 0.;
+			rows(size_t(b) * per, std::min(s.size(), size_t(b + 1) * per), mb);
+		}
+		for (size_t b = 0; b < nblocks; ++b) {
+			const double* mb = &partial[2 * b];
+			m[0]             = std::max(m[0], mb[0]);
+			if (mb[1] != 0. && (m[1] == 0. || mb[1] > m[1])) m[1] = mb[1];
 		}
 	}
 	if (dist) {
@@ -297,12 +556,15 @@ void ContactSpectrum::seedStiffestRow(double rowSum)
 
 bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 {
-	double ac[2] = { 0., 0. };
-	forDofs(all, [&](size_t i) {
-		if (!owned(i)) return;
-		ac[0] += v[i] * yK[i];
-		ac[1] += v[i] * yC[i];
-	});
+	double ac[2];
+	sumDofs<2>(
+	        all,
+	        [&](size_t i, double* acc) {
+		        if (!owned(i)) return;
+		        acc[0] += v[i] * yK[i];
+		        acc[1] += v[i] * yC[i];
+	        },
+	        ac);
 	if (dist) dist->sum(ac, 2);
 	const double a = std::max(ac[0], 0.);
 	const double c = std::max(ac[1], 0.);
@@ -311,21 +573,32 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 	const double         h = dampedRoot(a, c);
 	std::vector<double>& y = yB;
 	y.resize(s.size());
-	double ny = 0.;
-	forDofs(all, [&](size_t i) {
-		y[i] = h * h * yK[i] + 2. * h * yC[i];
-		if (owned(i)) ny += y[i] * y[i];
-	});
+	double ny;
+	sumDofs<1>(
+	        all,
+	        [&](size_t i, double* acc) {
+		        y[i] = h * h * yK[i] + 2. * h * yC[i];
+		        if (owned(i)) acc[0] += y[i] * y[i];
+	        },
+	        &ny);
 	ny           = reducedSum(ny);
 	est.dt       = h;
 	est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
 	ny           = std::sqrt(ny);
-	forDofs(all, [&](size_t i) { v[i] = y[i] / ny; });
+	eachDof(all, [&](size_t i) { v[i] = y[i] / ny; });
 	return true;
 }
 
 void ContactSpectrum::prepare()
 {
+	// the path from the size of the estimate: the sums' order never depends on the number of threads
+	const size_t work = contactCount() * (dofs == 6 ? 3 : 1);
+	blocked           = work >= parallelTerms;
+#ifdef _OPENMP
+	team = blocked ? std::max(1, std::min(omp_get_max_threads(), int(work / parallelTerms) + 1)) : 1;
+#else
+	team = 1;
+#endif
 	orderContacts();
 	if (dofs == 6) {
 		buildT<6>();
@@ -334,13 +607,14 @@ void ContactSpectrum::prepare()
 		buildT<3>();
 		activeBodies<3>();
 	}
+	if (blocked) activeBlocks();
 	prepared = true;
 }
 
 ContactSpectrum::Estimate ContactSpectrum::bounds()
 {
 	if (!prepared) prepare();
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false };
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
 	rowBounds(est);
 	return est;
 }
@@ -349,7 +623,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 {
 	if (!prepared) prepare();
 	prepared = false; // the next estimate reads the contacts again
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector() };
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, startVector(), team };
 	if (normalise(v) == 0.) return est;
 	// the later sweeps over the active bodies only where they are at most half the dofs: over nearly all of them
 	// (a bed) the contiguous loops cost less than the blocks

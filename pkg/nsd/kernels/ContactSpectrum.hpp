@@ -7,6 +7,7 @@
 // streams over them for K~x and C~x. Without rotations (frictionless scenes of spheres) the 3 dofs of the
 // normal direction alone are used.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -72,6 +73,7 @@ public:
 		bool   converged;   // relative change of h between the last two sweeps below tol and residual below residualTol
 		bool   seeded;      // the vector was seeded at the stiffest Gershgorin row (see powerIteration)
 		bool   coldStart;   // no vector of this size was kept: started from a fixed one
+		int    threads = 1; // OpenMP threads the estimate ran on (1 below parallelTerms)
 	};
 	// The contacts are first gathered from their parts in the order of their bodies (body1, then body2;
 	// O(contacts + bodies)), so that every sum - a row of K~x, of the Gershgorin bound - adds the same terms
@@ -82,6 +84,13 @@ public:
 	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
 	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
 	// vector with the vector's own weight and the iteration goes on from there.
+	// On OpenMP threads (omp_get_max_threads() at most, one per parallelTerms terms) above parallelTerms terms
+	// (a contact's 1 direction, or 3 with rotations): each row of K~x and of the Gershgorin bound gathered over
+	// its body's terms in the order the serial scatter adds them, and every sum over the dofs one of fixed
+	// blocks of blockBodies bodies added in block order. The estimate is the same to the last bit whatever the
+	// number of threads; below parallelTerms the sums run over the dofs in their order.
+	static constexpr std::size_t parallelTerms = 4096;
+	static constexpr std::size_t blockBodies   = 1024;
 	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
 	// The certified part alone, without a sweep: gershgorin and dtBound (lambda, dt 0; sweeps 0). A
 	// powerIteration after it on the same contacts uses the terms it built (no second ordering or build).
@@ -108,7 +117,35 @@ private:
 	std::vector<std::size_t>                  active;
 	std::vector<char>                         touched; // scratch: per body, whether a term touches it
 	template <int D> void activeBodies();
+	void                                      activeBlocks();
 	void                                      orderContacts();
+	// The threaded path (team > 1; the team and blocked fixed by prepare from the size of the estimate):
+	// rowStart, rowEntry: per body its contacts (2 j + 1 where it is body2 of c[j]) in their order;
+	// termStart: per contact its first term (6 dofs: 1 or 3 terms); termQ, termP: per term its sum of |S w| and
+	// its projection S w . x of the sweep; blockActive: per block its first entry of active
+	int                                       team    = 1;
+	bool                                      blocked = false; // sums in blocks (at and above parallelTerms)
+	std::vector<std::size_t>                  rowStart, rowEntry, termStart, blockActive;
+	std::vector<double>                       termQ, termP, partial;
+	void                                      buildRows();
+	std::size_t                               blockCount() const { return (s.size() / std::size_t(dofs) + blockBodies - 1) / blockBodies; }
+	// f(i) over block b's dofs: every one (all), else the active bodies' only
+	template <class F> void forBlockDofs(bool all, std::size_t b, F&& f) const
+	{
+		if (all) {
+			const std::size_t per = blockBodies * std::size_t(dofs), end = std::min(s.size(), (b + 1) * per);
+			for (std::size_t i = b * per; i < end; ++i)
+				f(i);
+		} else
+			for (std::size_t k = blockActive[b]; k < blockActive[b + 1]; ++k)
+				for (std::size_t i = active[k]; i < active[k] + std::size_t(dofs); ++i)
+					f(i);
+	}
+	// f(i) over the dofs (as forDofs), on the team's threads if it has more than one
+	template <class F> void eachDof(bool all, F&& f) const;
+	// out[0..K) = the sums of f(i, acc) over the dofs (as forDofs): plain below parallelTerms, else per block
+	// (on the team's threads) and the blocks' partials in their order
+	template <int K, class F> void sumDofs(bool all, F&& f, double* out);
 	bool                                      prepared = false; // terms, rows and active bodies built for the current contacts
 	void                                      prepare();
 	// the steps of powerIteration: the start vector (returns whether it was a cold start), a unit vector in the
@@ -117,7 +154,7 @@ private:
 	bool   startVector();
 	double normalise(std::vector<double>& x);
 	void   sweep(bool all);
-	void   rowBounds(Estimate& est) const;
+	void   rowBounds(Estimate& est);
 	void   seedStiffestRow(double rowSum);
 	bool   quotientStep(Estimate& est, bool all);
 	// f(i) over the dofs: every one (all), else the active bodies' only
@@ -149,8 +186,10 @@ private:
 	}
 	// the terms of the ordered contacts and the Gershgorin row sums of K~ and C~
 	template <int D> void buildT();
+	template <int D> void buildTThreaded();
 	// one pass: yK = K~x, yC = C~x (all: every entry set, else those of the active bodies: the rest is 0 already)
 	template <int D> void sweepT(const std::vector<double>& x, bool all);
+	template <int D> void sweepTThreaded(const std::vector<double>& x, bool all);
 };
 
 } // namespace nsd

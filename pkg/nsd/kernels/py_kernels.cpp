@@ -2,10 +2,14 @@
 // Python module _nsd_kernels: the NSD physics kernels alone, for fast tests against scipy.
 #include "CollisionErrorModel.hpp"
 #include "CollisionQuantityModel.hpp"
+#include "ContactSpectrum.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <boost/python.hpp>
 #include <stdexcept>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace py = boost::python;
 
@@ -32,6 +36,81 @@ static py::tuple loadingContact(double kt, double Kn, double mr, double u)
 {
 	const nsd::LoadingContact c = nsd::loadingContact(kt, Kn, mr, u);
 	return py::make_tuple(c.d, c.dMax, c.share, c.v, c.stiffening(), nsd::inImpactPhase(c));
+}
+
+namespace {
+// One process holding the whole scene, owning the bodies flagged: the sums and maxima over the own rows alone
+// (a process's share of a distributed estimate, without the other processes to reduce with)
+struct OwnRows : nsd::Distribution {
+	std::vector<char> flags;
+	bool              owns(int body) const override { return flags[size_t(body)]; }
+	void              sum(double*, int) override {}
+	void              max(double*, int) override {}
+	void              exchange(std::vector<double>&, int) override {}
+};
+
+std::array<double, 3> vec3(const py::object& o) { return { py::extract<double>(o[0]), py::extract<double>(o[1]), py::extract<double>(o[2]) }; }
+}
+
+static py::list spectrumEstimates(const py::list& scale, int dofs, const py::list& contacts, int updates, int maxSweeps, double tol, double residualTol,
+                                  double seedAbove, int threads, int parts, const py::list& owned, const py::list& frames, bool boundsFirst)
+{
+	nsd::ContactSpectrum sp;
+	const long           ns = py::len(scale);
+	sp.reset(int(ns / dofs), dofs);
+	for (long i = 0; i < ns; ++i)
+		sp.scale()[size_t(i)] = py::extract<double>(scale[i]);
+	for (long i = 0; i < py::len(frames); ++i) {
+		const py::object      f = frames[i];
+		std::array<double, 9> Rt;
+		for (int k = 0; k < 9; ++k)
+			Rt[size_t(k)] = py::extract<double>(f[1][k]);
+		sp.setFrame(py::extract<int>(f[0]), Rt);
+	}
+	OwnRows own;
+	if (py::len(owned) > 0) {
+		for (long i = 0; i < py::len(owned); ++i)
+			own.flags.push_back(py::extract<bool>(owned[i]) ? 1 : 0);
+		sp.setDistribution(&own);
+	}
+	auto& ps = sp.contactParts();
+	ps.resize(size_t(std::max(1, parts)));
+	for (long i = 0; i < py::len(contacts); ++i) {
+		const py::object     t = contacts[i];
+		nsd::SpectralContact k;
+		k.body1 = py::extract<int>(t[0]);
+		k.body2 = py::extract<int>(t[1]);
+		k.n     = vec3(t[2]);
+		k.kn    = py::extract<double>(t[3]);
+		k.ks    = py::extract<double>(t[4]);
+		k.cn    = py::extract<double>(t[5]);
+		k.cs    = py::extract<double>(t[6]);
+		k.a1    = vec3(t[7]);
+		k.a2    = vec3(t[8]);
+		ps[size_t(i) % ps.size()].push_back(k);
+	}
+#ifdef _OPENMP
+	const int before = omp_get_max_threads();
+	omp_set_num_threads(threads);
+#else
+	(void)threads;
+#endif
+	py::list out;
+	for (int u = 0; u < updates; ++u) {
+		double bound[2] = { 0., 0. };
+		if (boundsFirst) {
+			const auto b = sp.bounds();
+			bound[0]     = b.gershgorin;
+			bound[1]     = b.dtBound;
+		}
+		const auto e = sp.powerIteration(maxSweeps, tol, residualTol, seedAbove);
+		out.append(py::make_tuple(e.lambda, e.dt, e.residual, e.gershgorin, e.dtBound, e.sweeps, e.converged, e.seeded, e.coldStart, e.threads,
+		                          bound[0], bound[1]));
+	}
+#ifdef _OPENMP
+	omp_set_num_threads(before);
+#endif
+	return out;
 }
 
 static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
@@ -72,5 +151,12 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        "steps per collision time at which every quantity of the collision is within tol (collisionQuantities='all'); exact False: tanTheta a lower bound");
 	py::def("pointForceSteps", nsd::pointForceSteps, (py::arg("en"), "xi"),
 	        "steps per collision time at which Hertz-Mindlin's point forces over-restitute by at most 0.5 % (PointForceTable.hpp)");
+	py::def("spectrumEstimates", spectrumEstimates,
+	        (py::arg("scale"), "dofs", "contacts", "updates", "maxSweeps", "tol", "residualTol", "seedAbove", "threads", "parts",
+	         py::arg("owned") = py::list(), py::arg("frames") = py::list(), py::arg("boundsFirst") = false),
+	        "ContactSpectrum.powerIteration called `updates` times (warm-started) on `threads` OpenMP threads: a list of (lambda, dt, residual, "
+	        "gershgorin, dtBound, sweeps, converged, seeded, coldStart, threads, bounds' gershgorin, bounds' dtBound); scale: 1/sqrt(mass or "
+	        "inertia) per dof; contacts (body1, body2, n, kn, ks, cn, cs, a1, a2), dealt round-robin into `parts` parts; owned: per body, "
+	        "whether this process owns it (empty: no distribution); frames: (body, R^T row-major); boundsFirst: bounds() before each estimate");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }
