@@ -151,63 +151,73 @@ template <int D> void ContactSpectrum::buildTThreaded()
 	}
 	terms.resize(nt);
 	termQ.resize(nt);
-	NSD_PARALLEL_FOR
-	for (long j = 0; j < long(nc); ++j) {
-		const SpectralContact& k  = *c[size_t(j)];
-		const double*          s1 = &s[size_t(k.body1) * D];
-		const double*          s2 = &s[size_t(k.body2) * D];
-		const double*          R1 = nullptr;
-		const double*          R2 = nullptr;
-		if (D == 6 && !frameOf.empty()) {
-			if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
-			if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
-		}
-		size_t t   = D == 6 ? termStart[size_t(j)] : size_t(j);
-		auto   add = [&](const W<D>& w, double kk, double cc) {
-			Term<D>& T = terms[t];
-			T.o1       = k.body1 * D;
-			T.o2       = k.body2 * D;
-			T.kk       = kk;
-			T.cc       = cc;
-			double q   = 0.;
-			for (int a = 0; a < D; ++a) {
-				T.sw1[a] = s1[a] * w.w1[a];
-				T.sw2[a] = s2[a] * w.w2[a];
-				q += std::fabs(T.sw1[a]) + std::fabs(T.sw2[a]);
-			}
-			termQ[t++] = q;
-		};
-		add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
-		if constexpr (D == 6) {
-			if (k.ks == 0. && k.cs == 0.) continue;
-			Vec t1, t2;
-			tangents(k.n, t1, t2);
-			add(W<D>(k, t1, R1, R2), k.ks, k.cs);
-			add(W<D>(k, t2, R1, R2), k.ks, k.cs);
-		}
-	}
 	rowK.resize(n);
 	rowC.resize(n);
-	NSD_PARALLEL_FOR
-	for (long b = 0; b < long(nb); ++b) {
-		double g[D] = {}, h[D] = {};
-		for (size_t e = rowStart[size_t(b)]; e < rowStart[size_t(b) + 1]; ++e) {
-			const size_t j      = rowEntry[e] >> 1;
-			const bool   second = rowEntry[e] & 1;
-			const size_t t1     = D == 6 ? termStart[j + 1] : j + 1;
-			for (size_t t = D == 6 ? termStart[j] : j; t < t1; ++t) {
-				const Term<D>& T  = terms[t];
-				const double*  sw = second ? T.sw2 : T.sw1;
-				const double   kq = T.kk * termQ[t], cq = T.cc * termQ[t]; // (kk q) |S w|, as the scatter
+#ifdef _OPENMP
+#pragma omp parallel num_threads(team)
+#endif
+	{
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+		for (long j = 0; j < long(nc); ++j) {
+			const SpectralContact& k  = *c[size_t(j)];
+			const double*          s1 = &s[size_t(k.body1) * D];
+			const double*          s2 = &s[size_t(k.body2) * D];
+			const double*          R1 = nullptr;
+			const double*          R2 = nullptr;
+			if (D == 6 && !frameOf.empty()) {
+				if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
+				if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
+			}
+			size_t t   = D == 6 ? termStart[size_t(j)] : size_t(j);
+			auto   add = [&](const W<D>& w, double kk, double cc) {
+				Term<D>& T = terms[t];
+				T.o1       = k.body1 * D;
+				T.o2       = k.body2 * D;
+				T.kk       = kk;
+				T.cc       = cc;
+				double q   = 0.;
 				for (int a = 0; a < D; ++a) {
-					g[a] += kq * std::fabs(sw[a]);
-					h[a] += cq * std::fabs(sw[a]);
+					T.sw1[a] = s1[a] * w.w1[a];
+					T.sw2[a] = s2[a] * w.w2[a];
+					q += std::fabs(T.sw1[a]) + std::fabs(T.sw2[a]);
 				}
+				termQ[t++] = q;
+			};
+			add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
+			if constexpr (D == 6) {
+				if (k.ks == 0. && k.cs == 0.) continue;
+				Vec t1, t2;
+				tangents(k.n, t1, t2);
+				add(W<D>(k, t1, R1, R2), k.ks, k.cs);
+				add(W<D>(k, t2, R1, R2), k.ks, k.cs);
 			}
 		}
-		for (int a = 0; a < D; ++a) {
-			rowK[size_t(b) * D + size_t(a)] = g[a];
-			rowC[size_t(b) * D + size_t(a)] = h[a];
+		// (the loop's end: every term built before a row reads it)
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+		for (long b = 0; b < long(nb); ++b) {
+			double g[D] = {}, h[D] = {};
+			for (size_t e = rowStart[size_t(b)]; e < rowStart[size_t(b) + 1]; ++e) {
+				const size_t j      = rowEntry[e] >> 1;
+				const bool   second = rowEntry[e] & 1;
+				const size_t t1     = D == 6 ? termStart[j + 1] : j + 1;
+				for (size_t t = D == 6 ? termStart[j] : j; t < t1; ++t) {
+					const Term<D>& T  = terms[t];
+					const double*  sw = second ? T.sw2 : T.sw1;
+					const double   kq = T.kk * termQ[t], cq = T.cc * termQ[t]; // (kk q) |S w|, as the scatter
+					for (int a = 0; a < D; ++a) {
+						g[a] += kq * std::fabs(sw[a]);
+						h[a] += cq * std::fabs(sw[a]);
+					}
+				}
+			}
+			for (int a = 0; a < D; ++a) {
+				rowK[size_t(b) * D + size_t(a)] = g[a];
+				rowC[size_t(b) * D + size_t(a)] = h[a];
+			}
 		}
 	}
 }
@@ -261,44 +271,34 @@ void ContactSpectrum::activeBlocks()
 	}
 }
 
-template <class F> void ContactSpectrum::eachDof(bool all, F&& f) const
+// (not loop-vectorised: with the accumulators a vector GCC 12 emulates strided loads, 1.6x the instructions of a
+// scalar loop)
+template <int K, class F> __attribute__((optimize("no-tree-loop-vectorize"))) void ContactSpectrum::sumDofs(bool all, F&& f, double* out)
 {
-	if (team == 1) {
-		forDofs(all, f);
-		return;
-	}
-	NSD_PARALLEL_FOR
-	for (long b = 0; b < long(blockCount()); ++b)
-		forBlockDofs(all, size_t(b), f);
-}
-
-template <int K, class F> void ContactSpectrum::sumDofs(bool all, F&& f, double* out)
-{
-	for (int j = 0; j < K; ++j)
-		out[j] = 0.;
+	// the accumulators local, so that they stay in registers across the stores f makes
 	if (!blocked) {
-		forDofs(all, [&](size_t i) { f(i, out); });
+		double acc[K] = {};
+		forDofs(all, [&](size_t i) { f(i, acc); });
+		std::copy(acc, acc + K, out);
 		return;
 	}
-	// the blocks' bounds depend on the size only, never on the team
-	const size_t nblocks = blockCount();
-	partial.resize(nblocks * K);
-	auto block = [&](size_t b) {
+	// blocks whose bounds depend on the size only, never on the team (on one thread: a pass over the dofs costs
+	// less than a parallel region's start and end on a loaded machine)
+	double       sum[K] = {};
+	const size_t per    = blockBodies * size_t(dofs), n = s.size();
+	for (size_t b = 0; b < blockCount(); ++b) {
 		double acc[K] = {};
-		forBlockDofs(all, b, [&](size_t i) { f(i, acc); });
+		if (all)
+			for (size_t i = b * per, end = std::min(n, (b + 1) * per); i < end; ++i)
+				f(i, acc);
+		else
+			for (size_t k = blockActive[b]; k < blockActive[b + 1]; ++k)
+				for (size_t i = active[k]; i < active[k] + size_t(dofs); ++i)
+					f(i, acc);
 		for (int j = 0; j < K; ++j)
-			partial[b * K + size_t(j)] = acc[j];
-	};
-	if (team > 1) {
-		NSD_PARALLEL_FOR
-		for (long b = 0; b < long(nblocks); ++b)
-			block(size_t(b));
-	} else
-		for (size_t b = 0; b < nblocks; ++b)
-			block(b);
-	for (size_t b = 0; b < nblocks; ++b)
-		for (int j = 0; j < K; ++j)
-			out[j] += partial[b * K + size_t(j)];
+			sum[j] += acc[j];
+	}
+	std::copy(sum, sum + K, out);
 }
 
 template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
@@ -340,23 +340,12 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 
 template <int D> void ContactSpectrum::sweepTThreaded(const std::vector<double>& x, bool all)
 {
-	// each term's projection in parallel over the terms, then each row gathered over its body's terms in the
-	// order the serial scatter adds them: the same rows to the last bit
+	// each row gathered over its body's terms in the order the serial scatter adds them, each term's projection
+	// computed again for each of its two bodies (the same expression: the same value): one parallel loop, no
+	// barrier inside a sweep
 	const std::vector<Term<D>>& terms = termsOf<D>();
-	const size_t                nt    = terms.size();
-	termP.resize(nt);
 	yK.resize(s.size());
 	yC.resize(s.size());
-	NSD_PARALLEL_FOR
-	for (long j = 0; j < long(nt); ++j) {
-		const Term<D>& t  = terms[size_t(j)];
-		const double*  x1 = &x[size_t(t.o1)];
-		const double*  x2 = &x[size_t(t.o2)];
-		double         p  = 0.;
-		for (int a = 0; a < D; ++a)
-			p += t.sw1[a] * x1[a] + t.sw2[a] * x2[a];
-		termP[size_t(j)] = p;
-	}
 	auto row = [&](size_t b) {
 		double k[D] = {}, d[D] = {};
 		for (size_t e = rowStart[b]; e < rowStart[b + 1]; ++e) {
@@ -365,8 +354,13 @@ template <int D> void ContactSpectrum::sweepTThreaded(const std::vector<double>&
 			const size_t t1     = D == 6 ? termStart[j + 1] : j + 1;
 			for (size_t t = D == 6 ? termStart[j] : j; t < t1; ++t) {
 				const Term<D>& T  = terms[t];
-				const double*  sw = second ? T.sw2 : T.sw1;
-				const double   kp = T.kk * termP[t], cp = T.cc * termP[t];
+				const double*  x1 = &x[size_t(T.o1)];
+				const double*  x2 = &x[size_t(T.o2)];
+				double         p  = 0.;
+				for (int a = 0; a < D; ++a)
+					p += T.sw1[a] * x1[a] + T.sw2[a] * x2[a];
+				const double  kp = T.kk * p, cp = T.cc * p;
+				const double* sw = second ? T.sw2 : T.sw1;
 				for (int a = 0; a < D; ++a) {
 					k[a] += kp * sw[a];
 					d[a] += cp * sw[a];
@@ -450,7 +444,7 @@ bool ContactSpectrum::startVector()
 	const bool coldStart = reducedMax(v.size() != n ? 1. : 0.) > 0.;
 	if (coldStart) { // a fixed, sign-varying vector (contains every mode generically)
 		v.resize(n);
-		eachDof(true, [&](size_t i) { v[i] = coldStartEntry(i); });
+		forDofs(true, [&](size_t i) { v[i] = coldStartEntry(i); });
 	}
 	// No dof may keep an exactly zero entry: a pair of bodies that has just come into contact away from the
 	// rest (an impactor and a sphere it knocked off) would form a mode the iteration never sees.
@@ -468,9 +462,9 @@ bool ContactSpectrum::startVector()
 	const double floor = 1e-2 * std::sqrt(sums[0] / std::max(sums[1], 1.));
 	if (floorSign.size() != n) { // the floor's signs, fixed per dof (a sin per small entry would be costly)
 		floorSign.resize(n);
-		eachDof(true, [&](size_t i) { floorSign[i] = coldStartEntry(i) >= 0.; });
+		forDofs(true, [&](size_t i) { floorSign[i] = coldStartEntry(i) >= 0.; });
 	}
-	eachDof(true, [&](size_t i) {
+	forDofs(true, [&](size_t i) {
 		if (s[i] == 0.) v[i] = 0.; // blocked or immovable dofs take no part
 		else if (std::fabs(v[i]) < floor)
 			v[i] = floorSign[i] ? floor : -floor;
@@ -490,7 +484,7 @@ double ContactSpectrum::normalise(std::vector<double>& x)
 	nn = reducedSum(nn);
 	if (nn > 0.) {
 		const double norm = std::sqrt(nn);
-		eachDof(true, [&](size_t i) { x[i] /= norm; });
+		forDofs(true, [&](size_t i) { x[i] /= norm; });
 	}
 	return nn;
 }
@@ -503,35 +497,16 @@ void ContactSpectrum::sweep(bool all)
 		sweepT<3>(v, all);
 }
 
-void ContactSpectrum::rowBounds(Estimate& est)
+void ContactSpectrum::rowBounds(Estimate& est) const
 {
-	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none);
-	// on threads per block, then over the blocks (maxima: exact in any order)
-	auto rows = [&](size_t i0, size_t i1, double* m) {
-		for (size_t i = i0; i < i1; ++i) {
-			if (!owned(i)) continue;
-			m[0] = std::max(m[0], rowK[i]);
-			if (rowK[i] > 0. || rowC[i] > 0.) {
-				const double h = dampedRoot(rowK[i], rowC[i]);
-				if (m[1] == 0. || -h > m[1]) m[1] = -h;
-			}
-		}
-	};
+	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none)
 	double m[2] = { 0., 0. };
-	if (team == 1) rows(0, s.size(), m);
-	else {
-		const size_t nblocks = blockCount(), per = blockBodies * size_t(dofs);
-		partial.resize(2 * nblocks);
-		NSD_PARALLEL_FOR
-		for (long b = 0; b < long(nblocks); ++b) {
-			double* mb = &partial[2 * size_t(b)];
-			mb[0] = mb[1] = 0.;
-			rows(size_t(b) * per, std::min(s.size(), size_t(b + 1) * per), mb);
-		}
-		for (size_t b = 0; b < nblocks; ++b) {
-			const double* mb = &partial[2 * b];
-			m[0]             = std::max(m[0], mb[0]);
-			if (mb[1] != 0. && (m[1] == 0. || mb[1] > m[1])) m[1] = mb[1];
+	for (size_t i = 0; i < s.size(); ++i) {
+		if (!owned(i)) continue;
+		m[0] = std::max(m[0], rowK[i]);
+		if (rowK[i] > 0. || rowC[i] > 0.) {
+			const double h = dampedRoot(rowK[i], rowC[i]);
+			if (m[1] == 0. || -h > m[1]) m[1] = -h;
 		}
 	}
 	if (dist) {
@@ -585,7 +560,7 @@ bool ContactSpectrum::quotientStep(Estimate& est, bool all)
 	est.dt       = h;
 	est.residual = std::sqrt(std::max(ny - 16., 0.)) / 4.; // v.y = 4 and |v| = 1
 	ny           = std::sqrt(ny);
-	eachDof(all, [&](size_t i) { v[i] = y[i] / ny; });
+	forDofs(all, [&](size_t i) { v[i] = y[i] / ny; });
 	return true;
 }
 

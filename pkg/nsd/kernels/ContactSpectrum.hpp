@@ -84,11 +84,12 @@ public:
 	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
 	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
 	// vector with the vector's own weight and the iteration goes on from there.
-	// On OpenMP threads (omp_get_max_threads() at most, one per parallelTerms terms) above parallelTerms terms
-	// (a contact's 1 direction, or 3 with rotations): each row of K~x and of the Gershgorin bound gathered over
-	// its body's terms in the order the serial scatter adds them, and every sum over the dofs one of fixed
-	// blocks of blockBodies bodies added in block order. The estimate is the same to the last bit whatever the
-	// number of threads; below parallelTerms the sums run over the dofs in their order.
+	// On OpenMP threads (omp_get_max_threads() at most, one per parallelTerms terms) at and above parallelTerms
+	// terms (a contact's 1 direction, or 3 with rotations): the terms, and each row of K~x, C~x and of the
+	// Gershgorin bounds gathered over its body's terms in the order the serial scatter adds them; every sum over
+	// the dofs is then one of fixed blocks of blockBodies bodies added in block order (on one thread). The
+	// estimate is the same to the last bit whatever the number of threads; below parallelTerms the sums run over
+	// the dofs in their order.
 	static constexpr std::size_t parallelTerms = 4096;
 	static constexpr std::size_t blockBodies   = 1024;
 	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
@@ -121,12 +122,12 @@ private:
 	void                                      orderContacts();
 	// The threaded path (team > 1; the team and blocked fixed by prepare from the size of the estimate):
 	// rowStart, rowEntry: per body its contacts (2 j + 1 where it is body2 of c[j]) in their order;
-	// termStart: per contact its first term (6 dofs: 1 or 3 terms); termQ, termP: per term its sum of |S w| and
-	// its projection S w . x of the sweep; blockActive: per block its first entry of active
+	// termStart: per contact its first term (6 dofs: 1 or 3 terms); termQ: per term its sum of |S w|;
+	// blockActive: per block of the sums its first entry of active
 	int                                       team    = 1;
 	bool                                      blocked = false; // sums in blocks (at and above parallelTerms)
 	std::vector<std::size_t>                  rowStart, rowEntry, termStart, blockActive;
-	std::vector<double>                       termQ, termP, partial;
+	std::vector<double>                       termQ;
 	void                                      buildRows();
 	std::size_t                               blockCount() const { return (s.size() / std::size_t(dofs) + blockBodies - 1) / blockBodies; }
 	// f(i) over block b's dofs: every one (all), else the active bodies' only
@@ -141,10 +142,8 @@ private:
 				for (std::size_t i = active[k]; i < active[k] + std::size_t(dofs); ++i)
 					f(i);
 	}
-	// f(i) over the dofs (as forDofs), on the team's threads if it has more than one
-	template <class F> void eachDof(bool all, F&& f) const;
 	// out[0..K) = the sums of f(i, acc) over the dofs (as forDofs): plain below parallelTerms, else per block
-	// (on the team's threads) and the blocks' partials in their order
+	// and the blocks' partials in their order
 	template <int K, class F> void sumDofs(bool all, F&& f, double* out);
 	bool                                      prepared = false; // terms, rows and active bodies built for the current contacts
 	void                                      prepare();
@@ -154,7 +153,7 @@ private:
 	bool   startVector();
 	double normalise(std::vector<double>& x);
 	void   sweep(bool all);
-	void   rowBounds(Estimate& est);
+	void   rowBounds(Estimate& est) const;
 	void   seedStiffestRow(double rowSum);
 	bool   quotientStep(Estimate& est, bool all);
 	// f(i) over the dofs: every one (all), else the active bodies' only
