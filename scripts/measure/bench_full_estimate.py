@@ -10,7 +10,9 @@ ordered, the bound, the power iteration, the collision criterion). Time: O.timin
 execTime (wall ns) per step, in rounds of --steps steps with 1 and then 2 OpenMP threads, interleaved in this one
 process (libgomp's omp_set_num_threads through ctypes, as bench_openmp.py); a round's speed-up is T(1)/T(2) of
 that round; medians over the rounds, with their range. On a machine shared with other jobs a round where another
-process holds a core shows as a low speed-up: the median is the figure, the range what the load did.
+process holds a core shows as a low speed-up: the median is the figure, the range what the load did. Where another
+job holds a core, libgomp's default (active) wait makes each parallel region cost a time slice; OMP_WAIT_POLICY=passive
+in the environment measures the threads without it.
 
 Instructions (independent of the load, one thread): docs/cost.md (callgrind through scripts/callgrind-yade on
 bench_stepper_overhead.py). The last line is `RESULT ms_1_thread=... ms_2_threads=... speedup_2_threads=...`.
