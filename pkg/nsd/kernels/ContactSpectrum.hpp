@@ -7,7 +7,6 @@
 // streams over them for K~x and C~x. Without rotations (frictionless scenes of spheres) the 3 dofs of the
 // normal direction alone are used.
 #pragma once
-#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -130,18 +129,6 @@ private:
 	std::vector<double>                       termQ;
 	void                                      buildRows();
 	std::size_t                               blockCount() const { return (s.size() / std::size_t(dofs) + blockBodies - 1) / blockBodies; }
-	// f(i) over block b's dofs: every one (all), else the active bodies' only
-	template <class F> void forBlockDofs(bool all, std::size_t b, F&& f) const
-	{
-		if (all) {
-			const std::size_t per = blockBodies * std::size_t(dofs), end = std::min(s.size(), (b + 1) * per);
-			for (std::size_t i = b * per; i < end; ++i)
-				f(i);
-		} else
-			for (std::size_t k = blockActive[b]; k < blockActive[b + 1]; ++k)
-				for (std::size_t i = active[k]; i < active[k] + std::size_t(dofs); ++i)
-					f(i);
-	}
 	// out[0..K) = the sums of f(i, acc) over the dofs (as forDofs): plain below parallelTerms, else per block
 	// and the blocks' partials in their order
 	template <int K, class F> void sumDofs(bool all, F&& f, double* out);
