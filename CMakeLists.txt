@@ -78,7 +78,9 @@ add_library(nsd_kernels STATIC pkg/nsd/kernels/NSDKernels.cpp pkg/nsd/kernels/Co
 set_target_properties(nsd_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kernels/: free of YADE; law/ and stepper/ the YADE adapters. Sources include each other by file name.
 target_include_directories(nsd_kernels PUBLIC pkg/nsd/kernels ${Boost_INCLUDE_DIRS})
-target_compile_options(nsd_kernels PRIVATE -Wall -Wextra)
+# -ffp-contract=off: no fused multiply-add where a build for a newer CPU would allow it, so that the threaded and
+# serial sums of ContactSpectrum stay the same to the last bit
+target_compile_options(nsd_kernels PRIVATE -Wall -Wextra -ffp-contract=off)
 # ContactSpectrum's estimate runs on the caller's OpenMP threads (YADE's -j)
 target_link_libraries(nsd_kernels PUBLIC OpenMP::OpenMP_CXX)
 

@@ -9,8 +9,10 @@ import pytest
 R, T_RAMP = 1.0, 2e-3  # the clamp [1/s] and the ramp time R/a [s]
 
 
-def cell_strain_error(yade, ramp_steps):
-    """The cell's log strain at 3 T_RAMP from the closed-form ramp, its steps and governing names."""
+def cell_strain_error(yade, ramp_steps, quiet_steps=0):
+    """The cell's log strain at 3 T_RAMP after the ramp's start from the closed-form ramp, its steps, governing
+    names and the step before the ramp; quiet_steps: steps with the goal at the stress (0: no ramp) before the goal is
+    set, between two updates."""
     from yade import O, pack, utils, Vector3, Matrix3
     from yade.wrapper import DepthTimeStepper, PeriTriaxController
     from yade_nsd import scenes
@@ -35,15 +37,24 @@ def cell_strain_error(yade, ramp_steps):
     O.engines = O.engines[:-1] + [s, ctrl, newton]
     O.dt = 1e-9
     governing = set()
-    end = 3 * T_RAMP
+    if quiet_steps:
+        ctrl.goal = (0, 0, 0)
+        O.run(quiet_steps, True)
+        updates = s.updates
+        O.run(5, True)
+        assert s.updates == updates  # between two updates of a long window
+    quiet_dt = O.dt if quiet_steps else None
+    t0, L0 = O.time, O.cell.hSize[0, 0]
+    ctrl.goal = (goal, goal, goal)
+    end = t0 + 3 * T_RAMP
     while O.time < end:
         O.step()
         governing.add(s.governing)
     assert O.interactions.countReal() == 0  # the cloud stays loose: the stress is 0, the ramp the closed form's
-    t = O.time
+    t = O.time - t0
     exact = -(0.5 * R * T_RAMP + R * (t - T_RAMP))  # r(t) = -R min(t / T_RAMP, 1)
     strain = math.log(O.cell.hSize[0, 0] / L0)
-    return strain - exact, O.iter, governing
+    return strain - exact, O.iter, governing, quiet_dt
 
 
 def test_the_ramp_gets_its_steps_and_the_strain_its_accuracy(yade):
@@ -51,18 +62,31 @@ def test_the_ramp_gets_its_steps_and_the_strain_its_accuracy(yade):
     # the error is R dt/2 over the ramp: 1/n of the ramp's own strain (within the steps' growth back after it)
     for n in (25, 100):
         yade.O.reset()
-        err, steps, governing = cell_strain_error(yade, n)
+        err, steps, governing, _ = cell_strain_error(yade, n)
         assert "ramp" in governing
-        assert 0.5 * ramp_strain / n <= abs(err) <= 1.5 * ramp_strain / n, (n, err, steps)
+        # the cell moves with a step's rate at the start of the next: it lags the ramp (less compressed)
+        assert 0.5 * ramp_strain / n <= err <= 1.5 * ramp_strain / n, (n, err, steps)
     # the failing side: without the ramp's steps the step is the cloud's a-priori one, a good part of T_RAMP
     yade.O.reset()
-    err0, steps0, governing0 = cell_strain_error(yade, 0)
+    err0, steps0, governing0, _ = cell_strain_error(yade, 0)
     assert "ramp" not in governing0
     assert abs(err0) > 10 * ramp_strain / 100, (err0, steps0)
     assert steps0 < steps
 
 
+def test_a_ramp_that_starts_between_updates_gets_its_steps_at_once(yade):
+    """The cell at rest for 400 steps (the automatic interval's window grows), then the goal set: the update comes
+    at the next step, and the ramp's error is that of rampSteps = 100."""
+    err, steps, governing, quiet_dt = cell_strain_error(yade, 100, quiet_steps=400)
+    assert "ramp" in governing
+    bound = 0.5 * R * T_RAMP / 100
+    assert 0 < err <= 1.5 * bound, (err, steps)
+    # the failing side: the ramp at the window's step would lag by R dt / 2
+    assert 0.5 * R * quiet_dt > 10 * bound, quiet_dt
+
+
 def test_rampSteps_is_checked(yade):
     from yade.wrapper import DepthTimeStepper
-    with pytest.raises(Exception, match="rampSteps"):
-        DepthTimeStepper(rampSteps=-1)
+    for bad in (-1, math.inf, math.nan):
+        with pytest.raises(Exception, match="rampSteps"):
+            DepthTimeStepper(rampSteps=bad)

@@ -198,7 +198,11 @@ def test_a_time_capped_outcome_is_read_at_the_simulated_time_not_one_step_past_i
     out = tmp_path / "probe.json"
     main = sys.modules["__main__"].__dict__  # where PyRunner runs its command, as a script's globals() are
     main["O"] = O
-    example_probe.run(main, str(out), sim_time=0.01, outcome="O.bodies[0].state.pos[0]")
+    try:
+        example_probe.run(main, str(out), sim_time=0.01, outcome="O.bodies[0].state.pos[0]")
+    finally:
+        for name in ("O", "_yade_examples_probe_state"):
+            main.pop(name, None)
     row = json.loads(out.read_text())
     assert row["ended"] == "cap_time" and row["sim_time"] >= 0.01
     assert row["outcome"] == pytest.approx(3 * 0.01, rel=1e-12)

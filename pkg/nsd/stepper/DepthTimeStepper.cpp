@@ -40,7 +40,7 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 	if (collisionQuantities != "normal" && collisionQuantities != "all")
 		throw std::invalid_argument("DepthTimeStepper.collisionQuantities must be 'normal' or 'all', got '" + collisionQuantities + "'");
 	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
-	if (!(rampSteps >= 0)) bad("rampSteps", ">= 0 (0: off)", rampSteps);
+	if (!(rampSteps >= 0 && std::isfinite(rampSteps))) bad("rampSteps", "finite and >= 0 (0: off)", rampSteps);
 	if (!(checkTolerance >= 0 && checkTolerance < 1)) bad("checkTolerance", "in [0, 1)", checkTolerance);
 }
 
@@ -52,6 +52,12 @@ bool DepthTimeStepper::isActivated()
 	// (Distributed: the pairs are each process's; every process updates at every step there.)
 	const bool firstContacts = updates == 1 && contacts == 0 && !distribution && scene->interactions->size() > 0;
 	updateDue = !computedOnce || firstContacts || (timeStepUpdateInterval == 0 ? autoDue() : scene->iter % timeStepUpdateInterval == 0);
+	// a cell's strain rate that began to ramp since the last update (a new goal, the stress past it): at once
+	// (distributed: every process updates at every step already)
+	if (!updateDue && scene->isPeriodic && !distribution) {
+		engines.update(scene, this);
+		updateDue = !engines.cellControllers.empty() && cellRampStep(scene, engines.cellControllers, rampSteps) < (1 - checkTolerance) * scene->dt;
+	}
 	// also in the step after a change of the step, whatever the interval: to apply StepChange's correction
 	return updateDue || change.due(scene);
 }

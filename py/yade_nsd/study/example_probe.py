@@ -61,10 +61,11 @@ class Probe:
         if t < self.sim_time:
             self.before = (t, v)
             return False
-        if self.before is not None and t > self.before[0]:
+        count = self.before is not None and self.before[1].is_integer() and v.is_integer()
+        if self.before is not None and t > self.before[0] and not count:
             t0, v0 = self.before
             self.at_time = v0 + (v - v0) * (self.sim_time - t0) / (t - t0)
-        else:
+        else:  # a count (bodies alive...) stays a count; no step before sim_time seen: the value past it
             self.at_time = v
         return True
 
