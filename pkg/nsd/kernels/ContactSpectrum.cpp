@@ -71,6 +71,40 @@ void ContactSpectrum::setFrame(int body, const std::array<double, 9>& Rt)
 	frames.push_back(Rt);
 }
 
+template <int D, class F> void ContactSpectrum::eachTerm(const SpectralContact& k, F f) const
+{
+	const double* s1 = &s[size_t(k.body1) * D];
+	const double* s2 = &s[size_t(k.body2) * D];
+	const double* R1 = nullptr;
+	const double* R2 = nullptr;
+	if (D == 6 && !frameOf.empty()) {
+		if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
+		if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
+	}
+	auto one = [&](const W<D>& w, double kk, double cc) {
+		Term<D> t;
+		t.o1     = k.body1 * D;
+		t.o2     = k.body2 * D;
+		t.kk     = kk;
+		t.cc     = cc;
+		double q = 0.;
+		for (int a = 0; a < D; ++a) {
+			t.sw1[a] = s1[a] * w.w1[a];
+			t.sw2[a] = s2[a] * w.w2[a];
+			q += std::fabs(t.sw1[a]) + std::fabs(t.sw2[a]);
+		}
+		f(t, q);
+	};
+	one(W<D>(k, k.n, R1, R2), k.kn, k.cn);
+	if constexpr (D == 6) {
+		if (k.ks == 0. && k.cs == 0.) return;
+		Vec t1, t2;
+		tangents(k.n, t1, t2);
+		one(W<D>(k, t1, R1, R2), k.ks, k.cs);
+		one(W<D>(k, t2, R1, R2), k.ks, k.cs);
+	}
+}
+
 template <int D> void ContactSpectrum::buildT()
 {
 	// Each direction's S w (the mass scaling applied to the map w) is the same in every sweep: built once
@@ -86,49 +120,20 @@ template <int D> void ContactSpectrum::buildT()
 	rowK.assign(n, 0.);
 	rowC.assign(n, 0.);
 	terms.clear();
-	for (const SpectralContact* kp : c) {
-		const SpectralContact& k  = *kp;
-		const double*          s1 = &s[size_t(k.body1) * D];
-		const double* s2 = &s[size_t(k.body2) * D];
-		const double* R1 = nullptr;
-		const double* R2 = nullptr;
-		if (D == 6 && !frameOf.empty()) {
-			if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
-			if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
-		}
-		auto add = [&](const W<D>& w, double kk, double cc) {
-			Term<D> t;
-			t.o1 = k.body1 * D;
-			t.o2 = k.body2 * D;
-			t.kk = kk;
-			t.cc = cc;
-			double q = 0.;
-			for (int a = 0; a < D; ++a) {
-				t.sw1[a] = s1[a] * w.w1[a];
-				t.sw2[a] = s2[a] * w.w2[a];
-				q += std::fabs(t.sw1[a]) + std::fabs(t.sw2[a]);
-			}
+	for (const SpectralContact* kp : c)
+		eachTerm<D>(*kp, [&](const Term<D>& t, double q) {
 			double* g1 = &rowK[size_t(t.o1)];
 			double* g2 = &rowK[size_t(t.o2)];
 			double* h1 = &rowC[size_t(t.o1)];
 			double* h2 = &rowC[size_t(t.o2)];
 			for (int a = 0; a < D; ++a) {
-				g1[a] += kk * q * std::fabs(t.sw1[a]);
-				g2[a] += kk * q * std::fabs(t.sw2[a]);
-				h1[a] += cc * q * std::fabs(t.sw1[a]);
-				h2[a] += cc * q * std::fabs(t.sw2[a]);
+				g1[a] += t.kk * q * std::fabs(t.sw1[a]);
+				g2[a] += t.kk * q * std::fabs(t.sw2[a]);
+				h1[a] += t.cc * q * std::fabs(t.sw1[a]);
+				h2[a] += t.cc * q * std::fabs(t.sw2[a]);
 			}
 			terms.push_back(t);
-		};
-		add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
-		if constexpr (D == 6) {
-			if (k.ks == 0. && k.cs == 0.) continue;
-			Vec t1, t2;
-			tangents(k.n, t1, t2);
-			add(W<D>(k, t1, R1, R2), k.ks, k.cs);
-			add(W<D>(k, t2, R1, R2), k.ks, k.cs);
-		}
-	}
+		});
 }
 
 template <int D> void ContactSpectrum::buildTThreaded()
@@ -161,38 +166,11 @@ template <int D> void ContactSpectrum::buildTThreaded()
 #pragma omp for schedule(static)
 #endif
 		for (long j = 0; j < long(nc); ++j) {
-			const SpectralContact& k  = *c[size_t(j)];
-			const double*          s1 = &s[size_t(k.body1) * D];
-			const double*          s2 = &s[size_t(k.body2) * D];
-			const double*          R1 = nullptr;
-			const double*          R2 = nullptr;
-			if (D == 6 && !frameOf.empty()) {
-				if (frameOf[size_t(k.body1)] >= 0) R1 = frames[size_t(frameOf[size_t(k.body1)])].data();
-				if (frameOf[size_t(k.body2)] >= 0) R2 = frames[size_t(frameOf[size_t(k.body2)])].data();
-			}
-			size_t t   = D == 6 ? termStart[size_t(j)] : size_t(j);
-			auto   add = [&](const W<D>& w, double kk, double cc) {
-				Term<D>& T = terms[t];
-				T.o1       = k.body1 * D;
-				T.o2       = k.body2 * D;
-				T.kk       = kk;
-				T.cc       = cc;
-				double q   = 0.;
-				for (int a = 0; a < D; ++a) {
-					T.sw1[a] = s1[a] * w.w1[a];
-					T.sw2[a] = s2[a] * w.w2[a];
-					q += std::fabs(T.sw1[a]) + std::fabs(T.sw2[a]);
-				}
+			size_t t = D == 6 ? termStart[size_t(j)] : size_t(j);
+			eachTerm<D>(*c[size_t(j)], [&](const Term<D>& T, double q) {
+				terms[t]   = T;
 				termQ[t++] = q;
-			};
-			add(W<D>(k, k.n, R1, R2), k.kn, k.cn);
-			if constexpr (D == 6) {
-				if (k.ks == 0. && k.cs == 0.) continue;
-				Vec t1, t2;
-				tangents(k.n, t1, t2);
-				add(W<D>(k, t1, R1, R2), k.ks, k.cs);
-				add(W<D>(k, t2, R1, R2), k.ks, k.cs);
-			}
+			});
 		}
 		// (the loop's end: every term built before a row reads it)
 #ifdef _OPENMP

@@ -172,6 +172,9 @@ private:
 	}
 	// the terms of the ordered contacts and the Gershgorin row sums of K~ and C~
 	template <int D> void buildT();
+	// f(term, q) for each of contact k's terms (its normal; with 6 dofs and a tangential stiffness or damping, its
+	// two tangents), in that order, each with its S w and q = sum |S w|: what both builds make of a contact
+	template <int D, class F> void eachTerm(const SpectralContact& k, F f) const;
 	template <int D> void buildTThreaded();
 	// one pass: yK = K~x, yC = C~x (all: every entry set, else those of the active bodies: the rest is 0 already)
 	template <int D> void sweepT(const std::vector<double>& x, bool all);
