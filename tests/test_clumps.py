@@ -39,17 +39,7 @@ def clump_bed(yade, nx=3, layers=2, en=0.5):
                 k += 1
     O.engines = scenes.engines(*scenes.law_functors("nsd", en=en), gravity=(0, 0, -9.81), damping=0.4)
     O.dt = 0.1 * analytic.rayleigh_time(0.8 * R, MAT.young, MAT.poisson, MAT.density)
-    kmax = 0.0
-    for _ in range(100):
-        O.run(500, True)
-        kin = measure.kinetic_energy(rotational=True)
-        kmax = max(kmax, kin)
-        if kin < 1e-7 * kmax:
-            break
-    # the last rattling dies out at half the exact limit (far above the Rayleigh-based step in this soft bed)
-    from yade_nsd import stability
-    O.dt = 0.5 * stability.scene_critical_dt(O)
-    O.run(4000, True)
+    measure.settle_still(1e-7, 100)
     O.engines[-1].damping = 0.0
     for b in O.bodies:
         if b.dynamic:

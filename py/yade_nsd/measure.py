@@ -69,3 +69,19 @@ def kinetic_energy(rotational=False):
             w, I = b.state.ori.conjugate() * b.state.angVel, b.state.inertia
             k += 0.5 * (I[0] * w[0] ** 2 + I[1] * w[1] ** 2 + I[2] * w[2] ** 2)
     return k
+
+
+def settle_still(rest, max_chunks, chunk=500):
+    """Run the current scene at its O.dt in chunks until its kinetic energy (rotations included) is below rest x the
+    largest seen (at most max_chunks), then 4000 steps at half the exact limit of that state: the last rattling of a
+    soft bed dies out there, far above a Rayleigh-based step."""
+    from . import stability
+    kmax = 0.0
+    for _ in range(max_chunks):
+        O.run(chunk, True)
+        kin = kinetic_energy(rotational=True)
+        kmax = max(kmax, kin)
+        if kin < rest * kmax:
+            break
+    O.dt = 0.5 * stability.scene_critical_dt(O)
+    O.run(4000, True)

@@ -33,15 +33,7 @@ if mode == "build":
                 O.bodies.appendClumped(members)
     O.engines = scenes.engines(*scenes.law_functors("nsd", en=0.3), gravity=(0, 0, -9.81), damping=0.4)
     O.dt = 0.1 * analytic.rayleigh_time(0.5 * R, MAT.young, MAT.poisson, MAT.density)
-    kmax = 0.0
-    for _ in range(200):
-        O.run(500, True)
-        kin = measure.kinetic_energy(rotational=True)
-        kmax = max(kmax, kin)
-        if kin < 1e-8 * kmax:
-            break
-    O.dt = 0.5 * stability.scene_critical_dt(O)
-    O.run(4000, True)
+    measure.settle_still(1e-8, 200)
     print("BUILT", O.iter, "kin", measure.kinetic_energy(rotational=True), "contacts", O.interactions.countReal())
     O.save(BED)
     sys.exit(0)
