@@ -690,7 +690,8 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 		s.dt = maxGrowth * ref;
 		s.governing += "+growth";
 	}
-	// a periodic cell whose strain rate a controller ramps explicitly (CellRamp.hpp: an accuracy limit, not safety's)
+	// the engines as they are now (the ramp and the collision criterion read them); a periodic cell whose strain rate
+	// a controller ramps explicitly (CellRamp.hpp: an accuracy limit, not safety's)
 	engines.update(scene, this);
 	const Real ramp = cellRampStep(scene, engines.cellControllers, rampSteps);
 	if (ramp < s.dt) {
@@ -789,7 +790,7 @@ bool DepthTimeStepper::severalPairs() const
 
 DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 {
-	engines.update(scene, this);
+	// (the engines brought up to date by proposedStep, its one caller)
 	steps.configure(engines, nCollision, collisionTolerance, safety);
 	steps.reserve = collisionTolerance > 0 && severalPairs();
 	steps.all     = collisionTolerance > 0 && collisionQuantities == "all";
