@@ -572,7 +572,7 @@ ContactSpectrum::Estimate ContactSpectrum::bounds()
 	return est;
 }
 
-ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove, bool allSweeps)
+ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove)
 {
 	if (!prepared) prepare();
 	prepared = false; // the next estimate reads the contacts again
@@ -599,7 +599,7 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		const bool done = hPrev > 0. && std::fabs(est.dt - hPrev) <= tol * est.dt && est.residual <= residualTol;
 		hPrev           = est.dt;
 		est.converged   = done;
-		if (done && !allSweeps) break;
+		if (done) break;
 	}
 	return est;
 }

@@ -79,7 +79,7 @@ public:
 	// in the same order however they were split and ordered (threads of InteractionLoop, history of the
 	// interaction container): the estimate is a function of the set of contacts, to the last bit.
 	// Iteration from the vector kept from the previous call (when the size matches), at least 2 and at most
-	// maxSweeps sweeps (all of them if allSweeps). If seedAbove > 0 and the first sweep's ratio of the
+	// maxSweeps sweeps. If seedAbove > 0 and the first sweep's ratio of the
 	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
 	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
 	// vector with the vector's own weight and the iteration goes on from there.
@@ -91,7 +91,7 @@ public:
 	// the dofs in their order.
 	static constexpr std::size_t parallelTerms = 4096;
 	static constexpr std::size_t blockBodies   = 1024;
-	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0, bool allSweeps = false);
+	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0);
 	// The certified part alone, without a sweep: gershgorin and dtBound (lambda, dt 0; sweeps 0). A
 	// powerIteration after it on the same contacts uses the terms it built (no second ordering or build).
 	Estimate bounds();

@@ -377,7 +377,7 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	// stiffest row, and the estimate stays distrusted (the bound governs) until it has converged on the new
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
-	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt, distrusting);
+	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
