@@ -1,15 +1,19 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
-"""One policy on one scene of the time-to-solution benchmark, from its start, for a given number of steps: for
-instruction counts under callgrind, and what DepthTimeStepper's updates were.
+"""One policy on one scene of the time-to-solution benchmark, from its start, for a given number of steps or to a
+simulated time: for instruction counts under callgrind, and what DepthTimeStepper's updates were.
 
     scripts/callgrind-yade OUT 'yade::Scene::moveToNextTimeStep*' -j1 -n -x scripts/measure/probe_time_to_solution.py pour-5-4 depth 1500
+    scripts/callgrind-yade OUT 'yade::Scene::moveToNextTimeStep*' -j1 -n -x scripts/measure/probe_time_to_solution.py pour-5-4 depth --until 0.02264 --law hm
+    scripts/yade-nsd -j1 -n -x scripts/measure/probe_time_to_solution.py facet_pour-3000 depth 5000 --grid full --every 500
     scripts/yade-nsd -j1 -n -x scripts/measure/probe_time_to_solution.py facet_pour-300 gsts:0.8@100 932
 
-SCENE: the label of a scene of the quick grid (yade_nsd.time_to_solution.GRIDS), law nsd unless --law; POLICY: as
-the benchmark names them ('depth', 'gsts:0.8@100', ...; a fixed step is a fraction of the scene's own O.dt, not of
-the benchmark's base step). Prints one line `PROBE ...` with the steps, simulated time and, for DepthTimeStepper,
-its updates, full estimates, collections, why the others were full (fullReason) and the power-iteration sweeps of
-the full estimates.
+SCENE: the label of a scene of the grid (yade_nsd.time_to_solution.GRIDS, --grid quick or full), law nsd unless
+--law; POLICY: as the benchmark names them ('depth', 'gsts:0.8@100', ...; a fixed step is a fraction of the scene's
+own O.dt, not of the benchmark's base step). STEPS, or --until a simulated time [s] (the first step at or past it).
+Prints one line `PROBE ...` with the steps, simulated time, the kinetic energy at the end and, for
+DepthTimeStepper, its updates, full estimates, collections, why the others were full (fullReason) and the
+power-iteration sweeps of the full estimates. --every N: a line `SHARE ...` per N steps, the stepper engine's
+execTime over all engines' (O.timingEnabled) in them, with the contacts at their end and the updates in them.
 """
 import argparse
 import collections
@@ -22,25 +26,52 @@ from yade_nsd.study import time_to_solution as T
 p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 p.add_argument("scene")
 p.add_argument("policy")
-p.add_argument("steps", type=int)
+p.add_argument("steps", type=int, nargs="?", default=None)
+p.add_argument("--until", type=float, default=None, help="run to this simulated time [s] instead of STEPS")
 p.add_argument("--law", default="nsd")
+p.add_argument("--grid", default="quick", choices=sorted(T.GRIDS))
+p.add_argument("--every", type=int, default=0, help="print the stepper's share of the engines' time every N steps")
 a = p.parse_args(sys.argv[1:])
-scene = next((s for s in T.GRIDS["quick"] if s.label == a.scene and s.law == a.law), None)
+if (a.steps is None) == (a.until is None):
+    sys.exit("probe_time_to_solution.py: give STEPS or --until TIME (one of them)")
+scene = next((s for s in T.GRIDS[a.grid] if s.label == a.scene and s.law == a.law), None)
 if scene is None:
-    sys.exit(f"probe_time_to_solution.py: no quick scene {a.scene!r} with law {a.law!r}: "
-             + ", ".join(sorted({s.label for s in T.GRIDS['quick']})))
+    sys.exit(f"probe_time_to_solution.py: no {a.grid} scene {a.scene!r} with law {a.law!r}: "
+             + ", ".join(sorted({s.label for s in T.GRIDS[a.grid]})))
 scene.build()
 st = T.install(a.policy, O.dt)
 depth = st is not None and hasattr(st, "fullUpdates")
+if a.every:
+    O.timingEnabled = True
 reasons, sweeps, updates = collections.Counter(), collections.Counter(), 0
-for _ in range(a.steps):
+chunk_updates = 0
+
+
+def share_line():
+    total = sum(e.execTime for e in O.engines)
+    own = st.execTime if st is not None else 0
+    contacts = sum(1 for i in O.interactions if i.isReal)
+    print(f"SHARE {O.iter} steps, {O.time:.6g} s: stepper {own / total if total else float('nan'):.3f} of the engines' "
+          f"time, {contacts} contacts, {chunk_updates} updates", flush=True)
+    for e in O.engines:
+        e.execTime = 0
+
+
+n = 0
+while (O.time < a.until) if a.until is not None else (n < a.steps):
     O.step()
+    n += 1
     if depth and st.updates != updates:
         updates = st.updates
+        chunk_updates += 1
         reasons["checked" if st.checked else st.fullReason] += 1
         if not st.checked:
             sweeps[st.sweeps] += 1
-line = f"PROBE {a.scene} {a.law} {a.policy}: {a.steps} steps to {O.time:.6g} s"
+    if a.every and n % a.every == 0:
+        share_line()
+        chunk_updates = 0
+kinetic = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies if b and b.dynamic)
+line = f"PROBE {a.scene} {a.law} {a.policy}: {n} steps to {O.time:.6g} s, kinetic energy {kinetic:.8g} J"
 if depth:
     line += (f"; {st.updates} updates, {st.fullUpdates} full, {st.collections} collections; updates by kind "
              f"{dict(reasons.most_common())}; full estimates by sweeps {dict(sorted(sweeps.items()))}")

@@ -79,10 +79,10 @@ public:
 	// in the same order however they were split and ordered (threads of InteractionLoop, history of the
 	// interaction container): the estimate is a function of the set of contacts, to the last bit.
 	// Iteration from the vector kept from the previous call (when the size matches), at least 2 and at most
-	// maxSweeps sweeps. If seedAbove > 0 and the first sweep's ratio of the
-	// Gershgorin bound to the quotient exceeds it - a new stiff mode the warm start hardly contains, which
-	// for a localised mode sits where the Gershgorin row is largest - that row's unit vector is added to the
-	// vector with the vector's own weight and the iteration goes on from there.
+	// maxSweeps sweeps, until it converges. If seedAbove > 0 and the first sweep's ratio of the Gershgorin bound
+	// to the quotient exceeds it - a new stiff mode the warm start hardly contains, which for a localised mode
+	// sits where the Gershgorin row is largest - that row's unit vector is added to the vector with the
+	// vector's own weight and the iteration goes on from there.
 	// On OpenMP threads (omp_get_max_threads() at most, one per parallelTerms terms) at and above parallelTerms
 	// terms (a contact's 1 direction, or 3 with rotations): the terms, and each row of K~x, C~x and of the
 	// Gershgorin bounds gathered over its body's terms in the order the serial scatter adds them; every sum over
