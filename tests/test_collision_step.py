@@ -44,8 +44,11 @@ def test_depth_stepper_collisions_keep_their_restitution(yade, pair, v, en):
 
 
 def _settled_bed(yade):
+    """The quick 5 x 5 x 5 bed settled until its kinetic energy is 1e-6 of its largest: at hard_cases' 1e-4 it still
+    relaxes, and a pair closes within the 300 steps after its velocities are zeroed (a collision, not a bed at rest)."""
     from yade_nsd.study import hard_cases
-    hard_cases._poured_bed("nsd", True, hard_cases.DEFAULT)
+    hard_cases._poured_bed("nsd", True, hard_cases.DEFAULT, settled=False)
+    hard_cases.settle(60000, rest=1e-6)
     yade.O.saveTmp("t.settled")
 
 
