@@ -809,11 +809,13 @@ namespace {
 		const auto&                 rows = s.T.rows;
 		std::vector<unsigned char>& flag = s.T.flag;
 		std::vector<Reach>&         reaches = s.T.reaches;
+		// the table's copies give a pair's gap only without periodic images: the screen and the gap test below
+		const bool aperiodic = !s.scene->isPeriodic;
 		flag.resize(rows.size());
 		reaches.resize(rows.size());
 		for (size_t id = 0; id < rows.size(); ++id) {
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
-			if (flag[id]) reaches[id] = reachOf(rows[id], s.horizon);
+			if (flag[id] && aperiodic) reaches[id] = reachOf(rows[id], s.horizon);
 		}
 		CollisionOnset out;
 		for (size_t k = 0; k < n; ++k) {
@@ -822,9 +824,9 @@ namespace {
 			const Body::id_t i1 = e.second[0], i2 = e.second[1];
 			const unsigned   f1 = flag[size_t(i1)], f2 = flag[size_t(i2)];
 			if ((!(f1 & f2 & 1) || !((f1 | f2) & 2)) && !(f1 & f2 & 4)) continue;
-			if (!s.scene->isPeriodic && apart(reaches[size_t(i1)], reaches[size_t(i2)])) continue;
+			if (aperiodic && apart(reaches[size_t(i1)], reaches[size_t(i2)])) continue;
 			Approach a;
-			if (!s.scene->isPeriodic
+			if (aperiodic
 			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
 			         && nsd::mayCollideWithin(a.gap - 1e-9 * (rows[size_t(i1)].r + rows[size_t(i2)].r), a.u * (1 + MARGIN), s.horizon)))
 				continue;
