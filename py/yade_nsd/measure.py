@@ -1,5 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Measurements on running YADE scenes."""
+import math
+
 from yade import O
 
 
@@ -71,17 +73,26 @@ def kinetic_energy(rotational=False):
     return k
 
 
+def run_until_still(rest, max_chunks, chunk, rotational=False):
+    """Run the current scene in chunks of `chunk` steps until its kinetic energy (with rotational: rotations
+    included) is below rest x the largest seen, at most max_chunks chunks; a kinetic energy that is not finite
+    raises RuntimeError."""
+    kmax = 0.0
+    for _ in range(max_chunks):
+        O.run(chunk, True)
+        kin = kinetic_energy(rotational=rotational)
+        if not math.isfinite(kin):
+            raise RuntimeError("settling unstable: the kinetic energy is not finite")
+        kmax = max(kmax, kin)
+        if kmax > 0 and kin < rest * kmax:
+            break
+
+
 def settle_still(rest, max_chunks, chunk=500):
     """Run the current scene at its O.dt in chunks until its kinetic energy (rotations included) is below rest x the
     largest seen (at most max_chunks), then 4000 steps at half the exact limit of that state: the last rattling of a
     soft bed dies out there, far above a Rayleigh-based step."""
     from . import stability
-    kmax = 0.0
-    for _ in range(max_chunks):
-        O.run(chunk, True)
-        kin = kinetic_energy(rotational=True)
-        kmax = max(kmax, kin)
-        if kin < rest * kmax:
-            break
+    run_until_still(rest, max_chunks, chunk, rotational=True)
     O.dt = 0.5 * stability.scene_critical_dt(O)
     O.run(4000, True)

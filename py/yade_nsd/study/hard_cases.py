@@ -68,20 +68,12 @@ def settle(max_steps, damping=0.4, rest=1e-4, chunk=200):
     scene is a bed at rest at t = 0, its step left at the settling stepper's last one."""
     from yade import O
     from yade.wrapper import DepthTimeStepper
-    from ..measure import kinetic_energy
+    from ..measure import run_until_still
     newton = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator"][0]
     newton.damping = damping
     engines = list(O.engines)
     scenes.add_stepper(DepthTimeStepper(safety=0.5, timeStepUpdateInterval=10))
-    kmax = 0.0
-    for _ in range(max(1, max_steps // chunk)):
-        O.run(chunk, True)
-        k = kinetic_energy()
-        if not math.isfinite(k):
-            raise RuntimeError("settling unstable: the kinetic energy is not finite")
-        kmax = max(kmax, k)
-        if kmax > 0 and k < rest * kmax:
-            break
+    run_until_still(rest, max(1, max_steps // chunk), chunk)
     O.engines = engines
     O.dynDt = False
     newton.damping = 0.0
