@@ -477,16 +477,17 @@ void ContactSpectrum::sweep(bool all)
 
 void ContactSpectrum::rowBounds(Estimate& est) const
 {
-	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none)
+	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none);
+	// the rows of the active bodies only (the others are 0)
 	double m[2] = { 0., 0. };
-	for (size_t i = 0; i < s.size(); ++i) {
-		if (!owned(i)) continue;
+	forDofs(false, [&](size_t i) {
+		if (!owned(i)) return;
 		m[0] = std::max(m[0], rowK[i]);
 		if (rowK[i] > 0. || rowC[i] > 0.) {
 			const double h = dampedRoot(rowK[i], rowC[i]);
 			if (m[1] == 0. || -h > m[1]) m[1] = -h;
 		}
-	}
+	});
 	if (dist) {
 		if (m[1] == 0.) m[1] = -std::numeric_limits<double>::infinity();
 		dist->max(m, 2);

@@ -336,38 +336,59 @@ void DepthTimeStepper::armCollector()
 	collector->target       = referenceTarget();
 }
 
-void DepthTimeStepper::gatherBodies(bool rot)
+void DepthTimeStepper::scaleBody(const Body& b, bool rot, bool exactAspherical, double amplified)
 {
-	const int dofs = rot ? 6 : 3;
-	spectrum.reset(int(scene->bodies->size()), dofs);
-	std::vector<double>& s = spectrum.scale();
+	// immovable bodies and clump members (their clump carries their dofs) keep 0
+	if (b.isClumpMember() || !b.isDynamic()) return;
+	const int      dofs    = rot ? 6 : 3;
+	const unsigned blocked = b.state->blockedDOFs;
+	double*        sb      = &spectrum.scale()[size_t(b.id) * dofs];
+	const double   amp     = b.state->isDamped ? amplified : 1.;
+	for (int a = 0; a < 3; ++a) {
+		if (!(blocked & (State::DOF_X << a)) && b.state->mass > 0) sb[a] = amp / std::sqrt(b.state->mass);
+		if (rot && !(blocked & (State::DOF_RX << a)) && b.state->inertia[a] > 0) sb[3 + a] = amp / std::sqrt(b.state->inertia[a]);
+	}
+	if (rot && exactAspherical && b.isAspherical() && !(blocked & State::DOF_RXRYRZ)) {
+		const Matrix3r        R = b.state->ori.toRotationMatrix();
+		std::array<double, 9> Rt;
+		for (int i = 0; i < 3; ++i)
+			for (int j = 0; j < 3; ++j)
+				Rt[size_t(3 * i + j)] = R(j, i);
+		spectrum.setFrame(int(b.id), Rt);
+	}
+}
+
+void DepthTimeStepper::gatherBodies(bool rot, bool all)
+{
+	const auto& B = scene->bodies->body;
+	if (!all) {
+		spectrum.reset(int(B.size()), rot ? 6 : 3);
+		scaled.assign(B.size(), 0);
+		fullDamping = engines.numericalDamping();
+	}
 	// NewtonIntegrator's rotational mass: R diag(I) R^T (I principal in the body's frame R = ori) for an
 	// aspherical body under its exact aspherical integrator with no rotation blocked, else diag(I) in the
 	// global axes (its spherical integrator divides the torque by inertia component-wise).
 	const bool exactAspherical = engines.exactAsphericalRot();
 	// NewtonIntegrator's damping D scales a damped body's acceleration by 1 + D where it opposes the velocity,
 	// as it does at every step of the leapfrog's sign-flipping mode: that body's mass enters as m / (1 + D)
-	fullDamping            = engines.numericalDamping();
 	const double amplified = std::sqrt(1 + double(fullDamping));
-	for (const auto& b : *scene->bodies) {
-		// immovable bodies and clump members (their clump carries their dofs) keep 0
-		if (!b || b->isClumpMember() || !b->isDynamic()) continue;
-		const unsigned blocked = b->state->blockedDOFs;
-		double*        sb      = &s[size_t(b->id) * dofs];
-		const double   amp     = b->state->isDamped ? amplified : 1.;
-		for (int a = 0; a < 3; ++a) {
-			if (!(blocked & (State::DOF_X << a)) && b->state->mass > 0) sb[a] = amp / std::sqrt(b->state->mass);
-			if (rot && !(blocked & (State::DOF_RX << a)) && b->state->inertia[a] > 0) sb[3 + a] = amp / std::sqrt(b->state->inertia[a]);
-		}
-		if (rot && exactAspherical && b->isAspherical() && !(blocked & State::DOF_RXRYRZ)) {
-			const Matrix3r         R = b->state->ori.toRotationMatrix();
-			std::array<double, 9> Rt;
-			for (int i = 0; i < 3; ++i)
-				for (int j = 0; j < 3; ++j)
-					Rt[size_t(3 * i + j)] = R(j, i);
-			spectrum.setFrame(int(b->id), Rt);
-		}
+	auto         scale     = [&](size_t k) {
+                if (k < scaled.size() && !scaled[k] && B[k]) scaleBody(*B[k], rot, exactAspherical, amplified);
+                if (k < scaled.size()) scaled[k] = 1;
+	};
+	if (!all) { // the bodies the contacts touch: all that the bound reads (a pour's falling bodies are not read)
+		for (const auto& part : spectrum.contactParts())
+			for (const nsd::SpectralContact& c : part) {
+				scale(size_t(c.body1));
+				scale(size_t(c.body2));
+			}
+		return;
 	}
+	// the others, before an iteration: its start vector and first sweep read every dof (the same values as one
+	// pass over all bodies, to the last bit)
+	for (size_t k = 0; k < B.size(); ++k)
+		scale(k);
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
@@ -377,6 +398,7 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	// stiffest row, and the estimate stays distrusted (the bound governs) until it has converged on the new
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
+	gatherBodies(rotations, true);
 	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);

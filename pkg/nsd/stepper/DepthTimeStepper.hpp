@@ -67,7 +67,10 @@ class DepthTimeStepper : public TimeStepper {
 	ContactBatch         scanContacts(); // every real interaction's, when the loop did not collect them
 	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
 	long                 latestLoopIter() const; // the iteration of the InteractionLoop this update follows
-	void                 gatherBodies(bool rotations);
+	// the mass scaling of the bodies the gathered contacts touch, and with all the others' (an iteration reads them)
+	void                 gatherBodies(bool rotations, bool all = false);
+	void                 scaleBody(const Body& b, bool rotations, bool exactAspherical, double amplified);
+	std::vector<char>    scaled; // per body: its scaling is gathered
 	Limit                boundCriterion();        // the gathered contacts' certified one (Gershgorin on the damped B(h))
 	Limit                contactCriterion();      // the gathered contacts' power iteration (its bound if not converged)
 	Limit                dampingReported(Limit l, Real undamped); // l.by "+damping" and dampingFactor, zeta if damping lowers it
