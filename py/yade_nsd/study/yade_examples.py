@@ -133,7 +133,11 @@ EXAMPLES = (
 
 
 def examples_dir():
-    """YADE's examples/ in the cache scripts/setup fills (YADE_NSD_CACHE, default ~/.cache/yade-nsd)."""
+    """YADE's examples/ in the sources of the YADE the launchers run (YADE_NSD_YADE_SRC, which scripts/yade-nsd and
+    scripts/run-tests set: the cache's for its options, or a user's own build's); without it, the minimal cache's."""
+    src = os.environ.get("YADE_NSD_YADE_SRC")
+    if src:
+        return os.path.join(src, "examples")
     cache = os.environ.get("YADE_NSD_CACHE", os.path.expanduser("~/.cache/yade-nsd"))
     return os.path.join(cache, "yade-2025.2.0", "src", "examples")
 
