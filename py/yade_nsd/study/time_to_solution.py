@@ -245,16 +245,18 @@ class Scene:
         return f"Scene({self.label!r}, {self.law!r})"
 
 
+# Durations in simulated seconds, so that a scene does not move with the default's steps (the full grid's columns
+# and pours: the default's steps)
 GRIDS = {
-    "quick": [Scene("column_1d", "nsd", steps=1500, N=100), Scene("column_1d", "hm", steps=1500, N=100),
-              Scene("column_2d", "nsd", steps=1000, layers=10, width=4),
-              Scene("pour", "nsd", steps=1500, n=5, layers=4), Scene("pour", "hm", steps=1500, n=5, layers=4),
-              Scene("bed", "nsd", steps=60, n=10, layers=10), Scene("impact", "nsd", duration=1.5e-3, n=10, layers=10),
+    "quick": [Scene("column_1d", "nsd", duration=0.03946, N=100), Scene("column_1d", "hm", duration=0.03819, N=100),
+              Scene("column_2d", "nsd", duration=0.04736, layers=10, width=4),
+              Scene("pour", "nsd", duration=0.02754, n=5, layers=4), Scene("pour", "hm", duration=0.02109, n=5, layers=4),
+              Scene("bed", "nsd", duration=0.00194, n=10, layers=10), Scene("impact", "nsd", duration=1.5e-3, n=10, layers=10),
               Scene("facet_pour", "nsd", duration=0.02, n=300)],
     "full": [Scene("column_1d", "nsd", steps=20000, N=1000), Scene("column_1d", "hm", steps=20000, N=1000),
              Scene("column_2d", "nsd", steps=10000, layers=30, width=6),
              Scene("pour", "nsd", steps=10000, n=8, layers=8), Scene("pour", "hm", steps=10000, n=8, layers=8),
-             Scene("bed", "nsd", steps=300, n=22, layers=21), Scene("impact", "nsd", duration=3e-3, n=22, layers=21),
+             Scene("bed", "nsd", duration=0.008134, n=22, layers=21), Scene("impact", "nsd", duration=3e-3, n=22, layers=21),
              Scene("facet_pour", "nsd", duration=0.06, n=3000)],
     # the test's: seconds
     "tiny": [Scene("column_1d", "nsd", steps=1500, N=10)],
