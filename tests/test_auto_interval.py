@@ -223,3 +223,47 @@ def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_li
             swept += 1
     assert lazy > 0.8 * (lazy + swept) and swept > 0, (lazy, swept)
     assert 0 < worst <= 1, worst
+
+
+def test_a_collision_that_sets_the_step_is_looked_ahead_over_half_its_steps_and_grown_back_per_step(yade):
+    """The NSD pour of the time-to-solution benchmark. After a step a collision set, the next update looks ahead over
+    at most half of that collision's steps, so the window after it is as long at most (a longer look-ahead finds more
+    pairs about to collide: docs/cost.md), and more than one step at some of them (the collision's headroom below safety x the limit absorbs the limit's
+    fall). Growing back after the collision, the step grows by at most maxGrowth per step since the last update,
+    and by more than maxGrowth at some updates (as interval 1 would over those steps); the step stays below the
+    exact limit of the state (sampled)."""
+    import math
+    from yade_nsd import stability
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
+    scene.build()
+    st = T.install("depth", O.dt)
+    updates, last_iter, set_by, bound = st.updates, None, None, None
+    within, longer, regrown, worst, n = 0, 0, 0, 0.0, 0
+    for _ in range(1500):
+        before = O.dt
+        O.step()
+        if st.updates == updates:
+            continue
+        updates = st.updates
+        it = O.iter - 1  # the update ran in the step just taken
+        if last_iter is not None:
+            k = it - last_iter
+            assert O.dt <= st.maxGrowth ** k * before * (1 + 1e-12), (it, k)
+            if bound is not None:  # the window after the update that followed a collision's step
+                assert k <= bound, (it, k, bound)
+                within += 1
+                longer += k > 1
+            if set_by is not None:
+                regrown += O.dt > st.maxGrowth * before * (1 + 1e-9)
+        bound = math.ceil(set_by / 2) if set_by is not None else None
+        set_by = st.collisionSteps if st.governing == "collision" else None
+        last_iter = it
+        n += 1
+        if n % 40 == 0 and st.contacts > 0:
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    print(f"windows after a collision's step {within}, of them more than one step {longer}, grown back by more than maxGrowth {regrown}, worst dt/exact {worst:.3f}")
+    assert within > 50 and longer > 0.2 * within
+    assert regrown > 0
+    assert 0 < worst <= 1, worst

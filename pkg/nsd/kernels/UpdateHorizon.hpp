@@ -3,7 +3,8 @@
 // limit fell between the last two updates. The window doubles while the limit falls by less than FALL over it
 // (extrapolated at its last rate) and the step is not held by the growth cap (a start-up: the limit of contacts
 // no load has built up yet is no limit), is cut to what keeps the extrapolated fall within FALL otherwise, and starts
-// again at one step when the step taken over the last window was above the limit found at its end. The step of
+// again at one step when the step taken over the last window was above the limit found at its end (or it fell by
+// more than the window may extrapolate: FALL, or a collision's headroom below the limit, slack). The step of
 // the window is lowered by the fall predicted over it, so that it stays within safety of the extrapolated limit.
 // Between updates nothing is read: what changes faster than its last rate is seen at the next update only (the
 // collision criterion looks ahead over the window for the pairs about to collide). docs/physics.md §12.
@@ -38,8 +39,10 @@ struct UpdateHorizon {
 	// undamped, undampedRef: the undamped limits of the same two estimates (NaN if not known): a damped limit falls
 	// slowly while the damping ratio falls with a stiffening, then as fast as the undamped one - the larger of the
 	// two rates is taken.
+	// slack: the fall of the limit the step taken now can absorb, 1 - dt / (safety lim) (a collision that holds the
+	// step below the limit): a window may extrapolate a fall up to it instead of FALL.
 	void plan(long it, double lim, double ref, long refIter, double dtBefore, long longest, bool restart, bool capped = false,
-	          double undamped = NAN, double undampedRef = NAN)
+	          double undamped = NAN, double undampedRef = NAN, double slack = 0)
 	{
 		longest = std::max(1L, longest);
 		if (restart || !(ref > 0) || it <= refIter || !(lim > 0)) return this->restart();
@@ -47,11 +50,12 @@ struct UpdateHorizon {
 		const double fallU = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
 		rate               = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
 		// the last window outran its limit, or the limit fell by more than any window may: faster than its rate said
-		if (dtBefore > lim || fall > FALL) steps = 1;
+		const double allowed = std::max(FALL, slack);
+		if (dtBefore > lim || fall > allowed) steps = 1;
 		else {
 			// a step held by the growth cap is not at its limit yet: the limit it would meet is not known
 			if (!capped) steps = std::min(2 * steps, longest);
-			if (rate > 0) steps = std::max(1L, std::min(steps, long(FALL / rate)));
+			if (rate > 0) steps = std::max(1L, std::min(steps, long(allowed / rate)));
 		}
 	}
 };

@@ -114,9 +114,13 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 {
 	if (timeStepUpdateInterval != 0) return;
 	auto d = [](Real x) { return std::isfinite(x) ? double(x) : NAN; };
-	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef));
+	// a collision that holds the step below the limit: the fall of the limit it can absorb
+	const Real slack = collisionSet > 0 && std::isfinite(limit) && limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
+	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef), d(slack));
 	horizon = window.steps;
 }
+
+long DepthTimeStepper::collisionWindow() const { return std::max(1L, long(std::ceil(collisionSet / 2))); }
 
 Vector3r DepthTimeStepper::sceneGravity()
 {
@@ -586,7 +590,13 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	const bool added    = computedOnce && scene->bodies->size() != fullBodies;
 	if (added) window.restart();
 	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
+	// after a step a collision set, the look-ahead (and so the window) spans at most half of its steps: a longer one
+	// finds more pairs about to collide and lowers the step by more than the updates it saves (docs/cost.md)
+	if (collisionSet > 0) horizon = std::min(horizon, collisionWindow());
 	fallCut   = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
+	// while the step grows back after a collision set it, the growth cap allows maxGrowth per step since the last
+	// update, as interval 1 does; else per update (per step over a window blew up a just-touching lattice at interval 8)
+	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? scene->iter - lastIter : 1;
 	lastIter  = scene->iter;
 	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
 	ContactBatch collected;
@@ -707,9 +717,10 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 {
 	Step       s { safety * l.dt * fallCut, l.by };
 	const Real ref = growthReference();
-	s.capped       = std::isfinite(ref) && s.dt > maxGrowth * ref;
+	const Real cap = math::pow(maxGrowth, Real(growthSteps)) * ref;
+	s.capped       = std::isfinite(ref) && s.dt > cap;
 	if (s.capped) {
-		s.dt = maxGrowth * ref;
+		s.dt = cap;
 		s.governing += "+growth";
 	}
 	// the engines as they are now (the ramp and the collision criterion read them); a periodic cell whose strain rate
@@ -722,6 +733,7 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 		s.capped    = false;
 	}
 	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
+	if (s.collision) s.capped = false; // a collision holds the step below the cap: not a start-up's
 	// a collision in one subdomain sets the step of all (the others are identical already)
 	const Real dtAll = globalMin(s.dt);
 	if (dtAll < s.dt) {
@@ -736,6 +748,8 @@ void DepthTimeStepper::applyStep(const Step& s)
 {
 	governing    = s.governing;
 	growthCapped = s.capped;
+	collisionSet = s.collision && std::isfinite(s.onset.n) ? s.onset.n : 0;
+	regrowing    = s.collision || (regrowing && s.capped); // until the step is at its limit again
 	const CollisionOnset& on = s.onset;
 	if (on.dt < std::numeric_limits<Real>::infinity()) {
 		dtCollision          = on.dt;

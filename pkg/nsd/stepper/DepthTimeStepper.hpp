@@ -104,6 +104,10 @@ class DepthTimeStepper : public TimeStepper {
 	size_t               fullBodies = 0;
 	std::string          fullGoverning;
 	long                 lastIter = -1; // iteration of the last update
+	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
+	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
+	bool                 regrowing = false; // the step grows back after a collision set it (the growth cap's)
+	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: half its steps
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)
@@ -193,7 +197,7 @@ The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per upda
 
 Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; another class's dashpots are named in :yref:`unreadDamping<DepthTimeStepper.unreadDamping>`. The derivations, the full rules and every attribute: docs/stepper.md in yade-nsd.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
-		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); at the first update, to the a-priori step (Rayleigh, depth)."))
+		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); while it grows back after a collision set it, maxGrowth^k over the k steps since the last update (automatic interval); at the first update, to the a-priori step (Rayleigh, depth)."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"Sweeps (>= 1, over updates) after which a converged estimate is trusted again after a new stiff mode appeared (docs/stepper.md)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
