@@ -225,13 +225,13 @@ def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_li
     assert 0 < worst <= 1, worst
 
 
-def test_a_collision_that_sets_the_step_is_looked_ahead_over_half_its_steps_and_grown_back_per_step(yade):
+def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_per_step(yade):
     """The NSD pour of the time-to-solution benchmark. After a step a collision set, the next update looks ahead over
     at most half of that collision's steps, so the window after it is as long at most (a longer look-ahead finds more
     pairs about to collide: docs/cost.md), and more than one step at some of them (the collision's headroom below safety x the limit absorbs the limit's
     fall). Growing back after the collision, the step grows by at most maxGrowth per step since the last update,
     and by more than maxGrowth at some updates (as interval 1 would over those steps); the step stays below the
-    exact limit of the state (sampled)."""
+    exact limit of the state, sampled every 25 steps wherever the windows end."""
     import math
     from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
@@ -241,8 +241,10 @@ def test_a_collision_that_sets_the_step_is_looked_ahead_over_half_its_steps_and_
     st = T.install("depth", O.dt)
     updates, last_iter, set_by, bound = st.updates, None, None, None
     within, longer, regrown, worst, n = 0, 0, 0, 0.0, 0
-    for _ in range(1500):
+    for i in range(1500):
         before = O.dt
+        if i % 25 == 24 and st.contacts > 0:  # (every 25 steps, wherever the window is: its ends too)
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
         O.step()
         if st.updates == updates:
             continue
@@ -261,9 +263,8 @@ def test_a_collision_that_sets_the_step_is_looked_ahead_over_half_its_steps_and_
         set_by = st.collisionSteps if st.governing == "collision" else None
         last_iter = it
         n += 1
-        if n % 40 == 0 and st.contacts > 0:
-            worst = max(worst, O.dt / stability.scene_critical_dt(O))
-    print(f"windows after a collision's step {within}, of them more than one step {longer}, grown back by more than maxGrowth {regrown}, worst dt/exact {worst:.3f}")
+    print(f"windows after a collision's step {within}, of them more than one step {longer}, "
+          f"grown back by more than maxGrowth {regrown}, worst dt/exact {worst:.3f}")
     assert within > 50 and longer > 0.2 * within
     assert regrown > 0
     assert 0 < worst <= 1, worst

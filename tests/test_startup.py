@@ -78,3 +78,33 @@ def test_at_a_fixed_interval_the_first_contacts_are_read_at_the_next_step(yade, 
         worst = max(worst, O.dt / stability.scene_critical_dt(O))
     assert ts.updates == 1 + 1 + 1  # the next step, then at iteration 8
     assert worst <= 1, worst
+
+
+def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
+    """A just-touching lattice read after InteractionLoop (its contacts' limit no limit yet) hit at once by a sphere
+    at 5 m/s: the collision sets the step during the start-up, and until the step has been at its limit (an update
+    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the lattice's
+    spheres stay in their walls."""
+    from yade import utils
+    O = yade.O
+    ts, (lo, hi) = startup.build("hexa", "walls", "after", "nsd")
+    top = max(b.state.pos[2] for b in O.bodies if type(b.shape).__name__ == "Sphere")
+    mat = next(b.material for b in O.bodies if type(b.shape).__name__ == "Sphere")
+    s = utils.sphere(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, top + 2 * startup.R + 1e-6), startup.R, material=mat)
+    s.state.vel = (0, 0, -5.0)
+    O.bodies.append(s)
+    updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, True
+    for _ in range(400):
+        before = O.dt
+        O.step()
+        if ts.updates == updates:
+            continue
+        updates = ts.updates
+        if start_up and before > 1e-9:
+            assert O.dt <= ts.maxGrowth * before * (1 + 1e-12), (O.iter, O.dt / before, ts.governing)
+            collision_in_start_up += ts.governing == "collision"
+        start_up = start_up and ("+growth" in ts.governing or ts.governing == "collision")
+    print(f"updates set by a collision in the start-up: {collision_in_start_up}, start-up over: {not start_up}")
+    assert collision_in_start_up > 0
+    bounds = ((lo[0] - 0.5 * startup.R, lo[1] - 0.5 * startup.R, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, hi[1] + 0.5 * startup.R, math.inf))
+    assert verdict.count_escaped(bounds) == 0

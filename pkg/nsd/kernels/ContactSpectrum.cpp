@@ -409,7 +409,7 @@ void ContactSpectrum::orderContacts()
 	}
 }
 
-bool ContactSpectrum::startVector()
+void ContactSpectrum::ownRows()
 {
 	const size_t n = s.size();
 	own.clear();
@@ -418,6 +418,12 @@ bool ContactSpectrum::startVector()
 		for (size_t b = 0; b < n / size_t(dofs); ++b) // asked once per body, not per dof
 			std::fill_n(own.begin() + std::ptrdiff_t(b * size_t(dofs)), dofs, char(dist->owns(int(b))));
 	}
+}
+
+bool ContactSpectrum::startVector()
+{
+	const size_t n = s.size();
+	ownRows();
 	// a cold start anywhere is one everywhere: all processes must take the same path
 	const bool coldStart = reducedMax(v.size() != n ? 1. : 0.) > 0.;
 	if (coldStart) { // a fixed, sign-varying vector (contains every mode generically)
@@ -569,6 +575,7 @@ ContactSpectrum::Estimate ContactSpectrum::bounds()
 {
 	if (!prepared) prepare();
 	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
+	ownRows(); // (the rows of this process: the bodies may have changed since the last estimate)
 	rowBounds(est);
 	return est;
 }

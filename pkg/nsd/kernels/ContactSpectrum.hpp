@@ -138,6 +138,7 @@ private:
 	// own rows' norm (returns its squared norm before), one sweep (yK, yC of v; all: every dof, else the active bodies'), the Gershgorin bounds of the rows, the
 	// seed at the stiffest row, and the damped Rayleigh step: h from v's quotients, v = B(h) v / |B(h) v|
 	bool   startVector();
+	void   ownRows(); // own: per dof, whether this process owns its body (empty without a Distribution)
 	double normalise(std::vector<double>& x);
 	void   sweep(bool all);
 	void   rowBounds(Estimate& est) const;

@@ -2,9 +2,10 @@
 // DepthTimeStepper's automatic interval, free of YADE: how many steps until the next update, from how fast the
 // limit fell between the last two updates. The window doubles while the limit falls by less than FALL over it
 // (extrapolated at its last rate) and the step is not held by the growth cap (a start-up: the limit of contacts
-// no load has built up yet is no limit), is cut to what keeps the extrapolated fall within FALL otherwise, and starts
+// no load has built up yet is no limit), is cut to what keeps the extrapolated fall within FALL (or half a
+// collision's headroom below the limit, slack) otherwise, is never longer than the update looked ahead over, and starts
 // again at one step when the step taken over the last window was above the limit found at its end (or it fell by
-// more than the window may extrapolate: FALL, or a collision's headroom below the limit, slack). The step of
+// more than the window may extrapolate). The step of
 // the window is lowered by the fall predicted over it, so that it stays within safety of the extrapolated limit.
 // Between updates nothing is read: what changes faster than its last rate is seen at the next update only (the
 // collision criterion looks ahead over the window for the pairs about to collide). docs/physics.md §12.
@@ -40,7 +41,7 @@ struct UpdateHorizon {
 	// slowly while the damping ratio falls with a stiffening, then as fast as the undamped one - the larger of the
 	// two rates is taken.
 	// slack: the fall of the limit the step taken now can absorb, 1 - dt / (safety lim) (a collision that holds the
-	// step below the limit): a window may extrapolate a fall up to it instead of FALL.
+	// step below the limit): a window may extrapolate a fall up to half of it instead of FALL.
 	void plan(long it, double lim, double ref, long refIter, double dtBefore, long longest, bool restart, bool capped = false,
 	          double undamped = NAN, double undampedRef = NAN, double slack = 0)
 	{
@@ -50,13 +51,15 @@ struct UpdateHorizon {
 		const double fallU = undamped > 0 && undampedRef > 0 ? std::max(0., 1 - undamped / undampedRef) : 0.;
 		rate               = std::max(std::max(fall, fallU) / double(it - refIter), 0.5 * rate);
 		// the last window outran its limit, or the limit fell by more than any window may: faster than its rate said
-		const double allowed = std::max(FALL, slack);
+		// (half the headroom: a fall twice as fast as its rate said still stays below the step's limit)
+		const double allowed = std::max(FALL, 0.5 * slack);
 		if (dtBefore > lim || fall > allowed) steps = 1;
 		else {
 			// a step held by the growth cap is not at its limit yet: the limit it would meet is not known
 			if (!capped) steps = std::min(2 * steps, longest);
 			if (rate > 0) steps = std::max(1L, std::min(steps, long(allowed / rate)));
 		}
+		steps = std::min(steps, longest); // never longer than the update looked ahead over
 	}
 };
 

@@ -117,7 +117,8 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 	// a collision that holds the step below the limit: the fall of the limit it can absorb
 	const Real slack = collisionSet > 0 && std::isfinite(limit) && limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
 	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef), d(slack));
-	horizon = window.steps;
+	horizon       = window.steps;
+	plannedWindow = horizon;
 }
 
 long DepthTimeStepper::collisionWindow() const { return std::max(1L, long(std::ceil(collisionSet / 2))); }
@@ -588,7 +589,10 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
 	const Real dtBefore = scene->dt;
 	const bool added    = computedOnce && scene->bodies->size() != fullBodies;
-	if (added) window.restart();
+	if (added) {
+		window.restart();
+		reachedLimit = regrowing = false; // their contacts: a start-up again
+	}
 	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
 	// after a step a collision set, the look-ahead (and so the window) spans at most half of its steps: a longer one
 	// finds more pairs about to collide and lowers the step by more than the updates it saves (docs/cost.md)
@@ -596,7 +600,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	fallCut   = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
 	// while the step grows back after a collision set it, the growth cap allows maxGrowth per step since the last
 	// update, as interval 1 does; else per update (per step over a window blew up a just-touching lattice at interval 8)
-	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? scene->iter - lastIter : 1;
+	// (at most the window planned: a stepper made inactive, an interval changed, counts no more steps)
+	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? std::min(scene->iter - lastIter, plannedWindow) : 1;
 	lastIter  = scene->iter;
 	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
 	ContactBatch collected;
@@ -733,7 +738,9 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 		s.capped    = false;
 	}
 	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
-	if (s.collision) s.capped = false; // a collision holds the step below the cap: not a start-up's
+	// a collision holds the step below the cap; in a start-up (the step not yet at its limit since the first update)
+	// the cap stands: the limit of contacts no load has built up is no limit
+	if (s.collision && reachedLimit) s.capped = false;
 	// a collision in one subdomain sets the step of all (the others are identical already)
 	const Real dtAll = globalMin(s.dt);
 	if (dtAll < s.dt) {
@@ -749,7 +756,8 @@ void DepthTimeStepper::applyStep(const Step& s)
 	governing    = s.governing;
 	growthCapped = s.capped;
 	collisionSet = s.collision && std::isfinite(s.onset.n) ? s.onset.n : 0;
-	regrowing    = s.collision || (regrowing && s.capped); // until the step is at its limit again
+	reachedLimit = reachedLimit || (!s.capped && !s.collision);
+	regrowing    = reachedLimit && (collisionSet > 0 || (regrowing && s.capped)); // until the step is at its limit again
 	const CollisionOnset& on = s.onset;
 	if (on.dt < std::numeric_limits<Real>::infinity()) {
 		dtCollision          = on.dt;

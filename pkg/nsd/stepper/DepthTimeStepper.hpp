@@ -107,6 +107,8 @@ class DepthTimeStepper : public TimeStepper {
 	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
 	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
 	bool                 regrowing = false; // the step grows back after a collision set it (the growth cap's)
+	bool                 reachedLimit = false; // the step was at its limit (neither capped nor a collision's) since the start-up
+	long                 plannedWindow = 1; // the window the last update planned
 	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: half its steps
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
@@ -187,7 +189,7 @@ public:
 
 * ``ramp``: :yref:`rampSteps<DepthTimeStepper.rampSteps>` steps per ramp time of a periodic cell's strain rate that a :yref:`PeriTriaxController` with ``dynCell`` accelerates (an accuracy limit of the cell's strain, not of stability).
 
-The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update, the first one included, so a packing created just touching cannot give a huge first step.
+The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per update, the first one included, so a packing created just touching cannot give a huge first step (growing back after a collision set it, at the automatic interval: per step since the last update).
 
 **Where it goes**: anywhere in O.engines - after ForceResetter, after InteractionLoop (where YADE's scripts put GlobalStiffnessTimeStepper) or after NewtonIntegrator; the steps are the same.
 

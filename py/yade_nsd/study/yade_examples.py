@@ -133,8 +133,8 @@ EXAMPLES = (
 
 
 def examples_dir():
-    """YADE's examples/ in the sources of the YADE the launchers run (YADE_NSD_YADE_SRC, which scripts/yade-nsd and
-    scripts/run-tests set: the cache's for its options, or a user's own build's); without it, the minimal cache's."""
+    """YADE's examples/ in the sources of the YADE the launchers run (YADE_NSD_YADE_SRC, which scripts/yade-nsd,
+    scripts/run-tests and scripts/callgrind-yade set: the cache's for its options, or a user's own build's); without it, the minimal cache's."""
     src = os.environ.get("YADE_NSD_YADE_SRC")
     if src:
         return os.path.join(src, "examples")
