@@ -423,7 +423,6 @@ void ContactSpectrum::ownRows()
 bool ContactSpectrum::startVector()
 {
 	const size_t n = s.size();
-	ownRows();
 	// a cold start anywhere is one everywhere: all processes must take the same path
 	const bool coldStart = reducedMax(v.size() != n ? 1. : 0.) > 0.;
 	if (coldStart) { // a fixed, sign-varying vector (contains every mode generically)
@@ -559,6 +558,7 @@ void ContactSpectrum::prepare()
 #else
 	team = 1;
 #endif
+	ownRows(); // (the rows of this process, for the bodies of this estimate)
 	orderContacts();
 	if (dofs == 6) {
 		buildT<6>();
@@ -575,7 +575,6 @@ ContactSpectrum::Estimate ContactSpectrum::bounds()
 {
 	if (!prepared) prepare();
 	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
-	ownRows(); // (the rows of this process: the bodies may have changed since the last estimate)
 	rowBounds(est);
 	return est;
 }

@@ -56,7 +56,7 @@ struct UpdateHorizon {
 		if (dtBefore > lim || fall > allowed) steps = 1;
 		else {
 			// a step held by the growth cap is not at its limit yet: the limit it would meet is not known
-			if (!capped) steps = std::min(2 * steps, longest);
+			if (!capped) steps = 2 * steps; // (at most longest: below)
 			if (rate > 0) steps = std::max(1L, std::min(steps, long(allowed / rate)));
 		}
 		steps = std::min(steps, longest); // never longer than the update looked ahead over

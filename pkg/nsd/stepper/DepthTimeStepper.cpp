@@ -117,8 +117,7 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 	// a collision that holds the step below the limit: the fall of the limit it can absorb
 	const Real slack = collisionSet > 0 && std::isfinite(limit) && limit > 0 ? 1 - scene->dt / (safety * limit) : 0;
 	window.plan(scene->iter, d(limit), d(ref), refIter, double(dtBefore), horizon, restart || distribution, growthCapped, d(undamped), d(undampedRef), d(slack));
-	horizon       = window.steps;
-	plannedWindow = horizon;
+	horizon = window.steps;
 }
 
 long DepthTimeStepper::collisionWindow() const { return std::max(1L, long(std::ceil(collisionSet / 2))); }
@@ -379,8 +378,9 @@ void DepthTimeStepper::gatherBodies(bool rot, bool all)
 	// as it does at every step of the leapfrog's sign-flipping mode: that body's mass enters as m / (1 + D)
 	const double amplified = std::sqrt(1 + double(fullDamping));
 	auto         scale     = [&](size_t k) {
-                if (k < scaled.size() && !scaled[k] && B[k]) scaleBody(*B[k], rot, exactAspherical, amplified);
-                if (k < scaled.size()) scaled[k] = 1;
+                if (k >= scaled.size() || scaled[k]) return;
+                scaled[k] = 1;
+                if (B[k]) scaleBody(*B[k], rot, exactAspherical, amplified);
 	};
 	if (!all) { // the bodies the contacts touch: all that the bound reads (a pour's falling bodies are not read)
 		for (const auto& part : spectrum.contactParts())
@@ -601,7 +601,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	// while the step grows back after a collision set it, the growth cap allows maxGrowth per step since the last
 	// update, as interval 1 does; else per update (per step over a window blew up a just-touching lattice at interval 8)
 	// (at most the window planned: a stepper made inactive, an interval changed, counts no more steps)
-	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? std::min(scene->iter - lastIter, plannedWindow) : 1;
+	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? std::min(scene->iter - lastIter, window.steps) : 1;
 	lastIter  = scene->iter;
 	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
 	ContactBatch collected;
