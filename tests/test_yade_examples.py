@@ -158,6 +158,22 @@ def test_the_triaxial_box_with_the_depth_stepper_is_not_faster_than_with_the_shi
         assert rows[v]["verdict"] != "faster_bodies", rows[v]
 
 
+def test_max_speed_is_judged_against_the_fastest_of_the_reference_runs_plus_their_scatter():
+    """One run's max speed is one draw of a random packing: a row faster than its reference row but not than the
+    largest of the reference's runs by SPEED_FACTOR + 3 x their scatter is no faster_bodies; above that it is."""
+    ref = dict(max_speed=9.2, outcome=0.38, sim_time=0.77, ended="cap_time", rc=0, steps=400)
+    speeds = (9.2, 9.4, 9.5)
+    scatter = yade_examples.spread(speeds)
+    limit = yade_examples.SPEED_FACTOR * max(speeds) + yade_examples.SCATTER_FACTOR * scatter
+    def row(v):
+        return dict(ref, max_speed=v)
+    between = yade_examples.SPEED_FACTOR * ref["max_speed"] + yade_examples.SCATTER_FACTOR * scatter + 0.05
+    assert between < limit
+    assert yade_examples.verdict_of(row(between), ref, scatter, 0.01, 0.77) == "faster_bodies"
+    assert yade_examples.verdict_of(row(between), ref, scatter, 0.01, 0.77, max(speeds)) == "ok"
+    assert yade_examples.verdict_of(row(limit * 1.01), ref, scatter, 0.01, 0.77, max(speeds)) == "faster_bodies"
+
+
 def test_an_example_that_fixes_its_seed_gets_other_seeds_in_its_scatter_runs():
     """The scatter of an example whose packing is drawn from a fixed seed is that of other draws (its step x 0.999 and
     x 1.001 alone replay the same packing: a scatter of rounding, not of the outcome)."""

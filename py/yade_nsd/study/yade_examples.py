@@ -26,7 +26,9 @@ Verdicts (verdict_of):
 * 'crash': the process failed, an engine raised, or a speed was NaN;
 * 'not_at_end': it stopped at its step or wall cap before the simulated time of its reference (it did not run
   to its end);
-* 'faster_bodies': max body speed > SPEED_FACTOR x the reference's + 3 x the shipped runs' max-speed scatter;
+* 'faster_bodies': max body speed > SPEED_FACTOR x the largest of the reference's runs' (the reference and its two
+  perturbed twins, which draw their packings anew: one run's max speed is one draw) + 3 x those runs' max-speed
+  scatter;
 * 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = the largest difference of the
   outcome between the three shipped runs (a relative 1e-9 floor, for outcomes equal to rounding);
 * 'ok'; 'skipped:<reason>' for an example this YADE cannot run (needs gts, qt, VTK...).
@@ -208,15 +210,18 @@ def sound(ref, shipped):
     return not crashed(ref) and not (ref["ended"] == "cap_time" and ref["steps"] < SOUND_STEPS * shipped["steps"])
 
 
-def verdict_of(r, ref, speed_scatter, scatter, target_time):
-    """The verdict of a row r against its reference row (module docstring); ref None: r is a reference."""
+def verdict_of(r, ref, speed_scatter, scatter, target_time, ref_speed=None):
+    """The verdict of a row r against its reference row (module docstring); ref None: r is a reference. ref_speed:
+    the largest max speed of the reference's runs (default: the reference row's own)."""
     if crashed(r):
         return "crash"
     if ref is None:
         return "ok"
     if r["ended"] in ("cap_steps", "cap_wall") and r["sim_time"] < target_time * (1 - 1e-9):
         return "not_at_end"
-    if r["max_speed"] > SPEED_FACTOR * ref["max_speed"] + SCATTER_FACTOR * speed_scatter:
+    if ref_speed is None:
+        ref_speed = ref["max_speed"]
+    if r["max_speed"] > SPEED_FACTOR * ref_speed + SCATTER_FACTOR * speed_scatter:
         return "faster_bodies"
     a, b = r["outcome"], ref["outcome"]
     if not (math.isfinite(a) and math.isfinite(b)):
@@ -266,16 +271,18 @@ def run_example(ex, mode, wall, log=print, threads=1):
     def scatter_of(names):
         runs = [res[v] for v in names if v in res]
         if len(runs) < len(names) or any(crashed(x) for x in runs):
-            return math.nan, math.nan
-        return spread([x["outcome"] for x in runs]), spread([x["max_speed"] for x in runs])
+            return math.nan, math.nan, None
+        speeds = [x["max_speed"] for x in runs]
+        return spread([x["outcome"] for x in runs]), spread(speeds), max(speeds)
 
-    scatter, speed_scatter = scatter_of(SHIPPED_TRIO)
-    fine_scatter, fine_speed_scatter = scatter_of(FINE_TRIO)
+    scatter, speed_scatter, shipped_speed = scatter_of(SHIPPED_TRIO)
+    fine_scatter, fine_speed_scatter, fine_speed = scatter_of(FINE_TRIO)
     rows = []
     for v in variants:
         r = res[v]
         ref = res.get(REFERENCE.get(v)) if v in REFERENCE else None
         sc, ssc = scatter, speed_scatter
+        ref_speed = shipped_speed if v == "depth" else None  # shipped_nsd: one run
         note = ""
         if v == "shipped_nsd" and not crashed(r) and not sound(r, s):
             note = (f"not a reference: the shipped step with NSD reached the simulated time in {r.get('steps')} steps "
@@ -289,10 +296,10 @@ def run_example(ex, mode, wall, log=print, threads=1):
                          + ("within" if moved <= fine_scatter else "MORE than") + " the fine runs' scatter; ")
         if v == "depth_nsd" and ref is not None and not sound(ref, s):
             if "fine_nsd" in res:
-                ref, sc, ssc = res["fine_nsd"], fine_scatter, fine_speed_scatter
+                ref, sc, ssc, ref_speed = res["fine_nsd"], fine_scatter, fine_speed_scatter, fine_speed
                 note = f"judged against fine_nsd (NSD at a fixed {FINE:g} x RayleighWaveTimeStep()): shipped_nsd is not a reference; "
             else:
-                ref = s
+                ref, ref_speed = s, shipped_speed
                 note = "judged against shipped (the shipped law): shipped_nsd is not a reference; "
         if ref is not None and crashed(ref):
             verdict = "crash" if crashed(r) else "ok"
@@ -301,7 +308,7 @@ def run_example(ex, mode, wall, log=print, threads=1):
             verdict = "crash" if crashed(r) else "ok"
             note += "no scatter (a reference run crashed); "
         else:
-            verdict = verdict_of(r, ref, ssc, sc, ref["sim_time"] if ref else 0.0)
+            verdict = verdict_of(r, ref, ssc, sc, ref["sim_time"] if ref else 0.0, ref_speed)
         if r.get("extras"):
             note += ", ".join(f"{k} {fmt(x)}" for k, x in r["extras"].items()) + "; "
         if r.get("error"):
@@ -371,8 +378,8 @@ def write(rows, out, command, mode, wall_s):
                 f"a few steps of seconds) against fine_nsd, the NSD script at a fixed {FINE:g} x "
                 "RayleighWaveTimeStep() with GSTS dead, with the scatter of fine_nsd and its two perturbed twins "
                 "(the same perturbations), fine_nsd_half (half the step) showing whether the step is fine enough: "
-                f"`faster_bodies` when max speed > {SPEED_FACTOR} x the reference's + "
-                f"{SCATTER_FACTOR:g} x its runs' max-speed scatter, `outcome_off` when the outcome is more "
+                f"`faster_bodies` when max speed > {SPEED_FACTOR} x the largest of the reference's runs' (with its "
+                f"twins: each run draws its packing anew) + {SCATTER_FACTOR:g} x their max-speed scatter, `outcome_off` when the outcome is more "
                 f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
                 "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 "
                 "steps, then about 300 times per run. wall: the run itself, without YADE's start. The examples' "
