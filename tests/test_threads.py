@@ -120,3 +120,77 @@ def test_live_bed_positions_differ_between_thread_counts_no_more_than_yade_alone
     print(f"max position difference -j1 vs -j2 after {steps} steps: YADE alone {d_yade:.3e} m, with the other run's"
           f" steps {d_steps:.3e} m, stepper {d_stepper:.3e} m")
     assert d_stepper <= 10 * max(d_yade, d_steps)
+
+
+CLOUD = r'''
+import random, sys
+from yade import O, utils
+from yade.wrapper import DepthTimeStepper, NewtonIntegrator
+from yade_nsd import scenes
+out, steps = sys.argv[1], int(sys.argv[2])
+rnd = random.Random(5)
+O.reset()
+mats = [O.materials.append(scenes.Material(young=y, poisson=0.3, density=2500.0).frictmat(l))
+        for y, l in ((5e7, "soft"), (4e8, "hard"))]
+r, n = 1e-3, 14  # 14^3 = 2744 spheres on a grid 2.02 r apart, jittered: more bodies and potential pairs than one
+ids = []         # thread of the collision criterion takes
+for i in range(n):
+    for j in range(n):
+        for k in range(n):
+            p = [2.02 * r * (c + 1) + rnd.uniform(-0.004, 0.004) * r for c in (i, j, k)]
+            ids.append(O.bodies.append(utils.sphere(p, r * rnd.uniform(0.9, 1.0), material=mats[rnd.random() < 0.3])))
+L = 2.02 * r * (n + 1)
+O.bodies.append([utils.wall(0, axis=a, sense=1, material=mats[0]) for a in range(3)]
+                + [utils.wall(L, axis=a, sense=-1, material=mats[0]) for a in range(3)])
+ip2, law2 = scenes.nsd_functors(en=0.5)
+O.engines = scenes.engines(ip2, law2, gravity=(0, 0, -9.81))
+for e in O.engines:
+    if isinstance(e, NewtonIntegrator):
+        e.dead = True  # frozen: the same state with 1 and 2 threads, its velocities drawn anew at every step
+O.dt = 1e-7
+ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+rows = []
+for step in range(steps):
+    for i in ids:
+        if O.bodies[i] is not None:
+            O.bodies[i].state.vel = [rnd.uniform(-3, 3) for _ in range(3)]  # most bodies' pairs screened
+    if step == 5:  # other material objects: rows read again, in order
+        for i in ids[::97]:
+            b = O.bodies[i]
+            b.material = O.materials[mats[0] if b.material.label == "hard" else mats[1]]
+    if step == 10:  # erased bodies: empty rows
+        for i in ids[::89]:
+            O.bodies.erase(i)
+    O.step()
+    rows.append(" ".join([float(O.dt).hex(), float(ts.dtCollision).hex(), "%d,%d" % tuple(ts.collisionPair),
+                          ts.collisionSource, ts.governing]))
+with open(out, "w") as f:
+    f.write("threads %d bodies %d pairs %d\n" % (O.numThreads, len(O.bodies), len(O.interactions)))
+    f.write("\n".join(rows) + "\n")
+O.exitNoBacktrace()
+'''
+
+
+@pytest.mark.slow
+def test_the_collision_criterion_on_threads_gives_the_serial_steps_and_binding_pairs(tmp_path):
+    """The criterion's passes over the bodies and the screen of the potential pairs run on the threads above 1024
+    bodies or pairs a thread, the pairs that pass evaluated in order: on a frozen 2744-sphere cloud whose velocities
+    are drawn anew at every step (bodies given other materials, some erased) every step, collision step and binding
+    pair are bit-identical with 1 and 2 threads."""
+    script = tmp_path / "cloud.py"
+    script.write_text(CLOUD)
+    got = {}
+    for threads in (1, 2):
+        out = tmp_path / f"cloud-j{threads}.txt"
+        r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", str(script), str(out), "30"], cwd=ROOT,
+                           capture_output=True, text=True, timeout=900)
+        assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
+        head, *rows = out.read_text().splitlines()
+        w = head.split()
+        assert int(w[1]) == threads and int(w[3]) > 2048 and int(w[5]) > 2048, head
+        got[threads] = rows
+    assert got[1] == got[2]
+    pairs = {r.split()[2] for r in got[1] if r.split()[3] == "pair"}
+    assert len(pairs) > 10, got[1]  # the binding pair moves with the draws: the comparison sees the minimum's search
+    # (measured: the 2-thread steps differ from the 1-thread ones at the 10th step when the second thread's
+    # screened pairs are left out of the evaluation)

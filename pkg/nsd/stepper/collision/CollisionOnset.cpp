@@ -16,6 +16,9 @@
 #include <pkg/common/Facet.hpp>
 #include <typeinfo>
 #include <vector>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
@@ -170,6 +173,8 @@ struct OnsetTable {
 	std::vector<Row>           rows;
 	std::vector<unsigned char> flag;
 	std::vector<Reach>         reaches; // each flagged body's (pairsOfContainer)
+	std::vector<std::vector<size_t>> changed; // per thread of readBodies: the bodies whose objects it must read again
+	std::vector<std::vector<size_t>> passed;  // per thread of pairsOfContainer: the entries that passed its screen
 	std::array<Real, 9>        key {};
 	long                       gen = 0;
 	std::vector<std::pair<int, size_t>> classes; // the material classes seen, each with a body of it
@@ -333,13 +338,19 @@ namespace {
 			second = x;
 	}
 
+	// whether w was read from body held, its shape and material (readObjects' test)
+	bool readFrom(const Row& w, const shared_ptr<Body>& held)
+	{
+		const Body* b = held.get();
+		return sameObject(w.b, w.heldBody, held) && sameObject(w.shape, w.heldShape, b->shape) && sameObject(w.material, w.heldMaterial, b->material);
+	}
+
 	// w's shape kind, material and material class, read again when body k, its shape or its material is another
 	// object than they were read from (its partner terms then too: gen)
 	void readObjects(Row& w, OnsetTable& T, const shared_ptr<Body>& held, size_t k)
 	{
 		const Body* b = held.get();
-		if (sameObject(w.b, w.heldBody, held) && sameObject(w.shape, w.heldShape, b->shape) && sameObject(w.material, w.heldMaterial, b->material))
-			return;
+		if (readFrom(w, held)) return;
 		w.heldBody     = held;
 		w.b            = b;
 		w.heldShape    = b->shape;
@@ -410,17 +421,48 @@ namespace {
 		top2(w.s, id, x.s1, x.s2, x.fastest, true);
 	}
 
+	// Threads for a pass over n items, PARALLEL_ITEMS or more a thread (below: one; a parallel region costs more than a
+	// short pass). What the threads compute is kept per item or per thread and merged in order: the result is the
+	// serial pass's to the last bit.
+	const size_t PARALLEL_ITEMS = 1024;
+	int          teamFor(size_t n)
+	{
+#ifdef YADE_OPENMP
+		return int(std::max<size_t>(1, std::min<size_t>(size_t(omp_get_max_threads()), n / PARALLEL_ITEMS)));
+#else
+		(void)n;
+		return 1;
+#endif
+	}
+	int threadNum()
+	{
+#ifdef YADE_OPENMP
+		return omp_get_thread_num();
+#else
+		return 0;
+#endif
+	}
+
 	// One pass: the table of every local body (a process's copies of its neighbours' too: their pairs with its own
-	// bodies are its to scan), and the extremes over its own bodies; spin: their angular velocities too.
+	// bodies are its to scan), and the extremes over its own bodies; spin: their angular velocities too. The motion on
+	// the threads; a body whose objects changed (readObjects: the table's classes) and the extremes in the bodies' order.
 	Extremes readBodies(OnsetTable& T, const Scene* scene, Real horizon, const SubdomainDistribution* dist, const std::vector<Real>* driven, bool spin)
 	{
-		const auto& B = scene->bodies->body;
-		T.rows.resize(B.size());
-		Extremes x;
-		for (size_t k = 0; k < B.size(); ++k) {
+		const auto&  B = scene->bodies->body;
+		const size_t n = B.size();
+		T.rows.resize(n);
+		const int team = teamFor(n);
+		T.changed.resize(size_t(team));
+		for (auto& c : T.changed)
+			c.clear();
+		auto motion = [&](Row& w, size_t k) {
+			if (w.kind != Kind::NONE) readMotion(w, B[k].get(), scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0), spin);
+		};
+#pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
+		for (size_t k = 0; k < n; ++k) {
 			// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
-			if (k + 16 < B.size() && B[k + 16]) __builtin_prefetch(B[k + 16].get());
-			if (k + 8 < B.size() && B[k + 8]) {
+			if (k + 16 < n && B[k + 16]) __builtin_prefetch(B[k + 16].get());
+			if (k + 8 < n && B[k + 8]) {
 				const char* st = reinterpret_cast<const char*>(B[k + 8]->state.get());
 				__builtin_prefetch(st);
 				__builtin_prefetch(st + 64);
@@ -435,10 +477,19 @@ namespace {
 				w = Row();
 				continue;
 			}
-			readObjects(w, T, B[k], k);
-			if (w.kind == Kind::NONE) continue;
-			readMotion(w, b, scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0), spin);
-			if (owns(dist, b)) addToExtremes(x, w, b->id);
+			if (!readFrom(w, B[k])) T.changed[size_t(threadNum())].push_back(k); // (static chunks: in order over the threads)
+			else
+				motion(w, k);
+		}
+		for (const auto& c : T.changed)
+			for (size_t k : c) {
+				readObjects(T.rows[k], T, B[k], k);
+				motion(T.rows[k], k);
+			}
+		Extremes x;
+		for (size_t k = 0; k < n; ++k) {
+			const Row& w = T.rows[k];
+			if (w.kind != Kind::NONE && owns(dist, w.b)) addToExtremes(x, w, long(k));
 		}
 		return x;
 	}
@@ -534,6 +585,8 @@ namespace {
 		auto       den   = [&](Real n) { return n > 0 ? std::pow(n * dtCandidate, 5) : 0; }; // U(n) = q/den(n), 0: none
 		const Real denUp = den(nUp), denC = den(steps.nCollision);
 		size_t     nFast = 0;
+		const int  team  = teamFor(T.rows.size());
+#pragma omp parallel for schedule(static) num_threads(team) if (team > 1) reduction(+ : nFast)
 		for (size_t id = 0; id < T.rows.size(); ++id) {
 			Row& w = T.rows[id];
 			if (w.kind == Kind::NONE) continue;
@@ -813,11 +866,20 @@ namespace {
 		const bool aperiodic = !s.scene->isPeriodic;
 		flag.resize(rows.size());
 		reaches.resize(rows.size());
+		const int rowTeam = teamFor(rows.size());
+#pragma omp parallel for schedule(static) num_threads(rowTeam) if (rowTeam > 1)
 		for (size_t id = 0; id < rows.size(); ++id) {
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
 			if (flag[id] && aperiodic) reaches[id] = reachOf(rows[id], s.horizon);
 		}
-		CollisionOnset out;
+		// the screen on the threads, each keeping the entries it passed; the pairs themselves evaluated in the
+		// entries' order (their collision steps' memos are not shared)
+		const int team = teamFor(n);
+		auto&     passed = s.T.passed;
+		passed.resize(size_t(team));
+		for (auto& p : passed)
+			p.clear();
+#pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
 		for (size_t k = 0; k < n; ++k) {
 			auto& e = entries[k];
 			if (e.first.get() != C[k].get()) e = { C[k], { C[k]->getId1(), C[k]->getId2() } };
@@ -830,8 +892,12 @@ namespace {
 			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
 			         && nsd::mayCollideWithin(a.gap - 1e-9 * (rows[size_t(i1)].r + rows[size_t(i2)].r), a.u * (1 + MARGIN), s.horizon)))
 				continue;
-			out.keep(pairCollision(e.first.get(), s));
+			passed[size_t(threadNum())].push_back(k); // (static chunks: in order over the threads)
 		}
+		CollisionOnset out;
+		for (const auto& p : passed)
+			for (size_t k : p)
+				out.keep(pairCollision(entries[k].first.get(), s));
 		return out;
 	}
 }
