@@ -127,13 +127,14 @@ import random, sys
 from yade import O, utils
 from yade.wrapper import DepthTimeStepper, NewtonIntegrator
 from yade_nsd import scenes
-out, steps = sys.argv[1], int(sys.argv[2])
+out, steps, mode = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 rnd = random.Random(5)
 O.reset()
 mats = [O.materials.append(scenes.Material(young=y, poisson=0.3, density=2500.0).frictmat(l))
         for y, l in ((5e7, "soft"), (4e8, "hard"))]
-r, n = 1e-3, 14  # 14^3 = 2744 spheres on a grid 2.02 r apart, jittered: more bodies and potential pairs than one
-ids = []         # thread of the collision criterion takes
+# 14^3 = 2744 spheres on a grid 2.02 r apart, jittered: more bodies and potential pairs than one thread takes
+r, n = 1e-3, 14
+ids = []
 for i in range(n):
     for j in range(n):
         for k in range(n):
@@ -148,7 +149,7 @@ for e in O.engines:
     if isinstance(e, NewtonIntegrator):
         e.dead = True  # frozen: the same state with 1 and 2 threads, its velocities drawn anew at every step
 O.dt = 1e-7
-ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1))
+ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, collisionReference=mode == "reference"))
 rows = []
 for step in range(steps):
     for i in ids:
@@ -165,7 +166,8 @@ for step in range(steps):
     rows.append(" ".join([float(O.dt).hex(), float(ts.dtCollision).hex(), "%d,%d" % tuple(ts.collisionPair),
                           ts.collisionSource, ts.governing]))
 with open(out, "w") as f:
-    f.write("threads %d bodies %d pairs %d\n" % (O.numThreads, len(O.bodies), len(O.interactions)))
+    f.write("threads %d bodies %d pairs %d\n" % (O.numThreads, sum(1 for b in O.bodies if b is not None),
+                                                len(O.interactions)))
     f.write("\n".join(rows) + "\n")
 O.exitNoBacktrace()
 '''
@@ -174,23 +176,28 @@ O.exitNoBacktrace()
 @pytest.mark.slow
 def test_the_collision_criterion_on_threads_gives_the_serial_steps_and_binding_pairs(tmp_path):
     """The criterion's passes over the bodies and the screen of the potential pairs run on the threads above 1024
-    bodies or pairs a thread, the pairs that pass evaluated in order: on a frozen 2744-sphere cloud whose velocities
-    are drawn anew at every step (bodies given other materials, some erased) every step, collision step and binding
-    pair are bit-identical with 1 and 2 threads."""
+    bodies or pairs a thread, what depends on the order done afterwards in the bodies' and the pairs' order: on a
+    frozen 2744-sphere cloud whose velocities (most bodies at metres per second: their pairs screened) are drawn anew
+    at every step, bodies given other materials and erased, every step, collision step and binding pair are
+    bit-identical with 1 and 2 threads, and the same as the full scan's (collisionReference: every potential pair
+    evaluated, on one thread)."""
     script = tmp_path / "cloud.py"
     script.write_text(CLOUD)
-    got = {}
-    for threads in (1, 2):
-        out = tmp_path / f"cloud-j{threads}.txt"
-        r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", str(script), str(out), "30"], cwd=ROOT,
+
+    def cloud(threads, mode):
+        out = tmp_path / f"cloud-{mode}-j{threads}.txt"
+        r = subprocess.run([LAUNCHER, f"-j{threads}", "-n", "-x", str(script), str(out), "30", mode], cwd=ROOT,
                            capture_output=True, text=True, timeout=900)
         assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
         head, *rows = out.read_text().splitlines()
         w = head.split()
-        assert int(w[1]) == threads and int(w[3]) > 2048 and int(w[5]) > 2048, head
-        got[threads] = rows
-    assert got[1] == got[2]
-    pairs = {r.split()[2] for r in got[1] if r.split()[3] == "pair"}
-    assert len(pairs) > 10, got[1]  # the binding pair moves with the draws: the comparison sees the minimum's search
-    # (measured: the 2-thread steps differ from the 1-thread ones at the 10th step when the second thread's
-    # screened pairs are left out of the evaluation)
+        assert int(w[1]) == threads and int(w[3]) > 2 * 1024 and int(w[5]) > 2 * 1024, head
+        return rows
+
+    one, two = cloud(1, "normal"), cloud(2, "normal")
+    assert one == two
+    pairs = {r.split()[2] for r in one if r.split()[3] == "pair"}
+    assert len(pairs) > 10, one  # the binding pair moves with the draws: the minimum is searched anew
+    def binding(rows):  # the full scan reports non-binding collisions the skips leave out: only binding ones compared
+        return [r if r.split()[-1].startswith("collision") else (r.split()[0], r.split()[-1]) for r in rows]
+    assert binding(cloud(1, "reference")) == binding(two)

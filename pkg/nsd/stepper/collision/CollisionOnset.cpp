@@ -7,6 +7,7 @@
 #include "NSDKernels.hpp"
 #include <algorithm>
 #include <boost/weak_ptr.hpp>
+#include <cstring>
 #include <core/Cell.hpp>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/ViscoelasticPM.hpp>
@@ -173,8 +174,8 @@ struct OnsetTable {
 	std::vector<Row>           rows;
 	std::vector<unsigned char> flag;
 	std::vector<Reach>         reaches; // each flagged body's (pairsOfContainer)
-	std::vector<std::vector<size_t>> changed; // per thread of readBodies: the bodies whose objects it must read again
-	std::vector<std::vector<size_t>> passed;  // per thread of pairsOfContainer: the entries that passed its screen
+	std::vector<unsigned char> stale;  // readBodies: the bodies whose objects must be read again
+	std::vector<unsigned char> passed; // pairsOfContainer: the entries that passed its screen
 	std::array<Real, 9>        key {};
 	long                       gen = 0;
 	std::vector<std::pair<int, size_t>> classes; // the material classes seen, each with a body of it
@@ -422,8 +423,8 @@ namespace {
 	}
 
 	// Threads for a pass over n items, PARALLEL_ITEMS or more a thread (below: one; a parallel region costs more than a
-	// short pass). What the threads compute is kept per item or per thread and merged in order: the result is the
-	// serial pass's to the last bit.
+	// short pass). The threads write only their items' own entries; what depends on the order is done afterwards on
+	// the calling thread, in the items' order: the result is the serial pass's to the last bit.
 	const size_t PARALLEL_ITEMS = 1024;
 	int          teamFor(size_t n)
 	{
@@ -432,14 +433,6 @@ namespace {
 #else
 		(void)n;
 		return 1;
-#endif
-	}
-	int threadNum()
-	{
-#ifdef YADE_OPENMP
-		return omp_get_thread_num();
-#else
-		return 0;
 #endif
 	}
 
@@ -451,13 +444,11 @@ namespace {
 		const auto&  B = scene->bodies->body;
 		const size_t n = B.size();
 		T.rows.resize(n);
-		const int team = teamFor(n);
-		T.changed.resize(size_t(team));
-		for (auto& c : T.changed)
-			c.clear();
+		T.stale.assign(n, 0);
 		auto motion = [&](Row& w, size_t k) {
 			if (w.kind != Kind::NONE) readMotion(w, B[k].get(), scene, horizon, driven && k < driven->size() ? (*driven)[k] : Real(0), spin);
 		};
+		const int team = teamFor(n);
 #pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
 		for (size_t k = 0; k < n; ++k) {
 			// the bodies, states and shapes are scattered in memory: fetched ahead, not waited for one by one
@@ -477,18 +468,17 @@ namespace {
 				w = Row();
 				continue;
 			}
-			if (!readFrom(w, B[k])) T.changed[size_t(threadNum())].push_back(k); // (static chunks: in order over the threads)
+			if (readFrom(w, B[k])) motion(w, k);
 			else
-				motion(w, k);
+				T.stale[k] = 1;
 		}
-		for (const auto& c : T.changed)
-			for (size_t k : c) {
-				readObjects(T.rows[k], T, B[k], k);
-				motion(T.rows[k], k);
-			}
 		Extremes x;
 		for (size_t k = 0; k < n; ++k) {
-			const Row& w = T.rows[k];
+			Row& w = T.rows[k];
+			if (T.stale[k]) {
+				readObjects(w, T, B[k], k);
+				motion(w, k);
+			}
 			if (w.kind != Kind::NONE && owns(dist, w.b)) addToExtremes(x, w, long(k));
 		}
 		return x;
@@ -872,13 +862,11 @@ namespace {
 			flag[id] = (rows[id].cand ? 1 : 0) | (rows[id].fast ? 2 : 0) | (rows[id].lcand ? 4 : 0);
 			if (flag[id] && aperiodic) reaches[id] = reachOf(rows[id], s.horizon);
 		}
-		// the screen on the threads, each keeping the entries it passed; the pairs themselves evaluated in the
+		// the screen on the threads, each marking the entries that pass it; the pairs themselves evaluated in the
 		// entries' order (their collision steps' memos are not shared)
+		auto& passed = s.T.passed;
+		passed.assign(n, 0);
 		const int team = teamFor(n);
-		auto&     passed = s.T.passed;
-		passed.resize(size_t(team));
-		for (auto& p : passed)
-			p.clear();
 #pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
 		for (size_t k = 0; k < n; ++k) {
 			auto& e = entries[k];
@@ -892,12 +880,15 @@ namespace {
 			    && !(approachOf(rows[size_t(i1)], rows[size_t(i2)], Vector3r::Zero(), Vector3r::Zero(), a)
 			         && nsd::mayCollideWithin(a.gap - 1e-9 * (rows[size_t(i1)].r + rows[size_t(i2)].r), a.u * (1 + MARGIN), s.horizon)))
 				continue;
-			passed[size_t(threadNum())].push_back(k); // (static chunks: in order over the threads)
+			passed[k] = 1;
 		}
-		CollisionOnset out;
-		for (const auto& p : passed)
-			for (size_t k : p)
-				out.keep(pairCollision(entries[k].first.get(), s));
+		CollisionOnset       out;
+		const unsigned char *p = passed.data(), *end = p + n;
+		for (const void* q; p < end && (q = std::memchr(p, 1, size_t(end - p)));) { // (the few marks found a word at a time)
+			const unsigned char* at = static_cast<const unsigned char*>(q);
+			out.keep(pairCollision(entries[size_t(at - passed.data())].first.get(), s));
+			p = at + 1;
+		}
 		return out;
 	}
 }
