@@ -158,20 +158,35 @@ def test_the_triaxial_box_with_the_depth_stepper_is_not_faster_than_with_the_shi
         assert rows[v]["verdict"] != "faster_bodies", rows[v]
 
 
+def run_result(speed, outcome=0.38, steps=400):
+    return dict(rc=0, steps=steps, sim_time=0.77, max_speed=speed, outcome=outcome, ended="cap_time")
+
+
 def test_max_speed_is_judged_against_the_fastest_of_the_reference_runs_plus_their_scatter():
-    """One run's max speed is one draw of a random packing: a row faster than its reference row but not than the
-    largest of the reference's runs by SPEED_FACTOR + 3 x their scatter is no faster_bodies; above that it is."""
-    ref = dict(max_speed=9.2, outcome=0.38, sim_time=0.77, ended="cap_time", rc=0, steps=400)
-    speeds = (9.2, 9.4, 9.5)
-    scatter = yade_examples.spread(speeds)
-    limit = yade_examples.SPEED_FACTOR * max(speeds) + yade_examples.SCATTER_FACTOR * scatter
-    def row(v):
-        return dict(ref, max_speed=v)
-    between = yade_examples.SPEED_FACTOR * ref["max_speed"] + yade_examples.SCATTER_FACTOR * scatter + 0.05
-    assert between < limit
-    assert yade_examples.verdict_of(row(between), ref, scatter, 0.01, 0.77) == "faster_bodies"
-    assert yade_examples.verdict_of(row(between), ref, scatter, 0.01, 0.77, max(speeds)) == "ok"
-    assert yade_examples.verdict_of(row(limit * 1.01), ref, scatter, 0.01, 0.77, max(speeds)) == "faster_bodies"
+    """One run's max speed is one draw of a random packing: a row is faster_bodies only above SPEED_FACTOR x the
+    largest of its reference's three runs + 3 x their scatter (reference_for picks them: depth against the shipped
+    runs, depth_nsd against fine_nsd's where shipped_nsd is no reference, against shipped_nsd's own run where it is)."""
+    ex = yade_examples
+    res = {"shipped": run_result(9.5), "shipped_perturbed": run_result(9.2), "shipped_perturbed2": run_result(9.4),
+           "fine_nsd": run_result(10.0), "fine_nsd_perturbed": run_result(10.8), "fine_nsd_perturbed2": run_result(10.2)}
+    res["shipped_nsd"] = run_result(1e-17, steps=2)  # two steps against 400: no reference (sound())
+    ref, _, ssc, speed, note = ex.reference_for("depth_nsd", res)
+    assert ref is res["fine_nsd"] and speed == 10.8 and ssc == pytest.approx(0.8) and note.startswith("judged against fine")
+    limit = ex.SPEED_FACTOR * 10.8 + ex.SCATTER_FACTOR * 0.8
+    assert ex.SPEED_FACTOR * 10.0 + ex.SCATTER_FACTOR * 0.8 < limit - 0.1  # above the reference row's own threshold
+    for v, want in ((limit - 0.05, "ok"), (limit + 0.05, "faster_bodies")):
+        assert ex.verdict_of(run_result(v), ref, ssc, 0.01, 0.77, speed) == want, v
+    ref, _, ssc, speed, _ = ex.reference_for("depth", res)
+    assert ref is res["shipped"] and speed == 9.5 and ssc == pytest.approx(0.3)
+    res["shipped_nsd"] = run_result(9.0)  # a reference: its own single run, the shipped runs' scatter
+    ref, _, ssc, speed, note = ex.reference_for("depth_nsd", res)
+    assert ref is res["shipped_nsd"] and speed is None and ssc == pytest.approx(0.3) and note == ""
+    assert ex.verdict_of(run_result(ex.SPEED_FACTOR * 9.0 + 0.95), ref, ssc, 0.01, 0.77, speed) == "faster_bodies"
+    res["shipped_nsd"] = run_result(1e-17, steps=2)
+    del res["fine_nsd"]  # no fine runs: the shipped law's
+    ref, _, _, speed, note = ex.reference_for("depth_nsd", res)
+    assert ref is res["shipped"] and speed == 9.5 and note.startswith("judged against shipped")
+    assert ex.reference_for("shipped_perturbed", res)[0] is None
 
 
 def test_an_example_that_fixes_its_seed_gets_other_seeds_in_its_scatter_runs():

@@ -27,8 +27,8 @@ Verdicts (verdict_of):
 * 'not_at_end': it stopped at its step or wall cap before the simulated time of its reference (it did not run
   to its end);
 * 'faster_bodies': max body speed > SPEED_FACTOR x the largest of the reference's runs' (the reference and its two
-  perturbed twins, which draw their packings anew: one run's max speed is one draw) + 3 x those runs' max-speed
-  scatter;
+  perturbed twins, which draw their packings anew: one run's max speed is one draw; shipped_nsd, a single run: its
+  own) + 3 x the max-speed scatter of those runs (of the shipped ones for shipped_nsd): reference_for();
 * 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = the largest difference of the
   outcome between the three shipped runs (a relative 1e-9 floor, for outcomes equal to rounding);
 * 'ok'; 'skipped:<reason>' for an example this YADE cannot run (needs gts, qt, VTK...).
@@ -231,6 +231,39 @@ def verdict_of(r, ref, speed_scatter, scatter, target_time, ref_speed=None):
     return "ok"
 
 
+def runs_scatter(res, names):
+    """(outcome scatter, max-speed scatter, largest max speed) of the runs `names` of res (variant: its result);
+    NaN, NaN, None where one of them is missing or crashed."""
+    runs = [res[v] for v in names if v in res]
+    if len(runs) < len(names) or any(crashed(x) for x in runs):
+        return math.nan, math.nan, None
+    speeds = [x["max_speed"] for x in runs]
+    return spread([x["outcome"] for x in runs]), spread(speeds), max(speeds)
+
+
+def reference_for(v, res):
+    """What variant v is judged against: (reference result, outcome scatter, max-speed scatter, reference max speed,
+    note). depth: shipped, with the shipped runs' scatters and their largest max speed; depth_nsd: shipped_nsd (one
+    run: its own max speed, the shipped runs' scatters) where that is a reference (sound()), else fine_nsd with the
+    fine runs' scatters and largest max speed, else shipped as for depth; any other variant: no reference (None, the
+    shipped runs' scatters)."""
+    scatter, speed_scatter, shipped_speed = runs_scatter(res, SHIPPED_TRIO)
+    if v not in REFERENCE:
+        return None, scatter, speed_scatter, None, ""
+    ref = res.get(REFERENCE[v])
+    if v == "depth":
+        return ref, scatter, speed_scatter, shipped_speed, ""
+    if ref is None or sound(ref, res["shipped"]):
+        return ref, scatter, speed_scatter, None, ""
+    if "fine_nsd" in res:
+        fine_scatter, fine_speed_scatter, fine_speed = runs_scatter(res, FINE_TRIO)
+        return (res["fine_nsd"], fine_scatter, fine_speed_scatter, fine_speed,
+                f"judged against fine_nsd (NSD at a fixed {FINE:g} x RayleighWaveTimeStep()): shipped_nsd is not a "
+                "reference; ")
+    return res["shipped"], scatter, speed_scatter, shipped_speed, \
+        "judged against shipped (the shipped law): shipped_nsd is not a reference; "
+
+
 def run_example(ex, mode, wall, log=print, threads=1):
     """All variants of one example; returns its rows (dicts with FIELDS and 'marker_engines', 'changes')."""
     steps = ex.steps[0 if mode == "quick" else 1]
@@ -267,23 +300,12 @@ def run_example(ex, mode, wall, log=print, threads=1):
             if v == "shipped_nsd" and not crashed(res["shipped"]) and not sound(r, res["shipped"]):
                 todo = list(FINE_VARIANTS) + todo  # the NSD reference at a fixed fine step, before depth_nsd
     s = res["shipped"]
-
-    def scatter_of(names):
-        runs = [res[v] for v in names if v in res]
-        if len(runs) < len(names) or any(crashed(x) for x in runs):
-            return math.nan, math.nan, None
-        speeds = [x["max_speed"] for x in runs]
-        return spread([x["outcome"] for x in runs]), spread(speeds), max(speeds)
-
-    scatter, speed_scatter, shipped_speed = scatter_of(SHIPPED_TRIO)
-    fine_scatter, fine_speed_scatter, fine_speed = scatter_of(FINE_TRIO)
+    scatter, speed_scatter, _ = runs_scatter(res, SHIPPED_TRIO)
+    fine_scatter, fine_speed_scatter, _ = runs_scatter(res, FINE_TRIO)
     rows = []
     for v in variants:
         r = res[v]
-        ref = res.get(REFERENCE.get(v)) if v in REFERENCE else None
-        sc, ssc = scatter, speed_scatter
-        ref_speed = shipped_speed if v == "depth" else None  # shipped_nsd: one run
-        note = ""
+        ref, sc, ssc, ref_speed, note = reference_for(v, res)
         if v == "shipped_nsd" and not crashed(r) and not sound(r, s):
             note = (f"not a reference: the shipped step with NSD reached the simulated time in {r.get('steps')} steps "
                     f"against {s['steps']} with the shipped law (last dt {fmt(r.get('dt_end'))} s); ")
@@ -294,13 +316,6 @@ def run_example(ex, mode, wall, log=print, threads=1):
                 moved = abs(r["outcome"] - res["fine_nsd"]["outcome"])
                 note += (f"halving the step moved the outcome by {fmt(moved)}: "
                          + ("within" if moved <= fine_scatter else "MORE than") + " the fine runs' scatter; ")
-        if v == "depth_nsd" and ref is not None and not sound(ref, s):
-            if "fine_nsd" in res:
-                ref, sc, ssc, ref_speed = res["fine_nsd"], fine_scatter, fine_speed_scatter, fine_speed
-                note = f"judged against fine_nsd (NSD at a fixed {FINE:g} x RayleighWaveTimeStep()): shipped_nsd is not a reference; "
-            else:
-                ref, ref_speed = s, shipped_speed
-                note = "judged against shipped (the shipped law): shipped_nsd is not a reference; "
         if ref is not None and crashed(ref):
             verdict = "crash" if crashed(r) else "ok"
             note += "reference crashed; "
@@ -379,7 +394,8 @@ def write(rows, out, command, mode, wall_s):
                 "RayleighWaveTimeStep() with GSTS dead, with the scatter of fine_nsd and its two perturbed twins "
                 "(the same perturbations), fine_nsd_half (half the step) showing whether the step is fine enough: "
                 f"`faster_bodies` when max speed > {SPEED_FACTOR} x the largest of the reference's runs' (with its "
-                f"twins: each run draws its packing anew) + {SCATTER_FACTOR:g} x their max-speed scatter, `outcome_off` when the outcome is more "
+                f"twins: each run draws its packing anew; shipped_nsd, one run: its own) + {SCATTER_FACTOR:g} x their "
+                "max-speed scatter (shipped_nsd: the shipped runs'), `outcome_off` when the outcome is more "
                 f"than {SCATTER_FACTOR:g} x scatter from the reference's, `not_at_end` when a step or wall cap stopped "
                 "it before T. Max speed: over dynamic bodies (a clump as one), sampled at each of the first 300 "
                 "steps, then about 300 times per run. wall: the run itself, without YADE's start. The examples' "
