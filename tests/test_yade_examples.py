@@ -189,6 +189,14 @@ def test_max_speed_is_judged_against_the_fastest_of_the_reference_runs_plus_thei
     assert ex.reference_for("shipped_perturbed", res)[0] is None
 
 
+def test_a_reference_a_cap_stopped_before_the_shipped_time_judges_nothing():
+    """A fine reference that hit the wall cap at 9.887 s of a run to 10.5 s holds the outcome of another time."""
+    shipped = dict(run_result(12.4), sim_time=10.5)
+    assert yade_examples.short_of(dict(run_result(11.8), sim_time=9.887, ended="cap_wall"), shipped)
+    assert not yade_examples.short_of(dict(run_result(11.8), sim_time=10.5, ended="cap_time"), shipped)
+    assert not yade_examples.short_of(dict(run_result(11.8), sim_time=10.5, ended="cap_wall"), shipped)
+
+
 def test_an_example_that_fixes_its_seed_gets_other_seeds_in_its_scatter_runs():
     """The scatter of an example whose packing is drawn from a fixed seed is that of other draws (its step x 0.999 and
     x 1.001 alone replay the same packing: a scatter of rounding, not of the outcome)."""

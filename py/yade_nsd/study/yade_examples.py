@@ -32,6 +32,8 @@ Verdicts (verdict_of):
 * 'outcome_off': |outcome - the reference's| > SCATTER_FACTOR x scatter, scatter = the largest difference of the
   outcome between the three shipped runs (a relative 1e-9 floor, for outcomes equal to rounding);
 * 'ok'; 'skipped:<reason>' for an example this YADE cannot run (needs gts, qt, VTK...).
+A row whose reference crashed or stopped at a cap before the shipped run's simulated time (short_of) is judged by
+nothing: 'ok' or 'crash', with a note.
 The reference rows (shipped, shipped_perturbed*, shipped_nsd) are 'ok' or 'crash'."""
 import csv
 import json
@@ -231,6 +233,13 @@ def verdict_of(r, ref, speed_scatter, scatter, target_time, ref_speed=None):
     return "ok"
 
 
+def short_of(ref, shipped):
+    """A reference row that a step or wall cap stopped before the shipped run's simulated time (a fine step on a loaded
+    machine): its outcome is of another time, it judges nothing."""
+    return (not crashed(shipped) and ref.get("ended") in ("cap_steps", "cap_wall")
+            and ref["sim_time"] < shipped["sim_time"] * (1 - 1e-9))
+
+
 def runs_scatter(res, names):
     """(outcome scatter, max-speed scatter, largest max speed) of the runs `names` of res (variant: its result);
     NaN, NaN, None where one of them is missing or crashed."""
@@ -319,6 +328,9 @@ def run_example(ex, mode, wall, log=print, threads=1):
         if ref is not None and crashed(ref):
             verdict = "crash" if crashed(r) else "ok"
             note += "reference crashed; "
+        elif ref is not None and short_of(ref, s):
+            verdict = "crash" if crashed(r) else "ok"
+            note += f"reference stopped by its {ref['ended'][4:]} cap at {fmt(ref['sim_time'])} s, before {fmt(s['sim_time'])} s; "
         elif v in REFERENCE and not math.isfinite(sc):
             verdict = "crash" if crashed(r) else "ok"
             note += "no scatter (a reference run crashed); "
