@@ -309,7 +309,6 @@ def run_example(ex, mode, wall, log=print, threads=1):
             if v == "shipped_nsd" and not crashed(res["shipped"]) and not sound(r, res["shipped"]):
                 todo = list(FINE_VARIANTS) + todo  # the NSD reference at a fixed fine step, before depth_nsd
     s = res["shipped"]
-    scatter, speed_scatter, _ = runs_scatter(res, SHIPPED_TRIO)
     fine_scatter, fine_speed_scatter, _ = runs_scatter(res, FINE_TRIO)
     rows = []
     for v in variants:
