@@ -2,6 +2,7 @@
 """The C++ physics kernels alone (module _nsd_kernels) against independent scipy computations."""
 import math
 
+import numpy as np
 import pytest
 
 import _nsd_kernels as K
@@ -136,3 +137,37 @@ def test_pairs_about_to_collide():
     assert K.mayCollideWithin(-1e-7, 1.0, 1e-6)      # already overlapping, not yet a contact
     assert not K.mayCollideWithin(1e-9, -1.0, 1e-6)  # moving apart
     assert not K.mayCollideWithin(1e-9, 0.0, 1e-6)
+
+
+def test_the_watchs_rows_of_new_terms_bound_them_and_a_term_it_cannot_bound_is_counted():
+    """StiffnessWatch's rows of new terms (the check's dK, docs/physics.md §8): per body k (q_i + sqrt(q_i q_j))
+    summed over its terms; the largest row, or the scene's sum k (q_1 + q_2) if smaller, bounds lambda_max of their
+    K~ (numpy, centred normals: q = 1/m exactly), on one or several slots. A term whose rows are not finite - a
+    dynamic body of zero inertia against an immovable one: q infinite, sqrt(inf * 0) NaN, which the maximum would drop
+    and so bound the other terms only - counts in fresh (no bound: the check fails) and leaves the rows unchanged."""
+    import random
+    rnd = random.Random(4)
+    inv_mass = [0.0] + [1 / rnd.uniform(0.5, 3.0) for _ in range(6)]  # body 0 immovable
+    contacts = []
+    for _ in range(9):
+        b1, b2 = rnd.sample(range(7), 2)
+        n = np.array([rnd.gauss(0, 1) for _ in range(3)])
+        contacts.append((b1, b2, n / np.linalg.norm(n), rnd.uniform(0.5, 5.0)))
+    Km = np.zeros((21, 21))
+    for b1, b2, n, k in contacts:
+        idx = list(range(3 * b1, 3 * b1 + 3)) + list(range(3 * b2, 3 * b2 + 3))
+        sw = np.concatenate([n * math.sqrt(inv_mass[b1]), -n * math.sqrt(inv_mass[b2])])
+        Km[np.ix_(idx, idx)] += k * np.outer(sw, sw)
+    terms = [(i % 2, b1, b2, inv_mass[b1], inv_mass[b2], k, 0.1 * k) for i, (b1, b2, _, k) in enumerate(contacts)]
+    rows = [0.0] * 7
+    for _, b1, b2, q1, q2, k, _ in terms:
+        for b, q in ((b1, q1), (b2, q2)):
+            if q > 0:
+                rows[b] += k * (q + math.sqrt(q1 * q2))
+    total = sum(k * (q1 + q2) for _, _, _, q1, q2, k, _ in terms)
+    for slots in (1, 2):
+        fk, fc, fresh = K.watchFreshRows(terms, slots)
+        assert fk == pytest.approx(min(max(rows), total), rel=1e-12) and fc == pytest.approx(0.1 * fk, rel=1e-12)
+        assert fk >= np.linalg.eigvalsh(Km)[-1] * (1 - 1e-12) and fresh == 0
+        fk2, fc2, fresh2 = K.watchFreshRows(terms + [(0, 3, 0, float("inf"), 0.0, 1.0, 0.1)], slots)
+        assert fresh2 == 1 and (fk2, fc2) == (fk, fc)

@@ -67,6 +67,12 @@ public:
 	static void add(Slot& s, long id1, long id2, double q1, double q2, double k, double c)
 	{
 		const double x = std::sqrt(q1 * q2);
+		// rows that are not finite numbers (a zero inertia makes q infinite, and sqrt(inf * 0) NaN, which max() in
+		// merged() would drop): no bound of these terms, as for a contact the law cannot bound
+		if (!(std::isfinite(k * (q1 + x)) && std::isfinite(c * (q1 + x)) && std::isfinite(k * (q2 + x)) && std::isfinite(c * (q2 + x)))) {
+			++s.fresh;
+			return;
+		}
 		s.totalK += k * (q1 + q2);
 		s.totalC += c * (q1 + q2);
 		if (q1 > 0) s.rows.push_back({ id1, k * (q1 + x), c * (q1 + x) });
