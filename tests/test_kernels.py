@@ -1,6 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The C++ physics kernels alone (module _nsd_kernels) against independent scipy computations."""
 import math
+import random
 
 import numpy as np
 import pytest
@@ -145,7 +146,6 @@ def test_the_watchs_rows_of_new_terms_bound_them_and_a_term_it_cannot_bound_is_c
     K~ (numpy, centred normals: q = 1/m exactly), on one or several slots. A term whose rows are not finite - a
     dynamic body of zero inertia against an immovable one: q infinite, sqrt(inf * 0) NaN, which the maximum would drop
     and so bound the other terms only - counts in fresh (no bound: the check fails) and leaves the rows unchanged."""
-    import random
     rnd = random.Random(4)
     inv_mass = [0.0] + [1 / rnd.uniform(0.5, 3.0) for _ in range(6)]  # body 0 immovable
     contacts = []

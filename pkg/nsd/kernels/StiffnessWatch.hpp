@@ -67,16 +67,17 @@ public:
 	static void add(Slot& s, long id1, long id2, double q1, double q2, double k, double c)
 	{
 		const double x = std::sqrt(q1 * q2);
+		const Row    r1 { id1, k * (q1 + x), c * (q1 + x) }, r2 { id2, k * (q2 + x), c * (q2 + x) };
 		// rows that are not finite numbers (a zero inertia makes q infinite, and sqrt(inf * 0) NaN, which max() in
 		// merged() would drop): no bound of these terms, as for a contact the law cannot bound
-		if (!(std::isfinite(k * (q1 + x)) && std::isfinite(c * (q1 + x)) && std::isfinite(k * (q2 + x)) && std::isfinite(c * (q2 + x)))) {
+		if (!(std::isfinite(r1.k) && std::isfinite(r1.c) && std::isfinite(r2.k) && std::isfinite(r2.c))) {
 			++s.fresh;
 			return;
 		}
 		s.totalK += k * (q1 + q2);
 		s.totalC += c * (q1 + q2);
-		if (q1 > 0) s.rows.push_back({ id1, k * (q1 + x), c * (q1 + x) });
-		if (q2 > 0) s.rows.push_back({ id2, k * (q2 + x), c * (q2 + x) });
+		if (q1 > 0) s.rows.push_back(r1);
+		if (q2 > 0) s.rows.push_back(r2);
 	}
 	// (remembered until a loop begins or reset: the stepper asks more than once per update)
 	Slot merged()
