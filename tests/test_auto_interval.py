@@ -268,3 +268,41 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
     assert within > 50 and longer > 0.2 * within
     assert regrown > 0
     assert 0 < worst <= 1, worst
+
+
+def _bounds_against_last_estimate(yade, interval, steps=1200):
+    """The NSD pour of the time-to-solution benchmark at update interval `interval`: per checked update outside a
+    per-update growth (no '+growth' in governing), its checkLimit over the last full estimate's damped limit
+    (dampingFactor x its undamped one); and the reasons of the full estimates."""
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
+    scene.build()
+    st = T.install("depth", O.dt)
+    st.timeStepUpdateInterval = interval
+    updates, last, ratios, reasons = st.updates, None, [], set()
+    for _ in range(steps):
+        O.step()
+        if st.updates == updates:
+            continue
+        updates = st.updates
+        if not st.checked:
+            reasons.add(st.fullReason)
+            last = st.dampingFactor * (st.dtSpectral if st.converged else st.dtGershgorin)
+        elif last is not None and "growth" not in st.governing:
+            ratios.append(st.checkLimit / last)
+    return ratios, reasons
+
+
+def test_a_check_whose_bound_fell_beyond_a_windows_allowance_is_a_full_estimate(yade):
+    """Automatic interval: a checked update's bound is never more than the 5 % a window may extrapolate (docs/physics.md
+    §12) below the last full estimate's limit - below it the bound would be read as that fall and cut the next windows
+    to one step, so a full estimate ('fallen') measures the limit instead. The failing side: at interval 1, where windows
+    play no part, the same pour's checks pass with bounds far below it (a stiffening collision's terms added to the
+    reference they are already in)."""
+    ratios, reasons = _bounds_against_last_estimate(yade, 0)
+    assert "fallen" in reasons and len(ratios) > 10, (reasons, len(ratios))
+    assert min(ratios) >= 0.95 * (1 - 1e-12), min(ratios)
+    ratios1, _ = _bounds_against_last_estimate(yade, 1)
+    print(f"automatic: {len(ratios)} checks, bound over the last limit >= {min(ratios):.3f}; interval 1: {len(ratios1)} checks, >= {min(ratios1):.3f}")
+    assert min(ratios1) < 0.8, min(ratios1)
