@@ -273,36 +273,49 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
 def _bounds_against_last_estimate(yade, interval, steps=1200):
     """The NSD pour of the time-to-solution benchmark at update interval `interval`: per checked update outside a
     per-update growth (no '+growth' in governing), its checkLimit over the last full estimate's damped limit
-    (dampingFactor x its undamped one); and the reasons of the full estimates."""
+    (dampingFactor x its undamped one); the reasons of the full estimates; and the worst O.dt over the exact limit
+    of the state, sampled in the step after each 'fallen' estimate and every 10 steps of the window that follows."""
+    import math
+    from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
     O = yade.O
     scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
     scene.build()
     st = T.install("depth", O.dt)
     st.timeStepUpdateInterval = interval
-    updates, last, ratios, reasons = st.updates, None, [], set()
+    updates, last, ratios, reasons, worst, since = st.updates, None, [], set(), 0.0, None
     for _ in range(steps):
+        if since is not None and since % 10 == 0:
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
         O.step()
+        since = None if since is None else since + 1
         if st.updates == updates:
             continue
-        updates = st.updates
+        updates, since = st.updates, None
         if not st.checked:
             reasons.add(st.fullReason)
             last = st.dampingFactor * (st.dtSpectral if st.converged else st.dtGershgorin)
+            if st.fullReason == "fallen":
+                assert math.isfinite(last), last
+                since = 0
         elif last is not None and "growth" not in st.governing:
+            assert math.isfinite(last), last
             ratios.append(st.checkLimit / last)
-    return ratios, reasons
+    return ratios, reasons, worst
 
 
 def test_a_check_whose_bound_fell_beyond_a_windows_allowance_is_a_full_estimate(yade):
     """Automatic interval: a checked update's bound is never more than the 5 % a window may extrapolate (docs/physics.md
-    §12) below the last full estimate's limit - below it the bound would be read as that fall and cut the next windows
-    to one step, so a full estimate ('fallen') measures the limit instead. The failing side: at interval 1, where windows
-    play no part, the same pour's checks pass with bounds far below it (a stiffening collision's terms added to the
-    reference they are already in)."""
-    ratios, reasons = _bounds_against_last_estimate(yade, 0)
+    §12) below the last full estimate's limit - read as that fall it would shorten the next windows, so a full estimate
+    ('fallen': a check that would have passed otherwise) measures the limit instead, and the step after it and in the
+    window it plans stays below the exact limit. The failing side: at interval 1, where windows play no part, the same
+    pour's checks pass with bounds far below it (a stiffening collision's terms added to the reference they are
+    already in)."""
+    ratios, reasons, worst = _bounds_against_last_estimate(yade, 0)
+    ratios1, _, _ = _bounds_against_last_estimate(yade, 1)
+    print(f"automatic: {len(ratios)} checks, bound over the last limit >= {min(ratios):.3f}, worst dt/exact after "
+          f"'fallen' {worst:.3f}; interval 1: {len(ratios1)} checks, >= {min(ratios1):.3f}")
     assert "fallen" in reasons and len(ratios) > 10, (reasons, len(ratios))
     assert min(ratios) >= 0.95 * (1 - 1e-12), min(ratios)
-    ratios1, _ = _bounds_against_last_estimate(yade, 1)
-    print(f"automatic: {len(ratios)} checks, bound over the last limit >= {min(ratios):.3f}; interval 1: {len(ratios1)} checks, >= {min(ratios1):.3f}")
+    assert 0 < worst <= 1, worst
     assert min(ratios1) < 0.8, min(ratios1)

@@ -496,19 +496,21 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	// a bound without sweeps stands for the limit only while something else keeps the step below it: where it
 	// would set the step, the iteration may give a larger one
 	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * fullDt * fallCut);
-	// automatic interval: a bound more than a window may extrapolate (FALL) below the last estimate's limit would be
-	// read as that fall and cut the next windows to one step; a full estimate tells whether the limit fell (the bound
-	// is loose where a stiffening contact's terms add to the reference they are already in: docs/cost.md). Not while
-	// the growth cap holds the step per update (not regrowing after a collision): short windows let it grow sooner.
-	const bool fallen = timeStepUpdateInterval == 0 && !(cut.capped && !regrowing) && limit < (1 - nsd::UpdateHorizon::FALL) * fullDt;
-	if (boundSets || fallen || !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt)) {
-		c.failed  = boundSets ? "bound" : fallen ? "fallen" : "stiffer";
+	// automatic interval: a bound more than FALL below the last estimate's limit, read as that fall, would shorten the
+	// next windows, while a stiffening collision's terms make it loose (docs/cost.md): a full estimate measures the
+	// limit instead - but not while the growth cap holds the step per update (short windows let it grow sooner)
+	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.capped && !regrowing && cut.dt <= safe);
+	const Real fallAt   = (1 - nsd::UpdateHorizon::FALL) * fullDt;
+	const bool stiffer  = !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt);
+	if (boundSets || stiffer || (fallRule && limit < fallAt)) {
+		c.failed  = boundSets ? "bound" : stiffer ? "stiffer" : "fallen";
 		c.step    = cut; // (tried: its growth cap stands if the full estimate sets no step)
 		c.step.dt = NaN;
 		return c;
 	}
 	c.limit  = limit;
 	c.margin = safe * (1 + checkTolerance) / cut.dt - 1;
+	if (fallRule) c.margin = math::min(c.margin, limit / fallAt - 1);
 	c.step   = cut;
 	if (!(cut.dt <= safe)) { // the bound sets the step, below any collision's
 		c.step.dt        = safe;
