@@ -227,7 +227,7 @@ def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_li
 
 def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_per_step(yade):
     """The NSD pour of the time-to-solution benchmark. After a step a collision set, the next update looks ahead over
-    at most half of that collision's steps, so the window after it is as long at most (a longer look-ahead finds more
+    at most that collision's steps per collision time, so the window after it is as long at most (a longer look-ahead finds more
     pairs about to collide: docs/cost.md), and more than one step at some of them (the collision's headroom below safety x the limit absorbs the limit's
     fall). Growing back after the collision, the step grows by at most maxGrowth per step since the last update,
     and by more than maxGrowth at some updates (as interval 1 would over those steps); the step stays below the
@@ -259,7 +259,7 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
                 longer += k > 1
             if set_by is not None:
                 regrown += O.dt > st.maxGrowth * before * (1 + 1e-9)
-        bound = math.ceil(set_by / 2) if set_by is not None else None
+        bound = math.ceil(set_by) if set_by is not None else None
         set_by = st.collisionSteps if st.governing == "collision" else None
         last_iter = it
         n += 1

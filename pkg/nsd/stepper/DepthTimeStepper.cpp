@@ -120,7 +120,7 @@ void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBef
 	horizon = window.steps;
 }
 
-long DepthTimeStepper::collisionWindow() const { return std::max(1L, long(std::ceil(collisionSet / 2))); }
+long DepthTimeStepper::collisionWindow() const { return std::max(1L, long(std::ceil(collisionSet))); }
 
 Vector3r DepthTimeStepper::sceneGravity()
 {
@@ -601,8 +601,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		reachedLimit = regrowing = false; // their contacts: a start-up again
 	}
 	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
-	// after a step a collision set, the look-ahead (and so the window) spans at most half of its steps: a longer one
-	// finds more pairs about to collide and lowers the step by more than the updates it saves (docs/cost.md)
+	// after a step a collision set, the look-ahead (and so the window) spans at most its steps per collision time: a
+	// longer one finds more pairs about to collide and lowers the step by more than the updates it saves (docs/cost.md)
 	if (collisionSet > 0) horizon = std::min(horizon, collisionWindow());
 	fallCut   = timeStepUpdateInterval == 0 ? Real(window.cut(horizon)) : Real(1);
 	// while the step grows back after a collision set it, the growth cap allows maxGrowth per step since the last

@@ -108,7 +108,7 @@ class DepthTimeStepper : public TimeStepper {
 	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
 	bool                 regrowing = false; // the step grows back after a collision set it (the growth cap's)
 	bool                 reachedLimit = false; // the step was at its limit (neither capped nor a collision's) since the start-up
-	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: half its steps
+	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: its steps per collision time
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
 	Real                 fallCut  = 1;  // the step's cut by the limit's fall predicted over them (automatic)
