@@ -229,7 +229,7 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
     """The NSD pour of the time-to-solution benchmark. After a step a collision set, the next update looks ahead over
     at most that collision's steps per collision time, so the window after it is as long at most (a longer look-ahead finds more
     pairs about to collide: docs/cost.md), and more than one step at some of them (the collision's headroom below safety x the limit absorbs the limit's
-    fall). Growing back after the collision, the step grows by at most maxGrowth per step since the last update,
+    fall), more than half of its steps at some. Growing back after the collision, the step grows by at most maxGrowth per step since the last update,
     and by more than maxGrowth at some updates (as interval 1 would over those steps); the step stays below the
     exact limit of the state, sampled every 25 steps wherever the windows end."""
     import math
@@ -240,7 +240,7 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
     scene.build()
     st = T.install("depth", O.dt)
     updates, last_iter, set_by, bound = st.updates, None, None, None
-    within, longer, regrown, worst, n = 0, 0, 0, 0.0, 0
+    within, longer, beyond_half, regrown, worst, n = 0, 0, 0, 0, 0.0, 0
     for i in range(1500):
         before = O.dt
         if i % 25 == 24 and st.contacts > 0:  # (every 25 steps, wherever the window is: its ends too)
@@ -257,15 +257,16 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
                 assert k <= bound, (it, k, bound)
                 within += 1
                 longer += k > 1
+                beyond_half += k > math.ceil(bound / 2)
             if set_by is not None:
                 regrown += O.dt > st.maxGrowth * before * (1 + 1e-9)
         bound = math.ceil(set_by) if set_by is not None else None
         set_by = st.collisionSteps if st.governing == "collision" else None
         last_iter = it
         n += 1
-    print(f"windows after a collision's step {within}, of them more than one step {longer}, "
+    print(f"windows after a collision's step {within}, of them more than one step {longer}, more than half its steps {beyond_half}, "
           f"grown back by more than maxGrowth {regrown}, worst dt/exact {worst:.3f}")
-    assert within > 50 and longer > 0.2 * within
+    assert within > 50 and longer > 0.2 * within and beyond_half > 0
     assert regrown > 0
     assert 0 < worst <= 1, worst
 

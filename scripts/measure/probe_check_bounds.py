@@ -10,7 +10,8 @@ SCENE: the label of a scene of the grid (yade_nsd.time_to_solution.GRIDS, --grid
 automatic one). A window is the steps from an update to the next one. The last full estimate's limit is its
 dampingFactor x its undamped limit (dtSpectral if it converged, else dtGershgorin). Prints lines `CHECKS ...`: the
 updates by kind, the windows of one step and what preceded them, the deciles of a checked update's checkLimit over the
-last full estimate's limit, and of a full estimate's limit over the one before it.
+last full estimate's limit, and of a full estimate's limit over the one before it (those with a finite ratio: not the
+first), and the windows by length.
 """
 import argparse
 import collections
@@ -66,6 +67,8 @@ print(f"CHECKS {a.scene} {a.law} interval {a.interval}: {O.iter} steps to {O.tim
       f"{dict(kinds.most_common())}", flush=True)
 print(f"CHECKS windows of one step: {len(one_step)} of {len(rows) - 1}; after a checked update {len(after_check)}, "
       f"of them with the bound under 0.7 of the last limit {sum(1 for r in after_check if r[2] < 0.7)}", flush=True)
+lengths = collections.Counter(rows[k + 1][0] - rows[k][0] for k in range(len(rows) - 1))
+print(f"CHECKS windows by length (steps: count): {dict(sorted(lengths.items()))}", flush=True)
 print(f"CHECKS checked bound / last limit, deciles 10 50 90 %: {deciles(r[2] for r in rows if r[1] == 'checked')}", flush=True)
 full = [r[2] for r in rows if r[1] != "checked"]
 print(f"CHECKS full limit / the one before, deciles 10 50 90 %: {deciles(full)}; within 5 %: "

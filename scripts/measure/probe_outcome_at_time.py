@@ -12,6 +12,7 @@ first step reaching it; POLICY: as the benchmark names them (a fixed step is a f
 Prints one line `OUTCOME ...`: the steps, the time of the last step's start, the mechanical energy's change
 (verdict.mechanical_energy, at that step's start) and the kinetic energy after it.
 """
+import argparse
 import sys
 
 from yade import O
@@ -19,14 +20,19 @@ from yade import O
 from yade_nsd import verdict
 from yade_nsd.study import time_to_solution as T
 
-if len(sys.argv) != 5:
-    sys.exit("usage: probe_outcome_at_time.py SCENE LAW TIME POLICY")
-label, law, until, policy = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4]
+p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+p.add_argument("scene")
+p.add_argument("law")
+p.add_argument("time", type=float)
+p.add_argument("policy")
+a = p.parse_args(sys.argv[1:])
+label, law, until, policy = a.scene, a.law, a.time, a.policy
 scene = next((s for s in T.GRIDS["quick"] if s.label == label and s.law == law), None)
 if scene is None:
     sys.exit(f"probe_outcome_at_time.py: no quick scene {label!r} with law {law!r}")
 scene.build()
 T.install(policy, O.dt)
+O.trackEnergy = True  # (the NSD law's elastic energy, which mechanical_energy reads)
 before = verdict.motion()
 O.step()
 mech0, n = verdict.mechanical_energy(before), 1
