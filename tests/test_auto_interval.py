@@ -206,7 +206,7 @@ def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_li
     from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
     O = yade.O
-    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
+    scene = T.grid_scene("pour-5-4", "nsd")
     scene.build()
     st = T.install("depth", O.dt)
     full, lazy, swept, worst = st.fullUpdates, 0, 0, 0.0
@@ -236,7 +236,7 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
     from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
     O = yade.O
-    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
+    scene = T.grid_scene("pour-5-4", "nsd")
     scene.build()
     st = T.install("depth", O.dt)
     updates, last_iter, set_by, bound = st.updates, None, None, None
@@ -280,7 +280,7 @@ def _bounds_against_last_estimate(yade, interval, steps=1200):
     from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
     O = yade.O
-    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "nsd")
+    scene = T.grid_scene("pour-5-4", "nsd")
     scene.build()
     st = T.install("depth", O.dt)
     st.timeStepUpdateInterval = interval

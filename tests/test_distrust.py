@@ -17,7 +17,7 @@ def distrust_trace(yade, steps, **stepper):
     converged)."""
     from yade_nsd import scenes
     from yade_nsd.study import time_to_solution as T
-    scene = next(s for s in T.GRIDS["quick"] if s.label == "pour-5-4" and s.law == "hm")
+    scene = T.grid_scene("pour-5-4", "hm")
     scene.build()
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(**stepper))
     trace, updates = [], 0

@@ -29,10 +29,10 @@ p.add_argument("--law", default="nsd")
 p.add_argument("--grid", default="quick", choices=sorted(T.GRIDS))
 p.add_argument("--interval", type=int, default=0)
 a = p.parse_args(sys.argv[1:])
-scene = next((s for s in T.GRIDS[a.grid] if s.label == a.scene and s.law == a.law), None)
-if scene is None:
-    sys.exit(f"probe_check_bounds.py: no {a.grid} scene {a.scene!r} with law {a.law!r}: "
-             + ", ".join(sorted({s.label for s in T.GRIDS[a.grid]})))
+try:
+    scene = T.grid_scene(a.scene, a.law, a.grid)
+except ValueError as e:
+    sys.exit(f"probe_check_bounds.py: {e}")
 scene.build()
 st = T.install("depth", O.dt)
 st.timeStepUpdateInterval = a.interval

@@ -17,7 +17,7 @@ import sys
 
 from yade import O
 
-from yade_nsd import verdict
+from yade_nsd import measure, verdict
 from yade_nsd.study import time_to_solution as T
 
 p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -27,9 +27,10 @@ p.add_argument("time", type=float)
 p.add_argument("policy")
 a = p.parse_args(sys.argv[1:])
 label, law, until, policy = a.scene, a.law, a.time, a.policy
-scene = next((s for s in T.GRIDS["quick"] if s.label == label and s.law == law), None)
-if scene is None:
-    sys.exit(f"probe_outcome_at_time.py: no quick scene {label!r} with law {law!r}")
+try:
+    scene = T.grid_scene(label, law)
+except ValueError as e:
+    sys.exit(f"probe_outcome_at_time.py: {e}")
 scene.build()
 T.install(policy, O.dt)
 O.trackEnergy = True  # (the NSD law's elastic energy, which mechanical_energy reads)
@@ -42,7 +43,7 @@ while True:
     n += 1
     if O.time >= until:
         break
-kinetic = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies if b and b.dynamic)
+kinetic = measure.kinetic_energy()  # translational
 print(f"OUTCOME {label} {law} {policy}: {n} steps, last step from {start:.7g} s, mechanical energy change "
       f"{verdict.mechanical_energy(before) - mech0:.6e} J, kinetic energy {kinetic:.6e} J", flush=True)
 O.exitNoBacktrace()

@@ -34,10 +34,10 @@ p.add_argument("--every", type=int, default=0, help="print the stepper's share o
 a = p.parse_args(sys.argv[1:])
 if (a.steps is None) == (a.until is None):
     sys.exit("probe_time_to_solution.py: give STEPS or --until TIME (one of them)")
-scene = next((s for s in T.GRIDS[a.grid] if s.label == a.scene and s.law == a.law), None)
-if scene is None:
-    sys.exit(f"probe_time_to_solution.py: no {a.grid} scene {a.scene!r} with law {a.law!r}: "
-             + ", ".join(sorted({s.label for s in T.GRIDS[a.grid]})))
+try:
+    scene = T.grid_scene(a.scene, a.law, a.grid)
+except ValueError as e:
+    sys.exit(f"probe_time_to_solution.py: {e}")
 scene.build()
 st = T.install(a.policy, O.dt)
 depth = st is not None and hasattr(st, "fullUpdates")

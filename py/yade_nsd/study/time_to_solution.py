@@ -264,6 +264,16 @@ GRIDS = {
 ROUNDS = dict(quick=2, full=3, tiny=1)
 
 
+def grid_scene(label, law="nsd", grid="quick"):
+    """The scene of GRIDS[grid] with this label and law; ValueError naming the grid's labels if none."""
+    if grid not in GRIDS:
+        raise ValueError(f"grid must be one of {sorted(GRIDS)}, got {grid!r}")
+    for s in GRIDS[grid]:
+        if s.label == label and s.law == law:
+            return s
+    raise ValueError(f"no {grid} scene {label!r} with law {law!r}: " + ", ".join(sorted({s.label for s in GRIDS[grid]})))
+
+
 # ---------------------------------------------------------------------------------------------------
 # one run
 
