@@ -155,3 +155,22 @@ def test_script_writes_the_csv_and_ends_with_its_result_line(tmp_path):
     for name in ("time_to_solution.csv", "time_to_solution_runs.csv", "time_to_solution.png", "time_to_solution.md"):
         assert (out / name).is_file(), name
     assert "[time_to_solution j1] scene 1/1" in r.stderr  # progress on stderr
+
+
+@pytest.mark.parametrize("growth", [1.0, 1.002, 1.01])
+def test_a_run_whose_step_changes_within_its_chunks_ends_within_a_step_of_its_duration(growth):
+    from yade_nsd.study import time_to_solution as T
+
+    def end(adaptive):
+        """(simulated time, last step) of chunks taken by chunk_steps while the step changes by `growth` a step"""
+        t, dt, duration = 0.0, 1.0, 1000.0
+        while t < duration * (1 - 1e-12):
+            for _ in range(T.chunk_steps(duration - t, dt, 50, adaptive)):
+                t, dt = t + dt, dt * growth
+        return t - duration, dt / growth
+
+    past, last = end(True)
+    assert 0 <= past < last
+    if growth == 1.01:  # the failing side: all the steps left at the current step overshoot a step growing this fast
+        past_fixed, last_fixed = end(False)
+        assert past_fixed > last_fixed

@@ -324,6 +324,16 @@ def _run(n):
         time.sleep(POLL)
 
 
+def chunk_steps(remaining, dt, chunk, adaptive):
+    """Steps of a run's next chunk (at most `chunk`) with `remaining` simulated time left at the step dt: all the
+    steps left at a fixed step; half of them where a stepper may change its step (adaptive), so that the run ends
+    within one step of its duration unless the step more than doubles within a chunk."""
+    left = int(math.ceil(remaining / dt - 1e-9))
+    if adaptive:
+        left = (left + 1) // 2
+    return max(1, min(chunk, left))
+
+
 def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps=None, slot="tts.scene"):
     """One run of policy `name` from the saved state `slot` to `duration` of simulated time; a dict of
     RUN_COLUMNS' measured fields plus 'outcome', 'kmax', 'broke'. ref: the reference's dict (prepare) for the
@@ -357,8 +367,7 @@ def run(info, name, duration, base_dt, oracle_fraction=None, ref=None, max_steps
         if max_steps and O.iter - i_start >= max_steps:
             note = f"capped at {max_steps} steps ({(O.time - t_start) / duration:.2f} of the time)"
             break
-        # the last chunk stops at the duration (a stepper's next steps taken at its current one)
-        n = chunk if first and stepper is not None else max(1, min(chunk, int(math.ceil((end - O.time) / O.dt - 1e-9))))
+        n = chunk if first and stepper is not None else chunk_steps(end - O.time, O.dt, chunk, stepper is not None)
         first = False
         t0 = time.perf_counter()
         if n > 1:
