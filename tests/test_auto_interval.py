@@ -274,7 +274,7 @@ def test_a_collisions_step_bounds_the_next_look_ahead_and_the_step_grows_back_pe
 def _bounds_against_last_estimate(yade, interval, steps=1200):
     """The NSD pour of the time-to-solution benchmark at update interval `interval`: per checked update outside a
     per-update growth (no '+growth' in governing), its checkLimit over the last full estimate's damped limit
-    (dampingFactor x its undamped one); the reasons of the full estimates; and the worst O.dt over the exact limit
+    (estimateLimit); the reasons of the full estimates; and the worst O.dt over the exact limit
     of the state, sampled in the step after each 'fallen' estimate and every 10 steps of the window that follows."""
     import math
     from yade_nsd import stability
@@ -295,7 +295,10 @@ def _bounds_against_last_estimate(yade, interval, steps=1200):
         updates, since = st.updates, None
         if not st.checked:
             reasons.add(st.fullReason)
-            last = st.dampingFactor * (st.dtSpectral if st.converged else st.dtGershgorin)
+            last = st.estimateLimit
+            undamped = st.dtSpectral if st.converged else st.dtGershgorin
+            if math.isfinite(undamped):  # (not the a-priori limit before contacts)
+                assert last == pytest.approx(st.dampingFactor * undamped, rel=1e-12), (last, st.dampingFactor, undamped)
             if st.fullReason == "fallen":
                 assert math.isfinite(last), last
                 since = 0

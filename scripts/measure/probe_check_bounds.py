@@ -8,7 +8,7 @@ that follow them, on one scene of the time-to-solution benchmark run from its st
 SCENE: the label of a scene of the grid (yade_nsd.time_to_solution.GRIDS, --grid quick or full), law nsd unless
 --law; TIME: the simulated time [s] to run to. --interval: DepthTimeStepper.timeStepUpdateInterval (0, the default's
 automatic one). A window is the steps from an update to the next one. The last full estimate's limit is its
-dampingFactor x its undamped limit (dtSpectral if it converged, else dtGershgorin). Prints lines `CHECKS ...`: the
+estimateLimit (damped where the contacts are). Prints lines `CHECKS ...`: the
 updates by kind, the windows of one step and what preceded them, the deciles of a checked update's checkLimit over the
 last full estimate's limit, and of a full estimate's limit over the one before it (those with a finite ratio: not the
 first), and the windows by length.
@@ -56,7 +56,7 @@ while O.time < a.until:
     if st.checked:
         rows.append((it, "checked", st.checkLimit / last_limit))
     else:
-        limit = st.dampingFactor * (st.dtSpectral if st.converged else st.dtGershgorin)
+        limit = st.estimateLimit
         rows.append((it, st.fullReason, limit / last_limit))
         last_limit = limit
 kinds = collections.Counter(r[1] for r in rows)

@@ -499,7 +499,7 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	// automatic interval: a bound more than FALL below the last estimate's limit, read as that fall, would shorten the
 	// next windows, while a stiffening collision's terms make it loose (docs/cost.md): a full estimate measures the
 	// limit instead - but not while the growth cap holds the step per update (short windows let it grow sooner)
-	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.capped && !regrowing && cut.dt <= safe);
+	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.capped && !cut.collision && !regrowing && cut.dt <= safe);
 	const Real fallAt   = (1 - nsd::UpdateHorizon::FALL) * fullDt;
 	const bool stiffer  = !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt);
 	if (boundSets || stiffer || (fallRule && limit < fallAt)) {
@@ -515,7 +515,7 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	if (!(cut.dt <= safe)) { // the bound sets the step, below any collision's
 		c.step.dt        = safe;
 		c.step.governing = fullGoverning + "+check";
-		c.step.collision = false;
+		c.step.collision = c.step.capped = false;
 	}
 	return c;
 }
@@ -669,6 +669,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
 	const WindowRef last = limit.bound ? boundRef : iteratedRef;
 	fullDt       = limit.dt;
+	estimateLimit = fullDt;
 	fullBound    = limit.bound;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;

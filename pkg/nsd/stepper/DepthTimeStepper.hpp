@@ -241,6 +241,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked; the reasons: docs/stepper.md)."))
 		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio of a contact's stiffness or dashpot to the last full estimate's, as the last check read it (NaN if none)."))
 		((Real,checkLimit,NaN,(Attr::readonly|Attr::noSave),"The check's lower bound of the limit, before safety (NaN if none)."))
+		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last full estimate found (damped if the contacts are), before safety and the step's cuts: what the checks compare with [s] (NaN before one)."))
 		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: how much the bound's step may still fall before the check fails (NaN otherwise)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
