@@ -165,9 +165,12 @@ def test_the_watchs_rows_of_new_terms_bound_them_and_a_term_it_cannot_bound_is_c
             if q > 0:
                 rows[b] += k * (q + math.sqrt(q1 * q2))
     total = sum(k * (q1 + q2) for _, _, _, q1, q2, k, _ in terms)
-    for slots in (1, 2):
-        fk, fc, fresh = K.watchFreshRows(terms, slots)
+    for slots in (2, 3):
+        fk, fc, fresh, beyond = K.watchFreshRows(terms, slots)
         assert fk == pytest.approx(min(max(rows), total), rel=1e-12) and fc == pytest.approx(0.1 * fk, rel=1e-12)
-        assert fk >= np.linalg.eigvalsh(Km)[-1] * (1 - 1e-12) and fresh == 0
-        fk2, fc2, fresh2 = K.watchFreshRows(terms + [(0, 3, 0, float("inf"), 0.0, 1.0, 0.1)], slots)
+        assert fk >= np.linalg.eigvalsh(Km)[-1] * (1 - 1e-12) and fresh == 0 and not beyond
+        fk2, fc2, fresh2, _ = K.watchFreshRows(terms + [(0, 3, 0, float("inf"), 0.0, 1.0, 0.1)], slots)
         assert fresh2 == 1 and (fk2, fc2) == (fk, fc)
+    # a thread beyond the slots records nothing, and says so (the stepper's check then fails: 'threads')
+    fk1, _, _, beyond = K.watchFreshRows(terms, 1)
+    assert beyond and fk1 == K.watchFreshRows([t for t in terms if t[0] == 0], 1)[0] < fk

@@ -201,3 +201,51 @@ def test_the_collision_criterion_on_threads_gives_the_serial_steps_and_binding_p
     def binding(rows):  # the full scan reports non-binding collisions the skips leave out: only binding ones compared
         return [r if r.split()[-1].startswith("collision") else (r.split()[0], r.split()[-1]) for r in rows]
     assert binding(cloud(1, "reference")) == binding(two)
+
+
+RAISE = r'''
+import ctypes, sys
+from yade import O
+from yade.wrapper import DepthTimeStepper
+from yade_nsd import scenes
+gomp = ctypes.CDLL("libgomp.so.1")  # (omp_set_num_threads acts on the calling thread, which takes every step)
+scenes.compacted_bed(10, 6)
+ts = scenes.add_stepper(DepthTimeStepper())
+O.run(300, True)
+
+
+def next_update():
+    u = ts.updates
+    while ts.updates == u:
+        O.step()
+    return "checked" if ts.checked else ts.fullReason
+
+
+out = []
+for raised in (1, 2):  # the thread count after a full estimate at one thread: kept, then raised
+    gomp.omp_set_num_threads(1)
+    f = ts.fullUpdates
+    while ts.fullUpdates == f:
+        O.step()
+    gomp.omp_set_num_threads(raised)
+    out.append(next_update())
+out.append(next_update())  # after a full estimate at two threads
+open(sys.argv[1], "w").write(" ".join(out) + "\n")
+O.exitNoBacktrace()
+'''
+
+
+def test_a_loop_on_more_threads_than_the_last_estimate_had_makes_the_next_update_a_full_estimate(tmp_path):
+    """The law's watch keeps one slot per thread of the last full estimate's thread count. Raised since
+    (omp_set_num_threads, as scripts and tests do around a run), the loop's extra threads have no slot: what they
+    see is not recorded, and the next update is a full estimate ('threads'), which makes the slots again. The failing
+    side: the same state with the thread count kept at one is not 'threads'."""
+    script = tmp_path / "raise.py"
+    script.write_text(RAISE)
+    out = tmp_path / "raise.txt"
+    r = subprocess.run([LAUNCHER, "-j2", "-n", "-x", str(script), str(out)], cwd=ROOT, capture_output=True, text=True,
+                       timeout=900)
+    assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
+    kept, raised, after = out.read_text().split()
+    assert raised == "threads", (kept, raised, after)
+    assert kept != "threads" and after != "threads", (kept, raised, after)

@@ -50,8 +50,17 @@ public:
 	{
 		slots.assign(std::size_t(std::max(threads, 1)), Slot());
 		memoLoops = -1;
+		beyond.store(false, std::memory_order_relaxed);
 	}
-	Slot& slot(int thread) { return slots[std::size_t(thread) < slots.size() ? std::size_t(thread) : 0]; }
+	// the thread's slot; none for a thread beyond the slots (a loop on more threads than at the reset,
+	// omp_set_num_threads since): it records nothing, and the watch no longer bounds the contacts (beyondSlots)
+	Slot* slot(int thread)
+	{
+		if (thread >= 0 && std::size_t(thread) < slots.size()) return &slots[std::size_t(thread)];
+		beyond.store(true, std::memory_order_relaxed);
+		return nullptr;
+	}
+	bool beyondSlots() const { return beyond.load(std::memory_order_relaxed); }
 	// the loop of iteration it begins for this slot (the thread's first contact in it)
 	static void begin(Slot& s, long it)
 	{
@@ -172,6 +181,7 @@ public:
 
 private:
 	std::vector<Slot>   slots;
+	std::atomic<bool>   beyond { false }; // a thread beyond the slots watched a contact since the reset
 	std::vector<double> sumK, sumC; // merged()'s per-body scratch, zero between calls
 	Slot                memo;
 	long                memoLoops = -1;

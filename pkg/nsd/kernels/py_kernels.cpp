@@ -114,20 +114,22 @@ static py::list spectrumEstimates(const py::list& scale, int dofs, const py::lis
 	return out;
 }
 
-// StiffnessWatch's rows of new terms: (slot, body1, body2, q1, q2, k, c) added in one loop, merged
+// StiffnessWatch's rows of new terms: (slot, body1, body2, q1, q2, k, c) added in one loop, merged; a term of a
+// slot beyond the slots is dropped, as the law drops it
 static py::tuple watchFreshRows(const py::list& terms, int slots)
 {
 	nsd::StiffnessWatch w;
 	w.reset(slots);
 	for (long i = 0; i < py::len(terms); ++i) {
-		const py::object            t = terms[i];
-		nsd::StiffnessWatch::Slot& s = w.slot(py::extract<int>(t[0]));
-		nsd::StiffnessWatch::begin(s, 0);
-		nsd::StiffnessWatch::add(s, py::extract<long>(t[1]), py::extract<long>(t[2]), py::extract<double>(t[3]), py::extract<double>(t[4]),
+		const py::object           t = terms[i];
+		nsd::StiffnessWatch::Slot* s = w.slot(py::extract<int>(t[0]));
+		if (!s) continue;
+		nsd::StiffnessWatch::begin(*s, 0);
+		nsd::StiffnessWatch::add(*s, py::extract<long>(t[1]), py::extract<long>(t[2]), py::extract<double>(t[3]), py::extract<double>(t[4]),
 		                         py::extract<double>(t[5]), py::extract<double>(t[6]));
 	}
 	const nsd::StiffnessWatch::Slot m = w.merged();
-	return py::make_tuple(m.freshK, m.freshC, m.fresh);
+	return py::make_tuple(m.freshK, m.freshC, m.fresh, w.beyondSlots());
 }
 
 static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
@@ -176,7 +178,7 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        "inertia) per dof; contacts (body1, body2, n, kn, ks, cn, cs, a1, a2), dealt round-robin into `parts` parts; owned: per body, "
 	        "whether this process owns it (empty: no distribution); frames: (body, R^T row-major); boundsFirst: bounds() before each estimate");
 	py::def("watchFreshRows", watchFreshRows, (py::arg("terms"), "slots"),
-	        "StiffnessWatch's rows of new terms (slot, body1, body2, q1, q2, k, c) added in one loop, merged: (freshK, freshC, fresh), "
-	        "the bounds of their largest eigenvalues and the terms it could not bound");
+	        "StiffnessWatch's rows of new terms (slot, body1, body2, q1, q2, k, c) added in one loop, merged: (freshK, freshC, fresh, beyond), "
+	        "the bounds of their largest eigenvalues, the terms it could not bound, and whether a term's slot was beyond the slots (dropped)");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

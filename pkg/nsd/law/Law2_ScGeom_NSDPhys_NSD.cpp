@@ -85,10 +85,12 @@ void Law2_ScGeom_NSDPhys_NSD::watchContact(const ScGeom* geom, NSDPhys* phys, co
                                            const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& shift2, bool centred)
 {
 #ifdef YADE_OPENMP
-	nsd::StiffnessWatch::Slot& w = watch->slot(omp_get_thread_num());
+	nsd::StiffnessWatch::Slot* slot = watch->slot(omp_get_thread_num());
 #else
-	nsd::StiffnessWatch::Slot& w = watch->slot(0);
+	nsd::StiffnessWatch::Slot* slot = watch->slot(0);
 #endif
+	if (!slot) return; // (a thread the watch has no slot for: the next check fails)
+	nsd::StiffnessWatch::Slot& w = *slot;
 	nsd::StiffnessWatch::begin(w, scene->iter);
 	// data that is not finite bounds nothing (max() would drop it): a full estimate reports it
 	if (!(std::isfinite(f.kt) && std::isfinite(f.c) && std::isfinite(ddot) && geom->normal.allFinite())) ++w.fresh;

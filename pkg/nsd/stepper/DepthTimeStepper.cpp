@@ -81,6 +81,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	// loop made dead, loops outside the watch's window: stale; after O.resetTime() the slots' -1 of no loop watched
 	// matches the loop before iteration 0)
 	if (m.iter != latestLoopIter() || m.iter < watch->from) return no("last loop not seen");
+	if (watch->beyondSlots()) return no("threads"); // a loop on more threads than the watch has slots for
 	// the bound must hold until the next update: closing contacts at the overlap they will reach (lookAhead, set
 	// at the last estimate for its interval)
 	if (timeStepUpdateInterval != 1 && !watch->lookAhead) return no("interval changed");
