@@ -83,8 +83,9 @@ def test_at_a_fixed_interval_the_first_contacts_are_read_at_the_next_step(yade, 
 def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     """A just-touching lattice read after InteractionLoop (its contacts' limit no limit yet) hit at once by a sphere
     at 5 m/s: the collision sets the step during the start-up, and until the step has been at its limit (an update
-    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the lattice's
-    spheres stay in their walls."""
+    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the windows after
+    a collision's step grow beyond one step (the collision, not the cap, holds that step); the lattice's spheres stay
+    in their walls."""
     from yade import utils
     O = yade.O
     ts, (lo, hi) = startup.build("hexa", "walls", "after", "nsd")
@@ -94,17 +95,22 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     s.state.vel = (0, 0, -5.0)
     O.bodies.append(s)
     updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, True
+    last, by_collision, longer = None, False, 0
     for _ in range(400):
         before = O.dt
         O.step()
         if ts.updates == updates:
             continue
         updates = ts.updates
+        if start_up and by_collision:  # the window after a collision's step: the collision holds it, not the cap
+            longer += O.iter - 1 - last > 1
         if start_up and before > 1e-9:
             assert O.dt <= ts.maxGrowth * before * (1 + 1e-12), (O.iter, O.dt / before, ts.governing)
             collision_in_start_up += ts.governing == "collision"
+        last, by_collision = O.iter - 1, ts.governing == "collision"
         start_up = start_up and ("+growth" in ts.governing or ts.governing == "collision")
-    print(f"updates set by a collision in the start-up: {collision_in_start_up}, start-up over: {not start_up}")
-    assert collision_in_start_up > 0
+    print(f"updates set by a collision in the start-up: {collision_in_start_up}, windows after them longer than a step: "
+          f"{longer}, start-up over: {not start_up}")
+    assert collision_in_start_up > 0 and longer > 0
     bounds = ((lo[0] - 0.5 * startup.R, lo[1] - 0.5 * startup.R, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, hi[1] + 0.5 * startup.R, math.inf))
     assert verdict.count_escaped(bounds) == 0

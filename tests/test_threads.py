@@ -222,15 +222,19 @@ def next_update():
 
 
 out = []
-for raised in (1, 2):  # the thread count after a full estimate at one thread: kept, then raised
+for raised in (1, 2):  # the thread count after a checkable full estimate at one thread: kept, then raised
     gomp.omp_set_num_threads(1)
     f = ts.fullUpdates
-    while ts.fullUpdates == f:
+    while True:  # (the law watches only the loops a check can read)
         O.step()
+        if ts.fullUpdates != f:
+            if ts.checkable:
+                break
+            f = ts.fullUpdates
     gomp.omp_set_num_threads(raised)
     out.append(next_update())
 out.append(next_update())  # after a full estimate at two threads
-open(sys.argv[1], "w").write(" ".join(out) + "\n")
+open(sys.argv[1], "w").write(";".join(out) + "\n")
 O.exitNoBacktrace()
 '''
 
@@ -246,6 +250,6 @@ def test_a_loop_on_more_threads_than_the_last_estimate_had_makes_the_next_update
     r = subprocess.run([LAUNCHER, "-j2", "-n", "-x", str(script), str(out)], cwd=ROOT, capture_output=True, text=True,
                        timeout=900)
     assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
-    kept, raised, after = out.read_text().split()
+    kept, raised, after = out.read_text().strip().split(";")
     assert raised == "threads", (kept, raised, after)
     assert kept != "threads" and after != "threads", (kept, raised, after)

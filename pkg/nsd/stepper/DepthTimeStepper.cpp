@@ -23,6 +23,10 @@ namespace yade {
 YADE_PLUGIN((DepthTimeStepper));
 CREATE_LOGGER(DepthTimeStepper);
 
+namespace {
+	const int FIRST_SWEEPS = 5; // the first iteration's sweeps, in maxSweeps (contactCriterion)
+}
+
 void DepthTimeStepper::postLoad(DepthTimeStepper&)
 {
 	auto bad = [](const std::string& attr, const std::string& rule, Real v) {
@@ -74,6 +78,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 		if (why) *why = w;
 		return false;
 	};
+	if (!computedOnce) return no("first");
 	if (!watch) return no("no NSD law");
 	if (otherLaws) return no("other laws");
 	const nsd::StiffnessWatch::Slot m = watch->merged();
@@ -405,7 +410,11 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
 	gatherBodies(rotations, true);
-	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
+	// the first iteration has no vector to start from: up to FIRST_SWEEPS x maxSweeps, so that a loaded scene (a
+	// settled bed, a saved state) starts at its spectral limit, not at the bound's and then growing by maxGrowth
+	const int  sweepsNow = iterated ? maxSweeps : FIRST_SWEEPS * maxSweeps;
+	iterated             = true;
+	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
@@ -624,7 +633,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
 	} else {
 		fullReason = check.failed;
-		if (!check.step.governing.empty()) growthCapped = check.step.capped;
+		if (!check.step.governing.empty()) growthCapped = check.step.capped && !check.step.collision;
 		fullEstimate(fromLoop ? &collected : nullptr, dtBefore, added);
 	}
 	armCollector();
@@ -763,7 +772,8 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 void DepthTimeStepper::applyStep(const Step& s)
 {
 	governing    = s.governing;
-	growthCapped = s.capped;
+	// (a start-up's collision keeps s.capped, so that the start-up goes on, but the collision holds the step, not the cap)
+	growthCapped = s.capped && !s.collision;
 	collisionSet = s.collision && std::isfinite(s.onset.n) ? s.onset.n : 0;
 	reachedLimit = reachedLimit || (!s.capped && !s.collision);
 	regrowing    = reachedLimit && (collisionSet > 0 || (regrowing && s.capped)); // until the step is at its limit again
