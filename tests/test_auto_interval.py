@@ -323,3 +323,27 @@ def test_a_check_whose_bound_fell_beyond_a_windows_allowance_is_a_full_estimate(
     assert min(ratios) >= 0.95 * (1 - 1e-12), min(ratios)
     assert 0 < worst <= 1, worst
     assert min(ratios1) < 0.8, min(ratios1)
+
+
+def test_a_start_ups_collision_step_is_no_exemption_from_fallen(yade):
+    """The 'fallen' rule spares a step the growth cap holds per update (a start-up's, where short windows let it grow
+    sooner), not a step a collision sets in a start-up: on the time-to-solution benchmark's impact (the settled 10^3
+    bed, an impactor at 10 m/s whose 'unseen' collision sets the step from the first update on), a check whose bound
+    fell more than 5 % during the start-up is a full estimate ('fallen') all the same, and the step after it stays
+    below the exact limit of the state."""
+    from yade_nsd import stability
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    T.grid_scene("impact-10-10", "nsd").build()
+    st = T.install("depth", O.dt)
+    updates, start_up, fallen, worst = st.updates, True, 0, 0.0
+    for _ in range(60):
+        O.step()
+        if st.updates == updates:
+            continue
+        updates = st.updates
+        if start_up and st.governing == "collision" and st.fullReason == "fallen":
+            fallen += 1
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
+        start_up = start_up and ("+growth" in st.governing or st.governing == "collision")
+    assert fallen > 0 and 0 < worst <= 1, (fallen, worst)

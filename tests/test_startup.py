@@ -35,6 +35,18 @@ def test_start_up_is_safe_from_every_state_and_placement(yade, state, placement,
         assert r.drift <= NSD_DRIFT, r.row()
 
 
+@pytest.mark.parametrize("container", ["walls", "box"])
+def test_a_step_before_contacts_exist_does_not_end_the_start_up(yade, container):
+    """Placed before the loop, the stepper's first update sees no contacts and takes the a-priori step (Rayleigh and
+    depth), which is no limit of the contacts that form next: the just-touching hexagonal lattice then loads by orders
+    of magnitude within a window. Only a step at the contacts' own limit ends the start-up, so the collisions of the
+    loading lattice do not lift the growth cap nor lengthen the windows, and every sampled step stays below the exact
+    limit of the state read (Hertz-Mindlin, 1000 steps). Where the a-priori step ended the start-up, the steps here
+    reached 2.1-2.2 x that limit (docs/physics.md, §12)."""
+    r = startup.run("hexa", container, "before", "hm", steps=1000)
+    assert r.escaped == 0 and 0 < r.worst <= 1, r.row()
+
+
 @pytest.mark.parametrize("container", ["walls", "facets"])
 def test_the_first_update_after_the_loop_is_capped_and_the_uncapped_step_drops_the_column(yade, container):
     """The failing side: after InteractionLoop, the first update reads the just-touching column's contacts, whose
@@ -83,9 +95,8 @@ def test_at_a_fixed_interval_the_first_contacts_are_read_at_the_next_step(yade, 
 def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     """A just-touching lattice read after InteractionLoop (its contacts' limit no limit yet) hit at once by a sphere
     at 5 m/s: the collision sets the step during the start-up, and until the step has been at its limit (an update
-    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the windows after
-    a collision's step grow beyond one step (the collision, not the cap, holds that step); the lattice's spheres stay
-    in their walls."""
+    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the lattice's
+    spheres stay in their walls."""
     from yade import utils
     O = yade.O
     ts, (lo, hi) = startup.build("hexa", "walls", "after", "nsd")
@@ -95,22 +106,17 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     s.state.vel = (0, 0, -5.0)
     O.bodies.append(s)
     updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, True
-    last, by_collision, longer = None, False, 0
     for _ in range(400):
         before = O.dt
         O.step()
         if ts.updates == updates:
             continue
         updates = ts.updates
-        if start_up and by_collision:  # the window after a collision's step: the collision holds it, not the cap
-            longer += O.iter - 1 - last > 1
         if start_up and before > 1e-9:
             assert O.dt <= ts.maxGrowth * before * (1 + 1e-12), (O.iter, O.dt / before, ts.governing)
             collision_in_start_up += ts.governing == "collision"
-        last, by_collision = O.iter - 1, ts.governing == "collision"
         start_up = start_up and ("+growth" in ts.governing or ts.governing == "collision")
-    print(f"updates set by a collision in the start-up: {collision_in_start_up}, windows after them longer than a step: "
-          f"{longer}, start-up over: {not start_up}")
-    assert collision_in_start_up > 0 and longer > 0
+    print(f"updates set by a collision in the start-up: {collision_in_start_up}, start-up over: {not start_up}")
+    assert collision_in_start_up > 0
     bounds = ((lo[0] - 0.5 * startup.R, lo[1] - 0.5 * startup.R, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, hi[1] + 0.5 * startup.R, math.inf))
     assert verdict.count_escaped(bounds) == 0

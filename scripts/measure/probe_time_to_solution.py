@@ -14,6 +14,8 @@ Prints one line `PROBE ...` with the steps, simulated time, the kinetic energy a
 DepthTimeStepper, its updates, full estimates, collections, why the others were full (fullReason) and the
 power-iteration sweeps of the full estimates. --every N: a line `SHARE ...` per N steps, the stepper engine's
 execTime over all engines' (O.timingEnabled) in them, with the contacts at their end and the updates in them.
+--trace: a line `TRACE ...` per DepthTimeStepper update: its iteration, the steps to the next update, O.dt, governing,
+'checked' or fullReason, sweeps, converged and estimateLimit.
 """
 import argparse
 import collections
@@ -31,6 +33,7 @@ p.add_argument("--until", type=float, default=None, help="run to this simulated 
 p.add_argument("--law", default="nsd")
 p.add_argument("--grid", default="quick", choices=sorted(T.GRIDS))
 p.add_argument("--every", type=int, default=0, help="print the stepper's share of the engines' time every N steps")
+p.add_argument("--trace", action="store_true", help="print a line per DepthTimeStepper update")
 a = p.parse_args(sys.argv[1:])
 if (a.steps is None) == (a.until is None):
     sys.exit("probe_time_to_solution.py: give STEPS or --until TIME (one of them)")
@@ -65,6 +68,10 @@ while (O.time < a.until) if a.until is not None else (n < a.steps):
         updates = st.updates
         chunk_updates += 1
         reasons["checked" if st.checked else st.fullReason] += 1
+        if a.trace:
+            print(f"TRACE {O.iter - 1} next {st.watchUntil + 2 - O.iter} dt {O.dt:.4e} {st.governing} "
+                  f"{'checked' if st.checked else st.fullReason}; sweeps {st.sweeps} converged {st.converged} "
+                  f"estimateLimit {st.estimateLimit:.4e}", flush=True)
         if not st.checked:
             sweeps[st.sweeps] += 1
     if a.every and n % a.every == 0:

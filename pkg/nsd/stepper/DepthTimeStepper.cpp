@@ -23,10 +23,6 @@ namespace yade {
 YADE_PLUGIN((DepthTimeStepper));
 CREATE_LOGGER(DepthTimeStepper);
 
-namespace {
-	const int FIRST_SWEEPS = 5; // the first iteration's sweeps, in maxSweeps (contactCriterion)
-}
-
 void DepthTimeStepper::postLoad(DepthTimeStepper&)
 {
 	auto bad = [](const std::string& attr, const std::string& rule, Real v) {
@@ -78,7 +74,7 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 		if (why) *why = w;
 		return false;
 	};
-	if (!computedOnce) return no("first");
+	if (updates == 1) return no("first"); // (updates is not saved: the first since made or loaded too)
 	if (!watch) return no("no NSD law");
 	if (otherLaws) return no("other laws");
 	const nsd::StiffnessWatch::Slot m = watch->merged();
@@ -97,12 +93,12 @@ bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
 	if (m.fresh > 0) return no("new contacts");
 	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
 	// K' <= r K + dK (r = min(largest ratio, bulk); dK: new contacts and the excess of those above bulk), so
-	// lambda(B'(h)) <= r lambda(B(h)) + h^2 fK + 2h fC, and lambda(B(h)) <= 4 h / fullDt for h <= fullDt:
-	// the limit is at least the root of h^2 fK + h (4r/fullDt + 2 fC) = 4 (r >= 1 keeps h <= fullDt); the law's
+	// lambda(B'(h)) <= r lambda(B(h)) + h^2 fK + 2h fC, and lambda(B(h)) <= 4 h / L for h <= L (L = estimateLimit):
+	// the limit is at least the root of h^2 fK + h (4r/L + 2 fC) = 4 (r >= 1 keeps h <= L); the law's
 	// terms have the plain masses, the estimate's those of NewtonIntegrator's damping (gatherBodies)
 	checkRatio   = m.ratio;
 	const Real a = 1 + fullDamping;
-	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / fullDt + 2 * a * m.freshC;
+	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / estimateLimit + 2 * a * m.freshC;
 	limit        = 8 / (b + std::sqrt(b * b + 16 * a * m.freshK));
 	checkLimit   = limit;
 	return std::isfinite(limit);
@@ -410,11 +406,7 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
 	gatherBodies(rotations, true);
-	// the first iteration has no vector to start from: up to FIRST_SWEEPS x maxSweeps, so that a loaded scene (a
-	// settled bed, a saved state) starts at its spectral limit, not at the bound's and then growing by maxGrowth
-	const int  sweepsNow = iterated ? maxSweeps : FIRST_SWEEPS * maxSweeps;
-	iterated             = true;
-	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
+	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
@@ -501,16 +493,16 @@ DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collec
 	// growth cap and the collision criterion. The check takes it if the bound allows it, else the bound's
 	// step if that is within checkTolerance of it (a collision may set a step far below the last estimate:
 	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
-	const Step cut  = proposedStep({ fullDt, fullGoverning + "+check" });
+	const Step cut  = proposedStep({ estimateLimit, fullGoverning + "+check" });
 	const Real safe = safety * limit * fallCut;
 	// a bound without sweeps stands for the limit only while something else keeps the step below it: where it
 	// would set the step, the iteration may give a larger one
-	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * fullDt * fallCut);
+	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * estimateLimit * fallCut);
 	// automatic interval: a bound more than FALL below the last estimate's limit, read as that fall, would shorten the
 	// next windows, while a stiffening collision's terms make it loose (docs/cost.md): a full estimate measures the
 	// limit instead - but not while the growth cap holds the step per update (short windows let it grow sooner)
-	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.capped && !cut.collision && !regrowing && cut.dt <= safe);
-	const Real fallAt   = (1 - nsd::UpdateHorizon::FALL) * fullDt;
+	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.heldByCap() && !regrowing && cut.dt <= safe);
+	const Real fallAt   = (1 - nsd::UpdateHorizon::FALL) * estimateLimit;
 	const bool stiffer  = !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt);
 	if (boundSets || stiffer || (fallRule && limit < fallAt)) {
 		c.failed  = boundSets ? "bound" : stiffer ? "stiffer" : "fallen";
@@ -630,10 +622,10 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 		checkMargin = check.margin;
 		applyStep(check.step);
 		predictor.observe(false, check.step.collision, check.margin);
-		planWindow(check.limit, fullDt, fullIter, dtBefore, false);
+		planWindow(check.limit, estimateLimit, fullIter, dtBefore, false);
 	} else {
 		fullReason = check.failed;
-		if (!check.step.governing.empty()) growthCapped = check.step.capped && !check.step.collision;
+		if (!check.step.governing.empty()) growthCapped = check.step.capped;
 		fullEstimate(fromLoop ? &collected : nullptr, dtBefore, added);
 	}
 	armCollector();
@@ -667,6 +659,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		if (std::isfinite(limit.dt)) {
 			step          = estimatedStep(limit);
 			fullGoverning = limit.by;
+			fromContacts  = limit.ofContacts; // (applyStep: only a step of the contacts' limit ends a start-up)
 			applyStep(step);
 		}
 	}
@@ -678,8 +671,7 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	// limit): the iteration is not needed while that lasts.
 	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
 	const WindowRef last = limit.bound ? boundRef : iteratedRef;
-	fullDt       = limit.dt;
-	estimateLimit = fullDt;
+	estimateLimit = limit.dt;
 	fullBound    = limit.bound;
 	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	fullIter   = scene->iter;
@@ -772,10 +764,11 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 void DepthTimeStepper::applyStep(const Step& s)
 {
 	governing    = s.governing;
-	// (a start-up's collision keeps s.capped, so that the start-up goes on, but the collision holds the step, not the cap)
-	growthCapped = s.capped && !s.collision;
+	growthCapped = s.capped;
 	collisionSet = s.collision && std::isfinite(s.onset.n) ? s.onset.n : 0;
-	reachedLimit = reachedLimit || (!s.capped && !s.collision);
+	// a step at the contacts' limit, neither capped nor a collision's (an a-priori one, before contacts, is no limit
+	// of the contacts that form next: a lattice just touching, read by a stepper placed before the loop)
+	reachedLimit = reachedLimit || (!s.capped && !s.collision && fromContacts);
 	regrowing    = reachedLimit && (collisionSet > 0 || (regrowing && s.capped)); // until the step is at its limit again
 	const CollisionOnset& on = s.onset;
 	if (on.dt < std::numeric_limits<Real>::infinity()) {

@@ -53,6 +53,9 @@ class DepthTimeStepper : public TimeStepper {
 		bool           capped    = false; // held by maxGrowth
 		bool           collision = false; // set by a collision of this process's bodies
 		CollisionOnset onset;             // the collision criterion's shortest collision (its report)
+		// whether the growth cap holds the step: a start-up's collision keeps capped (the start-up goes on), but the
+		// collision holds that step
+		bool heldByCap() const { return capped && !collision; }
 	};
 	// A checked update's step (dt NaN: the check failed, why in failed), its bound of the limit and its margin
 	struct Check {
@@ -62,7 +65,6 @@ class DepthTimeStepper : public TimeStepper {
 	};
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
-	bool                 iterated = false;     // the power iteration ran since the stepper was made or loaded
 	Vector3r             sceneGravity();
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         scanContacts(); // every real interaction's, when the loop did not collect them
@@ -98,7 +100,6 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 otherLaws = false; // the loop has laws besides the NSD one (their contacts are not watched)
 	void                 installWatch();
 	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
-	Real                 fullDt     = NaN;   // the limit of the last full estimate (before safety)
 	Real                 fullDamping = 0;    // NewtonIntegrator's damping it was computed with (gatherBodies)
 	bool                 fullBound  = false; // that limit is the contacts' bound, no sweep made (estimatedStep)
 	long                 fullIter   = -1;    // its iteration
@@ -108,7 +109,7 @@ class DepthTimeStepper : public TimeStepper {
 	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
 	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
 	bool                 regrowing = false; // the step grows back after a collision set it (the growth cap's)
-	bool                 reachedLimit = false; // the step was at its limit (neither capped nor a collision's) since the start-up
+	bool                 reachedLimit = false; // the step was at the contacts' limit (neither capped nor a collision's) since the start-up
 	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: its steps per collision time
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
 	long                 horizon  = 1;  // the steps the current update looks ahead over (then window.steps)
@@ -200,7 +201,7 @@ The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per upda
 Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; another class's dashpots are named in :yref:`unreadDamping<DepthTimeStepper.unreadDamping>`. The derivations, the full rules and every attribute: docs/stepper.md in yade-nsd.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); while it grows back after a collision set it, maxGrowth^k over the k steps since the last update (automatic interval); at the first update, to the a-priori step (Rayleigh, depth)."))
-		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; the first iteration since the stepper was made or loaded: 5 times that)."))
+		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"Sweeps (>= 1, over updates) after which a converged estimate is trusted again after a new stiff mode appeared (docs/stepper.md)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"Relative residual of the iterated vector (> 0) below which the iteration has converged."))
@@ -242,7 +243,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked; the reasons: docs/stepper.md)."))
 		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio of a contact's stiffness or dashpot to the last full estimate's, as the last check read it (NaN if none)."))
 		((Real,checkLimit,NaN,(Attr::readonly|Attr::noSave),"The check's lower bound of the limit, before safety (NaN if none)."))
-		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last full estimate found (damped if the contacts are), before safety and the step's cuts: what the checks compare with [s] (NaN before one)."))
+		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last full estimate found (damped if the contacts are), before safety and the step's cuts: what the checks compare with [s] (NaN before one, or if it found non-finite contact data)."))
 		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: how much the bound's step may still fall before the check fails (NaN otherwise)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates since the stepper was created or loaded."))
 		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
