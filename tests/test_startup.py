@@ -105,7 +105,7 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     s = utils.sphere(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, top + 2 * startup.R + 1e-6), startup.R, material=mat)
     s.state.vel = (0, 0, -5.0)
     O.bodies.append(s)
-    updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, True
+    updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, ts.startUp
     for _ in range(400):
         before = O.dt
         O.step()
@@ -115,8 +115,42 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
         if start_up and before > 1e-9:
             assert O.dt <= ts.maxGrowth * before * (1 + 1e-12), (O.iter, O.dt / before, ts.governing)
             collision_in_start_up += ts.governing == "collision"
-        start_up = start_up and ("+growth" in ts.governing or ts.governing == "collision")
+        start_up = ts.startUp
     print(f"updates set by a collision in the start-up: {collision_in_start_up}, start-up over: {not start_up}")
     assert collision_in_start_up > 0
     bounds = ((lo[0] - 0.5 * startup.R, lo[1] - 0.5 * startup.R, lo[2] - 0.5 * startup.R), (hi[0] + 0.5 * startup.R, hi[1] + 0.5 * startup.R, math.inf))
     assert verdict.count_escaped(bounds) == 0
+
+
+def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
+    """A 1-D column of 100 spheres created just touching on its floor, NSD, the stepper before the loop: its settling's
+    collisions set the step for hundreds of steps, so no step is at the contacts' limit, yet its contacts load. The
+    start-up ends at the first full estimate whose undamped limit has fallen to the depth criterion of that column
+    (the tangent stiffness of the bottom contact carrying the weight of 100 spheres, computed here from
+    analytic.depth_time): from then on a collision's step lifts the growth cap and the windows may double. Before it
+    every estimate's limit was above that criterion."""
+    from yade_nsd import analytic
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    T.grid_scene("column_1d-100", "nsd").build()
+    ts = T.install("depth", O.dt)
+    mat = O.bodies[1].material
+    depth = analytic.depth_time(100, T.R, mat.young, mat.poisson, mat.density, 9.81)
+    updates, above, ended = 0, 0, None
+    while O.iter < 1500 and ended is None:
+        O.step()
+        if ts.updates == updates:
+            continue
+        updates = ts.updates
+        undamped = ts.dtSpectral if ts.converged else ts.dtGershgorin
+        if ts.startUp:
+            assert ts.checked or ts.contacts == 0 or not undamped <= depth, (O.iter, undamped, depth)
+            above += not ts.checked and ts.contacts > 0
+        else:
+            ended = (O.iter, undamped, ts.governing, ts.checked)
+    assert ended is not None, "the start-up did not end in 1500 steps"
+    it, undamped, governing, checked = ended
+    print(f"start-up over at iteration {it}: undamped limit {undamped:.4e} s, depth {depth:.4e} s ({governing}), "
+          f"{above} estimates above it before")
+    assert not checked and undamped <= depth * (1 + 1e-9), ended
+    assert above > 20 and ("collision" in governing or "+growth" in governing), ended  # not by a step at the limit

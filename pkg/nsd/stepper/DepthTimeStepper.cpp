@@ -600,7 +600,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	const bool added    = computedOnce && scene->bodies->size() != fullBodies;
 	if (added) {
 		window.restart();
-		reachedLimit = regrowing = false; // their contacts: a start-up again
+		regrowing = depthRead = false; // their contacts: a start-up again
+		startUp   = true;
 	}
 	horizon   = timeStepUpdateInterval == 0 ? window.candidate(long(refreshInterval), growthCapped) : 1;
 	// after a step a collision set, the look-ahead (and so the window) spans at most its steps per collision time: a
@@ -660,6 +661,8 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 			step          = estimatedStep(limit);
 			fullGoverning = limit.by;
 			fromContacts  = limit.ofContacts; // (applyStep: only a step of the contacts' limit ends a start-up)
+			// or contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
+			if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
 			applyStep(step);
 		}
 	}
@@ -750,7 +753,7 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
 	// a collision holds the step below the cap; in a start-up (the step not yet at its limit since the first update)
 	// the cap stands: the limit of contacts no load has built up is no limit
-	if (s.collision && reachedLimit) s.capped = false;
+	if (s.collision && !startUp) s.capped = false;
 	// a collision in one subdomain sets the step of all (the others are identical already)
 	const Real dtAll = globalMin(s.dt);
 	if (dtAll < s.dt) {
@@ -768,8 +771,8 @@ void DepthTimeStepper::applyStep(const Step& s)
 	collisionSet = s.collision && std::isfinite(s.onset.n) ? s.onset.n : 0;
 	// a step at the contacts' limit, neither capped nor a collision's (an a-priori one, before contacts, is no limit
 	// of the contacts that form next: a lattice just touching, read by a stepper placed before the loop)
-	reachedLimit = reachedLimit || (!s.capped && !s.collision && fromContacts);
-	regrowing    = reachedLimit && (collisionSet > 0 || (regrowing && s.capped)); // until the step is at its limit again
+	startUp   = startUp && (s.capped || s.collision || !fromContacts);
+	regrowing = !startUp && (collisionSet > 0 || (regrowing && s.capped)); // until the step is at its limit again
 	const CollisionOnset& on = s.onset;
 	if (on.dt < std::numeric_limits<Real>::infinity()) {
 		dtCollision          = on.dt;
@@ -811,6 +814,19 @@ bool DepthTimeStepper::definedByContactTime(const ViscElMat* v)
 {
 	// as its Ip2 reads it: tc, en and et all given (else kn, cn... or young)
 	return v->tc > 0 && v->en > 0 && v->en <= 1 && v->et > 0 && v->et <= 1;
+}
+
+bool DepthTimeStepper::loadCarried(Real undamped)
+{
+	// the depth criterion is the limit of a bottom contact carrying the bed's weight per particle: a contacts' limit
+	// at or below it (with NewtonIntegrator's damping, as both read it) has the stiffness that load gives, while
+	// contacts just touching have none (a lattice's limit falls by orders of magnitude as gravity loads it)
+	if (!depthRead) { // once per start-up (reported in dtRayleigh, dtDepth at that update)
+		rayleighAndDepth(sceneGravity());
+		startUpDepth = newtonScale() * dtDepth;
+		depthRead    = true;
+	}
+	return undamped <= startUpDepth;
 }
 
 Real DepthTimeStepper::growthReference() const
