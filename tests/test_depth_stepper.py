@@ -190,3 +190,29 @@ def test_growth_cap_over_a_window_is_per_update(yade):
     n = next_update() - first
     assert n > 1
     assert O.dt == pytest.approx(ts.maxGrowth * free / 1000, rel=1e-9)  # per update, whatever its window
+
+
+def test_the_first_iteration_sweeps_longer_and_starts_a_loaded_column_at_its_limit(yade):
+    """The first power iteration since the stepper was made has no vector to start from: it may make up to
+    5 x maxSweeps sweeps, so a loaded scene (a preloaded column, here) starts at its converged spectral limit instead of
+    the Gershgorin bound's step; every later iteration makes at most maxSweeps. The step stays within the exact limit
+    of the state (stability.scene_critical_dt)."""
+    from yade_nsd import scenes, stability
+    O = yade.O
+    scenes.column_1d(100, preloaded=True)
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper())
+    first, later = None, []
+    for _ in range(300):
+        u = ts.updates
+        O.step()
+        if ts.updates == u or ts.checked or ts.sweeps == 0:
+            continue
+        if first is None:
+            first = (ts.sweeps, ts.converged, ts.governing, O.dt / stability.scene_critical_dt(O))
+        else:
+            later.append(ts.sweeps)
+    sweeps, converged, governing, ratio = first
+    print(f"first iteration: {sweeps} sweeps, {governing}, dt/exact {ratio:.3f}; later at most {max(later)}")
+    assert ts.maxSweeps < sweeps <= 5 * ts.maxSweeps and converged and governing.startswith("spectral"), first
+    assert 0.85 <= ratio <= 1, ratio
+    assert later and max(later) <= ts.maxSweeps, later

@@ -23,6 +23,10 @@ namespace yade {
 YADE_PLUGIN((DepthTimeStepper));
 CREATE_LOGGER(DepthTimeStepper);
 
+namespace {
+	const int FIRST_SWEEPS = 5; // the first iteration's sweeps, in maxSweeps (contactCriterion)
+}
+
 void DepthTimeStepper::postLoad(DepthTimeStepper&)
 {
 	auto bad = [](const std::string& attr, const std::string& rule, Real v) {
@@ -406,7 +410,11 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	// spectrum - the ratio back to where it was, or recoverySweeps sweeps made since the jump.
 	const Real jumpAt = std::isfinite(trustedRatio) ? 1.1 * trustedRatio : 0;
 	gatherBodies(rotations, true);
-	const auto est    = spectrum.powerIteration(maxSweeps, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
+	// the first iteration has no vector to start from: up to FIRST_SWEEPS x maxSweeps, so that a loaded scene (a
+	// settled bed, a saved state) starts at its spectral limit, not at the bound's
+	const int  sweepsNow = iterated ? maxSweeps : FIRST_SWEEPS * maxSweeps;
+	iterated             = true;
+	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;

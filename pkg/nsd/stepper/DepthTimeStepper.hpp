@@ -65,6 +65,7 @@ class DepthTimeStepper : public TimeStepper {
 	};
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
+	bool                 iterated = false;     // the power iteration ran since the stepper was made or loaded
 	Vector3r             sceneGravity();
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         scanContacts(); // every real interaction's, when the loop did not collect them
@@ -205,7 +206,7 @@ The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per upda
 Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; another class's dashpots are named in :yref:`unreadDamping<DepthTimeStepper.unreadDamping>`. The derivations, the full rules and every attribute: docs/stepper.md in yade-nsd.)""",
 		((Real,safety,0.9,Attr::triggerPostLoad,"Safety factor in (0, 1] applied to the governing criterion."))
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); while it grows back after a collision set it, maxGrowth^k over the k steps since the last update (automatic interval); at the first update, to the a-priori step (Rayleigh, depth)."))
-		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1)."))
+		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; the first iteration since the stepper was made or loaded: 5 times that)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"Sweeps (>= 1, over updates) after which a converged estimate is trusted again after a new stiff mode appeared (docs/stepper.md)."))
 		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"Relative residual of the iterated vector (> 0) below which the iteration has converged."))
