@@ -39,8 +39,9 @@ def test_start_up_is_safe_from_every_state_and_placement(yade, state, placement,
 def test_a_step_before_contacts_exist_does_not_end_the_start_up(yade, container):
     """Placed before the loop, the stepper's first update sees no contacts and takes the a-priori step (Rayleigh and
     depth), which is no limit of the contacts that form next: the just-touching hexagonal lattice then loads by orders
-    of magnitude within a window. Only a step at the contacts' own limit ends the start-up, so the collisions of the
-    loading lattice do not lift the growth cap nor lengthen the windows, and every sampled step stays below the exact
+    of magnitude within a window. That a-priori step does not end the start-up (only a step at the contacts' own limit
+    or contacts carrying the overburden do), so the collisions of the loading lattice do not lift the growth cap nor
+    lengthen the windows, and every sampled step stays below the exact
     limit of the state read (Hertz-Mindlin, 1000 steps). Where the a-priori step ended the start-up, the steps here
     reached 2.1-2.2 x that limit (docs/physics.md, §12)."""
     r = startup.run("hexa", container, "before", "hm", steps=1000)
@@ -94,9 +95,9 @@ def test_at_a_fixed_interval_the_first_contacts_are_read_at_the_next_step(yade, 
 
 def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     """A just-touching lattice read after InteractionLoop (its contacts' limit no limit yet) hit at once by a sphere
-    at 5 m/s: the collision sets the step during the start-up, and until the step has been at its limit (an update
-    neither capped nor a collision's) each update grows it by at most maxGrowth, whatever its window; the lattice's
-    spheres stay in their walls."""
+    at 5 m/s: the collision sets the step during the start-up, and while it lasts (`startUp`; it is over at the latest
+    once the step has been at its limit, an update neither capped nor a collision's) each update grows it by at most
+    maxGrowth, whatever its window; the lattice's spheres stay in their walls."""
     from yade import utils
     O = yade.O
     ts, (lo, hi) = startup.build("hexa", "walls", "after", "nsd")
@@ -105,7 +106,7 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     s = utils.sphere(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, top + 2 * startup.R + 1e-6), startup.R, material=mat)
     s.state.vel = (0, 0, -5.0)
     O.bodies.append(s)
-    updates, before, collision_in_start_up, start_up = ts.updates, O.dt, 0, ts.startUp
+    updates, before, collision_in_start_up, start_up, at_limit = ts.updates, O.dt, 0, ts.startUp, False
     for _ in range(400):
         before = O.dt
         O.step()
@@ -115,6 +116,9 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
         if start_up and before > 1e-9:
             assert O.dt <= ts.maxGrowth * before * (1 + 1e-12), (O.iter, O.dt / before, ts.governing)
             collision_in_start_up += ts.governing == "collision"
+        # read independently: a step of the contacts' criterion neither capped nor a collision's ends it
+        at_limit = at_limit or (ts.governing.startswith(("spectral", "gershgorin")) and "+growth" not in ts.governing)
+        assert not (at_limit and ts.startUp), (O.iter, ts.governing)
         start_up = ts.startUp
     print(f"updates set by a collision in the start-up: {collision_in_start_up}, start-up over: {not start_up}")
     assert collision_in_start_up > 0
@@ -136,12 +140,16 @@ def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
     ts = T.install("depth", O.dt)
     mat = O.bodies[1].material
     depth = analytic.depth_time(100, T.R, mat.young, mat.poisson, mat.density, 9.81)
-    updates, above, ended = 0, 0, None
-    while O.iter < 1500 and ended is None:
+    updates, above, ended, windows = 0, 0, None, {True: [], False: []}  # collision steps' windows, in or after it
+    while O.iter < 1500 and (ended is None or O.iter < ended[0] + 100):
         O.step()
         if ts.updates == updates:
             continue
         updates = ts.updates
+        if ts.governing == "collision":
+            windows[ts.startUp].append(ts.watchUntil + 2 - O.iter)
+        if ended is not None:
+            continue
         undamped = ts.dtSpectral if ts.converged else ts.dtGershgorin
         if ts.startUp:
             assert ts.checked or ts.contacts == 0 or not undamped <= depth, (O.iter, undamped, depth)
@@ -149,6 +157,8 @@ def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
         else:
             ended = (O.iter, undamped, ts.governing, ts.checked)
     assert ended is not None, "the start-up did not end in 1500 steps"
+    # in the start-up the cap holds a collision's step to one-step windows; after it they may double
+    assert windows[True] and max(windows[True]) == 1 and max(windows[False], default=0) > 1, windows
     it, undamped, governing, checked = ended
     print(f"start-up over at iteration {it}: undamped limit {undamped:.4e} s, depth {depth:.4e} s ({governing}), "
           f"{above} estimates above it before")

@@ -157,8 +157,11 @@ def test_update_after_reset_time_reads_the_current_contacts(yade, position):
     assert ts.contacts == sum(1 for I in O.interactions if I.isReal)
     assert contact_governed(ts)
     assert O.dt <= stability.scene_critical_dt(O)
-    O.run(10, True)  # and the hand-over resumes
-    assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O)
+    assert ts.contactSource == "scan"
+    # and the hand-over resumes: a later full estimate (one predicted, a refresh at the latest) reads the loop's collection
+    while ts.contactSource != "loop" and O.iter <= ts.refreshInterval + 5:
+        O.step()
+    assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O), (O.iter, ts.contactSource)
 
 
 def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):

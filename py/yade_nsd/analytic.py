@@ -83,7 +83,7 @@ def static_column_overlaps(N, m, g, Kn, Kn_floor):
 
 
 def depth_time(N, R, E, nu, rho, g):
-    """Gravity-depth criterion (Huang, Nydal & Yao 2014; physics.md sec. 3) of a 1-D column of N equal
+    """Gravity-depth criterion (Huang, Nydal & Yao 2014; physics.md sec. 6) of a 1-D column of N equal
     spheres: sqrt(m / k_N) with k_N = 1.5 Kn^(2/3) (N m g)^(1/3), the tangent stiffness of the contact
     that carries the weight of N spheres (sphere-sphere Kn)."""
     m = sphere_mass(R, rho)

@@ -24,7 +24,9 @@ YADE_PLUGIN((DepthTimeStepper));
 CREATE_LOGGER(DepthTimeStepper);
 
 namespace {
-	const int FIRST_SWEEPS = 5; // the first iteration's sweeps, in maxSweeps (contactCriterion)
+	// the first iteration's sweeps, in maxSweeps (contactCriterion): a loaded scene's needs 2-4 x (a settled bed 76); a
+	// cold start after bodies were added keeps maxSweeps (factories add bodies often)
+	const int FIRST_SWEEPS = 5;
 }
 
 void DepthTimeStepper::postLoad(DepthTimeStepper&)
@@ -412,10 +414,10 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	gatherBodies(rotations, true);
 	// the first iteration has no vector to start from: up to FIRST_SWEEPS x maxSweeps, so that a loaded scene (a
 	// settled bed, a saved state) starts at its spectral limit, not at the bound's
-	const int  sweepsNow = iterated ? maxSweeps : FIRST_SWEEPS * maxSweeps;
-	iterated             = true;
+	const int  sweepsNow = sweptOnce ? maxSweeps : FIRST_SWEEPS * maxSweeps;
 	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
+	sweptOnce    = true;
 	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	sweeps       = est.sweeps;
 	converged    = est.converged;
@@ -605,7 +607,8 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	distribute();
 	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
 	const Real dtBefore = scene->dt;
-	const bool added    = computedOnce && scene->bodies->size() != fullBodies;
+	// (on every process if on one: a start-up's depth is read over all subdomains)
+	const bool added    = computedOnce && globalMax(scene->bodies->size() != fullBodies ? 1 : 0) > 0;
 	if (added) {
 		window.restart();
 		regrowing = depthRead = false; // their contacts: a start-up again
@@ -668,10 +671,11 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 		if (std::isfinite(limit.dt)) {
 			step          = estimatedStep(limit);
 			fullGoverning = limit.by;
-			fromContacts  = limit.ofContacts; // (applyStep: only a step of the contacts' limit ends a start-up)
-			// or contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
+			fromContacts  = limit.ofContacts; // (applyStep: a step at the contacts' limit ends a start-up)
+			// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
 			if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
 			applyStep(step);
+			startUp = globalMax(startUp ? 1 : 0) > 0; // (a collision sets s.collision in its own subdomain only)
 		}
 	}
 	fromContacts = limit.ofContacts;
@@ -759,8 +763,8 @@ DepthTimeStepper::Step DepthTimeStepper::proposedStep(const Limit& l, Real free)
 		s.capped    = false;
 	}
 	s = collisionCriterion(s, std::isnan(free) ? safety * l.dt : free);
-	// a collision holds the step below the cap; in a start-up (the step not yet at its limit since the first update)
-	// the cap stands: the limit of contacts no load has built up is no limit
+	// a collision holds the step below the cap; in a start-up (startUp) the cap stands: the limit of contacts no load
+	// has built up is no limit
 	if (s.collision && !startUp) s.capped = false;
 	// a collision in one subdomain sets the step of all (the others are identical already)
 	const Real dtAll = globalMin(s.dt);
@@ -824,16 +828,21 @@ bool DepthTimeStepper::definedByContactTime(const ViscElMat* v)
 	return v->tc > 0 && v->en > 0 && v->en <= 1 && v->et > 0 && v->et <= 1;
 }
 
+void DepthTimeStepper::readStartUpDepth()
+{
+	// once per start-up (a scene without gravity then has none until the next: NaN); the first update's own reading,
+	// made for its growth reference, if it made one (reported in dtRayleigh, dtDepth)
+	if (!std::isfinite(dtDepth)) rayleighAndDepth(sceneGravity());
+	startUpDepth = newtonScale() * dtDepth;
+	depthRead    = true;
+}
+
 bool DepthTimeStepper::loadCarried(Real undamped)
 {
 	// the depth criterion is the limit of a bottom contact carrying the bed's weight per particle: a contacts' limit
 	// at or below it (with NewtonIntegrator's damping, as both read it) has the stiffness that load gives, while
 	// contacts just touching have none (a lattice's limit falls by orders of magnitude as gravity loads it)
-	if (!depthRead) { // once per start-up (reported in dtRayleigh, dtDepth at that update)
-		rayleighAndDepth(sceneGravity());
-		startUpDepth = newtonScale() * dtDepth;
-		depthRead    = true;
-	}
+	if (!depthRead) readStartUpDepth();
 	return undamped <= startUpDepth;
 }
 

@@ -65,7 +65,7 @@ class DepthTimeStepper : public TimeStepper {
 	};
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
-	bool                 iterated = false;     // the power iteration ran since the stepper was made or loaded
+	bool                 sweptOnce = false;    // a power iteration ran since the stepper was made or loaded
 	Vector3r             sceneGravity();
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         scanContacts(); // every real interaction's, when the loop did not collect them
@@ -110,10 +110,11 @@ class DepthTimeStepper : public TimeStepper {
 	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
 	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
 	bool                 regrowing = false; // the step grows back after a collision set it (the growth cap's)
-	// the depth criterion's limit of the current start-up (NaN: none, or not read yet): contacts whose limit has fallen
-	// to it carry the overburden it stands for, so their start-up is over (loadCarried)
+	// the depth criterion's limit of the current start-up (NaN: none; valid once depthRead): contacts whose limit has
+	// fallen to it carry the overburden it stands for, so their start-up is over (loadCarried)
 	Real                 startUpDepth = NaN;
 	bool                 depthRead    = false; // startUpDepth read for this start-up
+	void                 readStartUpDepth();
 	bool                 loadCarried(Real undamped); // whether contacts of this undamped limit carry the overburden
 	long                 collisionWindow() const; // the longest look-ahead after a step a collision set: its steps per collision time
 	nsd::UpdateHorizon   window;        // automatic interval: steps until the next update, from the limit's fall
@@ -248,7 +249,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked; the reasons: docs/stepper.md)."))
 		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio of a contact's stiffness or dashpot to the last full estimate's, as the last check read it (NaN if none)."))
 		((Real,checkLimit,NaN,(Attr::readonly|Attr::noSave),"The check's lower bound of the limit, before safety (NaN if none)."))
-		((bool,startUp,true,(Attr::readonly|Attr::noSave),"Whether the stepper is in a start-up: since it was made, loaded or bodies were added, no step has been at the contacts' limit (neither held by the growth cap nor a collision's) and their undamped limit has not fallen to the depth criterion's (contacts carrying the overburden). A collision's step keeps the growth cap and one-step windows then: the limit of contacts no load has built up is no limit."))
+		((bool,startUp,true,(Attr::readonly|Attr::noSave),"Whether the stepper is in a start-up: since it was made, loaded or bodies were added, no step has been at the contacts' limit (neither held by the growth cap nor a collision's) and their undamped limit (spectral, else its Gershgorin bound) has not fallen to the depth criterion's (contacts carrying the overburden). A collision's step keeps the growth cap then, and the windows do not double: the limit of contacts no load has built up is no limit."))
 		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last full estimate found (damped if the contacts are), before safety and the step's cuts: what the checks compare with [s] (NaN before one, or if it found non-finite contact data)."))
 		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: how much the bound's step may still fall before the check fails (NaN otherwise)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates since the stepper was created or loaded."))
