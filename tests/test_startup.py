@@ -164,3 +164,29 @@ def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
           f"{above} estimates above it before")
     assert not checked and undamped <= depth * (1 + 1e-9), ended
     assert above > 20 and ("collision" in governing or "+growth" in governing), ended  # not by a step at the limit
+
+
+def test_bodies_added_start_it_again_with_the_depth_of_the_bed_they_make(yade):
+    """Once the column's start-up is over, a sphere added above it starts a start-up again at the next update (the
+    growth cap holds the step again), whose depth criterion is read anew: that of a column of 101 spheres
+    (analytic.depth_time), the weight of the one added included. At iteration 800 the column still rebounds (62 of its
+    100 contacts, a limit above that depth), so its contacts do not end the new start-up at once."""
+    from yade import utils
+    from yade_nsd import analytic
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    T.grid_scene("column_1d-100", "nsd").build()
+    ts = T.install("depth", O.dt)
+    O.run(800, True)
+    assert not ts.startUp  # (over at iteration 184)
+    top = max(b.state.pos[2] for b in O.bodies if isinstance(b.shape, yade.wrapper.Sphere))
+    ref = O.bodies[1]
+    s = utils.sphere((0, 0, top + 10 * T.R), T.R, material=ref.material)
+    s.state.blockedDOFs = ref.state.blockedDOFs
+    O.bodies.append(s)
+    u = ts.updates
+    O.step()
+    mat = ref.material
+    assert ts.updates == u + 1 and not ts.checked, (ts.updates - u, ts.fullReason)
+    assert ts.dtDepth == pytest.approx(analytic.depth_time(101, T.R, mat.young, mat.poisson, mat.density, 9.81), rel=1e-9)
+    assert ts.startUp and "+growth" in ts.governing, ts.governing
