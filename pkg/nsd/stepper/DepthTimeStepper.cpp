@@ -675,7 +675,9 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 			// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
 			if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
 			applyStep(step);
-			startUp = globalMax(startUp ? 1 : 0) > 0; // (a collision sets s.collision in its own subdomain only)
+			// a collision sets s.collision in its own subdomain only: the start-up goes on wherever it does on one
+			const bool anyStartUp = globalMax(startUp ? 1 : 0) > 0;
+			if (anyStartUp && !startUp) startUp = true, regrowing = false;
 		}
 	}
 	fromContacts = limit.ofContacts;
