@@ -668,19 +668,22 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	} else {
 		limit     = fullLimit();
 		governing = limit.by;
-		if (std::isfinite(limit.dt)) {
-			step          = estimatedStep(limit);
-			fullGoverning = limit.by;
-			fromContacts  = limit.ofContacts; // (applyStep: a step at the contacts' limit ends a start-up)
-			// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
-			if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
-			applyStep(step);
-			// a collision sets s.collision in its own subdomain only: the start-up goes on wherever it does on one
-			const bool anyStartUp = globalMax(startUp ? 1 : 0) > 0;
-			if (anyStartUp && !startUp) startUp = true, regrowing = false;
+	}
+	// (applyStep: a step at the contacts' limit ends a start-up; estimatedStep's iterated limit is the contacts' too)
+	fromContacts = limit.ofContacts;
+	if (std::isfinite(limit.dt)) { // (never after invalid contacts: limit stays NaN)
+		step          = estimatedStep(limit);
+		fullGoverning = limit.by;
+		// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
+		if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
+		applyStep(step);
+		// a collision sets s.collision in its own subdomain only: the start-up goes on wherever it does on one
+		const bool anyStartUp = globalMax(startUp ? 1 : 0) > 0;
+		if (anyStartUp && !startUp) {
+			startUp   = true;
+			regrowing = false;
 		}
 	}
-	fromContacts = limit.ofContacts;
 	// the reference of the next checks: every contact just read got its own (linearisedContact)
 	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
 	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
