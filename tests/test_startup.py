@@ -126,6 +126,18 @@ def test_a_collision_in_a_start_up_does_not_lift_its_growth_cap(yade):
     assert verdict.count_escaped(bounds) == 0
 
 
+def settling_column():
+    """The time-to-solution grid's 1-D column of 100 just-touching NSD spheres with DepthTimeStepper() before the loop:
+    the stepper, and the depth criterion of a column of N of its spheres under g = 9.81 (analytic.depth_time)."""
+    from yade import O
+    from yade_nsd import analytic
+    from yade_nsd.study import time_to_solution as T
+    T.grid_scene("column_1d-100", "nsd").build()
+    ts = T.install("depth", O.dt)
+    mat = O.bodies[1].material
+    return ts, lambda n: analytic.depth_time(n, T.R, mat.young, mat.poisson, mat.density, 9.81)
+
+
 def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
     """A 1-D column of 100 spheres created just touching on its floor, NSD, the stepper before the loop: its settling's
     collisions set the step for hundreds of steps, so no step is at the contacts' limit, yet its contacts load. The
@@ -133,13 +145,9 @@ def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
     (the tangent stiffness of the bottom contact carrying the weight of 100 spheres, computed here from
     analytic.depth_time): from then on a collision's step lifts the growth cap and the windows may double. Before it
     every estimate's limit was above that criterion."""
-    from yade_nsd import analytic
-    from yade_nsd.study import time_to_solution as T
     O = yade.O
-    T.grid_scene("column_1d-100", "nsd").build()
-    ts = T.install("depth", O.dt)
-    mat = O.bodies[1].material
-    depth = analytic.depth_time(100, T.R, mat.young, mat.poisson, mat.density, 9.81)
+    ts, depth_of = settling_column()
+    depth = depth_of(100)
     updates, above, ended, windows = 0, 0, None, {True: [], False: []}  # collision steps' windows, in or after it
     while O.iter < 1500 and (ended is None or O.iter < ended[0] + 100):
         O.step()
@@ -172,11 +180,9 @@ def test_bodies_added_start_it_again_with_the_depth_of_the_bed_they_make(yade):
     (analytic.depth_time), the weight of the one added included. At iteration 800 the column still rebounds (62 of its
     100 contacts, a limit above that depth), so its contacts do not end the new start-up at once."""
     from yade import utils
-    from yade_nsd import analytic
     from yade_nsd.study import time_to_solution as T
     O = yade.O
-    T.grid_scene("column_1d-100", "nsd").build()
-    ts = T.install("depth", O.dt)
+    ts, depth_of = settling_column()
     O.run(800, True)
     assert not ts.startUp  # (over at iteration 184)
     top = max(b.state.pos[2] for b in O.bodies if isinstance(b.shape, yade.wrapper.Sphere))
@@ -186,7 +192,6 @@ def test_bodies_added_start_it_again_with_the_depth_of_the_bed_they_make(yade):
     O.bodies.append(s)
     u = ts.updates
     O.step()
-    mat = ref.material
     assert ts.updates == u + 1 and not ts.checked, (ts.updates - u, ts.fullReason)
-    assert ts.dtDepth == pytest.approx(analytic.depth_time(101, T.R, mat.young, mat.poisson, mat.density, 9.81), rel=1e-9)
+    assert ts.dtDepth == pytest.approx(depth_of(101), rel=1e-9)
     assert ts.startUp and "+growth" in ts.governing, ts.governing
