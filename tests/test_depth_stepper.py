@@ -132,7 +132,7 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
     O.step()
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=2))
     O.step()
-    assert ts.updates == 1 and ts.fullReason == "first"  # (an NSD scene: not 'no NSD law')
+    assert ts.updates == 1 and ts.contactSource == "scan"  # (the first update installs the collector)
     O.run(9, True)
     assert ts.contactSource == "loop"
     # the step grows from the a-priori one to the spectral estimate (while it grows, no sweep is made)
@@ -149,7 +149,7 @@ def test_stepper_and_its_collector_survive_save_load(yade, tmp_path):
     assert type(ts).__name__ == "DepthTimeStepper" and ts.timeStepUpdateInterval == 2
     assert [type(c).__name__ for c in O.engines[3].callbacks] == ["ContactCollector"]  # reused, not doubled
     O.step()
-    assert ts.updates == 1 and ts.fullReason == "first"  # the first update since loaded
+    assert ts.updates == 1  # the first update since loaded
     O.run(9, True)
     assert ts.contactSource == "loop"
     assert [type(c).__name__ for c in O.engines[3].callbacks] == ["ContactCollector"]
@@ -205,7 +205,7 @@ def test_the_first_iteration_sweeps_longer_and_starts_a_loaded_column_at_its_lim
     for _ in range(300):
         u = ts.updates
         O.step()
-        if ts.updates == u or ts.checked or ts.sweeps == 0:
+        if ts.updates == u or ts.sweeps == 0:
             continue
         if first is None:
             first = (ts.sweeps, ts.converged, ts.governing, O.dt / stability.scene_critical_dt(O))

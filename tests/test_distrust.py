@@ -3,7 +3,7 @@
 mode, docs/stepper.md): while distrusted the certified bound governs, each distrusted update sweeps until its
 iteration converges (not all maxSweeps), and trust comes back only at an update whose ratio is within 10 % of the
 last trusted one or after recoverySweeps sweeps made since the jump. The rule is recomputed here from what every
-full estimate reports: its sweeps, and the ratio (dtSpectral/dtGershgorin)^2 of the bound to the estimate."""
+update reports: its sweeps, and the ratio (dtSpectral/dtGershgorin)^2 of the bound to the estimate."""
 import math
 
 import pytest
@@ -12,8 +12,7 @@ from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/r
 
 
 def distrust_trace(yade, steps, **stepper):
-    """The quick benchmark's 100-sphere Hertz-Mindlin pour (no check between full estimates: every update is one),
-    DepthTimeStepper(**stepper); per update that ran the power iteration: (distrusting, sweeps, ratio, governing,
+    """The quick benchmark's 100-sphere Hertz-Mindlin pour, DepthTimeStepper(**stepper); per update that ran the power iteration: (distrusting, sweeps, ratio, governing,
     converged)."""
     from yade_nsd import scenes
     from yade_nsd.study import time_to_solution as T
@@ -26,7 +25,6 @@ def distrust_trace(yade, steps, **stepper):
         if ts.updates == updates:
             continue
         updates = ts.updates
-        assert not ts.checked
         if ts.sweeps == 0:  # the bound set the step: no iteration, the distrust unchanged
             continue
         ratio = (ts.dtSpectral / ts.dtGershgorin) ** 2 if math.isfinite(ts.dtSpectral) else math.inf

@@ -151,9 +151,7 @@ def test_automatic_interval_impact_stays_below_exact_limit_and_does_not_gain_ene
 @pytest.mark.slow
 def test_fixed_interval_10_impact_stays_below_exact_limit_and_does_not_gain_energy(yade):
     """At a fixed interval above 1 the step must hold for the whole interval: the collision criterion looks ahead
-    over it (its horizon), a full estimate linearises closing contacts at the overlap they will reach, and a checked
-    update bounds the contacts of the loop it follows (the only one the law watches then: watchUntil) the same way
-    (that checks pass in that window: test_stepper_handover).
+    over it (its horizon) and every update linearises closing contacts at the overlap they will reach.
     Measured 0.32 of the exact limit and 0.0028 of the impact energy (intervals 2 to 50: at most 0.57 and 0.021);
     interval 100 exceeds the limit (below)."""
     worst, growth = impact_run(yade, interval=10)

@@ -100,26 +100,6 @@ def test_peak_overlap_of_a_loading_contact_against_scipy(d, u):
     assert impact == (share > 0.5)
 
 
-@pytest.mark.parametrize("m1,m2", [(3.3e-7, 5.1e-7), (2e-6, 0.0), (0.0, 4e-7)])
-def test_the_laws_root_free_forms_bound_the_loading_contact(m1, m2):
-    """The NSD law's check counts a closing contact at peakStiffening (interval > 1) and records impacts where
-    mayBeInImpactPhase holds: over closing and opening speeds from 1e-4 to 10 m/s and overlaps from 1e-9 to 1e-5,
-    peakStiffening is at least loadingContact's stiffening (the full estimate's) and within 1e-3 of it, and the
-    prefilter never drops a contact in an impact phase (and passes the ones far outside it for none)."""
-    Kn = 1.2e5
-    mr = K.effectiveMass(m1, m2)
-    for d in (1e-9, 1e-8, 1e-7, 1e-6, 1e-5):
-        for u in (-10.0, -0.1, 0.0, 1e-4, 1e-3, 0.01, 0.1, 1.0, 10.0):
-            kt = 1.5 * Kn * math.sqrt(d)
-            _, _, share, _, stiff, impact = K.loadingContact(kt, Kn, mr, u)
-            s = K.peakStiffening(d, math.sqrt(d), Kn, m1, m2, u)
-            assert stiff * (1 - 1e-12) <= s <= stiff * (1 + 1e-3)
-            if impact:
-                assert K.mayBeInImpactPhase(d, math.sqrt(d), Kn, m1, m2, u)
-            if share < 0.4:
-                assert not K.mayBeInImpactPhase(d, math.sqrt(d), Kn, m1, m2, u)
-
-
 def test_an_opening_or_standing_contact_is_not_stiffened():
     Kn, mr, d = 1.2e5, 3.3e-7, 1e-6
     kt = 1.5 * Kn * math.sqrt(d)
@@ -138,39 +118,3 @@ def test_pairs_about_to_collide():
     assert K.mayCollideWithin(-1e-7, 1.0, 1e-6)      # already overlapping, not yet a contact
     assert not K.mayCollideWithin(1e-9, -1.0, 1e-6)  # moving apart
     assert not K.mayCollideWithin(1e-9, 0.0, 1e-6)
-
-
-def test_the_watchs_rows_of_new_terms_bound_them_and_a_term_it_cannot_bound_is_counted():
-    """StiffnessWatch's rows of new terms (the check's dK, docs/physics.md §8): per body k (q_i + sqrt(q_i q_j))
-    summed over its terms; the largest row, or the scene's sum k (q_1 + q_2) if smaller, bounds lambda_max of their
-    K~ (numpy, centred normals: q = 1/m exactly), on one or several slots. A term whose rows are not finite - a
-    dynamic body of zero inertia against an immovable one: q infinite, sqrt(inf * 0) NaN, which the maximum would drop
-    and so bound the other terms only - counts in fresh (no bound: the check fails) and leaves the rows unchanged."""
-    rnd = random.Random(4)
-    inv_mass = [0.0] + [1 / rnd.uniform(0.5, 3.0) for _ in range(6)]  # body 0 immovable
-    contacts = []
-    for _ in range(9):
-        b1, b2 = rnd.sample(range(7), 2)
-        n = np.array([rnd.gauss(0, 1) for _ in range(3)])
-        contacts.append((b1, b2, n / np.linalg.norm(n), rnd.uniform(0.5, 5.0)))
-    Km = np.zeros((21, 21))
-    for b1, b2, n, k in contacts:
-        idx = list(range(3 * b1, 3 * b1 + 3)) + list(range(3 * b2, 3 * b2 + 3))
-        sw = np.concatenate([n * math.sqrt(inv_mass[b1]), -n * math.sqrt(inv_mass[b2])])
-        Km[np.ix_(idx, idx)] += k * np.outer(sw, sw)
-    terms = [(i % 2, b1, b2, inv_mass[b1], inv_mass[b2], k, 0.1 * k) for i, (b1, b2, _, k) in enumerate(contacts)]
-    rows = [0.0] * 7
-    for _, b1, b2, q1, q2, k, _ in terms:
-        for b, q in ((b1, q1), (b2, q2)):
-            if q > 0:
-                rows[b] += k * (q + math.sqrt(q1 * q2))
-    total = sum(k * (q1 + q2) for _, _, _, q1, q2, k, _ in terms)
-    for slots in (2, 3):
-        fk, fc, fresh, beyond = K.watchFreshRows(terms, slots)
-        assert fk == pytest.approx(min(max(rows), total), rel=1e-12) and fc == pytest.approx(0.1 * fk, rel=1e-12)
-        assert fk >= np.linalg.eigvalsh(Km)[-1] * (1 - 1e-12) and fresh == 0 and not beyond
-        fk2, fc2, fresh2, _ = K.watchFreshRows(terms + [(0, 3, 0, float("inf"), 0.0, 1.0, 0.1)], slots)
-        assert fresh2 == 1 and (fk2, fc2) == (fk, fc)
-    # a thread beyond the slots records nothing, and says so (the stepper's check then fails: 'threads')
-    fk1, _, _, beyond = K.watchFreshRows(terms, 1)
-    assert beyond and fk1 == K.watchFreshRows([t for t in terms if t[0] == 0], 1)[0] < fk

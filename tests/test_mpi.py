@@ -86,7 +86,7 @@ def test_with_the_impact_the_distributed_step_is_the_serial_one_until_its_collid
     refreshes on its own schedule: the distributed steps are the serial ones until the first step where the
     distributed run still finds the impactor unseen and the serial one does not; that step is the smaller (never
     the larger), and from there on the two runs' histories differ by it: two runs of the impact whose collisions
-    fall at other steps, their steps within 15 % of each other (11 % measured; a full estimate that makes no sweep
+    fall at other steps, their steps within 15 % of each other (11 % measured; an update that makes no sweep
     where a collision sets the step follows the collisions' timing, not a spectral estimate that changes slowly)."""
     (serial, s_why), (mpi, m_why) = ((r[0][0]["dts"], r[0][0]["why"]) for r in (runs["serial_impact"], runs["mpi_impact"]))
     ranks = runs["mpi_impact"][0]

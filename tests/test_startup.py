@@ -141,7 +141,7 @@ def settling_column():
 def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
     """A 1-D column of 100 spheres created just touching on its floor, NSD, the stepper before the loop: its settling's
     collisions set the step for hundreds of steps, so no step is at the contacts' limit, yet its contacts load. The
-    start-up ends at the first full estimate whose undamped limit has fallen to the depth criterion of that column
+    start-up ends at the first update whose undamped limit has fallen to the depth criterion of that column
     (the tangent stiffness of the bottom contact carrying the weight of 100 spheres, computed here from
     analytic.depth_time): from then on a collision's step lifts the growth cap and the windows may double. Before it
     every estimate's limit was above that criterion."""
@@ -155,22 +155,22 @@ def test_a_column_ends_its_start_up_when_its_contacts_carry_its_weight(yade):
             continue
         updates = ts.updates
         if ts.governing == "collision":
-            windows[ts.startUp].append(ts.watchUntil + 2 - O.iter)
+            windows[ts.startUp].append(ts.nextUpdate - (O.iter - 1))  # (the update ran at O.iter - 1)
         if ended is not None:
             continue
         undamped = ts.dtSpectral if ts.converged else ts.dtGershgorin
         if ts.startUp:
-            assert ts.checked or ts.contacts == 0 or not undamped <= depth, (O.iter, undamped, depth)
-            above += not ts.checked and ts.contacts > 0
+            assert ts.contacts == 0 or not undamped <= depth, (O.iter, undamped, depth)
+            above += ts.contacts > 0
         else:
-            ended = (O.iter, undamped, ts.governing, ts.checked)
+            ended = (O.iter, undamped, ts.governing)
     assert ended is not None, "the start-up did not end in 1500 steps"
     # in the start-up the cap holds a collision's step to one-step windows; after it they may double
     assert windows[True] and max(windows[True]) == 1 and max(windows[False], default=0) > 1, windows
-    it, undamped, governing, checked = ended
+    it, undamped, governing = ended
     print(f"start-up over at iteration {it}: undamped limit {undamped:.4e} s, depth {depth:.4e} s ({governing}), "
           f"{above} estimates above it before")
-    assert not checked and undamped <= depth * (1 + 1e-9), ended
+    assert undamped <= depth * (1 + 1e-9), ended
     assert above > 20 and ("collision" in governing or "+growth" in governing), ended  # not by a step at the limit
 
 
@@ -192,6 +192,6 @@ def test_bodies_added_start_it_again_with_the_depth_of_the_bed_they_make(yade):
     O.bodies.append(s)
     u = ts.updates
     O.step()
-    assert ts.updates == u + 1 and not ts.checked, (ts.updates - u, ts.fullReason)
+    assert ts.updates == u + 1
     assert ts.dtDepth == pytest.approx(depth_of(101), rel=1e-9)
     assert ts.startUp and "+growth" in ts.governing, ts.governing

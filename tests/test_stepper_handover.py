@@ -50,8 +50,8 @@ def test_a_criterion_that_cannot_be_computed_is_reported_and_dt_kept(yade):
     from yade_nsd import scenes
     settled_bed(yade)
     O = yade.O
-    # every update a full estimate (refreshInterval 1): a scan reads the NaN (a checked update reads no kn)
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, collect=False, refreshInterval=1))
+    # (collect off: every update scans, and the scan reads the NaN set from Python)
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1, collect=False))
     O.run(5, True)
     assert ts.contactError == ""
     dt = O.dt
@@ -64,23 +64,21 @@ def test_a_criterion_that_cannot_be_computed_is_reported_and_dt_kept(yade):
     assert ts.contactError == "" and contact_governed(ts)
 
 
-def test_a_non_finite_stiffness_the_law_computes_ends_the_checks(yade):
-    """Between full estimates the law's check reads each contact's stiffness: one that is not finite (a NaN
-    Hertz coefficient here) bounds nothing, so the next update is a full estimate, which reports it and
-    keeps O.dt. The failing side: with the NaN dropped by the check's max(), the update would stay a
-    checked one and report nothing."""
+def test_a_non_finite_stiffness_the_law_computes_is_reported_from_the_loops_collection(yade):
+    """A contact whose stiffness the law computes as NaN (a NaN Hertz coefficient) in the loop that collects for the
+    next update: that update reads it from the collection, reports it and keeps O.dt."""
     from yade_nsd import scenes
     settled_bed(yade)
     O = yade.O
     ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
     O.run(30, True)
-    assert ts.checked and ts.contactError == ""
+    assert ts.contactError == "" and ts.contactSource == "loop"
     bad = next(I for I in O.interactions if I.isReal)
     kno, bad.phys.kno = bad.phys.kno, float("nan")
     O.step()  # the update (before the loop) as before; then the loop computes a NaN kn
     dt = O.dt
-    O.step()  # the update sees it
-    assert not ts.checked and ts.fullReason == "new contacts"
+    O.step()  # the update reads it
+    assert ts.contactSource == "loop"
     assert "kn" in ts.contactError and f"{bad.id1}-{bad.id2}" in ts.contactError
     assert O.dt == dt
     bad.phys.kno = kno
@@ -103,23 +101,6 @@ def insert_stepper(yade, ts, position):
     at = loop if position == "before" else loop + 1
     O.engines = O.engines[:at] + [ts] + O.engines[at:]
     O.dynDt = True
-    return ts
-
-
-def freeze(yade):
-    """NewtonIntegrator dead: the bodies stay where they are, so do the contacts (the check holds)."""
-    next(e for e in yade.O.engines if isinstance(e, yade.wrapper.NewtonIntegrator)).dead = True
-
-
-def frozen_checked_bed(yade):
-    """The settled bed under a stepper at interval 1, run 30 steps, then frozen for 3: its updates are checked ones.
-    Returns the stepper."""
-    from yade_nsd import scenes
-    settled_bed(yade)
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
-    yade.O.run(30, True)
-    freeze(yade)
-    yade.O.run(3, True)
     return ts
 
 
@@ -158,87 +139,49 @@ def test_update_after_reset_time_reads_the_current_contacts(yade, position):
     assert contact_governed(ts)
     assert O.dt <= stability.scene_critical_dt(O)
     assert ts.contactSource == "scan"
-    # and the hand-over resumes: a later full estimate (one predicted, a refresh at the latest) reads the loop's collection
-    while ts.contactSource != "loop" and O.iter <= ts.refreshInterval + 5:
+    # and the hand-over resumes: the next update (iteration 5) reads the loop's collection
+    while ts.contactSource != "loop" and O.iter <= 6:
         O.step()
     assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O), (O.iter, ts.contactSource)
 
 
-def test_a_dead_stepper_stops_the_watch_and_a_revived_one_estimates_again(yade):
-    """The law's watch (the check's side of the law, about a third of its work: docs/cost.md) runs only up to
-    the loop the stepper's next update follows (watchUntil), so a dead stepper's lapses within one update
-    interval. Revived after loops that were not watched, the stepper cannot check against its last estimate:
-    a full estimate ('last loop not seen'), then checks again. The failing side: with the watch running on
-    while the stepper is dead, the revived update of this frozen bed is a checked one."""
-    O = yade.O
-    ts = frozen_checked_bed(yade)
-    assert ts.checked, ts.fullReason
-    assert ts.watchUntil == O.iter - 1  # the stepper runs before the loop: its next update follows this loop
-    ts.dead = True
-    O.run(5, True)  # loops the stepper does not read: not watched
-    ts.dead = False
-    O.step()
-    assert not ts.checked and ts.fullReason == "last loop not seen"
-    O.step()
-    assert ts.checked, ts.fullReason
-
-
-def test_reset_time_right_after_an_estimate_at_iteration_0_is_not_checked(yade):
-    """O.resetTime() before any loop the check reads has been watched (interval 5, the stepper before the loop:
-    only the loop of iteration 4 is watched) finds the watch's slots empty, as fresh as the iteration: the
-    update at the new iteration 0 must not be checked against the estimate made at the old iteration 0 (the
-    contacts are made 100 times stiffer in between: a checked update would keep a step 10 times above the limit)."""
+def test_a_revived_stepper_reads_the_contacts_of_its_own_iteration(yade):
+    """A stepper made dead while its collector waits for the next loop, its contacts made 100 times stiffer while it
+    is dead: revived, its first update scans (the collection it had asked for is of a loop long past) and sets a step
+    below the exact limit, and the next one reads the loop's collection again. The failing side: the step it kept
+    through the dead steps is above the exact limit."""
     from yade_nsd import scenes, stability
     settled_bed(yade)
     O = yade.O
-    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=5))
-    O.run(50, True)  # converged
-    O.resetTime()
-    O.run(2, True)  # a full estimate at iteration 0 (before the last one's: refresh), checkable; then loop 1
-    assert ts.fullUpdates and ts.converged and ts.watchUntil == 4
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=1))
+    O.run(30, True)
+    ts.dead = True
+    O.run(5, True)
     for I in O.interactions:
         if I.isReal:
             I.phys.kno *= 100
-            I.phys.kn *= 100
-    O.resetTime()
+            I.phys.kn *= 100  # what the stepper before the loop reads; the law keeps it so
+    assert O.dt > stability.scene_critical_dt(O)  # the failing side
+    ts.dead = False
     O.step()
-    assert not ts.checked, ts.governing
-    assert O.dt <= stability.scene_critical_dt(O)
+    assert ts.contactSource == "scan" and O.dt <= stability.scene_critical_dt(O)
+    O.step()
+    assert ts.contactSource == "loop" and O.dt <= stability.scene_critical_dt(O)
 
 
 @pytest.mark.parametrize("position", ["before", "after"])
-def test_at_interval_10_the_loop_before_each_update_is_watched_and_checks_pass(yade, position):
-    """At a fixed interval the law watches only the loop the next update follows (watchUntil: iteration
-    N - 1 with the stepper before InteractionLoop, N after it). On a frozen bed the checks then hold: an
-    off-by-one in that window would make every update a full estimate ('last loop not seen')."""
+def test_at_interval_10_each_update_reads_the_loop_before_it(yade, position):
+    """At a fixed interval the collector reads only the loop the next update follows (iteration N - 1 with the stepper
+    before InteractionLoop, N after it): every update after the first reads it - an off-by-one would make every
+    update scan."""
     settled_bed(yade)
     O = yade.O
-    freeze(yade)
     ts = insert_stepper(yade, yade.wrapper.DepthTimeStepper(timeStepUpdateInterval=10), position)
     O.run(1, True)
-    updates, checked = ts.updates, 0
+    updates, collections = ts.updates, ts.collections
     for _ in range(60):
         O.step()
         if ts.updates > updates:
             updates = ts.updates
-            checked += ts.checked
-            nxt = (O.iter - 1) // 10 * 10 + 10  # the next update's iteration
-            assert ts.watchUntil == (nxt - 1 if position == "before" else nxt)
-    assert checked >= 4, ts.fullReason
-
-
-def test_raising_the_interval_above_1_makes_the_next_update_a_full_estimate(yade):
-    """At interval 1 the check's bound holds for the next step only (closing contacts at their current stiffness);
-    at a larger interval it must hold until the next update (closing contacts at the overlap they will reach,
-    lookAhead, set at a full estimate). Raised to an interval whose first update follows the one loop watched,
-    the check would pass without looking ahead: it is a full estimate ('interval changed'), then checks again."""
-    O = yade.O
-    ts = frozen_checked_bed(yade)
-    while O.iter % 10:
-        O.step()
-    assert ts.checked, ts.fullReason
-    ts.timeStepUpdateInterval = 10  # the next step's iteration is a multiple: an update there, after the loop watched
-    O.step()
-    assert not ts.checked and ts.fullReason == "interval changed"
-    O.run(10, True)
-    assert ts.checked, ts.fullReason
+            assert ts.contactSource == "loop", O.iter
+    assert ts.collections - collections == 6

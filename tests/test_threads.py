@@ -104,8 +104,7 @@ def test_live_bed_positions_differ_between_thread_counts_no_more_than_yade_alone
     """1000 steps of a settling bed with the stepper, with 1 and 2 threads; YADE alone: the same step
     sequence (the 1-thread run's) replayed at fixed steps, twice with 2 threads (its scheduling varies).
     YADE's own sums differ in their last bits with the threads, so the states the stepper reads do, and a step
-    set by a bound of the state (a checked update's) differs with them, in its last bits (measured: 6e-9 relative
-    at most over the run, the same criterion at every step). The stepper adds no divergence of its own: the same
+    set from the state differs with them, in its last bits (the same criterion at every step). The stepper adds no divergence of its own: the same
     criterion sets every step with both thread counts, and the positions differ no more than YADE alone makes
     them differ, with 2 threads or with the other run's step sequence (one thread, both sequences replayed).
     With a reproducible YADE (0) the bound is bit-identity."""
@@ -201,55 +200,3 @@ def test_the_collision_criterion_on_threads_gives_the_serial_steps_and_binding_p
     def binding(rows):  # the full scan reports non-binding collisions the skips leave out: only binding ones compared
         return [r if r.split()[-1].startswith("collision") else (r.split()[0], r.split()[-1]) for r in rows]
     assert binding(cloud(1, "reference")) == binding(two)
-
-
-RAISE = r'''
-import ctypes, sys
-from yade import O
-from yade.wrapper import DepthTimeStepper
-from yade_nsd import scenes
-gomp = ctypes.CDLL("libgomp.so.1")  # (omp_set_num_threads acts on the calling thread, which takes every step)
-scenes.compacted_bed(10, 6)
-ts = scenes.add_stepper(DepthTimeStepper())
-O.run(300, True)
-
-
-def next_update():
-    u = ts.updates
-    while ts.updates == u:
-        O.step()
-    return "checked" if ts.checked else ts.fullReason
-
-
-out = []
-for raised in (1, 2):  # the thread count after a checkable full estimate at one thread: kept, then raised
-    gomp.omp_set_num_threads(1)
-    f = ts.fullUpdates
-    while True:  # (the law watches only the loops a check can read)
-        O.step()
-        if ts.fullUpdates != f:
-            if ts.checkable:
-                break
-            f = ts.fullUpdates
-    gomp.omp_set_num_threads(raised)
-    out.append(next_update())
-out.append(next_update())  # after a full estimate at two threads
-open(sys.argv[1], "w").write(";".join(out) + "\n")
-O.exitNoBacktrace()
-'''
-
-
-def test_a_loop_on_more_threads_than_the_last_estimate_had_makes_the_next_update_a_full_estimate(tmp_path):
-    """The law's watch keeps one slot per thread of the last full estimate's thread count. Raised since
-    (omp_set_num_threads, as scripts and tests do around a run), the loop's extra threads have no slot: what they
-    see is not recorded, and the next update is a full estimate ('threads'), which makes the slots again. The failing
-    side: the same state with the thread count kept at one is not 'threads'."""
-    script = tmp_path / "raise.py"
-    script.write_text(RAISE)
-    out = tmp_path / "raise.txt"
-    r = subprocess.run([LAUNCHER, "-j2", "-n", "-x", str(script), str(out)], cwd=ROOT, capture_output=True, text=True,
-                       timeout=900)
-    assert r.returncode == 0 and out.exists(), r.stdout[-2000:] + r.stderr[-3000:]
-    kept, raised, after = out.read_text().strip().split(";")
-    assert raised == "threads", (kept, raised, after)
-    assert kept != "threads" and after != "threads", (kept, raised, after)

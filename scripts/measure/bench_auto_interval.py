@@ -5,7 +5,7 @@
 
 The scene of tests/test_auto_interval.py: n x n x layers spheres poured into a box (lattice spread by 1.1,
 NewtonIntegrator damping 0.9), phases 'pour' (3000 steps), 'settle' (14000), 'rest' (3000). Per phase and
-interval: the stepper's updates (checked or full), full estimates, its CPU time (O.timingEnabled execTime of
+interval: the stepper's updates, its CPU time (O.timingEnabled execTime of
 the one thread) over the other engines' (collider left out), and the stepper's time per step.
 """
 import argparse
@@ -31,10 +31,10 @@ for interval in a.intervals:
     for phase, steps in (("pour", 3000), ("settle", 14000), ("rest", 3000)):
         for e in O.engines:
             e.execTime = 0
-        u0, f0, t0 = ts.updates, ts.fullUpdates, O.time
+        u0, t0 = ts.updates, O.time
         O.run(steps, True)
         others = sum(e.execTime for e in O.engines if e is not ts and type(e).__name__ != "InsertionSortCollider")
-        print(f"interval {interval} {phase:6s}: {ts.updates - u0:5d} updates, {ts.fullUpdates - f0:5d} full, "
+        print(f"interval {interval} {phase:6s}: {ts.updates - u0:5d} updates, "
               f"stepper {100 * ts.execTime / others:6.2f} % of the other engines, {ts.execTime / steps / 1e3:8.1f} us/step, "
               f"mean dt {(O.time - t0) / steps:.3e} s, contacts {sum(1 for i in O.interactions if i.isReal)}", flush=True)
 O.exitNoBacktrace()

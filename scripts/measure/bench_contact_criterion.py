@@ -9,7 +9,7 @@ The bed is compacted as in bench_stepper_overhead.py (radii inflated 3 %) and wa
 reported per step and as a share of the other engines' (collider left out, as there). --motion V gives every
 sphere a random velocity of magnitude V before each batch (contacts loading and unloading: 'in motion').
 The collision criterion is off (nCollision=0) unless --n-collision is given: this measures the contact
-criterion alone (gather, ordering, bodies, power iteration, Gershgorin, damping). --interval 0: automatic. --refresh 1: every update a full estimate (the stepper before the check).
+criterion alone (gather, ordering, bodies, power iteration, Gershgorin, damping). --interval 0: automatic.
 """
 import argparse
 import random
@@ -31,13 +31,10 @@ p.add_argument("--friction", type=float, default=0.0)
 p.add_argument("--motion", type=float, default=0.0, help="random speed given to every sphere before each batch [m/s]")
 p.add_argument("--interval", type=int, default=1)
 p.add_argument("--n-collision", type=float, default=0.0)
-p.add_argument("--refresh", type=int, default=None, help="DepthTimeStepper.refreshInterval (1: every update a full estimate)")
 a = p.parse_args(sys.argv[1:])
 
 ids = scenes.compacted_bed(a.n, a.layers, friction=a.friction)
 ts = scenes.add_stepper(DepthTimeStepper(timeStepUpdateInterval=1, nCollision=a.n_collision))
-if a.refresh:
-    ts.refreshInterval = a.refresh
 O.run(a.warmup, True)
 ts.timeStepUpdateInterval = a.interval
 contacts = sum(1 for i in O.interactions if i.isReal)
@@ -52,12 +49,12 @@ for r in range(a.rounds):
             O.bodies[i].state.vel = a.motion * v / v.norm()
     for e in O.engines:
         e.execTime = 0
-    u0, f0 = ts.updates, ts.fullUpdates
+    u0 = ts.updates
     O.run(a.steps, True)
     others = sum(e.execTime for e in O.engines if e is not ts and type(e).__name__ != "InsertionSortCollider")
     per_step.append(ts.execTime / a.steps / 1e6)
     share.append(ts.execTime / others)
     print(f"  round {r + 1}: stepper {per_step[-1]:.3f} ms/step, {100 * share[-1]:.2f} % of the other engines; "
-          f"updates {ts.updates - u0} full {ts.fullUpdates - f0} sweeps {ts.sweeps} converged {ts.converged} governing {ts.governing} contacts {ts.contacts}", flush=True)
+          f"updates {ts.updates - u0} sweeps {ts.sweeps} converged {ts.converged} governing {ts.governing} contacts {ts.contacts}", flush=True)
 print(f"RESULT stepper_ms_per_step={statistics.median(per_step):.3f} share={100 * statistics.median(share):.2f}%")
 O.exitNoBacktrace()

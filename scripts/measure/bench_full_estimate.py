@@ -5,7 +5,7 @@
         [--warmup 5] [--friction 0]
 
 The bed: yade_nsd.scenes.settled_compacted_bed(n, layers, friction) (cached after its first settling), its
-DepthTimeStepper at timeStepUpdateInterval=1 and refreshInterval=1: every step a full estimate (contacts read,
+DepthTimeStepper at timeStepUpdateInterval=1: every step a full estimate (contacts read,
 ordered, the bound, the power iteration, the collision criterion). Time: O.timingEnabled, the stepper engine's
 execTime (wall ns) per step, in rounds of --steps steps with 1 and then 2 OpenMP threads, interleaved in this one
 process (libgomp's omp_set_num_threads through ctypes, as bench_openmp.py); a round's speed-up is T(1)/T(2) of
@@ -42,7 +42,6 @@ if gomp.omp_get_max_threads() < 2:
 ids = scenes.settled_compacted_bed(a.n, a.layers, friction=a.friction)
 ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
 ts.timeStepUpdateInterval = 1
-ts.refreshInterval = 1
 O.run(a.warmup, True)
 print(f"{len(ids)} spheres, {ts.contacts} contacts, dt {O.dt:.3e}, governing {ts.governing}, sweeps {ts.sweeps}", flush=True)
 O.timingEnabled = True
@@ -51,12 +50,12 @@ O.timingEnabled = True
 def batch(threads):
     gomp.omp_set_num_threads(threads)
     ts.execTime = 0
-    u0, f0 = ts.updates, ts.fullUpdates
+    u0 = ts.updates
     sweeps = []
     for _ in range(a.steps):
         O.step()
         sweeps.append(ts.sweeps)
-    assert ts.fullUpdates - f0 == ts.updates - u0 == a.steps, "every update must be a full estimate"
+    assert ts.updates - u0 == a.steps, "every step must be an update"
     return ts.execTime / a.steps / 1e6, statistics.mean(sweeps)
 
 

@@ -14,12 +14,10 @@ frictional (--friction), each at rest and in motion ("motion": every batch start
 random velocity of rms --kick, the same in every batch of a round: impacts and closing contacts everywhere).
 
 The stepper's whole cost is its engine time plus what it adds to InteractionLoop: its ContactCollector (it
-reads the contacts there, in the step before each update) and the NSD law's watch of the contacts for the check
-(in the loops the checks read, DepthTimeStepper.watchUntil; the dead batch runs no watch, so these fractions
-include it). Rounds run, for every scene and thread count,
+reads the contacts there, in the loop before each update). Rounds run, for every scene and thread count,
 batches of --steps steps (rounded up to whole update intervals; auto: at least 100) with the stepper at update intervals 1, 10, 100
 and auto (timeStepUpdateInterval=0, if this build accepts it) and one batch with the stepper dead (O.dt
-fixed: no engine time, no collector, no watch). In every batch, from the engines' execTime (O.timingEnabled, wall
+fixed: no engine time, no collector). In every batch, from the engines' execTime (O.timingEnabled, wall
 ns, per batch):
 
     fraction = (stepper's execTime + InteractionLoop's execTime - InteractionLoop's in the dead batch of
@@ -41,8 +39,7 @@ Instructions instead of time (independent of the load, one thread):
 bed is cached, or add --settle 0; --profile warms up at its own interval)
 then callgrind_annotate --inclusive=yes: the stepper's share is the inclusive count of
 DepthTimeStepper::computeTimeStep plus ContactCollector::collect and stepInit over moveToNextTimeStep's
-(warm-up included: all steps at the profiled interval), plus the watch, which is inlined in
-Law2_ScGeom_NSDPhys_NSD::go: its inclusive count against a run without the stepper (docs/cost.md).
+(warm-up included: all steps at the profiled interval).
 The last line is `RESULT overhead_interval1=<max over the cases> overhead_auto=<max, nan if not available>`.
 """
 import argparse
@@ -142,8 +139,8 @@ def batch(slot, ids, motion, threads, interval, tol, seed):
     loop = next(e for e in O.engines if isinstance(e, InteractionLoop))
     ts.dead = False
     if interval is None:
-        # the baseline without the stepper's work in the law either: an update at interval 1 ends the law's watch
-        # with this step's loop (watchUntil), then the stepper is dead
+        # the baseline: an update at interval 1 (its collector reads this step's loop at most), then the stepper is
+        # dead
         ts.timeStepUpdateInterval = 1
         O.step()
         ts.dead = True
@@ -160,8 +157,6 @@ def batch(slot, ids, motion, threads, interval, tol, seed):
         s = a.kick / math.sqrt(3)
         for i in ids:
             O.bodies[i].state.vel = (rnd.gauss(0, s), rnd.gauss(0, s), rnd.gauss(0, s))
-    if interval is None and not O.iter > ts.watchUntil:
-        raise RuntimeError(f"the baseline's loops would still be watched (watchUntil {ts.watchUntil}, iteration {O.iter})")
     for e in O.engines:
         e.execTime = 0
     steps = max(a.steps, 100) if interval == 0 else -(-a.steps // (interval or 1)) * (interval or 1)

@@ -91,7 +91,7 @@ def report(tag, ts):
 
 ids = scenes.settled_compacted_bed(10, 10, progress=lambda i: print(f"  settling: {i}/10000 steps", flush=True))
 ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
-ts.timeStepUpdateInterval, ts.refreshInterval = 1, 1  # every update a full estimate: the limit of the state read
+ts.timeStepUpdateInterval = 1  # an update at every step: the limit of the state read
 for e in O.engines:
     if type(e).__name__ == "NewtonIntegrator":
         e.damping = 0.0

@@ -4,7 +4,7 @@
     scripts/yade-nsd -j1 -n -x scripts/measure/check_sweeps_at_rest.py [N LAYERS] [--friction 0] [--updates 200]
 
 Loads yade_nsd.scenes.settled_compacted_bed(N, LAYERS) (default 10 x 10 x 8, 800 spheres; settled here on first use,
-cached), makes every update a full estimate (checkTolerance 0, interval 1) and prints, over --updates updates after
+cached), updates at every step (interval 1) and prints, over --updates updates after
 50 more, how many power-iteration sweeps each took (the minimum is 2), how many converged, and the relative change
 of dtSpectral from one update to the next (median and largest).
 """
@@ -27,7 +27,7 @@ a = p.parse_args(sys.argv[1:])
 scenes.settled_compacted_bed(a.n, a.layers, friction=a.friction,
                              progress=lambda i: print(f"  settling: {i}/10000 steps", flush=True))
 ts = next(e for e in O.engines if isinstance(e, DepthTimeStepper))
-ts.timeStepUpdateInterval, ts.checkTolerance = 1, 0.0  # every update a full estimate
+ts.timeStepUpdateInterval = 1
 O.run(50, True)
 sweeps, converged, dts = collections.Counter(), 0, []
 for _ in range(a.updates):

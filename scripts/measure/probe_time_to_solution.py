@@ -11,11 +11,10 @@ SCENE: the label of a scene of the grid (yade_nsd.time_to_solution.GRIDS, --grid
 --law; POLICY: as the benchmark names them ('depth', 'gsts:0.8@100', ...; a fixed step is a fraction of the scene's
 own O.dt, not of the benchmark's base step). STEPS, or --until a simulated time [s] (the first step at or past it).
 Prints one line `PROBE ...` with the steps, simulated time, the kinetic energy at the end and, for
-DepthTimeStepper, its updates, full estimates, collections, why the others were full (fullReason) and the
-power-iteration sweeps of the full estimates. --every N: a line `SHARE ...` per N steps, the stepper engine's
+DepthTimeStepper, its updates, collections, what governed them and the power-iteration sweeps of the updates. --every N: a line `SHARE ...` per N steps, the stepper engine's
 execTime over all engines' (O.timingEnabled) in them, with the contacts at their end and the updates in them.
 --trace: a line `TRACE ...` per DepthTimeStepper update: its iteration, the steps to the next update, O.dt, governing,
-'checked' or fullReason, sweeps, converged and estimateLimit.
+sweeps, converged and estimateLimit.
 """
 import argparse
 import collections
@@ -43,10 +42,10 @@ except ValueError as e:
     sys.exit(f"probe_time_to_solution.py: {e}")
 scene.build()
 st = T.install(a.policy, O.dt)
-depth = st is not None and hasattr(st, "fullUpdates")
+depth = st is not None and hasattr(st, "startUp")
 if a.every:
     O.timingEnabled = True
-reasons, sweeps, updates = collections.Counter(), collections.Counter(), 0
+governing, sweeps, updates = collections.Counter(), collections.Counter(), 0
 chunk_updates = 0
 
 
@@ -67,20 +66,18 @@ while (O.time < a.until) if a.until is not None else (n < a.steps):
     if depth and st.updates != updates:
         updates = st.updates
         chunk_updates += 1
-        reasons["checked" if st.checked else st.fullReason] += 1
-        if a.trace:
-            print(f"TRACE {O.iter - 1} next {st.watchUntil + 2 - O.iter} dt {O.dt:.4e} {st.governing} "
-                  f"{'checked' if st.checked else st.fullReason}; sweeps {st.sweeps} converged {st.converged} "
-                  f"estimateLimit {st.estimateLimit:.4e}", flush=True)
-        if not st.checked:
-            sweeps[st.sweeps] += 1
+        governing[st.governing] += 1
+        if a.trace:  # (the update ran at O.iter - 1)
+            print(f"TRACE {O.iter - 1} next {st.nextUpdate - (O.iter - 1)} dt {O.dt:.4e} {st.governing}; sweeps {st.sweeps} "
+                  f"converged {st.converged} estimateLimit {st.estimateLimit:.4e}", flush=True)
+        sweeps[st.sweeps] += 1
     if a.every and n % a.every == 0:
         share_line()
         chunk_updates = 0
 kinetic = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in O.bodies if b and b.dynamic)
 line = f"PROBE {a.scene} {a.law} {a.policy}: {n} steps to {O.time:.6g} s, kinetic energy {kinetic:.8g} J"
 if depth:
-    line += (f"; {st.updates} updates, {st.fullUpdates} full, {st.collections} collections; updates by kind "
-             f"{dict(reasons.most_common())}; full estimates by sweeps {dict(sorted(sweeps.items()))}")
+    line += (f"; {st.updates} updates, {st.collections} collections; updates by governing "
+             f"{dict(governing.most_common())}; updates by sweeps {dict(sorted(sweeps.items()))}")
 print(line, flush=True)
 O.exitNoBacktrace()

@@ -1,7 +1,7 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // A Hertz contact that is still being loaded, and a collision about to start, free of YADE
-// (docs/physics.md §4). Used by ContactCollector (peak stiffness, impact phase), the NSD law
-// (impact phase, for checked updates) and DepthTimeStepper (collision onset).
+// (docs/physics.md §4). Used by ContactCollector (peak stiffness, impact phase) and DepthTimeStepper
+// (collision onset).
 //
 // A contact at overlap d closing at speed u (relative normal velocity at the contact point, > 0 approaching)
 // keeps loading until its kinetic energy m_r u^2/2 is stored as 2/5 Kn d^(5/2) (elastic estimate; a dashpot
@@ -73,37 +73,6 @@ inline ContactImpact impactOf(const LoadingContact& c, double Kn, double mr, lon
 	i.id1 = id1;
 	i.id2 = id2;
 	return i;
-}
-
-// False only where inImpactPhase(loadingContact(1.5 Kn sqrt(d), Kn, m_r, u)) is false, without a root or a
-// division (for every contact at every step, in the law): share > 1/2 <=> 5/4 m_r u^2 > Kn d^(5/2), with
-// m_r = m1 m2 / (m1 + m2) (m = 0: immovable) and a margin for the rounding of the overlap kt gives back.
-// m_r = product / sum of two masses (m = 0: immovable), without the division; product 0: both immovable
-struct MassPair {
-	double product, sum;
-	MassPair(double m1, double m2)
-	        : product(m1 > 0 && m2 > 0 ? m1 * m2 : m1 > 0 ? m1 : m2)
-	        , sum(m1 > 0 && m2 > 0 ? m1 + m2 : 1.)
-	{
-	}
-};
-
-inline bool mayBeInImpactPhase(double d, double sqrtD, double Kn, double m1, double m2, double u)
-{
-	const MassPair m(m1, m2);
-	return m.product > 0 && 1.25 * m.product * u * u > (1 - 1e-9) * Kn * d * d * sqrtD * m.sum;
-}
-
-// At least stiffening() of loadingContact(1.5 Kn sqrt(d), Kn, m_r, u): ((d^(5/2) + kin) / d^(5/2))^(1/5), 1
-// when opening. For the law's check: a closing contact is bounded at the stiffness it will reach, as the
-// collector linearises it for a full estimate. (1 + x)^(1/5) <= 1 + x/5, within 1e-3 of it for x <= 0.1:
-// no power for the many slowly closing contacts of a bed.
-inline double peakStiffening(double d, double sqrtD, double Kn, double m1, double m2, double u)
-{
-	const MassPair m(m1, m2);
-	if (!(u > 0 && m.product > 0)) return 1.;
-	const double d52 = Kn * d * d * sqrtD * m.sum, kin = 1.25 * m.product * u * u; // both times Kn (m1 + m2)
-	return kin <= 0.1 * d52 ? 1. + kin / (5. * d52) : std::pow(1. + kin / d52, 0.2);
 }
 
 // A pair of bodies not yet in contact, at gap g (< 0: already overlapping but not yet a real contact)

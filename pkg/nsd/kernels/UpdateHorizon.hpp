@@ -30,8 +30,8 @@ struct UpdateHorizon {
 	// it: twice the current one, or the current one while the step is held by the growth cap (it does not grow then)
 	long candidate(long longest, bool capped) const { return std::min(capped ? steps : 2 * steps, std::max(1L, longest)); }
 	// After an update at iteration it that found the limit lim (finite, > 0), to be compared with the limit ref
-	// found at iteration refIter (the last full estimate's: a checked update's bound and an estimate are compared
-	// with an estimate, never with each other), taking the step dt before it: the next window, at most longest
+	// found at iteration refIter (the last estimate's of the same kind: a bound with a bound, an iterated limit with
+	// an iterated one), taking the step dt before it: the next window, at most longest
 	// steps. The rate remembers half the last one (a single calm measurement does not forget a fall under way).
 	// A restart (no reference, bodies changed): one step.
 	// the factor the step of a window of n steps is lowered by: the fall predicted over it

@@ -5,7 +5,6 @@
 #include "ContactSpectrum.hpp"
 #include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
-#include "StiffnessWatch.hpp"
 #include <boost/python.hpp>
 #include <stdexcept>
 #ifdef _OPENMP
@@ -114,24 +113,6 @@ static py::list spectrumEstimates(const py::list& scale, int dofs, const py::lis
 	return out;
 }
 
-// StiffnessWatch's rows of new terms: (slot, body1, body2, q1, q2, k, c) added in one loop, merged; a term of a
-// slot beyond the slots is dropped, as the law drops it
-static py::tuple watchFreshRows(const py::list& terms, int slots)
-{
-	nsd::StiffnessWatch w;
-	w.reset(slots);
-	for (long i = 0; i < py::len(terms); ++i) {
-		const py::object           t = terms[i];
-		nsd::StiffnessWatch::Slot* s = w.slot(py::extract<int>(t[0]));
-		if (!s) continue;
-		nsd::StiffnessWatch::begin(*s, 0);
-		nsd::StiffnessWatch::add(*s, py::extract<long>(t[1]), py::extract<long>(t[2]), py::extract<double>(t[3]), py::extract<double>(t[4]),
-		                         py::extract<double>(t[5]), py::extract<double>(t[6]));
-	}
-	const nsd::StiffnessWatch::Slot m = w.merged();
-	return py::make_tuple(m.freshK, m.freshC, m.fresh, w.beyondSlots());
-}
-
 static void translate(const std::domain_error& e) { PyErr_SetString(PyExc_ValueError, e.what()); }
 
 BOOST_PYTHON_MODULE(_nsd_kernels)
@@ -151,10 +132,6 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	py::def("dampingForRestitution", nsd::dampingForRestitution, (py::arg("e"), "xi"), "dimensionless damping Pi realising restitution e");
 	py::def("contactDurationOfDamping", nsd::contactDurationOfDamping, (py::arg("Pi"), "xi"), "dimensionless contact duration");
 	py::def("etaForRestitution", nsd::etaForRestitution, (py::arg("e"), "xi", "Kn", "mr", "vRef"), "eta realising e at impact speed vRef");
-	py::def("peakStiffening", nsd::peakStiffening, (py::arg("d"), "sqrtD", "Kn", "m1", "m2", "u"),
-	        "the law's bound (>= 1) of loadingContact's stiffening, from the masses (0: immovable), without a root for slow closing");
-	py::def("mayBeInImpactPhase", nsd::mayBeInImpactPhase, (py::arg("d"), "sqrtD", "Kn", "m1", "m2", "u"),
-	        "False only where loadingContact's contact is not in an impact phase (the law's root-free prefilter)");
 	py::def("loadingContact", loadingContact, (py::arg("kt"), "Kn", "mr", "u"),
 	        "(overlap, peak overlap, kinetic share, equivalent impact speed, peak/current stiffness, in impact phase) of a Hertz contact of tangent stiffness kt closing at u");
 	py::def("mayCollideWithin", nsd::mayCollideWithin, (py::arg("gap"), "u", "horizon"), "whether a pair at gap closing at u may touch before the next update");
@@ -177,8 +154,5 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        "gershgorin, dtBound, sweeps, converged, seeded, coldStart, threads, bounds' gershgorin, bounds' dtBound); scale: 1/sqrt(mass or "
 	        "inertia) per dof; contacts (body1, body2, n, kn, ks, cn, cs, a1, a2), dealt round-robin into `parts` parts; owned: per body, "
 	        "whether this process owns it (empty: no distribution); frames: (body, R^T row-major); boundsFirst: bounds() before each estimate");
-	py::def("watchFreshRows", watchFreshRows, (py::arg("terms"), "slots"),
-	        "StiffnessWatch's rows of new terms (slot, body1, body2, q1, q2, k, c) added in one loop, merged: (freshK, freshC, fresh, beyond), "
-	        "the bounds of their largest eigenvalues, the terms it could not bound, and whether a term's slot was beyond the slots (dropped)");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");
 }

@@ -2,14 +2,10 @@
 #include "Law2_ScGeom_NSDPhys_NSD.hpp"
 #include "ApproachRate.hpp"
 #include "BodyDofs.hpp"
-#include "LoadingContact.hpp"
 #include "NSDKernels.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
-#ifdef YADE_OPENMP
-#include <omp.h>
-#endif
 
 namespace yade {
 
@@ -18,33 +14,6 @@ YADE_PLUGIN((Law2_ScGeom_NSDPhys_NSD));
 namespace {
 	const char* const energyName[]  = { "elastPotential", "viscDissip", "plastDissip" };
 	const bool        energyReset[] = { true, false, false };
-
-	// Whether the law can bound a contact's own terms (StiffnessWatch::add): not a clump member's (its lever arm
-	// turns with the clump), not an off-centre force between two moving bodies.
-	bool boundedHere(const Body* b1, const Body* b2, bool centred)
-	{
-		return !(b1->isClumpMember() || b2->isClumpMember()) && (centred || !(b1->isDynamic() && b2->isDynamic()));
-	}
-
-	// A contact's own terms of stiffness kn, dashpot cn and (frictional) shear stiffness ks in its two directions,
-	// with per body a bound of |s_i|^2 of a direction's mass-scaled map (StiffnessWatch: block Gershgorin over the
-	// bodies): 1/m of a translating body, + |a|^2/I_min of a turning one (the normal: off centre). Evaluated only
-	// for the few contacts that add them: set up for every contact they cost a quarter of the watch (docs/cost.md).
-	void addOwnTerms(nsd::StiffnessWatch::Slot& w, const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& point,
-	                 const Vector3r& shift2, bool centred, bool frictional, Real kn, Real cn, Real ks, Real cs)
-	{
-		Real qn1 = 0, qn2 = 0, qs1 = 0, qs2 = 0;
-		auto q   = [&](const Body* b, const State* st, const Vector3r& a, Real& qn, Real& qs) {
-                        if (!b->isDynamic()) return;
-                        const Real im = 1 / st->mass, rot = a.squaredNorm() / st->inertia.minCoeff();
-                        qn            = centred ? im : im + rot;
-                        qs            = im + rot;
-		};
-		q(b1, s1, point - s1->se3.position, qn1, qs1);
-		q(b2, s2, point - s2->se3.position - shift2, qn2, qs2);
-		nsd::StiffnessWatch::add(w, b1->id, b2->id, qn1, qn2, kn, cn);
-		if (frictional && ks > 0) nsd::StiffnessWatch::add(w, b1->id, b2->id, qs1, qs2, 2 * ks, 2 * cs);
-	}
 }
 
 int Law2_ScGeom_NSDPhys_NSD::registerEnergy(int which)
@@ -77,66 +46,6 @@ void Law2_ScGeom_NSDPhys_NSD::addEnergy(int which, Real value)
 	// fast path: registered for this tracker, still inside it (O.energy.clear() empties it)
 	if (!(i >= 0 && energySetup->tracker.load(std::memory_order_acquire) == E && size_t(i) < E->energies.size())) i = registerEnergy(which);
 	E->add(value, energyName[which], i, energyReset[which]);
-}
-
-// What the stepper's check needs of this contact: its stiffness and dashpot against the last full estimate's, its
-// turn, its impact phase, and the terms of the contacts that estimate did not contain (StiffnessWatch)
-void Law2_ScGeom_NSDPhys_NSD::watchContact(const ScGeom* geom, NSDPhys* phys, const nsd::NormalForce& f, Real d, Real sqrtD, Real ddot,
-                                           const Body* b1, const State* s1, const Body* b2, const State* s2, const Vector3r& shift2, bool centred)
-{
-#ifdef YADE_OPENMP
-	nsd::StiffnessWatch::Slot* slot = watch->slot(omp_get_thread_num());
-#else
-	nsd::StiffnessWatch::Slot* slot = watch->slot(0);
-#endif
-	if (!slot) return; // (a thread the watch has no slot for: the next check fails)
-	nsd::StiffnessWatch::Slot& w = *slot;
-	nsd::StiffnessWatch::begin(w, scene->iter);
-	// data that is not finite bounds nothing (max() would drop it): a full estimate reports it
-	if (!(std::isfinite(f.kt) && std::isfinite(f.c) && std::isfinite(ddot) && geom->normal.allFinite())) ++w.fresh;
-	const Real m1 = dofMass(b1, scene), m2 = dofMass(b2, scene);
-	// Looking ahead, a closing contact counts at the stiffness (and dashpot) of the overlap it will reach, as a
-	// full estimate linearises it (ContactCollector; its reference is that one too); c ~ d^xi grows as
-	// k ~ sqrt(d) at most for xi <= 1/2
-	const Real sk = watch->lookAhead ? nsd::peakStiffening(d, sqrtD, phys->kno, m1, m2, ddot) : Real(1);
-	const Real kt = f.kt * sk;
-	const Real c  = f.c * (phys->xi <= 0.5 ? sk : std::pow(sk, 2 * phys->xi));
-	{ // its impact phase, for the collision criterion of a checked update (as linearisedContact finds it)
-		if (nsd::mayBeInImpactPhase(d, sqrtD, phys->kno, m1, m2, ddot)) {
-			const Real               mr  = nsd::effectiveMass(m1, m2);
-			const nsd::ContactImpact imp = nsd::impactOf(nsd::loadingContact(f.kt, phys->kno, mr, ddot), phys->kno, mr,
-			                                             dofBody(b1, scene)->id, dofBody(b2, scene)->id);
-			if (imp.found()) w.impacts.push_back(imp);
-		}
-	}
-	const NSDPhys::Reference* ref  = phys->reference(watch->refSlot, watch->refEpoch);
-	const Real                turn = ref ? Real((geom->normal - ref->n).squaredNorm()) : Real(0);
-	// the few contacts that add their own terms: stiffness kn, dashpot cn, (frictional) shear stiffness ks and
-	// dashpot cs
-	bool       own     = true;
-	const bool shearC  = phys->etas != 0 && phys->isFrictional();
-	Real       kn = kt, cn = c, ksShare = 1, csShare = 1;
-	if (ref && !(turn > watch->turnAsNew2)) {
-		// cs ~ d^(1/4): its ratio is the square root of kn's, the reference's taken at the same overlap
-		const Real rk = kt / ref->kn, rc = ref->cn > 0 ? Real(c / ref->cn) : Real(0), rcs = shearC ? std::sqrt(rk) : Real(0);
-		w.ratio       = math::max(w.ratio, math::max(math::max(rk, rc), rcs));
-		w.turn        = math::max(w.turn, turn);
-		own           = rk > watch->bulk || rc > watch->bulk;
-		if (own) { // the excess over bulk x the reference (ks ~ sqrt(d) as kn: its ratio is kn's)
-			ksShare = math::max(Real(0), 1 - watch->bulk / rk);
-			csShare = shearC ? math::max(Real(0), 1 - watch->bulk / rcs) : Real(0);
-			kn      = ksShare * kt;
-			cn      = math::max(Real(0), c - watch->bulk * ref->cn);
-		}
-	} // else a new contact, or one whose normal turned beyond the watch's limit: all of its terms
-	if (own) {
-		if (!boundedHere(b1, b2, centred)) ++w.fresh; // no bound of its terms here: a full estimate is needed
-		else {
-			const Real ks = nsd::tangentialStiffness(phys->kso, sqrtD) * sk;
-			const Real cs = shearC ? phys->etas * std::sqrt(sqrtD * sk) : Real(0); // d^(1/4) grows as sqrt(sk)
-			addOwnTerms(w, b1, s1, b2, s2, geom->contactPoint, shift2, centred, phys->isFrictional(), kn, cn, ksShare * ks, csShare * cs);
-		}
-	}
 }
 
 void Law2_ScGeom_NSDPhys_NSD::trackNormalEnergy(const NSDPhys* phys, const nsd::NormalForce& f, Real d, Real ddot, const Body* b1, const Body* b2)
@@ -182,9 +91,6 @@ bool Law2_ScGeom_NSDPhys_NSD::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, I
 	phys->kn                      = f.kt;
 	phys->cn                      = f.c;
 	phys->normalForce             = f.total * geom->normal;
-	// only the loops its stepper reads (an ended contact only lowers K)
-	if (watch && d > 0 && phys->kno != 0 && scene->iter >= watch->from && scene->iter <= watch->until)
-		watchContact(geom, phys, f, d, sqrtD, ddot, b1, s1, b2, s2, shift2, centred);
 	Vector3r force                = -phys->normalForce; // on body 1
 
 	if (scene->trackEnergy) trackNormalEnergy(phys, f, d, ddot, b1, b2);

@@ -2,8 +2,8 @@
 // Nonlinear spring-dashpot contact law: Hertz spring, dashpot eta*d^xi, no attraction; Coulomb
 // friction with a Mindlin-type tangential spring, computed only for frictional pairs.
 #pragma once
+#include "NSDKernels.hpp"
 #include "NSDPhys.hpp"
-#include "StiffnessWatch.hpp"
 #include <atomic>
 #include <core/Dispatching.hpp>
 #include <mutex>
@@ -15,8 +15,6 @@ class Law2_ScGeom_NSDPhys_NSD : public LawFunctor {
 	void friction(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real Fn, Vector3r& force, const Body* b1, const Body* b2, const Vector3r& shift2);
 	void shearDashpot(ScGeom* geom, NSDPhys* phys, Real sqrtD, Real maxFs, bool slips, Vector3r& force, const Body* b1, const Body* b2,
 	                  const Vector3r& shift2);
-	void watchContact(const ScGeom* geom, NSDPhys* phys, const nsd::NormalForce& f, Real d, Real sqrtD, Real ddot, const Body* b1, const State* s1,
-	                  const Body* b2, const State* s2, const Vector3r& shift2, bool centred);
 	void trackNormalEnergy(const NSDPhys* phys, const nsd::NormalForce& f, Real d, Real ddot, const Body* b1, const Body* b2);
 	// The energy tracker's indices, shared by all threads of the loop: each registered by one thread under the
 	// lock before any thread adds to it, and again when the tracker changed (another scene, O.energy.clear()).
@@ -31,8 +29,6 @@ class Law2_ScGeom_NSDPhys_NSD : public LawFunctor {
 	int                     registerEnergy(int which);
 
 public:
-	// set by DepthTimeStepper (null: nothing watched): each contact's stiffness and normal against its NSDPhys::reference
-	shared_ptr<nsd::StiffnessWatch> watch;
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	FUNCTOR2D(ScGeom, NSDPhys);
 	// clang-format off

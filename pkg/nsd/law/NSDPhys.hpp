@@ -10,23 +10,6 @@ class NSDPhys : public FrictPhys {
 public:
 	virtual ~NSDPhys() = default;
 	bool isFrictional() const { return tangensOfFrictionAngle != 0; }
-	// The linearised stiffness (0: not watched), dashpot and normal a reading of DepthTimeStepper gave this
-	// contact, in two slots tagged with the reading's epoch (nsd::ReferenceTarget): the law compares its own
-	// with the slot of the last full estimate (nsd::StiffnessWatch::refSlot/refEpoch); later readings, for
-	// checked updates, write the other slot, so that the references stay those of the estimate. Not saved:
-	// after O.load every contact is new to the stepper.
-	struct Reference {
-		Real     kn = 0, cn = 0;
-		Vector3r n     = Vector3r::Zero();
-		long     epoch = -1;
-	};
-	Reference ref[2];
-	// the reference of that epoch in that slot, or null (a contact new since, or not watched)
-	const Reference* reference(int slot, long epoch) const
-	{
-		const Reference& r = ref[slot & 1];
-		return r.epoch == epoch && r.kn > 0 ? &r : nullptr;
-	}
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR(NSDPhys,FrictPhys,R"""(Physics of the nonlinear spring-dashpot contact $F_n=K_n\delta^{3/2}+\eta_n\delta^\xi\dot\delta$ (no attraction), created by :yref:`Ip2_FrictMat_FrictMat_NSDPhys` and used by :yref:`Law2_ScGeom_NSDPhys_NSD`.
 

@@ -82,10 +82,9 @@ void contactDashpots(unsigned pk, const NormShearPhys* phys, const Body* own1, c
 } // namespace
 
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target)
+                                ContactImpact& impact)
 {
-	impact  = ContactImpact();
-	watched = false;
+	impact = ContactImpact();
 	const unsigned pk = kinds.ofPhys(I->phys.get());
 	const unsigned gk = kinds.ofGeom(I->geom.get());
 	if (!(pk & ContactKinds::NORMSHEAR) || !(gk & ContactKinds::SPHERES)) return ContactStatus::SKIPPED;
@@ -149,12 +148,6 @@ ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds
 	if (!(std::isfinite(c.cn) && std::isfinite(c.cs))) return invalid("the damping coefficient");
 	if (!finite3(c.n)) return invalid("the normal");
 	if (!(finite3(c.a1) && finite3(c.a2))) return invalid("the lever arm (contact point or position)");
-	if (pk & ContactKinds::NSD) {
-		// a clump member's lever arm turns with its clump, an off-centre force's with its body: not watched
-		auto* np = static_cast<NSDPhys*>(I->phys.get());
-		watched  = b1 == own1 && b2 == own2 && !turns1 && !turns2;
-		np->ref[target.slot & 1] = NSDPhys::Reference { watched ? c.kn : 0, c.cn, geom->normal, target.epoch };
-	}
 	return ContactStatus::LOADED;
 }
 
@@ -164,7 +157,6 @@ void ContactBatch::merge(const ContactBatch& o)
 	if (o.invalid && !invalid) firstInvalid = o.firstInvalid;
 	if (unreadPhys.empty()) unreadPhys = o.unreadPhys;
 	invalid += o.invalid;
-	unwatched += o.unwatched;
 	impacts.insert(impacts.end(), o.impacts.begin(), o.impacts.end());
 }
 
@@ -183,20 +175,17 @@ IntrCallback::FuncPtr ContactCollector::stepInit()
 		p.batch = ContactBatch();
 	}
 	collectedIter = scene->iter;
-	collected     = target;
 	fresh         = true;
 	return &ContactCollector::collect;
 }
 
-void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const nsd::ReferenceTarget& target, ContactBatch& b,
-                 std::vector<nsd::SpectralContact>& out)
+void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, ContactBatch& b, std::vector<nsd::SpectralContact>& out)
 {
 	nsd::SpectralContact c;
 	bool                 frict;
 	std::string          why;
 	ContactImpact        impact;
-	bool                 watched;
-	switch (linearisedContact(I, scene, kinds, c, frict, why, impact, watched, target)) {
+	switch (linearisedContact(I, scene, kinds, c, frict, why, impact)) {
 		case ContactStatus::SKIPPED: return;
 		case ContactStatus::INVALID:
 			if (!b.invalid++) b.firstInvalid = why;
@@ -205,7 +194,6 @@ void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const 
 			if (b.unreadPhys.empty() && (kinds.ofPhys(I->phys.get()) & ContactKinds::UNREAD)) b.unreadPhys = I->phys->getClassName();
 			out.push_back(c);
 			b.friction = b.friction || frict;
-			b.unwatched += !watched;
 			if (impact.found()) b.impacts.push_back(impact);
 	}
 }
@@ -219,7 +207,7 @@ void ContactCollector::collect(IntrCallback* self, Interaction* I)
 	const int t = 0;
 #endif
 	auto& part = me->perThread[t];
-	readContact(I, me->scene, me->kinds, me->collected, part.batch, part.contacts);
+	readContact(I, me->scene, me->kinds, part.batch, part.contacts);
 }
 
 ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact>>& out)
@@ -228,7 +216,6 @@ ContactBatch ContactCollector::take(std::vector<std::vector<nsd::SpectralContact
 	fresh = false; // consumed: never handed out twice
 	for (const auto& p : perThread)
 		all.merge(p.batch);
-	all.target = collected;
 	// the buffers as they are (the spectrum orders the contacts); out's old ones are reused next time
 	out.resize(perThread.size());
 	for (size_t t = 0; t < perThread.size(); ++t)

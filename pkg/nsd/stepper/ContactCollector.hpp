@@ -7,7 +7,6 @@
 #include "BodyDofs.hpp"
 #include "ContactSpectrum.hpp"
 #include "LoadingContact.hpp"
-#include "StiffnessWatch.hpp"
 #include <array>
 #include <atomic>
 #include <limits>
@@ -46,14 +45,11 @@ using ContactImpact = nsd::ContactImpact; // a contact in the impact phase of a 
 // Hertz contacts (NSDPhys, MindlinPhys) that are closing are linearised at the overlap they will reach
 // (peak stiffness and its dashpot, LoadingContact.hpp); impact is filled when the contact is in the impact
 // phase of a collision.
-// A LOADED NSDPhys contact of two bodies that move by themselves, with no off-centre normal force, gets c's
-// stiffness, dashpot and normal as its reference in target's slot and epoch (NSDPhys::ref) and watched =
-// true: once a full estimate has used this reading, its law compares its own with them (nsd::StiffnessWatch);
-// any other loaded contact is not watched. Dashpots read: NSDPhys's (cn, cs), Hertz-Mindlin's (betan, betas, beta), ViscElPhys's
+// Dashpots read: NSDPhys's (cn, cs), Hertz-Mindlin's (betan, betas, beta), ViscElPhys's
 // (cn, cs); any other class's damping is not (ContactKinds::UNREAD).
 enum class ContactStatus { LOADED, SKIPPED, INVALID };
 ContactStatus linearisedContact(Interaction* I, const Scene* scene, ContactKinds& kinds, nsd::SpectralContact& c, bool& rotational, std::string& why,
-                                ContactImpact& impact, bool& watched, const nsd::ReferenceTarget& target);
+                                ContactImpact& impact);
 
 // The contacts of one pass (the loop's or a scan), with what is needed to judge them.
 struct ContactBatch {
@@ -61,17 +57,14 @@ struct ContactBatch {
 	long          invalid  = 0;     // contacts with non-finite data
 	std::string   firstInvalid;     // description of one of them
 	std::vector<ContactImpact> impacts; // contacts in an impact phase (few: a settled bed has none)
-	long          unwatched = 0;    // loaded contacts that got no reference (see linearisedContact)
-	nsd::ReferenceTarget target;    // where the references of these contacts were written
 	std::string   unreadPhys;       // the class of a loaded contact whose damping is not read (ContactKinds::UNREAD), if any
 	void          merge(const ContactBatch& o);
 };
 
 // Read a real interaction (linearisedContact) into a batch and its contacts: a loaded contact appended to out, an
-// invalid one counted (the first one described), impacts and the unwatched ones recorded. The one rule of the
-// collector's and the scan's readings.
-void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, const nsd::ReferenceTarget& target, ContactBatch& b,
-                 std::vector<nsd::SpectralContact>& out);
+// invalid one counted (the first one described), impacts recorded. The one rule of the collector's and the scan's
+// readings.
+void readContact(Interaction* I, const Scene* scene, ContactKinds& kinds, ContactBatch& b, std::vector<nsd::SpectralContact>& out);
 
 class ContactCollector : public IntrCallback {
 	static void collect(IntrCallback* self, Interaction* I);
@@ -92,9 +85,6 @@ public:
 	long     collectAt     = -1;
 	long     collectedIter = -1;
 	bool     fresh         = false;
-	// where the collection writes the contacts' references (set by the stepper with collectAt), and where
-	// the one held wrote them
-	nsd::ReferenceTarget target, collected;
 	FuncPtr  stepInit() override;
 	// Move the collection into out, one part per thread, in the scheduling's order (consumed).
 	ContactBatch take(std::vector<std::vector<nsd::SpectralContact>>& out);

@@ -3,7 +3,6 @@
 #include "CellRamp.hpp"
 #include "CollisionOnset.hpp"
 #include "InputErrorRaiser.hpp"
-#include "Law2_ScGeom_NSDPhys_NSD.hpp"
 #include "NSDKernels.hpp"
 #include "TimeStepCriteria.hpp"
 #include <core/Scene.hpp>
@@ -27,6 +26,8 @@ namespace {
 	// the first iteration's sweeps, in maxSweeps (contactCriterion): a loaded scene's needs 2-4 x (a settled bed 76); a
 	// cold start after bodies were added keeps maxSweeps (factories add bodies often)
 	const int FIRST_SWEEPS = 5;
+	// a periodic cell's ramp step this far below O.dt updates at once (isActivated); a smaller gap waits for the window
+	const Real RAMP_SLACK = 0.02;
 }
 
 void DepthTimeStepper::postLoad(DepthTimeStepper&)
@@ -47,7 +48,6 @@ void DepthTimeStepper::postLoad(DepthTimeStepper&)
 		throw std::invalid_argument("DepthTimeStepper.collisionQuantities must be 'normal' or 'all', got '" + collisionQuantities + "'");
 	if (refreshInterval < 1) bad("refreshInterval", ">= 1", refreshInterval);
 	if (!(rampSteps >= 0 && std::isfinite(rampSteps))) bad("rampSteps", "finite and >= 0 (0: off)", rampSteps);
-	if (!(checkTolerance >= 0 && checkTolerance < 1)) bad("checkTolerance", "in [0, 1)", checkTolerance);
 }
 
 bool DepthTimeStepper::isActivated()
@@ -62,7 +62,7 @@ bool DepthTimeStepper::isActivated()
 	// (distributed: every process updates at every step already)
 	if (!updateDue && scene->isPeriodic && !distribution) {
 		engines.update(scene, this);
-		updateDue = !engines.cellControllers.empty() && cellRampStep(scene, engines.cellControllers, rampSteps) < (1 - checkTolerance) * scene->dt;
+		updateDue = !engines.cellControllers.empty() && cellRampStep(scene, engines.cellControllers, rampSteps) < (1 - RAMP_SLACK) * scene->dt;
 	}
 	// also in the step after a change of the step, whatever the interval: to apply StepChange's correction
 	return updateDue || change.due(scene);
@@ -73,49 +73,12 @@ void DepthTimeStepper::action()
 	if (updateDue) computeTimeStep(scene);
 	else change.apply(scene); // between updates: only the correction of the change the last update made
 }
-bool DepthTimeStepper::watchHolds(Real& limit, std::string* why)
-{
-	limit = NaN;
-	auto no = [&](const char* w) {
-		if (why) *why = w;
-		return false;
-	};
-	if (updates == 1) return no("first"); // (updates is not saved: the first since made or loaded too)
-	if (!watch) return no("no NSD law");
-	if (otherLaws) return no("other laws");
-	const nsd::StiffnessWatch::Slot m = watch->merged();
-	// the law's slots must be of the loop this update follows, watched since the last estimate (a law replaced, a
-	// loop made dead, loops outside the watch's window: stale; after O.resetTime() the slots' -1 of no loop watched
-	// matches the loop before iteration 0)
-	if (m.iter != latestLoopIter() || m.iter < watch->from) return no("last loop not seen");
-	if (watch->beyondSlots()) return no("threads"); // a loop on more threads than the watch has slots for
-	// the bound must hold until the next update: closing contacts at the overlap they will reach (lookAhead, set
-	// at the last estimate for its interval)
-	if (timeStepUpdateInterval != 1 && !watch->lookAhead) return no("interval changed");
-	if (distribution) return no("distributed");
-	if (!checkable) return no("last estimate not checkable");
-	if (engines.numericalDamping() != fullDamping) return no("damping changed");
-	if (scene->bodies->size() != fullBodies) return no("bodies");
-	if (m.fresh > 0) return no("new contacts");
-	if (!(std::sqrt(m.turn) <= tolerance)) return no("normal turned");
-	// K' <= r K + dK (r = min(largest ratio, bulk); dK: new contacts and the excess of those above bulk), so
-	// lambda(B'(h)) <= r lambda(B(h)) + h^2 fK + 2h fC, and lambda(B(h)) <= 4 h / L for h <= L (L = estimateLimit):
-	// the limit is at least the root of h^2 fK + h (4r/L + 2 fC) = 4 (r >= 1 keeps h <= L); the law's
-	// terms have the plain masses, the estimate's those of NewtonIntegrator's damping (gatherBodies)
-	checkRatio   = m.ratio;
-	const Real a = 1 + fullDamping;
-	const Real b = 4 * math::max(Real(1), math::min(Real(m.ratio), Real(watch->bulk))) / estimateLimit + 2 * a * m.freshC;
-	limit        = 8 / (b + std::sqrt(b * b + 16 * a * m.freshK));
-	checkLimit   = limit;
-	return std::isfinite(limit);
-}
-
 bool DepthTimeStepper::autoDue()
 {
 	// distributed: every process must take the same decision, which would need a reduction per step; bodies added
 	// (a factory, an impactor from Python): their contacts are not in the last update's limit
-	// (every update ends with fullBodies the body count: a checked one requires it, a full estimate sets it)
-	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != fullBodies;
+	// (every update ends with estimateBodies the body count)
+	return distribution || scene->iter < lastIter || scene->iter - lastIter >= horizon || scene->bodies->size() != estimateBodies;
 }
 
 void DepthTimeStepper::planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped, Real undampedRef)
@@ -221,7 +184,6 @@ ContactBatch DepthTimeStepper::scanContacts()
 	auto& parts   = spectrum.contactParts();
 	contactSource = "scan";
 	ContactBatch batch;
-	batch.target = referenceTarget();
 	// Split over the threads in contiguous chunks (static schedule), each into its own part and batch: the
 	// spectrum orders the contacts, so the estimate is the serial scan's to the last bit, and the batches merged
 	// in thread order give the serial one's first invalid contact and order of impacts.
@@ -253,7 +215,7 @@ ContactBatch DepthTimeStepper::scanContacts()
 			if (failed[size_t(t)]) continue;
 			try {
 				Interaction* I = intrs[size_t(i)].get();
-				if (I->isReal()) readContact(I, scene, kinds, batch.target, batches[size_t(t)], parts[size_t(t)]);
+				if (I->isReal()) readContact(I, scene, kinds, batches[size_t(t)], parts[size_t(t)]);
 			} catch (...) { // (an exception may not leave the region: it would terminate the process)
 				failed[size_t(t)] = std::current_exception();
 			}
@@ -281,71 +243,21 @@ bool DepthTimeStepper::takeCollected(ContactBatch& batch)
 	return false;
 }
 
-nsd::ReferenceTarget DepthTimeStepper::referenceTarget() const
-{
-	// never the slot the law reads: a reading for a checked update must not move the references
-	return watch ? watch->pending() : nsd::ReferenceTarget { 0, nsd::StiffnessWatch::newEpoch() };
-}
-
-void DepthTimeStepper::installWatch()
-{
-	// one watch shared by every NSD law of the loop (null if there is none: nothing is checked); another law's
-	// contacts, which may form after the estimate, are seen by no watch (otherLaws: no check)
-	watch.reset();
-	otherLaws  = false;
-	int nsdLoops = 0;
-	for (const InteractionLoop* loop : engines.loops) {
-		if (loop->dead || !loop->lawDispatcher) continue;
-		bool nsd = false;
-		for (const auto& f : loop->lawDispatcher->functors)
-			if (auto* law = dynamic_cast<Law2_ScGeom_NSDPhys_NSD*>(f.get())) {
-				if (!watch) watch = law->watch ? law->watch : shared_ptr<nsd::StiffnessWatch>(new nsd::StiffnessWatch);
-				law->watch = watch;
-				nsd        = true;
-			} else
-				otherLaws = true;
-		nsdLoops += nsd;
-	}
-	// NSD laws in several loops share the watch, whose window is one loop's iterations (and each loop's first
-	// contact starts the slots again): not checked, as other laws
-	if (nsdLoops > 1) otherLaws = true;
-}
-
 long DepthTimeStepper::nextUpdate() const
 {
 	// isActivated's next multiple of the interval, or the next step while none has set dt (automatic interval:
 	// the end of the horizon; an earlier update scans)
 	return !computedOnce ? scene->iter + 1
-	                     : timeStepUpdateInterval == 0 ? scene->iter + horizon
-	                                                   : (scene->iter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
-}
-
-void DepthTimeStepper::armWatch()
-{
-	// The law watches the loops the checks read (StiffnessWatch::from, until): the one the next update follows (at
-	// any interval), no later one: a dead or
-	// removed stepper's watch lapses within an update interval (the horizon in automatic mode). An update that
-	// follows a loop it did not watch (the interval changed meanwhile, the stepper dead for a while, O.resetTime())
-	// finds the watch's last loop stale (watchHolds): a full estimate.
-	if (!watch) return;
-	const long loop = latestLoopIter();
-	watch->until    = nextUpdate() + (loop - scene->iter);
-	watch->from     = computedOnce ? watch->until : loop + 1;
+	                     : timeStepUpdateInterval == 0 ? lastIter + horizon
+	                                                   : (lastIter / timeStepUpdateInterval + 1) * timeStepUpdateInterval;
 }
 
 void DepthTimeStepper::armCollector()
 {
 	if (!collector) return;
-	const long next = nextUpdate();
-	// Switched off, or the next update predicted to be checked (it reads the law's impacts only; a full estimate
-	// then scans): collect nothing. Certainly full: no checkable estimate, or a refresh due.
-	const bool full = !computedOnce || !checkable || refreshDue(next) || predictor.fullNext();
-	if (!collect || !full) {
-		collector->collectAt = -1;
-		return;
-	}
-	collector->collectAt    = beforeCollectingLoop() ? next - 1 : next;
-	collector->target       = referenceTarget();
+	// the loop before the next update (an earlier one, bodies added or a ramp, scans)
+	const long next      = nextUpdate();
+	collector->collectAt = !collect ? -1 : beforeCollectingLoop() ? next - 1 : next;
 }
 
 void DepthTimeStepper::scaleBody(const Body& b, bool rot, bool exactAspherical, double amplified)
@@ -376,7 +288,7 @@ void DepthTimeStepper::gatherBodies(bool rot, bool all)
 	if (!all) {
 		spectrum.reset(int(B.size()), rot ? 6 : 3);
 		scaled.assign(B.size(), 0);
-		fullDamping = engines.numericalDamping();
+		estimateDamping = engines.numericalDamping();
 	}
 	// NewtonIntegrator's rotational mass: R diag(I) R^T (I principal in the body's frame R = ori) for an
 	// aspherical body under its exact aspherical integrator with no rotation blocked, else diag(I) in the
@@ -384,7 +296,7 @@ void DepthTimeStepper::gatherBodies(bool rot, bool all)
 	const bool exactAspherical = engines.exactAsphericalRot();
 	// NewtonIntegrator's damping D scales a damped body's acceleration by 1 + D where it opposes the velocity,
 	// as it does at every step of the leapfrog's sign-flipping mode: that body's mass enters as m / (1 + D)
-	const double amplified = std::sqrt(1 + double(fullDamping));
+	const double amplified = std::sqrt(1 + double(estimateDamping));
 	auto         scale     = [&](size_t k) {
                 if (k >= scaled.size() || scaled[k]) return;
                 scaled[k] = 1;
@@ -482,61 +394,9 @@ DepthTimeStepper::Step DepthTimeStepper::estimatedStep(Limit& limit)
 	return proposedStep(limit);
 }
 
-DepthTimeStepper::Check DepthTimeStepper::checkedStep(const ContactBatch* collected)
-{
-	Check c;
-	Real  limit;
-	if (!watchHolds(limit, &c.failed)) return c;
-	if (refreshDue(scene->iter)) {
-		c.failed = "refresh";
-		return c;
-	}
-	if (collected && collected->invalid) {
-		c.failed = "invalid contacts"; // the full estimate reports them
-		return c;
-	}
-	// the contacts in an impact phase: the collector's if it collected, else the law's of the latest loop (the
-	// one this update follows: watchHolds)
-	if (collected) impacts = collected->impacts;
-	else watch->latestImpacts(impacts);
-	// The step a full estimate would take: safety x its limit (the last one's stands for it), cut by the
-	// growth cap and the collision criterion. The check takes it if the bound allows it, else the bound's
-	// step if that is within checkTolerance of it (a collision may set a step far below the last estimate:
-	// a bed at rest whose rattlers set the step, an impact), else a full estimate is made.
-	const Step cut  = proposedStep({ estimateLimit, fullGoverning + "+check" });
-	const Real safe = safety * limit * fallCut;
-	// a bound without sweeps stands for the limit only while something else keeps the step below it: where it
-	// would set the step, the iteration may give a larger one
-	const bool boundSets = fullBound && !(cut.dt < (1 - 1e-12) * safety * estimateLimit * fallCut);
-	// automatic interval: a bound more than FALL below the last estimate's limit, read as that fall, would shorten the
-	// next windows, while a stiffening collision's terms make it loose (docs/cost.md): a full estimate measures the
-	// limit instead - but not while the growth cap holds the step per update (short windows let it grow sooner)
-	const bool fallRule = timeStepUpdateInterval == 0 && !(cut.heldByCap() && !regrowing && cut.dt <= safe);
-	const Real fallAt   = (1 - nsd::UpdateHorizon::FALL) * estimateLimit;
-	const bool stiffer  = !(checkTolerance > 0 && safe * (1 + checkTolerance) >= cut.dt);
-	if (boundSets || stiffer || (fallRule && limit < fallAt)) {
-		c.failed  = boundSets ? "bound" : stiffer ? "stiffer" : "fallen";
-		c.step    = cut; // (tried: its growth cap stands if the full estimate sets no step)
-		c.step.dt = NaN;
-		return c;
-	}
-	c.limit  = limit;
-	c.margin = safe * (1 + checkTolerance) / cut.dt - 1;
-	if (fallRule) c.margin = math::min(c.margin, limit / fallAt - 1);
-	c.step   = cut;
-	if (!(cut.dt <= safe)) { // the bound sets the step, below any collision's
-		c.step.dt        = safe;
-		c.step.governing = fullGoverning + "+check";
-		c.step.collision = c.step.capped = false;
-	}
-	return c;
-}
-
 void DepthTimeStepper::resetReport()
 {
-	checked  = false;
-	checkRatio = checkLimit = checkMargin = NaN;
-	fullReason = governing = "";
+	governing = "";
 	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN;
 	collisionPair   = Vector2i(-1, -1);
 	collisionSource = "";
@@ -608,7 +468,7 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	// automatic: look ahead over the longest window this update can plan, the step cut by the fall predicted over it
 	const Real dtBefore = scene->dt;
 	// (on every process if on one: a start-up's depth is read over all subdomains)
-	const bool added    = computedOnce && globalMax(scene->bodies->size() != fullBodies ? 1 : 0) > 0;
+	const bool added    = computedOnce && globalMax(scene->bodies->size() != estimateBodies ? 1 : 0) > 0;
 	if (added) {
 		window.restart();
 		regrowing = depthRead = false; // their contacts: a start-up again
@@ -624,31 +484,17 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 	// (at most the window planned: a stepper made inactive, an interval changed, counts no more steps)
 	growthSteps = timeStepUpdateInterval == 0 && regrowing && lastIter >= 0 && scene->iter > lastIter ? std::min(scene->iter - lastIter, window.steps) : 1;
 	lastIter  = scene->iter;
-	// the loop's contacts, if it collected for this update: the check reads their impacts, an estimate all
+	// the loop's contacts, if it collected for this update; else a scan
 	ContactBatch collected;
 	const bool   fromLoop = takeCollected(collected);
 	if (fromLoop) contactSource = "loop";
-	const Check check = checkedStep(fromLoop ? &collected : nullptr);
-	if (std::isfinite(check.step.dt)) {
-		checked     = true;
-		checkMargin = check.margin;
-		applyStep(check.step);
-		predictor.observe(false, check.step.collision, check.margin);
-		planWindow(check.limit, estimateLimit, fullIter, dtBefore, false);
-	} else {
-		fullReason = check.failed;
-		if (!check.step.governing.empty()) growthCapped = check.step.capped;
-		fullEstimate(fromLoop ? &collected : nullptr, dtBefore, added);
-	}
+	estimate(fromLoop ? &collected : nullptr, dtBefore, added);
 	armCollector();
-	armWatch();
 }
 
-void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool added)
+void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool added)
 {
-	++fullUpdates;
 	resetEstimateReport();
-	installWatch();
 	const ContactBatch batch = collected ? std::move(*collected) : scanContacts();
 	impacts                  = batch.impacts;
 	unreadDamping            = batch.unreadPhys;
@@ -673,7 +519,6 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 	fromContacts = limit.ofContacts;
 	if (std::isfinite(limit.dt)) { // (never after invalid contacts: limit stays NaN)
 		step          = estimatedStep(limit);
-		fullGoverning = limit.by;
 		// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
 		if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
 		applyStep(step);
@@ -684,36 +529,17 @@ void DepthTimeStepper::fullEstimate(ContactBatch* collected, Real dtBefore, bool
 			regrowing = false;
 		}
 	}
-	// the reference of the next checks: every contact just read got its own (linearisedContact)
-	// Only a converged, trusted estimate is followed by checks: the iteration goes on over the updates until
-	// then (warm start, recoverySweeps); Rayleigh and depth depend on positions and gravity, unseen by the check.
-	// A bound that something else kept the step below is checked as well (the check needs only a lower bound of the
-	// limit): the iteration is not needed while that lasts.
-	checkable  = watch && contactError.empty() && globalSum(Real(batch.unwatched)) == 0 && fromContacts && (converged || limit.bound) && std::isfinite(limit.dt);
 	const WindowRef last = limit.bound ? boundRef : iteratedRef;
 	estimateLimit = limit.dt;
-	fullBound    = limit.bound;
-	fullUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
-	fullIter   = scene->iter;
-	fullBodies = scene->bodies->size();
-	if (watch) {
-#ifdef YADE_OPENMP
-		watch->reset(omp_get_max_threads());
-#else
-		watch->reset(1);
-#endif
-		watch->bulk       = 1 + checkTolerance / 2;
-		watch->turnAsNew2 = tolerance * tolerance;
-		watch->lookAhead  = timeStepUpdateInterval != 1;
-		watch->adopt(batch.target); // this estimate's reading is the reference now
-	}
-	predictor.observe(true, step.collision, checkTolerance);
-	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, fullUndamped, last.undamped);
+	estimateUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
+	estimateIter   = scene->iter;
+	estimateBodies = scene->bodies->size();
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, estimateUndamped, last.undamped);
 	if (limit.ofContacts) {
-		boundRef = { estimateBound, dtGershgorin, fullIter };
-		if (!limit.bound) iteratedRef = { limit.dt, fullUndamped, fullIter };
+		boundRef = { estimateBound, dtGershgorin, estimateIter };
+		if (!limit.bound) iteratedRef = { limit.dt, estimateUndamped, estimateIter };
 	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts
-		boundRef = iteratedRef = { limit.dt, NaN, fullIter };
+		boundRef = iteratedRef = { limit.dt, NaN, estimateIter };
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::fullLimit()
@@ -919,7 +745,7 @@ DepthTimeStepper::Step DepthTimeStepper::collisionCriterion(Step s, Real dtFree)
 	const Real              candidate = math::min(s.dt, on.dt), ahead = horizonSteps() * s.dt;
 	// before the engines have run once, the bodies they move are still at rest: the speeds they will give them
 	const std::vector<Real> driven    = computedOnce ? std::vector<Real>() : engines.drivenSpeeds(scene);
-	// A failed check and the full estimate after it ask in the same update, often for the same step (a
+	// The bound's step and the iterated one ask in the same update (estimatedStep), often for the same step (a
 	// collision or the growth cap sets it): the scene has not moved in between, so the answer is the same.
 	if (!(onsetMemo.update == updates && onsetMemo.candidate == candidate && onsetMemo.ahead == ahead) || distribution)
 		onsetMemo = { updates, candidate, ahead, collisionOnset(scene, steps, onsetCache, { candidate, ahead, bool(collisionReference), &driven }, distribution.get()) };

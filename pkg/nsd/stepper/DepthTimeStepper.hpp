@@ -10,10 +10,8 @@
 #include "StepChange.hpp"
 #include "ContactCollector.hpp"
 #include "ContactSpectrum.hpp"
-#include "StiffnessWatch.hpp"
 #include "SubdomainDistribution.hpp"
 #include "UpdateHorizon.hpp"
-#include "UpdatePredictor.hpp"
 #include <core/TimeStepper.hpp>
 #include <memory>
 #include <set>
@@ -32,12 +30,7 @@ class DepthTimeStepper : public TimeStepper {
 	void                         installCollector();
 	bool                         beforeCollectingLoop() const; // whether this stepper runs before the collector's loop
 	void                         armCollector();               // ask the collector for the next update's loop
-	void                         armWatch();                   // the loops the law watches until the next update (watchUntil)
 	long                         nextUpdate() const;           // the iteration of the next update at the latest
-	nsd::UpdatePredictor         predictor;                    // whether the next update is a full estimate (armCollector)
-	// an update at iteration it must be a full estimate: refreshInterval steps after the last one, or at or before
-	// it (O.resetTime(): the contacts may have been changed meanwhile)
-	bool refreshDue(long it) const { return it <= fullIter || it - fullIter >= long(refreshInterval); }
 	bool                 computedOnce = false;
 	// A limit before safety and the criterion that gave it (as governing names it); ofContacts: the contacts' one
 	struct Limit {
@@ -46,7 +39,7 @@ class DepthTimeStepper : public TimeStepper {
 		bool        ofContacts = false;
 		bool        bound      = false; // the contacts' certified bound, before any sweep (boundCriterion)
 	};
-	// A step and why: the limit's name, qualified (+growth, +check), or the collision that set it
+	// A step and why: the limit's name, qualified (+growth), or the collision that set it
 	struct Step {
 		Real           dt = NaN;
 		std::string    governing;
@@ -56,12 +49,6 @@ class DepthTimeStepper : public TimeStepper {
 		// whether the growth cap holds the step: a start-up's collision keeps capped (the start-up goes on), but the
 		// collision holds that step
 		bool heldByCap() const { return capped && !collision; }
-	};
-	// A checked update's step (dt NaN: the check failed, why in failed), its bound of the limit and its margin
-	struct Check {
-		Step        step;
-		Real        limit = NaN, margin = NaN;
-		std::string failed;
 	};
 	Real                 trustedRatio   = NaN; // Gershgorin bound / spectral estimate of the last trusted update
 	long                 sweepsSinceJump = 0;  // sweeps made since the ratio jumped (while distrusting)
@@ -80,11 +67,11 @@ class DepthTimeStepper : public TimeStepper {
 	Limit                dampingReported(Limit l, Real undamped); // l.by "+damping" and dampingFactor, zeta if damping lowers it
 	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
 	Limit                fullLimit();             // the contacts' bound, else the a-priori one (dt NaN: none)
-	// the step of a full estimate: of the contacts' bound if something else (growth cap, collision) sets it below
+	// the step of an update: of the contacts' bound if something else (growth cap, collision) sets it below
 	// safety x that bound (a larger limit cannot change it: no sweep), else of the power iteration
 	Step                 estimatedStep(Limit& limit);
-	// the full estimate: the contacts collected (null: scanned), its limit and step, the references of the next checks
-	void                 fullEstimate(ContactBatch* collected, Real dtBefore, bool added);
+	// the update: the contacts collected (null: scanned), their limit and step, and the next window
+	void                 estimate(ContactBatch* collected, Real dtBefore, bool added);
 	// safety, growth cap, collision criterion (its holds updated: the collisions that bind below free, by default
 	// safety x l.dt)
 	Step                 proposedStep(const Limit& l, Real free = NaN);
@@ -93,19 +80,11 @@ class DepthTimeStepper : public TimeStepper {
 	Real                 growthReference() const; // the step the growth cap multiplies: the previous one, else the a-priori one
 	void                 setSceneStep(Real dt);   // O.dt = dt (StepChange recorded)
 	void                 resetReport();           // the update's report attributes to none
-	void                 resetEstimateReport();   // and a full estimate's (dtSpectral, sweeps...)
-	// The check against the last full estimate (nsd::StiffnessWatch, filled by the NSD laws): valid while
-	// every contact of that estimate is watched, none is new, the bodies are the same and no normal has
-	// turned by more than tolerance; its ratio r bounds the current stiffnesses by r times those estimated.
-	shared_ptr<nsd::StiffnessWatch> watch;
-	bool                 otherLaws = false; // the loop has laws besides the NSD one (their contacts are not watched)
-	void                 installWatch();
-	bool                 fromContacts = false; // the last full estimate's criterion came from the contacts
-	Real                 fullDamping = 0;    // NewtonIntegrator's damping it was computed with (gatherBodies)
-	bool                 fullBound  = false; // that limit is the contacts' bound, no sweep made (estimatedStep)
-	long                 fullIter   = -1;    // its iteration
-	size_t               fullBodies = 0;
-	std::string          fullGoverning;
+	void                 resetEstimateReport();   // and the estimate's (dtSpectral, sweeps...)
+	bool                 fromContacts = false; // the last update's criterion came from the contacts
+	Real                 estimateDamping = 0;    // NewtonIntegrator's damping it was computed with (gatherBodies)
+	long                 estimateIter   = -1;    // its iteration
+	size_t               estimateBodies = 0;
 	long                 lastIter = -1; // iteration of the last update
 	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
 	Real                 collisionSet = 0; // steps per collision time of the collision that set the last step (0: none)
@@ -123,23 +102,15 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 growthCapped = false; // the last step tried was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
-	Real                 fullUndamped = NaN; // the last full estimate's undamped limit
-	// what the automatic interval compares a full estimate's limit with: the last one of the same kind (a bound with
+	Real                 estimateUndamped = NaN; // the last estimate's undamped limit
+	// what the automatic interval compares an estimate's limit with: the last one of the same kind (a bound with
 	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
 	struct WindowRef {
 		Real dt = NaN, undamped = NaN;
 		long iter = -1;
 	};
 	WindowRef            boundRef, iteratedRef;
-	Real                 estimateBound = NaN; // the certified bound of the current full estimate (boundCriterion)
-	// the check is valid (else why not); limit: its lower bound of the current limit (from the largest
-	// k/k_ref over the loops watched since the estimate and the new contacts' own terms)
-	bool                 watchHolds(Real& limit, std::string* why = nullptr);
-	nsd::ReferenceTarget referenceTarget() const; // where the next reading of the contacts writes their references
-	// The step of a check, if it is valid and its bound's step is within checkTolerance of the step a full
-	// estimate would take (the last one's, cut by growth and the collision criterion); collected: the loop's
-	// contacts for this update, if it collected (their impacts; else the law's)
-	Check                checkedStep(const ContactBatch* collected);
+	Real                 estimateBound = NaN; // the certified bound of the current estimate (boundCriterion)
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
 	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
@@ -177,7 +148,7 @@ class DepthTimeStepper : public TimeStepper {
 
 public:
 	unsigned getInterval() const { return timeStepUpdateInterval; }
-	long     getWatchUntil() const { return watch ? watch->until : -1; } // the watch's own, not a copy
+	long     getNextUpdate() const { return computedOnce ? nextUpdate() : -1; }
 	void     setInterval(long i)
 	{
 		if (i < 0) throw std::invalid_argument("DepthTimeStepper.timeStepUpdateInterval must be >= 0 (0: automatic), got " + std::to_string(i));
@@ -200,7 +171,7 @@ The step grows by at most :yref:`maxGrowth<DepthTimeStepper.maxGrowth>` per upda
 
 **Where it goes**: anywhere in O.engines - after ForceResetter, after InteractionLoop (where YADE's scripts put GlobalStiffnessTimeStepper) or after NewtonIntegrator; the steps are the same.
 
-**Default** ``timeStepUpdateInterval=0``: automatic; the window between updates doubles (up to :yref:`refreshInterval<DepthTimeStepper.refreshInterval>`) while the limit falls slowly, and bodies added make it update at once. A positive value updates at that fixed interval. Between full estimates the NSD law's contacts are checked against the last one (:yref:`checked<DepthTimeStepper.checked>`).
+**Default** ``timeStepUpdateInterval=0``: automatic; the window between updates doubles (up to :yref:`refreshInterval<DepthTimeStepper.refreshInterval>`) while the limit falls slowly, and bodies added make it update at once. A positive value updates at that fixed interval. Every update reads the contacts (from the InteractionLoop before it, else by a scan).
 
 **Safety 0.9**: ``gershgorin`` is a certified lower bound of the linearised limit, ``spectral`` an estimate at or above it; 0.9 leaves room for the unproven top mode and for the change until the next update.
 
@@ -209,16 +180,15 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,maxGrowth,1.05,Attr::triggerPostLoad,"Largest ratio of a new step to the previous one (>= 1); while it grows back after a collision set it, maxGrowth^k over the k steps since the last update (automatic interval); at the first update, to the a-priori step (Rayleigh, depth)."))
 		((int,maxSweeps,20,Attr::triggerPostLoad,"Largest number of power-iteration sweeps per update (>= 1; the first iteration since the stepper was made or loaded: 5 times that)."))
 		((int,recoverySweeps,200,Attr::triggerPostLoad,"Sweeps (>= 1, over updates) after which a converged estimate is trusted again after a new stiff mode appeared (docs/stepper.md)."))
-		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged; also the largest normal rotation a checked update accepts."))
+		((Real,tolerance,1e-3,Attr::triggerPostLoad,"Relative change of the estimate between two sweeps below which the iteration may have converged."))
 		((Real,residualTolerance,1e-2,Attr::triggerPostLoad,"Relative residual of the iterated vector (> 0) below which the iteration has converged."))
 		((Real,nCollision,7,Attr::triggerPostLoad,"Steps per Hertz collision time of the collision criterion (>= 1; 0: off)."))
 		((Real,rampSteps,100,Attr::triggerPostLoad,"Steps per ramp time of a periodic cell's strain rate that PeriTriaxController with dynCell integrates explicitly toward its maxStrainRate (>= 0; 0: off): the cell's strain then lags the ramp's own by at most 1/rampSteps of it (docs/physics.md §14)."))
 		((Real,collisionTolerance,0,Attr::triggerPostLoad,"Largest relative error of each collision's realised restitution, in (0, 1) (0: off): the step also gives each collision the steps the error model asks for (docs/accuracy.md)."))
 		((std::string,collisionQuantities,"normal",Attr::triggerPostLoad,"What collisionTolerance bounds: 'normal', the restitution e; 'all', every quantity of a binary collision - e, the largest overlap and normal force, the contact time, et, the rebound spin (in rolling-off units) and the rebound angle (relative to the incidence angle) - at every incidence angle and onset phase, for the NSD law (Hertz-Mindlin's contacts: the normal ones). More steps, most where the shear spring sticks at the onset (kappa tan(theta) <= mu): about 45 per collision time at 0.01 (docs/stepper.md)."))
-		((Real,checkTolerance,0.02,Attr::triggerPostLoad,"How far below the step of a full estimate a checked update's step may fall, relative, in [0, 1) (0: every update a full estimate)."))
-		((int,refreshInterval,100,Attr::triggerPostLoad,"Largest number of steps between two full estimates (>= 1); also the longest automatic interval."))
+		((int,refreshInterval,100,Attr::triggerPostLoad,"The longest automatic interval, in steps (>= 1)."))
 		((bool,collisionReference,false,Attr::noSave,"Compute the collision criterion by a full scan without its skip bounds (same steps, slower; for tests)."))
-		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector`) before a full estimate, instead of scanning all interactions."))
+		((bool,collect,true,,"Read the contacts while InteractionLoop processes them (a :yref:`ContactCollector`) before each update, instead of scanning all interactions."))
 		((bool,parallelMode,true,,"Under yade.mpy, reduce every criterion over the processes so that all take the same step, safe for the whole scene (does nothing outside mpy; false for comparison only)."))
 		((Real,previousDt,NaN,,"Step set by the previous update (NaN before the first)."))
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update [s] (NaN if not computed)."))
@@ -231,7 +201,6 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,residual,NaN,(Attr::readonly|Attr::noSave),"Relative residual of the iterated vector in the last update (NaN if none)."))
 		((int,sweeps,0,(Attr::readonly|Attr::noSave),"Power-iteration sweeps used in the last update."))
 		((bool,converged,false,(Attr::readonly|Attr::noSave),"Whether the power iteration converged in the last update and is trusted."))
-		((bool,checkable,false,(Attr::readonly|Attr::noSave),"Whether the next updates may check against the last full estimate: every loaded contact of it watched, and its limit a converged spectral estimate or a bound that the growth cap or a collision kept the step below."))
 		((bool,distrusting,false,(Attr::readonly|Attr::noSave),"Whether the spectral estimate is distrusted after a new stiff, localised mode appeared (an impact): the Gershgorin bound governs until it converges again."))
 		((bool,rotations,false,(Attr::readonly|Attr::noSave),"Whether rotational degrees of freedom entered (friction, or a normal force off a moving body's centre)."))
 		((int,contacts,0,(Attr::readonly|Attr::noSave),"Number of loaded contacts seen in the last update."))
@@ -245,21 +214,15 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((std::string,unprotectedLaws,"",(Attr::readonly|Attr::noSave),"Physics functors whose contacts the collision criterion cannot predict before they exist (other than NSD, Hertz-Mindlin, FrictPhys, ViscElPhys): their new contacts are seen at the next update (logged once); empty if none."))
 		((std::string,contactSource,"",(Attr::readonly|Attr::noSave),"Where the last update read the contacts: 'loop' (collector) or 'scan'."))
 		((std::string,contactError,"",(Attr::readonly|Attr::noSave),"Why the last update could compute no criterion (non-finite contact data, logged as an error; O.dt is kept); empty if it could."))
-		((bool,checked,false,(Attr::readonly|Attr::noSave),"Whether the last update took its step from the check against the last full estimate."))
-		((std::string,fullReason,"",(Attr::readonly|Attr::noSave),"Why the last update was a full estimate rather than a checked one ('' if checked; the reasons: docs/stepper.md)."))
-		((Real,checkRatio,NaN,(Attr::readonly|Attr::noSave),"Largest ratio of a contact's stiffness or dashpot to the last full estimate's, as the last check read it (NaN if none)."))
-		((Real,checkLimit,NaN,(Attr::readonly|Attr::noSave),"The check's lower bound of the limit, before safety (NaN if none)."))
 		((bool,startUp,true,(Attr::readonly|Attr::noSave),"Whether the stepper is in a start-up: since it was made, loaded or bodies were added, no step has been at the contacts' limit (neither held by the growth cap nor a collision's) and their undamped limit (spectral, else its Gershgorin bound) has not fallen to the depth criterion's (contacts carrying the overburden). A collision's step keeps the growth cap then, and the windows do not double: the limit of contacts no load has built up is no limit."))
-		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last full estimate found (damped if the contacts are), before safety and the step's cuts: what the checks compare with [s] (NaN before one, or if it found non-finite contact data)."))
-		((Real,checkMargin,NaN,(Attr::readonly|Attr::noSave),"Of a checked update: how much the bound's step may still fall before the check fails (NaN otherwise)."))
+		((Real,estimateLimit,NaN,(Attr::readonly|Attr::noSave),"The limit the last update found (damped if the contacts are), before safety and the step's cuts [s] (NaN before one, or if it found non-finite contact data)."))
 		((int,updates,0,(Attr::readonly|Attr::noSave),"Number of updates since the stepper was created or loaded."))
-		((int,fullUpdates,0,(Attr::readonly|Attr::noSave),"Number of full estimates among them."))
-		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of those updates for which the loop before them collected the contacts."))
-		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, contact time, spectral, gershgorin, ramp or collision; '+damping', '+growth' (capped by maxGrowth) and '+check' (a checked update) qualify it."))
+		((int,collections,0,(Attr::readonly|Attr::noSave),"Number of updates for which the loop before them collected the contacts (the others scanned the interactions)."))
+		((std::string,governing,"",(Attr::readonly|Attr::noSave),"Criterion that set the step: rayleigh, depth, contact time, spectral, gershgorin, ramp or collision; '+damping' and '+growth' (capped by maxGrowth) qualify it."))
 		,
 		/*ctor*/ timeStepUpdateInterval = 0;,
 		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0 (the default): automatic.")
-		.add_property("watchUntil",&DepthTimeStepper::getWatchUntil,"The last iteration whose InteractionLoop the NSD law watches for the check (-1: none).")
+		.add_property("nextUpdate",&DepthTimeStepper::getNextUpdate,"The iteration of the next update at the latest (-1 before the first; bodies added or a periodic cell's ramp update sooner).")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

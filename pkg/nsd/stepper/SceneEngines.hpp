@@ -23,8 +23,8 @@ class PeriTriaxController;
 // callbacks, gravity (NewtonIntegrator, GravityEngine), the Ip2 functor, whether the contacts are Hertzian -
 // read again only when the list changes (the engines, their dead flags, each loop's geometry, physics and law
 // functors and callbacks):
-// the dynamic_casts and class names of a lookup at every update were a good part of a checked update's cost on
-// a settled bed (docs/cost.md). Gravity and NewtonIntegrator's flags are read at every call (a script may
+// the dynamic_casts and class names of a lookup at every update were a good part of an update's cost on a
+// settled bed (docs/cost.md). Gravity and NewtonIntegrator's flags are read at every call (a script may
 // change them between steps).
 class SceneEngines {
 	std::vector<const void*>       signature, scratch;

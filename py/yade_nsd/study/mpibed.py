@@ -24,7 +24,7 @@ def mpi_world():
 
 def build(n=2000, radius=0.5e-3, young=1e7, en=0.5, impact=0.0, seed=1, workers=None, exact_every=0):
     """A loose polydisperse cloud of about n spheres (radius +-30 %) over a fixed box floor, gravity, friction
-    0.5, NSD with `en`, DepthTimeStepper at interval 1 (every update a full estimate: refreshInterval 1). impact > 0 adds a steel-density sphere of 3 radius
+    0.5, NSD with `en`, DepthTimeStepper at interval 1. impact > 0 adds a steel-density sphere of 3 radius
     falling at that speed [m/s] onto the cloud, in the first worker's half only. workers: the number of
     subdomains (None: mpiexec's world size - 1; 0 or 1: no split); spheres are assigned by x (slabs).
     exact_every > 0 (serial runs): every that many iterations, the exact linearised limit of the scene as the
@@ -59,8 +59,7 @@ def build(n=2000, radius=0.5e-3, young=1e7, en=0.5, impact=0.0, seed=1, workers=
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()], label="collider", verletDist=0.3 * radius),
         InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
                         [Ip2_FrictMat_FrictMat_NSDPhys(en=en)], [Law2_ScGeom_NSDPhys_NSD()], label="interactionLoop"),
-        # every update a full estimate, as under parallelMode (no checks there): the serial run is its reference
-        DepthTimeStepper(timeStepUpdateInterval=1, refreshInterval=1, label="timeStepper"),
+        DepthTimeStepper(timeStepUpdateInterval=1, label="timeStepper"),
     ] + ([PyRunner(iterPeriod=exact_every, command="import yade_nsd.study.mpibed as m; m.record_exact()", label="exact")]
          if exact_every > 0 else []) + [
         NewtonIntegrator(gravity=(0, 0, -9.81), damping=0.2, label="newton"),

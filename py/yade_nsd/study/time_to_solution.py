@@ -49,9 +49,8 @@ speed (its rebound).
 
 stepper_share: the stepper engine's execTime over all engines' execTime (O.timingEnabled) of the run. The
 ContactCollector callback runs inside InteractionLoop, whose execTime does not separate it (YADE times the
-engine as a whole): it is NOT included, so the share is a lower bound of the stepper's whole cost (the NSD
-law's watch for the checks is not included either; scripts/measure/bench_stepper_overhead.py measures both against a
-dead stepper). 0 for fixed steps.
+engine as a whole): it is NOT included, so the share is a lower bound of the stepper's whole cost
+(scripts/measure/bench_stepper_overhead.py measures it against a dead stepper). 0 for fixed steps.
 
 Per (scene, law, threads): wall_over_oracle = wall_s / the oracle's; wall_over_accurate_oracle = wall_s / the
 accurate oracle's; wall_over_best_safe_peer = wall_s / the fastest of PEERS whose verdict is 'stable' (NaN if
