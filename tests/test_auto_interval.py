@@ -148,9 +148,9 @@ def test_an_impact_on_a_column_is_resolved_in_collision_steps_below_the_exact_li
 
 def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_limit(yade):
     """The NSD pour of the time-to-solution benchmark: its collisions hold the step below safety x the contacts'
-    certified bound, so most updates read that bound and make no power-iteration sweep; at those the step stays
-    below the exact limit of the state (sampled), and where the bound would set the step the iteration runs (some
-    updates sweep)."""
+    certified bound, so most updates read that bound and make no sweep; at those the step stays below the exact limit
+    of the state (sampled), and where the bound would set the step the weighted bound or the iteration sweeps (some
+    updates do)."""
     from yade_nsd import stability
     from yade_nsd.study import time_to_solution as T
     O = yade.O
@@ -163,7 +163,7 @@ def test_a_pour_whose_collisions_hold_the_step_skips_the_iteration_within_its_li
         if st.updates == updates:
             continue
         updates = st.updates
-        if st.sweeps == 0:
+        if st.sweeps == 0 and st.boundSweeps == 0:
             lazy += 1
             if lazy % 60 == 1 and st.contacts > 0:
                 worst = max(worst, O.dt / stability.scene_critical_dt(O))

@@ -22,7 +22,7 @@ import _nsd_kernels as K
 pytestmark = pytest.mark.yade_free
 
 FIELDS = ("lambda", "dt", "residual", "gershgorin", "dtBound", "sweeps", "converged", "seeded", "coldStart",
-          "threads", "bounds' gershgorin", "bounds' dtBound")
+          "threads", "bounds' gershgorin", "bounds' dtBound", "weighted gershgorin", "weighted dtBound", "boundSweeps")
 PARALLEL_TERMS = 4096  # ContactSpectrum::parallelTerms
 BLOCK_DOFS = {3: 3 * 1024, 6: 6 * 1024}  # ContactSpectrum::blockBodies bodies
 
@@ -80,8 +80,8 @@ def frames_of(nb, every=5, seed=3):
     return out
 
 
-def estimates(scale, dofs, contacts, threads, parts=1, updates=4, seed_above=1.05, **kw):
-    return K.spectrumEstimates(scale, dofs, contacts, updates, 6, 1e-3, 1e-2, seed_above, threads, parts, **kw)
+def estimates(scale, dofs, contacts, threads, parts=1, updates=4, seed_above=1.05, tol=1e-3, **kw):
+    return K.spectrumEstimates(scale, dofs, contacts, updates, 6, tol, 1e-2, seed_above, threads, parts, **kw)
 
 
 def bits(ests):
@@ -119,8 +119,8 @@ def test_estimate_is_bit_identical_on_one_two_and_three_threads(dofs):
 def test_later_sweeps_over_the_bodies_in_contact_are_bit_identical_on_threads(dofs):
     # 4913 bodies in contact among 15000 free ones: the later sweeps read and write the bodies in contact only
     scale, contacts = lattice(17, dofs, free=15000)
-    e1 = estimates(scale, dofs, contacts, 1, updates=3)
-    e2 = estimates(scale, dofs, contacts, 2, updates=3, parts=2)
+    e1 = estimates(scale, dofs, contacts, 1, updates=3, tol=1e-9)  # (a tight tolerance: more than the first two sweeps)
+    e2 = estimates(scale, dofs, contacts, 2, updates=3, parts=2, tol=1e-9)
     assert [e[9] for e in e2] == [2] * 3
     assert all(e[5] > 2 for e in e1)  # later sweeps were made
     assert_same(e1, e2)
@@ -133,7 +133,9 @@ def test_own_rows_of_a_distributed_scene_and_the_bound_first_are_bit_identical_o
     e1 = estimates(scale, 3, contacts, 1, owned=owned, boundsFirst=True)
     e2 = estimates(scale, 3, contacts, 2, owned=owned, boundsFirst=True)
     assert [e[9] for e in e2] == [2] * 4
-    assert all(e[10] == e[3] and e[11] == e[4] for e in e1)  # bounds() gives the estimate's bound
+    assert all(e[10] == e[3] and e[11] == e[4] for e in e1)  # bounds() gives the estimate's plain bound
+    # and the weighted one, where the iteration did not converge, is never looser
+    assert all(e[12] <= e[3] and e[13] >= e[4] > 0 for e in e1)
     assert_same(e1, e2)
     full = estimates(scale, 3, contacts, 1)
     assert full[0][3] >= e1[0][3] and full[0][0] != e1[0][0]  # the own rows alone: another estimate
@@ -186,3 +188,60 @@ def test_estimate_against_an_independent_eigenvalue(dofs, m):
     assert est[1] == pytest.approx(2 / math.sqrt(top), rel=1e-6)
     if threaded:  # one thread, the same path's sums: the same to the last bit
         assert_same([est], K.spectrumEstimates(scale, dofs, contacts, 1, 20000, tol, 1e-6, 0.0, 1, 3))
+
+
+def assembled_pair(scale, dofs, contacts):
+    """M^-1/2 K M^-1/2 and M^-1/2 C M^-1/2, and the sums of the same terms' magnitudes (|S w| |S w|^T per direction):
+    what ContactSpectrum's certified bound reads, computed independently."""
+    s = np.array(scale)
+    n_dofs = len(s)
+    out = {name: ([], [], []) for name in ("K", "C", "Kabs", "Cabs")}
+    for b1, b2, n, kn, ks, cn, cs, a1, a2 in contacts:
+        n = np.array(n)
+        dirs = [(n, kn, cn)]
+        if dofs == 6 and (ks > 0 or cs > 0):
+            t = np.cross(n, [1, 0, 0] if abs(n[0]) < 0.9 else [0, 1, 0])
+            t /= np.linalg.norm(t)
+            dirs += [(t, ks, cs), (np.cross(n, t), ks, cs)]
+        idx = [b1 * dofs + a for a in range(dofs)] + [b2 * dofs + a for a in range(dofs)]
+        for e, k, c in dirs:
+            w = list(e) + (list(np.cross(a1, e)) if dofs == 6 else [])
+            w += list(-e) + (list(-np.cross(a2, e)) if dofs == 6 else [])
+            sw = s[idx] * np.array(w)
+            for name, coef, vec in (("K", k, sw), ("C", c, sw), ("Kabs", k, abs(sw)), ("Cabs", c, abs(sw))):
+                r, cl, v = out[name]
+                for p in range(len(idx)):
+                    for q in range(len(idx)):
+                        r.append(idx[p])
+                        cl.append(idx[q])
+                        v.append(coef * vec[p] * vec[q])
+    return {name: sps.csr_matrix((v, (r, c)), shape=(n_dofs, n_dofs)) for name, (r, c, v) in out.items()}
+
+
+@pytest.mark.parametrize("dofs,m", [(3, 4), (6, 4), (3, 12), (6, 9)])
+def test_the_weighted_bound_is_certified_and_tighter_than_the_gershgorin_rows(dofs, m):
+    """The certified bound of a damped lattice, serially (m = 4) and on threads: without sweeps (bounds()) the plain
+    Gershgorin rows of the terms' magnitudes (numpy: the largest row sum, the smallest per-row root); the iteration's,
+    weighted by sweeps of |B| (Collatz-Wielandt), bounds lambda_max(K~) (scipy's Lanczos) from above and keeps
+    lambda_max(h^2 K~ + 2h C~) <= 4 at its step bound h, the leapfrog's limit - yet it is tighter than the plain rows,
+    which it never exceeds."""
+    scale, contacts = lattice(m, dofs)
+    A = assembled_pair(scale, dofs, contacts)
+    top = spl.eigsh(A["K"], k=1, which="LA", tol=1e-12)[0][0]
+    # (a tolerance no two sweeps meet: the iteration does not converge, and weights its bound)
+    est = K.spectrumEstimates(scale, dofs, contacts, 1, 2, 1e-15, 1e-15, 0.0, 2, 2, boundsFirst=True)[0]
+    assert not est[6] and est[14] == 3
+    lam, h = est[12], est[13]
+    assert lam >= top * (1 - 1e-12)
+    B = h * h * A["K"] + 2 * h * A["C"]
+    assert spl.eigsh(B, k=1, which="LA", tol=1e-12)[0][0] <= 4 * (1 + 1e-12)
+    rk = np.asarray(A["Kabs"].sum(axis=1)).ravel()
+    rc = np.asarray(A["Cabs"].sum(axis=1)).ravel()
+    rows = (rk > 0) | (rc > 0)
+    plain_lam = rk.max()
+    plain_h = min(4 / (c + math.sqrt(c * c + 4 * a)) for a, c in zip(rk[rows], rc[rows]))
+    print(f"dofs {dofs}, m {m}: lambda bound / lambda_max {lam / top:.3f} (plain rows {plain_lam / top:.3f}); "
+          f"step bound {h:.4g}, plain {plain_h:.4g}")
+    assert est[3] == pytest.approx(plain_lam, rel=1e-12) and est[4] == pytest.approx(plain_h, rel=1e-12)
+    assert lam <= plain_lam * (1 + 1e-12) and h >= plain_h * (1 - 1e-12)
+    assert h > 1.02 * plain_h and lam < 0.98 * plain_lam

@@ -279,11 +279,16 @@ template <int K, class F> __attribute__((optimize("no-tree-loop-vectorize"))) vo
 	std::copy(sum, sum + K, out);
 }
 
-template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
+namespace {
+	// an entry of S w, or its magnitude (the sweep of |K~|, |C~|: weightedBounds)
+	template <bool Abs> inline double entry(double x) { return Abs ? std::fabs(x) : x; }
+}
+
+template <int D, bool Abs> void ContactSpectrum::sweepT(const std::vector<double>& x, bool all)
 {
 	const size_t n = s.size();
 	if (team > 1) {
-		sweepTThreaded<D>(x, all);
+		sweepTThreaded<D, Abs>(x, all);
 		return;
 	}
 	if (all) {
@@ -299,7 +304,7 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 		const double* x2 = &x[size_t(t.o2)];
 		double        p  = 0.;
 		for (int a = 0; a < D; ++a)
-			p += t.sw1[a] * x1[a] + t.sw2[a] * x2[a];
+			p += entry<Abs>(t.sw1[a]) * x1[a] + entry<Abs>(t.sw2[a]) * x2[a];
 		// (kk p) sw, as a sweep that computed sw itself: the same roundings; hoisted, as the stores into
 		// yK and yC may alias the term for all the compiler knows
 		const double kp = t.kk * p, cp = t.cc * p;
@@ -308,15 +313,15 @@ template <int D> void ContactSpectrum::sweepT(const std::vector<double>& x, bool
 		double*      c1 = &yC[size_t(t.o1)];
 		double*      c2 = &yC[size_t(t.o2)];
 		for (int a = 0; a < D; ++a) {
-			k1[a] += kp * t.sw1[a];
-			k2[a] += kp * t.sw2[a];
-			c1[a] += cp * t.sw1[a];
-			c2[a] += cp * t.sw2[a];
+			k1[a] += kp * entry<Abs>(t.sw1[a]);
+			k2[a] += kp * entry<Abs>(t.sw2[a]);
+			c1[a] += cp * entry<Abs>(t.sw1[a]);
+			c2[a] += cp * entry<Abs>(t.sw2[a]);
 		}
 	}
 }
 
-template <int D> void ContactSpectrum::sweepTThreaded(const std::vector<double>& x, bool all)
+template <int D, bool Abs> void ContactSpectrum::sweepTThreaded(const std::vector<double>& x, bool all)
 {
 	// each row gathered over its body's terms in the order the serial scatter adds them, each term's projection
 	// computed again for each of its two bodies (the same expression: the same value): one parallel loop, no
@@ -336,12 +341,12 @@ template <int D> void ContactSpectrum::sweepTThreaded(const std::vector<double>&
 				const double*  x2 = &x[size_t(T.o2)];
 				double         p  = 0.;
 				for (int a = 0; a < D; ++a)
-					p += T.sw1[a] * x1[a] + T.sw2[a] * x2[a];
+					p += entry<Abs>(T.sw1[a]) * x1[a] + entry<Abs>(T.sw2[a]) * x2[a];
 				const double  kp = T.kk * p, cp = T.cc * p;
 				const double* sw = second ? T.sw2 : T.sw1;
 				for (int a = 0; a < D; ++a) {
-					k[a] += kp * sw[a];
-					d[a] += cp * sw[a];
+					k[a] += kp * entry<Abs>(sw[a]);
+					d[a] += cp * entry<Abs>(sw[a]);
 				}
 			}
 		}
@@ -475,31 +480,81 @@ double ContactSpectrum::normalise(std::vector<double>& x)
 void ContactSpectrum::sweep(bool all)
 {
 	if (dist) dist->exchange(v, dofs);
-	if (dofs == 6) sweepT<6>(v, all);
+	if (dofs == 6) sweepT<6, false>(v, all);
 	else
-		sweepT<3>(v, all);
+		sweepT<3, false>(v, all);
+}
+
+bool ContactSpectrum::weightedRows(const std::vector<double>* x, const std::vector<double>& rk, const std::vector<double>& rc, double& lambda,
+                                   double& dtBound)
+{
+	// the largest ratio of K~'s rows over the own rows; the smallest per-row root as the largest of its negatives (0:
+	// none); the rows of the active bodies only (the others are 0). A row with terms and no weight bounds nothing.
+	double m[3] = { 0., 0., 0. };
+	forDofs(false, [&](size_t i) {
+		if (!owned(i) || !(rowK[i] > 0. || rowC[i] > 0.)) return;
+		const double w = x ? (*x)[i] : 1.;
+		if (!(w > 0.)) {
+			m[2] = 1.;
+			return;
+		}
+		const double a = rk[i] / w, c = rc[i] / w;
+		m[0]           = std::max(m[0], a);
+		const double h = dampedRoot(a, c);
+		if (m[1] == 0. || -h > m[1]) m[1] = -h;
+	});
+	if (dist) {
+		if (m[1] == 0.) m[1] = -std::numeric_limits<double>::infinity();
+		dist->max(m, 3);
+		if (std::isinf(m[1])) m[1] = 0.;
+	}
+	lambda  = m[0];
+	dtBound = -m[1];
+	return m[2] == 0. && std::isfinite(lambda) && std::isfinite(dtBound);
+}
+
+void ContactSpectrum::weightedBounds()
+{
+	// For any weights x > 0 on the rows, lambda_max(B) <= rho(|B|) <= max_i (|B| x)_i / x_i (Wielandt, then
+	// Collatz-Wielandt; B symmetric, |B| entrywise), and the sum of the terms' magnitudes bounds |B| entrywise. x = 1
+	// gives the Gershgorin rows; each x <- |B(h)| x (h the bound's own root) moves it toward the Perron vector of
+	// |B(h)|, where the bound is rho(|B|): every iterate is a bound, the best one is kept (docs/physics.md §8).
+	weighted = true;
+	wgt.resize(s.size());
+	const std::vector<double>* k = &rowK; // |K~| x and |C~| x of the last weights (x = 1: the rows)
+	const std::vector<double>* c = &rowC;
+	for (int sweep = 0; sweep < WEIGHT_SWEEPS && certified.dtBound > 0.; ++sweep) {
+		// the next weights over their largest entry (the ratios do not depend on the scale)
+		const double h    = certified.dtBound;
+		double       zmax = 0.;
+		forDofs(true, [&](size_t i) {
+			wgt[i] = h * h * (*k)[i] + 2. * h * (*c)[i];
+			if (owned(i)) zmax = std::max(zmax, wgt[i]);
+		});
+		zmax = reducedMax(zmax);
+		if (!(zmax > 0. && std::isfinite(zmax))) break;
+		forDofs(true, [&](size_t i) { wgt[i] /= zmax; });
+		if (dist) dist->exchange(wgt, dofs);
+		if (dofs == 6) sweepT<6, true>(wgt, true);
+		else
+			sweepT<3, true>(wgt, true);
+		double lambda, dtBound;
+		++certified.sweeps;
+		if (!weightedRows(&wgt, yK, yC, lambda, dtBound)) break;
+		certified.gershgorin = std::min(certified.gershgorin, lambda);
+		certified.dtBound    = std::max(certified.dtBound, dtBound);
+		k                    = &yK;
+		c                    = &yC;
+	}
 }
 
 void ContactSpectrum::rowBounds(Estimate& est) const
 {
-	// the largest row of K~ over the own rows; the smallest per-row root as the largest of its negatives (0: none);
-	// the rows of the active bodies only (the others are 0)
-	double m[2] = { 0., 0. };
-	forDofs(false, [&](size_t i) {
-		if (!owned(i)) return;
-		m[0] = std::max(m[0], rowK[i]);
-		if (rowK[i] > 0. || rowC[i] > 0.) {
-			const double h = dampedRoot(rowK[i], rowC[i]);
-			if (m[1] == 0. || -h > m[1]) m[1] = -h;
-		}
-	});
-	if (dist) {
-		if (m[1] == 0.) m[1] = -std::numeric_limits<double>::infinity();
-		dist->max(m, 2);
-		if (std::isinf(m[1])) m[1] = 0.;
-	}
-	est.gershgorin = m[0];
-	est.dtBound    = -m[1];
+	est.gershgorin         = plain.gershgorin;
+	est.dtBound            = plain.dtBound;
+	est.weightedGershgorin = certified.gershgorin;
+	est.weightedDtBound    = certified.dtBound;
+	est.boundSweeps        = certified.sweeps;
 }
 
 void ContactSpectrum::seedStiffestRow(double rowSum)
@@ -568,12 +623,25 @@ void ContactSpectrum::prepare()
 		activeBodies<3>();
 	}
 	if (blocked) activeBlocks();
-	prepared = true;
+	// the plain rows until weightedBounds
+	weightedRows(nullptr, rowK, rowC, plain.gershgorin, plain.dtBound);
+	certified = plain;
+	weighted  = false;
+	prepared       = true;
 }
 
-ContactSpectrum::Estimate ContactSpectrum::bounds()
+ContactSpectrum::Estimate ContactSpectrum::weightedAgain()
+{
+	if (!weighted) weightedBounds();
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
+	rowBounds(est);
+	return est;
+}
+
+ContactSpectrum::Estimate ContactSpectrum::bounds(bool weighting)
 {
 	if (!prepared) prepare();
+	if (weighting && !weighted) weightedBounds();
 	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
 	rowBounds(est);
 	return est;
@@ -607,6 +675,11 @@ ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double 
 		hPrev           = est.dt;
 		est.converged   = done;
 		if (done) break;
+	}
+	// not converged: the bound stands for the limit, the weighted one (yK, yC are scratch now)
+	if (!est.converged && !weighted) {
+		weightedBounds();
+		rowBounds(est);
 	}
 	return est;
 }

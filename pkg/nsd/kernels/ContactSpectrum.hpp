@@ -1,6 +1,6 @@
 // yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 // Largest eigenvalue of the linearised contact stiffness A = M^-1/2 K M^-1/2 of a DEM scene, free of YADE:
-// a guaranteed upper bound (Gershgorin) and a near-exact estimate (power iteration, warm-started).
+// a guaranteed upper bound (Gershgorin rows, weighted) and a near-exact estimate (power iteration, warm-started).
 // Matrix-free: each contact contributes k*w*w^T per direction, with w the map from the two bodies'
 // generalised displacements to the relative displacement at the contact along that direction. Each
 // direction's mass-scaled S w is built once per estimate, with the Gershgorin row sums; every sweep then
@@ -73,6 +73,9 @@ public:
 		bool   seeded;      // the vector was seeded at the stiffest Gershgorin row (see powerIteration)
 		bool   coldStart;   // no vector of this size was kept: started from a fixed one
 		int    threads = 1; // OpenMP threads the estimate ran on (1 below parallelTerms)
+		// the same bounds from the rows weighted by boundSweeps sweeps of |B| (weightedBounds; 0 sweeps: the plain ones)
+		double weightedGershgorin = 0., weightedDtBound = 0.;
+		int    boundSweeps = 0;
 	};
 	// The contacts are first gathered from their parts in the order of their bodies (body1, then body2;
 	// O(contacts + bodies)), so that every sum - a row of K~x, of the Gershgorin bound - adds the same terms
@@ -92,9 +95,13 @@ public:
 	static constexpr std::size_t parallelTerms = 4096;
 	static constexpr std::size_t blockBodies   = 1024;
 	Estimate powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove = 0);
-	// The certified part alone, without a sweep: gershgorin and dtBound (lambda, dt 0; sweeps 0). A
-	// powerIteration after it on the same contacts uses the terms it built (no second ordering or build).
-	Estimate bounds();
+	// The certified part alone (lambda, dt 0; sweeps 0): gershgorin and dtBound from the plain Gershgorin rows (no
+	// sweep), and with weighting the weighted ones too: the rows weighted by WEIGHT_SWEEPS sweeps of |B|
+	// (weightedBounds; kept for these contacts - an iteration that does not converge makes them). A powerIteration
+	// after it on the same contacts uses the terms it built (no second ordering or build).
+	Estimate bounds(bool weighting = false);
+	// After bounds() or powerIteration() on the same contacts (no reset since): the weighted bounds (made once)
+	Estimate weightedAgain();
 
 private:
 	Distribution*                dist = nullptr;
@@ -141,7 +148,20 @@ private:
 	void   ownRows(); // own: per dof, whether this process owns its body (empty without a Distribution)
 	double normalise(std::vector<double>& x);
 	void   sweep(bool all);
-	void   rowBounds(Estimate& est) const;
+	void   rowBounds(Estimate& est) const; // the certified bounds of the current terms (weightedBounds)
+	// The certified bounds of the plain rows (prepare) and the weighted ones (weightedBounds; the plain ones until
+	// then): gershgorin and dtBound of Estimate; wgt the weights of the last sweep
+	struct Certified {
+		double gershgorin = 0., dtBound = 0.;
+		int    sweeps = 0; // of the weighted rows (0: the plain ones)
+	} plain, certified;
+	bool                weighted = false; // certified holds the weighted rows' bounds
+	std::vector<double> wgt;
+	static constexpr int WEIGHT_SWEEPS = 3;
+	void                weightedBounds();
+	// over the own rows with terms: the largest rk_i / x_i (lambda) and the smallest root of h^2 rk_i/x_i + 2h rc_i/x_i = 4
+	// (dtBound), x null: weights 1; false where a row with terms has no weight (no bound)
+	bool weightedRows(const std::vector<double>* x, const std::vector<double>& rk, const std::vector<double>& rc, double& lambda, double& dtBound);
 	void   seedStiffestRow(double rowSum);
 	bool   quotientStep(Estimate& est, bool all);
 	// f(i) over the dofs: every one (all), else the active bodies' only
@@ -178,8 +198,9 @@ private:
 	template <int D, class F> void eachTerm(const SpectralContact& k, F f) const;
 	template <int D> void buildTThreaded();
 	// one pass: yK = K~x, yC = C~x (all: every entry set, else those of the active bodies: the rest is 0 already)
-	template <int D> void sweepT(const std::vector<double>& x, bool all);
-	template <int D> void sweepTThreaded(const std::vector<double>& x, bool all);
+	// (Abs: with the magnitudes of S w, |K~| x and |C~| x of the terms' magnitudes: weightedBounds)
+	template <int D, bool Abs> void sweepT(const std::vector<double>& x, bool all);
+	template <int D, bool Abs> void sweepTThreaded(const std::vector<double>& x, bool all);
 };
 
 } // namespace nsd

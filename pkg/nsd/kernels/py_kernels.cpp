@@ -105,7 +105,7 @@ static py::list spectrumEstimates(const py::list& scale, int dofs, const py::lis
 		}
 		const auto e = sp.powerIteration(maxSweeps, tol, residualTol, seedAbove);
 		out.append(py::make_tuple(e.lambda, e.dt, e.residual, e.gershgorin, e.dtBound, e.sweeps, e.converged, e.seeded, e.coldStart, e.threads,
-		                          bound[0], bound[1]));
+		                          bound[0], bound[1], e.weightedGershgorin, e.weightedDtBound, e.boundSweeps));
 	}
 #ifdef _OPENMP
 	omp_set_num_threads(before);
@@ -151,7 +151,8 @@ BOOST_PYTHON_MODULE(_nsd_kernels)
 	        (py::arg("scale"), "dofs", "contacts", "updates", "maxSweeps", "tol", "residualTol", "seedAbove", "threads", "parts",
 	         py::arg("owned") = py::list(), py::arg("frames") = py::list(), py::arg("boundsFirst") = false),
 	        "ContactSpectrum.powerIteration called `updates` times (warm-started) on `threads` OpenMP threads: a list of (lambda, dt, residual, "
-	        "gershgorin, dtBound, sweeps, converged, seeded, coldStart, threads, bounds' gershgorin, bounds' dtBound); scale: 1/sqrt(mass or "
+	        "gershgorin, dtBound, sweeps, converged, seeded, coldStart, threads, bounds' gershgorin, bounds' dtBound, weighted gershgorin, weighted "
+	        "dtBound, weighting sweeps; the weighted ones made where the iteration did not converge, else the plain ones); scale: 1/sqrt(mass or "
 	        "inertia) per dof; contacts (body1, body2, n, kn, ks, cn, cs, a1, a2), dealt round-robin into `parts` parts; owned: per body, "
 	        "whether this process owns it (empty: no distribution); frames: (body, R^T row-major); boundsFirst: bounds() before each estimate");
 	py::def("hertzCollisionTime", nsd::hertzCollisionTime, (py::arg("Kn"), "mr", "v"), "eq. 9 of Huang et al. 2014");

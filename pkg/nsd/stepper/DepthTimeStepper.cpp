@@ -330,10 +330,12 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	sweptOnce    = true;
-	dtGershgorin = 2 / std::sqrt(est.gershgorin);
+	dtGershgorin = 2 / std::sqrt(est.weightedGershgorin); // the tightest bound (the plain one unless weighted)
+	boundSweeps  = est.boundSweeps;
 	sweeps       = est.sweeps;
 	converged    = est.converged;
 	if (est.lambda > 0) dtSpectral = 2 / std::sqrt(est.lambda);
+	// (of the plain rows, at every iteration: the same kind of ratio as the trusted one)
 	const Real ratio = est.lambda > 0 ? est.gershgorin / est.lambda : Mathr::MAX_REAL;
 	// a cold start (bodies added or removed) is a new spectrum too, unless it is the first one
 	const bool jumped = est.seeded || (est.coldStart && jumpAt > 0) || (jumpAt > 0 && ratio > jumpAt && !distrusting);
@@ -350,8 +352,12 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	}
 	if (converged) trustedRatio = ratio; // follows slow changes of the bed, not jumps
 	residual = est.residual;
-	// the damped limit itself (any mix of damping), or its certified lower bound
-	return dampingReported({ converged ? est.dt : est.dtBound, converged ? "spectral" : "gershgorin" }, converged ? dtSpectral : dtGershgorin);
+	if (converged) return dampingReported({ est.dt, "spectral" }, dtSpectral); // the damped limit itself (any mix of damping)
+	// its certified lower bound, the weighted one (made by the iteration if it did not converge, else here)
+	const auto w = est.boundSweeps > 0 ? est : spectrum.weightedAgain();
+	dtGershgorin = 2 / std::sqrt(w.weightedGershgorin);
+	boundSweeps  = w.boundSweeps;
+	return dampingReported({ w.weightedDtBound, "gershgorin" }, dtGershgorin);
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
@@ -362,6 +368,18 @@ DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
 	Limit l       = dampingReported({ est.dtBound, "gershgorin" }, dtGershgorin);
 	l.bound       = l.ofContacts;
 	estimateBound = l.dt;
+	plainUndamped = dtGershgorin;
+	return l;
+}
+
+DepthTimeStepper::Limit DepthTimeStepper::weightedCriterion()
+{
+	const auto est = spectrum.bounds(true);
+	if (!(est.weightedGershgorin > 0)) return {};
+	dtGershgorin  = 2 / std::sqrt(est.weightedGershgorin);
+	boundSweeps   = est.boundSweeps;
+	Limit l       = dampingReported({ est.weightedDtBound, "gershgorin" }, dtGershgorin);
+	l.weighted    = l.ofContacts;
 	return l;
 }
 
@@ -382,13 +400,22 @@ DepthTimeStepper::Step DepthTimeStepper::estimatedStep(Limit& limit)
 {
 	// the collisions in progress that would bind below the limit are held (CollisionHold): the last iterated limit
 	// stands for the one the iteration would find
-	const Real free = safety * (std::isfinite(iteratedDt) ? math::max(limit.dt, iteratedDt) : limit.dt);
-	Step       s    = proposedStep(limit, free);
-	// the bound itself sets the step (within rounding): only the iteration can raise it; the decision is the same
-	// on every process (limit, growth cap and collision are reduced)
-	if (!limit.bound || s.dt < (1 - 1e-12) * safety * limit.dt * fallCut) return s;
+	auto free = [&](const Limit& l) { return safety * (std::isfinite(iteratedDt) ? math::max(l.dt, iteratedDt) : l.dt); };
+	Step s    = proposedStep(limit, free(limit));
+	// the bound itself sets the step (within rounding): only a tighter bound or the iteration can raise it; the
+	// decision is the same on every process (limit, growth cap and collision are reduced)
+	auto sets = [&](const Step& st, const Limit& l) { return !(st.dt < (1 - 1e-12) * safety * l.dt * fallCut); };
+	if (!limit.bound || !sets(s, limit)) return s;
+	// the weighted bound first while the iteration is distrusted (it would give the bound then); a trusted one
+	// usually converges in its first sweeps, and the weighting would be a cost on top of them
+	const Limit weighted = distrusting ? weightedCriterion() : Limit();
+	if (std::isfinite(weighted.dt)) {
+		limit = weighted;
+		s     = proposedStep(limit, free(limit));
+		if (!sets(s, limit)) return s;
+	}
 	const Limit iterated = contactCriterion();
-	if (!std::isfinite(iterated.dt)) return s; // no iterated limit (a null start vector): the bound's step stands
+	if (!std::isfinite(iterated.dt)) return s; // no iterated limit (a null start vector): the bounds' step stands
 	limit = iterated;
 	if (converged) iteratedDt = limit.dt;
 	return proposedStep(limit);
@@ -404,7 +431,8 @@ void DepthTimeStepper::resetReport()
 
 void DepthTimeStepper::resetEstimateReport()
 {
-	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = estimateBound = NaN;
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = estimateBound = plainUndamped = NaN;
+	boundSweeps   = 0;
 	zeta          = 0;
 	dampingFactor = 1;
 	sweeps        = 0;
@@ -529,17 +557,18 @@ void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool add
 			regrowing = false;
 		}
 	}
-	const WindowRef last = limit.bound ? boundRef : iteratedRef;
+	const WindowRef last = limit.bound ? boundRef : limit.weighted ? weightedRef : iteratedRef;
 	estimateLimit = limit.dt;
 	estimateUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
 	estimateIter   = scene->iter;
 	estimateBodies = scene->bodies->size();
 	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, estimateUndamped, last.undamped);
 	if (limit.ofContacts) {
-		boundRef = { estimateBound, dtGershgorin, estimateIter };
-		if (!limit.bound) iteratedRef = { limit.dt, estimateUndamped, estimateIter };
+		boundRef = { estimateBound, plainUndamped, estimateIter };
+		if (limit.weighted) weightedRef = { limit.dt, estimateUndamped, estimateIter };
+		else if (!limit.bound) iteratedRef = { limit.dt, estimateUndamped, estimateIter };
 	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts
-		boundRef = iteratedRef = { limit.dt, NaN, estimateIter };
+		boundRef = weightedRef = iteratedRef = { limit.dt, NaN, estimateIter };
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::fullLimit()

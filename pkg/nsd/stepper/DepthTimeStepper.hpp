@@ -38,6 +38,7 @@ class DepthTimeStepper : public TimeStepper {
 		std::string by;
 		bool        ofContacts = false;
 		bool        bound      = false; // the contacts' certified bound, before any sweep (boundCriterion)
+		bool        weighted   = false; // that bound from weighted rows (weightedCriterion): sweeps of |B|, no iteration
 	};
 	// A step and why: the limit's name, qualified (+growth), or the collision that set it
 	struct Step {
@@ -64,11 +65,13 @@ class DepthTimeStepper : public TimeStepper {
 	std::vector<char>    scaled; // per body: its scaling is gathered
 	Limit                boundCriterion();        // the gathered contacts' certified one (Gershgorin on the damped B(h))
 	Limit                contactCriterion();      // the gathered contacts' power iteration (its bound if not converged)
+	Limit                weightedCriterion();     // the certified bound from weighted rows (tighter, a few sweeps of |B|)
 	Limit                dampingReported(Limit l, Real undamped); // l.by "+damping" and dampingFactor, zeta if damping lowers it
 	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
 	Limit                fullLimit();             // the contacts' bound, else the a-priori one (dt NaN: none)
 	// the step of an update: of the contacts' bound if something else (growth cap, collision) sets it below
-	// safety x that bound (a larger limit cannot change it: no sweep), else of the power iteration
+	// safety x that bound (a larger limit cannot change it: no sweep), else of the weighted bound if something else
+	// sets it below that one, else of the power iteration
 	Step                 estimatedStep(Limit& limit);
 	// the update: the contacts collected (null: scanned), their limit and step, and the next window
 	void                 estimate(ContactBatch* collected, Real dtBefore, bool added);
@@ -104,13 +107,15 @@ class DepthTimeStepper : public TimeStepper {
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
 	Real                 estimateUndamped = NaN; // the last estimate's undamped limit
 	// what the automatic interval compares an estimate's limit with: the last one of the same kind (a bound with
-	// a bound, an iterated limit with an iterated one: a bound after an iteration is no fall of the limit)
+	// a bound, a weighted bound with a weighted one, an iterated limit with an iterated one: a bound after an
+	// iteration is no fall of the limit)
 	struct WindowRef {
 		Real dt = NaN, undamped = NaN;
 		long iter = -1;
 	};
-	WindowRef            boundRef, iteratedRef;
+	WindowRef            boundRef, weightedRef, iteratedRef;
 	Real                 estimateBound = NaN; // the certified bound of the current estimate (boundCriterion)
+	Real                 plainUndamped = NaN; // its undamped limit (boundCriterion; dtGershgorin reports the tightest bound)
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
 	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
@@ -194,7 +199,8 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update [s] (NaN if not computed)."))
 		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update [s] (NaN if not computed)."))
 		((Real,depthLoad,NaN,(Attr::readonly|Attr::noSave),"Overburden W per bottom particle used by the depth criterion [N]."))
-		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the Gershgorin bound, without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
+		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the certified bound (Gershgorin rows, weighted where the plain ones would set the step: boundSweeps), without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
+		((int,boundSweeps,0,(Attr::readonly|Attr::noSave),"Sweeps of |B| that weighted the Gershgorin rows in the last update (0: the plain rows, which something else kept the step below)."))
 		((Real,dtSpectral,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the power iteration, without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
 		((Real,zeta,0,(Attr::readonly|Attr::noSave),"Equivalent damping ratio of the damping factor $\\sqrt{1+\\zeta^2}-\\zeta$."))
 		((Real,dampingFactor,1,(Attr::readonly|Attr::noSave),"Damped criterion over the undamped one (1: no damping)."))
