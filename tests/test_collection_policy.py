@@ -1,7 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """Which updates DepthTimeStepper's ContactCollector reads the contacts for: the loop before every scheduled update
-(at interval 1 the next iteration's, in automatic mode the end of the window), so that no update scans the
-interactions; an update out of schedule (bodies added) scans, and so does every update with collect=False."""
+(at interval 1 the next iteration's, in automatic mode the end of the window), so that no such update scans the
+interactions; every update with collect=False scans."""
 from yade_nsd import measure  # noqa: F401  (imports yade: run through scripts/run-tests)
 
 

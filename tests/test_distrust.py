@@ -73,3 +73,32 @@ def test_trust_comes_back_only_by_the_ratio_or_after_recovery_sweeps(yade, recov
     else:
         # no sweep count reaches 10^6: every return is one of the ratio (the failing side of the count)
         assert all(r <= 1.1 * (1 + 1e-9) for _, r, _ in returns), returns
+
+
+def test_a_weighted_bound_sets_longer_steps_within_the_exact_limit(yade):
+    """The same pour: where the plain Gershgorin rows would set the step, the bound is weighted by sweeps of |B|
+    (docs/physics.md §8). At the updates whose step that weighted bound set, the step stays within the exact limit of
+    the state (stability.scene_critical_dt, sampled), while the plain rows' own limit lies below the weighted one by
+    more than 5 % at some of them: the weighting is what sets those longer steps."""
+    from yade_nsd import scenes, stability
+    from yade_nsd.study import time_to_solution as T
+    O = yade.O
+    T.grid_scene("pour-5-4", "hm").build()
+    ts = scenes.add_stepper(yade.wrapper.DepthTimeStepper())
+    updates, weighted, gains, worst = 0, 0, [], 0.0
+    for _ in range(1200):
+        O.step()
+        if ts.updates == updates:
+            continue
+        updates = ts.updates
+        if ts.boundSweeps == 0 or not ts.governing.startswith("gershgorin") or "+growth" in ts.governing:
+            continue
+        weighted += 1
+        gains.append(ts.dtWeighted / ts.dtGershgorin)
+        if weighted % 8 == 1:
+            worst = max(worst, O.dt / stability.scene_critical_dt(O))
+    print(f"{weighted} steps set by the weighted bound; its undamped limit over the plain rows' up to {max(gains):.3f}; "
+          f"worst dt/exact {worst:.3f}")
+    assert weighted > 20 and all(g >= 1 - 1e-12 for g in gains)
+    assert max(gains) > 1.05
+    assert 0 < worst <= 1, worst

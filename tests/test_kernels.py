@@ -1,9 +1,7 @@
 # yade-nsd - SPDX-License-Identifier: GPL-2.0-or-later
 """The C++ physics kernels alone (module _nsd_kernels) against independent scipy computations."""
 import math
-import random
 
-import numpy as np
 import pytest
 
 import _nsd_kernels as K

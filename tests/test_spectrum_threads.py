@@ -123,6 +123,7 @@ def test_later_sweeps_over_the_bodies_in_contact_are_bit_identical_on_threads(do
     e2 = estimates(scale, dofs, contacts, 2, updates=3, parts=2, tol=1e-9)
     assert [e[9] for e in e2] == [2] * 3
     assert all(e[5] > 2 for e in e1)  # later sweeps were made
+    assert any(e[14] == 3 for e in e1)  # and the weighted bound's (the threaded path's |B| sweeps compared too)
     assert_same(e1, e2)
 
 
@@ -134,8 +135,8 @@ def test_own_rows_of_a_distributed_scene_and_the_bound_first_are_bit_identical_o
     e2 = estimates(scale, 3, contacts, 2, owned=owned, boundsFirst=True)
     assert [e[9] for e in e2] == [2] * 4
     assert all(e[10] == e[3] and e[11] == e[4] for e in e1)  # bounds() gives the estimate's plain bound
-    # and the weighted one, where the iteration did not converge, is never looser
-    assert all(e[12] <= e[3] and e[13] >= e[4] > 0 for e in e1)
+    # weighted (3 sweeps of |B|) exactly where the iteration did not converge
+    assert all(e[14] == (0 if e[6] else 3) for e in e1) and any(e[14] == 3 for e in e1)
     assert_same(e1, e2)
     full = estimates(scale, 3, contacts, 1)
     assert full[0][3] >= e1[0][3] and full[0][0] != e1[0][0]  # the own rows alone: another estimate

@@ -58,7 +58,7 @@ namespace {
 void ContactSpectrum::reset(int nBodies, int dofsPerBody)
 {
 	dofs     = dofsPerBody;
-	prepared = false;
+	prepared = termsValid = weighted = false;
 	s.assign(size_t(nBodies) * dofs, 0.);
 	frameOf.clear();
 	frames.clear();
@@ -490,24 +490,22 @@ bool ContactSpectrum::weightedRows(const std::vector<double>* x, const std::vect
 {
 	// the largest ratio of K~'s rows over the own rows; the smallest per-row root as the largest of its negatives (0:
 	// none); the rows of the active bodies only (the others are 0). A row with terms and no weight bounds nothing.
-	double m[3] = { 0., 0., 0. };
+	// (m[1] starts at -inf: no root yet; m[2]: a row that bounds nothing, so no bound at all)
+	double m[3] = { 0., -std::numeric_limits<double>::infinity(), 0. };
 	forDofs(false, [&](size_t i) {
 		if (!owned(i) || !(rowK[i] > 0. || rowC[i] > 0.)) return;
 		const double w = x ? (*x)[i] : 1.;
-		if (!(w > 0.)) {
+		const double a = rk[i] / w, c = rc[i] / w;
+		const double h = dampedRoot(a, c);
+		if (!(w > 0. && std::isfinite(a) && std::isfinite(c) && h > 0.)) {
 			m[2] = 1.;
 			return;
 		}
-		const double a = rk[i] / w, c = rc[i] / w;
-		m[0]           = std::max(m[0], a);
-		const double h = dampedRoot(a, c);
-		if (m[1] == 0. || -h > m[1]) m[1] = -h;
+		m[0] = std::max(m[0], a);
+		m[1] = std::max(m[1], -h);
 	});
-	if (dist) {
-		if (m[1] == 0.) m[1] = -std::numeric_limits<double>::infinity();
-		dist->max(m, 3);
-		if (std::isinf(m[1])) m[1] = 0.;
-	}
+	if (dist) dist->max(m, 3);
+	if (std::isinf(m[1])) m[1] = 0.;
 	lambda  = m[0];
 	dtBound = -m[1];
 	return m[2] == 0. && std::isfinite(lambda) && std::isfinite(dtBound);
@@ -527,20 +525,22 @@ void ContactSpectrum::weightedBounds()
 		// the next weights over their largest entry (the ratios do not depend on the scale)
 		const double h    = certified.dtBound;
 		double       zmax = 0.;
-		forDofs(true, [&](size_t i) {
+		// (the dofs of the bodies some term touches: no term reads the others, no row of theirs is read)
+		forDofs(false, [&](size_t i) {
 			wgt[i] = h * h * (*k)[i] + 2. * h * (*c)[i];
 			if (owned(i)) zmax = std::max(zmax, wgt[i]);
 		});
 		zmax = reducedMax(zmax);
 		if (!(zmax > 0. && std::isfinite(zmax))) break;
-		forDofs(true, [&](size_t i) { wgt[i] /= zmax; });
+		forDofs(false, [&](size_t i) { wgt[i] /= zmax; });
 		if (dist) dist->exchange(wgt, dofs);
-		if (dofs == 6) sweepT<6, true>(wgt, true);
+		const bool all = yK.size() != s.size() || yC.size() != s.size(); // (the active bodies' rows, once sized)
+		if (dofs == 6) sweepT<6, true>(wgt, all);
 		else
-			sweepT<3, true>(wgt, true);
+			sweepT<3, true>(wgt, all);
 		double lambda, dtBound;
-		++certified.sweeps;
 		if (!weightedRows(&wgt, yK, yC, lambda, dtBound)) break;
+		++certified.sweeps;
 		certified.gershgorin = std::min(certified.gershgorin, lambda);
 		certified.dtBound    = std::max(certified.dtBound, dtBound);
 		k                    = &yK;
@@ -624,14 +624,19 @@ void ContactSpectrum::prepare()
 	}
 	if (blocked) activeBlocks();
 	// the plain rows until weightedBounds
-	weightedRows(nullptr, rowK, rowC, plain.gershgorin, plain.dtBound);
-	certified = plain;
-	weighted  = false;
+	if (!weightedRows(nullptr, rowK, rowC, plain.gershgorin, plain.dtBound)) { // a row that bounds nothing: no bound
+		plain.gershgorin = std::numeric_limits<double>::infinity();
+		plain.dtBound    = 0.;
+	}
+	certified  = plain;
+	weighted   = false;
+	termsValid = true;
 	prepared       = true;
 }
 
 ContactSpectrum::Estimate ContactSpectrum::weightedAgain()
 {
+	if (!termsValid) prepare();
 	if (!weighted) weightedBounds();
 	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
 	rowBounds(est);

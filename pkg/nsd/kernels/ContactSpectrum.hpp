@@ -100,7 +100,8 @@ public:
 	// (weightedBounds; kept for these contacts - an iteration that does not converge makes them). A powerIteration
 	// after it on the same contacts uses the terms it built (no second ordering or build).
 	Estimate bounds(bool weighting = false);
-	// After bounds() or powerIteration() on the same contacts (no reset since): the weighted bounds (made once)
+	// The weighted bounds of the contacts of the last bounds() or powerIteration() (made once; the contacts read again
+	// after a reset)
 	Estimate weightedAgain();
 
 private:
@@ -148,14 +149,15 @@ private:
 	void   ownRows(); // own: per dof, whether this process owns its body (empty without a Distribution)
 	double normalise(std::vector<double>& x);
 	void   sweep(bool all);
-	void   rowBounds(Estimate& est) const; // the certified bounds of the current terms (weightedBounds)
+	void   rowBounds(Estimate& est) const; // the plain and the weighted bounds of the current terms into est
 	// The certified bounds of the plain rows (prepare) and the weighted ones (weightedBounds; the plain ones until
 	// then): gershgorin and dtBound of Estimate; wgt the weights of the last sweep
 	struct Certified {
 		double gershgorin = 0., dtBound = 0.;
 		int    sweeps = 0; // of the weighted rows (0: the plain ones)
 	} plain, certified;
-	bool                weighted = false; // certified holds the weighted rows' bounds
+	bool                weighted   = false; // certified holds the weighted rows' bounds
+	bool                termsValid = false; // the terms are of the current contacts (prepare; reset clears it)
 	std::vector<double> wgt;
 	static constexpr int WEIGHT_SWEEPS = 3;
 	void                weightedBounds();

@@ -168,8 +168,6 @@ void DepthTimeStepper::installCollector()
 	}
 }
 
-long DepthTimeStepper::latestLoopIter() const { return engines.loopsBefore > 0 ? scene->iter : scene->iter - 1; }
-
 bool DepthTimeStepper::beforeCollectingLoop() const
 {
 	// read from the engine list, not inferred from iteration numbers
@@ -330,7 +328,7 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	const auto est    = spectrum.powerIteration(sweepsNow, tolerance, residualTolerance, distrusting ? 0 : jumpAt);
 	if (!(est.gershgorin > 0)) return {};
 	sweptOnce    = true;
-	dtGershgorin = 2 / std::sqrt(est.weightedGershgorin); // the tightest bound (the plain one unless weighted)
+	dtGershgorin = 2 / std::sqrt(est.gershgorin);
 	boundSweeps  = est.boundSweeps;
 	sweeps       = est.sweeps;
 	converged    = est.converged;
@@ -355,9 +353,11 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	if (converged) return dampingReported({ est.dt, "spectral" }, dtSpectral); // the damped limit itself (any mix of damping)
 	// its certified lower bound, the weighted one (made by the iteration if it did not converge, else here)
 	const auto w = est.boundSweeps > 0 ? est : spectrum.weightedAgain();
-	dtGershgorin = 2 / std::sqrt(w.weightedGershgorin);
+	dtWeighted   = 2 / std::sqrt(w.weightedGershgorin);
 	boundSweeps  = w.boundSweeps;
-	return dampingReported({ w.weightedDtBound, "gershgorin" }, dtGershgorin);
+	Limit l      = dampingReported({ w.weightedDtBound, "gershgorin" }, dtWeighted);
+	l.weighted   = l.ofContacts; // (compared with weighted bounds only: planWindow)
+	return l;
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
@@ -368,7 +368,6 @@ DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
 	Limit l       = dampingReported({ est.dtBound, "gershgorin" }, dtGershgorin);
 	l.bound       = l.ofContacts;
 	estimateBound = l.dt;
-	plainUndamped = dtGershgorin;
 	return l;
 }
 
@@ -376,9 +375,9 @@ DepthTimeStepper::Limit DepthTimeStepper::weightedCriterion()
 {
 	const auto est = spectrum.bounds(true);
 	if (!(est.weightedGershgorin > 0)) return {};
-	dtGershgorin  = 2 / std::sqrt(est.weightedGershgorin);
+	dtWeighted    = 2 / std::sqrt(est.weightedGershgorin);
 	boundSweeps   = est.boundSweeps;
-	Limit l       = dampingReported({ est.weightedDtBound, "gershgorin" }, dtGershgorin);
+	Limit l       = dampingReported({ est.weightedDtBound, "gershgorin" }, dtWeighted);
 	l.weighted    = l.ofContacts;
 	return l;
 }
@@ -431,7 +430,7 @@ void DepthTimeStepper::resetReport()
 
 void DepthTimeStepper::resetEstimateReport()
 {
-	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtSpectral = residual = estimateBound = plainUndamped = NaN;
+	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtWeighted = dtSpectral = residual = estimateBound = NaN;
 	boundSweeps   = 0;
 	zeta          = 0;
 	dampingFactor = 1;
@@ -548,7 +547,7 @@ void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool add
 	if (std::isfinite(limit.dt)) { // (never after invalid contacts: limit stays NaN)
 		step          = estimatedStep(limit);
 		// and so do contacts as stiff as the overburden makes them (the next update's collisions lift the cap)
-		if (startUp && fromContacts) startUp = !loadCarried(converged ? dtSpectral : dtGershgorin);
+		if (startUp && fromContacts) startUp = !loadCarried(certifiedUndamped());
 		applyStep(step);
 		// a collision sets s.collision in its own subdomain only: the start-up goes on wherever it does on one
 		const bool anyStartUp = globalMax(startUp ? 1 : 0) > 0;
@@ -559,12 +558,12 @@ void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool add
 	}
 	const WindowRef last = limit.bound ? boundRef : limit.weighted ? weightedRef : iteratedRef;
 	estimateLimit = limit.dt;
-	estimateUndamped = fromContacts ? (converged ? dtSpectral : dtGershgorin) : NaN;
+	estimateUndamped = fromContacts ? certifiedUndamped() : NaN;
 	estimateIter   = scene->iter;
 	estimateBodies = scene->bodies->size();
 	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, estimateUndamped, last.undamped);
 	if (limit.ofContacts) {
-		boundRef = { estimateBound, plainUndamped, estimateIter };
+		boundRef = { estimateBound, dtGershgorin, estimateIter };
 		if (limit.weighted) weightedRef = { limit.dt, estimateUndamped, estimateIter };
 		else if (!limit.bound) iteratedRef = { limit.dt, estimateUndamped, estimateIter };
 	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts

@@ -58,7 +58,6 @@ class DepthTimeStepper : public TimeStepper {
 	void                 rayleighAndDepth(const Vector3r& g);
 	ContactBatch         scanContacts(); // every real interaction's, when the loop did not collect them
 	bool                 takeCollected(ContactBatch& batch); // the collector's contacts, if they are for this update
-	long                 latestLoopIter() const; // the iteration of the InteractionLoop this update follows
 	// the mass scaling of the bodies the gathered contacts touch, and with all the others' (an iteration reads them)
 	void                 gatherBodies(bool rotations, bool all = false);
 	void                 scaleBody(const Body& b, bool rotations, bool exactAspherical, double amplified);
@@ -70,8 +69,8 @@ class DepthTimeStepper : public TimeStepper {
 	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
 	Limit                fullLimit();             // the contacts' bound, else the a-priori one (dt NaN: none)
 	// the step of an update: of the contacts' bound if something else (growth cap, collision) sets it below
-	// safety x that bound (a larger limit cannot change it: no sweep), else of the weighted bound if something else
-	// sets it below that one, else of the power iteration
+	// safety x that bound (a larger limit cannot change it: no sweep), else, while the iteration is distrusted, of
+	// the weighted bound if something else sets it below that one, else of the power iteration
 	Step                 estimatedStep(Limit& limit);
 	// the update: the contacts collected (null: scanned), their limit and step, and the next window
 	void                 estimate(ContactBatch* collected, Real dtBefore, bool added);
@@ -115,7 +114,8 @@ class DepthTimeStepper : public TimeStepper {
 	};
 	WindowRef            boundRef, weightedRef, iteratedRef;
 	Real                 estimateBound = NaN; // the certified bound of the current estimate (boundCriterion)
-	Real                 plainUndamped = NaN; // its undamped limit (boundCriterion; dtGershgorin reports the tightest bound)
+	// the contacts' undamped limit of this update: the spectral one if converged, else the tightest bound's
+	Real                 certifiedUndamped() const { return converged ? dtSpectral : std::isfinite(dtWeighted) ? dtWeighted : dtGershgorin; }
 	bool                 autoDue();               // automatic interval: whether this step needs an update
 	bool                 updateDue = false;       // isActivated's decision for action(): an update (else only StepChange's correction)
 	std::set<std::string>      warnedUnread; // the classes unreadDamping has been logged for
@@ -199,8 +199,9 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		((Real,dtRayleigh,NaN,(Attr::readonly|Attr::noSave),"Rayleigh criterion of the last update [s] (NaN if not computed)."))
 		((Real,dtDepth,NaN,(Attr::readonly|Attr::noSave),"Gravity-depth criterion of the last update [s] (NaN if not computed)."))
 		((Real,depthLoad,NaN,(Attr::readonly|Attr::noSave),"Overburden W per bottom particle used by the depth criterion [N]."))
-		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the certified bound (Gershgorin rows, weighted where the plain ones would set the step: boundSweeps), without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
-		((int,boundSweeps,0,(Attr::readonly|Attr::noSave),"Sweeps of |B| that weighted the Gershgorin rows in the last update (0: the plain rows, which something else kept the step below)."))
+		((Real,dtGershgorin,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the Gershgorin bound (its plain rows), without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
+		((Real,dtWeighted,NaN,(Attr::readonly|Attr::noSave),"The same from the Gershgorin rows weighted by boundSweeps sweeps of |B| (a certified bound at or above dtGershgorin; NaN if not made: docs/physics.md §8) [s]."))
+		((int,boundSweeps,0,(Attr::readonly|Attr::noSave),"Sweeps of |B| that weighted the Gershgorin rows in the last update (0: none made - the plain rows did not set the step, or the iteration converged and is trusted)."))
 		((Real,dtSpectral,NaN,(Attr::readonly|Attr::noSave),"Contact criterion from the power iteration, without the contacts' dashpots (NewtonIntegrator's damping included) [s] (NaN if not computed)."))
 		((Real,zeta,0,(Attr::readonly|Attr::noSave),"Equivalent damping ratio of the damping factor $\\sqrt{1+\\zeta^2}-\\zeta$."))
 		((Real,dampingFactor,1,(Attr::readonly|Attr::noSave),"Damped criterion over the undamped one (1: no damping)."))
@@ -228,7 +229,7 @@ Damping read: NSD, Hertz-Mindlin (``betan``, ``betas``, ``beta``), ViscElPhys; a
 		,
 		/*ctor*/ timeStepUpdateInterval = 0;,
 		.add_property("timeStepUpdateInterval",&DepthTimeStepper::getInterval,&DepthTimeStepper::setInterval,"Update interval in steps (>= 1), or 0 (the default): automatic.")
-		.add_property("nextUpdate",&DepthTimeStepper::getNextUpdate,"The iteration of the next update at the latest (-1 before the first; bodies added or a periodic cell's ramp update sooner).")
+		.add_property("nextUpdate",&DepthTimeStepper::getNextUpdate,"The iteration of the next update at the latest (-1 before the first; bodies added, a periodic cell's ramp, O.resetTime() or the first contacts after a first update without any update sooner).")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
