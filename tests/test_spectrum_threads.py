@@ -246,3 +246,27 @@ def test_the_weighted_bound_is_certified_and_tighter_than_the_gershgorin_rows(do
     assert est[3] == pytest.approx(plain_lam, rel=1e-12) and est[4] == pytest.approx(plain_h, rel=1e-12)
     assert lam <= plain_lam * (1 + 1e-12) and h >= plain_h * (1 - 1e-12)
     assert h > 1.02 * plain_h and lam < 0.98 * plain_lam
+
+
+@pytest.mark.parametrize("dofs", [3, 6])
+def test_the_weighted_bound_holds_on_disconnected_parts_and_blocked_dofs(dofs):
+    """Two lattices that no contact joins, one 10^6 times softer than the other (its weights fall by about that much a
+    sweep), and single blocked dofs of moving bodies (scale 0): the weighted bound still bounds lambda_max(K~) from
+    above and keeps lambda_max(h^2 K~ + 2h C~) <= 4 at its step bound h (scipy), and is no looser than the plain rows."""
+    stiff_scale, stiff = lattice(4, dofs, seed=5)
+    soft_scale, soft = lattice(4, dofs, seed=6)
+    nb = len(stiff_scale) // dofs
+    soft = [(b1 + nb, b2 + nb, n, kn * 1e-6, ks * 1e-6, cn * 1e-3, cs * 1e-3, a1, a2)
+            for b1, b2, n, kn, ks, cn, cs, a1, a2 in soft]
+    scale = stiff_scale + soft_scale
+    for i in range(1, len(scale), 7 * dofs + 1):  # a blocked dof here and there
+        scale[i] = 0.0
+    contacts = stiff + soft
+    A = assembled_pair(scale, dofs, contacts)
+    top = spl.eigsh(A["K"], k=1, which="LA", tol=1e-12)[0][0]
+    est = K.spectrumEstimates(scale, dofs, contacts, 1, 2, 1e-15, 1e-15, 0.0, 1, 1)[0]
+    assert est[14] == 3
+    lam, h = est[12], est[13]
+    assert lam >= top * (1 - 1e-12) and lam <= est[3] * (1 + 1e-12) and h >= est[4] * (1 - 1e-12)
+    B = h * h * A["K"] + 2 * h * A["C"]
+    assert spl.eigsh(B, k=1, which="LA", tol=1e-12)[0][0] <= 4 * (1 + 1e-12)

@@ -184,4 +184,5 @@ def test_at_interval_10_each_update_reads_the_loop_before_it(yade, position):
         if ts.updates > updates:
             updates = ts.updates
             assert ts.contactSource == "loop", O.iter
+            assert ts.nextUpdate == (O.iter - 1) // 10 * 10 + 10  # (the update ran at O.iter - 1)
     assert ts.collections - collections == 6
