@@ -149,26 +149,7 @@ def test_small_scene_runs_serially():
 
 def assembled(scale, dofs, contacts):
     """M^-1/2 K M^-1/2 assembled from the contacts' directions (tangents as ContactSpectrum's: any orthonormal pair)."""
-    s = np.array(scale)
-    rows, cols, vals = [], [], []
-    for b1, b2, n, kn, ks, _, _, a1, a2 in contacts:
-        n = np.array(n)
-        dirs = [(n, kn)]
-        if dofs == 6 and ks > 0:
-            t = np.cross(n, [1, 0, 0] if abs(n[0]) < 0.9 else [0, 1, 0])
-            t /= np.linalg.norm(t)
-            dirs += [(t, ks), (np.cross(n, t), ks)]
-        idx = [b1 * dofs + a for a in range(dofs)] + [b2 * dofs + a for a in range(dofs)]
-        for e, k in dirs:
-            w = list(e) + (list(np.cross(a1, e)) if dofs == 6 else [])
-            w += list(-e) + (list(-np.cross(a2, e)) if dofs == 6 else [])
-            sw = s[idx] * np.array(w)
-            for p in range(len(idx)):
-                for q in range(len(idx)):
-                    rows.append(idx[p])
-                    cols.append(idx[q])
-                    vals.append(k * sw[p] * sw[q])
-    return sps.csr_matrix((vals, (rows, cols)), shape=(len(s), len(s)))
+    return assembled_pair(scale, dofs, contacts)["K"]
 
 
 @pytest.mark.parametrize("dofs,m", [(3, 4), (3, 12), (6, 4), (6, 9)])

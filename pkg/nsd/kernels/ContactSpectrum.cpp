@@ -477,13 +477,15 @@ double ContactSpectrum::normalise(std::vector<double>& x)
 	return nn;
 }
 
-void ContactSpectrum::sweep(bool all)
+template <bool Abs> void ContactSpectrum::sweepOf(std::vector<double>& x, bool all)
 {
-	if (dist) dist->exchange(v, dofs);
-	if (dofs == 6) sweepT<6, false>(v, all);
+	if (dist) dist->exchange(x, dofs); // (the copies' entries from their owners)
+	if (dofs == 6) sweepT<6, Abs>(x, all);
 	else
-		sweepT<3, false>(v, all);
+		sweepT<3, Abs>(x, all);
 }
+
+void ContactSpectrum::sweep(bool all) { sweepOf<false>(v, all); }
 
 bool ContactSpectrum::weightedRows(const std::vector<double>* x, const std::vector<double>& rk, const std::vector<double>& rc, double& lambda,
                                    double& dtBound)
@@ -533,11 +535,7 @@ void ContactSpectrum::weightedBounds()
 		zmax = reducedMax(zmax);
 		if (!(zmax > 0. && std::isfinite(zmax))) break;
 		forDofs(false, [&](size_t i) { wgt[i] /= zmax; });
-		if (dist) dist->exchange(wgt, dofs);
-		const bool all = yK.size() != s.size() || yC.size() != s.size(); // (the active bodies' rows, once sized)
-		if (dofs == 6) sweepT<6, true>(wgt, all);
-		else
-			sweepT<3, true>(wgt, all);
+		sweepOf<true>(wgt, yK.size() != s.size() || yC.size() != s.size()); // (the active bodies' rows, once sized)
 		double lambda, dtBound;
 		if (!weightedRows(&wgt, yK, yC, lambda, dtBound)) break;
 		++certified.sweeps;
@@ -631,25 +629,28 @@ void ContactSpectrum::prepare()
 	certified  = plain;
 	weighted   = false;
 	termsValid = true;
-	prepared       = true;
+	prepared   = true;
+}
+
+ContactSpectrum::Estimate ContactSpectrum::certifiedOnly() const
+{
+	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
+	rowBounds(est);
+	return est;
 }
 
 ContactSpectrum::Estimate ContactSpectrum::weightedAgain()
 {
 	if (!termsValid) prepare();
 	if (!weighted) weightedBounds();
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
-	rowBounds(est);
-	return est;
+	return certifiedOnly();
 }
 
 ContactSpectrum::Estimate ContactSpectrum::bounds(bool weighting)
 {
 	if (!prepared) prepare();
 	if (weighting && !weighted) weightedBounds();
-	Estimate est { 0., 0., 0., 0., 0., 0, false, false, false, team };
-	rowBounds(est);
-	return est;
+	return certifiedOnly();
 }
 
 ContactSpectrum::Estimate ContactSpectrum::powerIteration(int maxSweeps, double tol, double residualTol, double seedAbove)

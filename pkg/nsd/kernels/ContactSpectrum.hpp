@@ -148,8 +148,11 @@ private:
 	bool   startVector();
 	void   ownRows(); // own: per dof, whether this process owns its body (empty without a Distribution)
 	double normalise(std::vector<double>& x);
-	void   sweep(bool all);
+	void   sweep(bool all); // sweepOf the eigenvector estimate v
+	// yK = K~x, yC = C~x (Abs: |K~| x, |C~| x of the terms' magnitudes), the copies' entries of x taken first
+	template <bool Abs> void sweepOf(std::vector<double>& x, bool all);
 	void   rowBounds(Estimate& est) const; // the plain and the weighted bounds of the current terms into est
+	Estimate certifiedOnly() const;        // an estimate of those bounds alone (lambda, dt 0; sweeps 0)
 	// The certified bounds of the plain rows (prepare) and the weighted ones (weightedBounds; the plain ones until
 	// then): gershgorin and dtBound of Estimate; wgt the weights of the last sweep
 	struct Certified {

@@ -352,12 +352,7 @@ DepthTimeStepper::Limit DepthTimeStepper::contactCriterion()
 	residual = est.residual;
 	if (converged) return dampingReported({ est.dt, "spectral" }, dtSpectral); // the damped limit itself (any mix of damping)
 	// its certified lower bound, the weighted one (made by the iteration if it did not converge, else here)
-	const auto w = est.boundSweeps > 0 ? est : spectrum.weightedAgain();
-	dtWeighted   = 2 / std::sqrt(w.weightedGershgorin);
-	boundSweeps  = w.boundSweeps;
-	Limit l      = dampingReported({ w.weightedDtBound, "gershgorin" }, dtWeighted);
-	l.weighted   = l.ofContacts; // (compared with weighted bounds only: planWindow)
-	return l;
+	return weightedLimit(est.boundSweeps > 0 ? est : spectrum.weightedAgain());
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
@@ -374,11 +369,15 @@ DepthTimeStepper::Limit DepthTimeStepper::boundCriterion()
 DepthTimeStepper::Limit DepthTimeStepper::weightedCriterion()
 {
 	const auto est = spectrum.bounds(true);
-	if (!(est.weightedGershgorin > 0)) return {};
-	dtWeighted    = 2 / std::sqrt(est.weightedGershgorin);
-	boundSweeps   = est.boundSweeps;
-	Limit l       = dampingReported({ est.weightedDtBound, "gershgorin" }, dtWeighted);
-	l.weighted    = l.ofContacts;
+	return est.weightedGershgorin > 0 ? weightedLimit(est) : Limit();
+}
+
+DepthTimeStepper::Limit DepthTimeStepper::weightedLimit(const nsd::ContactSpectrum::Estimate& w)
+{
+	dtWeighted  = 2 / std::sqrt(w.weightedGershgorin);
+	boundSweeps = w.boundSweeps;
+	Limit l     = dampingReported({ w.weightedDtBound, "gershgorin" }, dtWeighted);
+	l.weighted  = l.ofContacts; // (compared with weighted bounds only: planWindow)
 	return l;
 }
 
@@ -426,10 +425,6 @@ void DepthTimeStepper::resetReport()
 	dtCollision = collisionSpeed = collisionSteps = collisionRestitution = NaN;
 	collisionPair   = Vector2i(-1, -1);
 	collisionSource = "";
-}
-
-void DepthTimeStepper::resetEstimateReport()
-{
 	dtRayleigh = dtDepth = depthLoad = dtGershgorin = dtWeighted = dtSpectral = residual = estimateBound = NaN;
 	boundSweeps   = 0;
 	zeta          = 0;
@@ -521,7 +516,6 @@ void DepthTimeStepper::computeTimeStep(Scene*)
 
 void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool added)
 {
-	resetEstimateReport();
 	const ContactBatch batch = collected ? std::move(*collected) : scanContacts();
 	impacts                  = batch.impacts;
 	unreadDamping            = batch.unreadPhys;
@@ -557,17 +551,17 @@ void DepthTimeStepper::estimate(ContactBatch* collected, Real dtBefore, bool add
 		}
 	}
 	const WindowRef last = limit.bound ? boundRef : limit.weighted ? weightedRef : iteratedRef;
-	estimateLimit = limit.dt;
-	estimateUndamped = fromContacts ? certifiedUndamped() : NaN;
-	estimateIter   = scene->iter;
-	estimateBodies = scene->bodies->size();
-	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, estimateUndamped, last.undamped);
+	estimateLimit        = limit.dt;
+	estimateBodies       = scene->bodies->size();
+	const Real undamped  = fromContacts ? certifiedUndamped() : NaN;
+	planWindow(limit.dt, last.dt, last.iter, dtBefore, !contactError.empty() || added, undamped, last.undamped);
+	// (lastIter: this update's iteration)
 	if (limit.ofContacts) {
-		boundRef = { estimateBound, dtGershgorin, estimateIter };
-		if (limit.weighted) weightedRef = { limit.dt, estimateUndamped, estimateIter };
-		else if (!limit.bound) iteratedRef = { limit.dt, estimateUndamped, estimateIter };
+		boundRef = { estimateBound, dtGershgorin, lastIter };
+		if (limit.weighted) weightedRef = { limit.dt, undamped, lastIter };
+		else if (!limit.bound) iteratedRef = { limit.dt, undamped, lastIter };
 	} else // the a-priori limit: compared with whatever comes next, as any limit before contacts
-		boundRef = weightedRef = iteratedRef = { limit.dt, NaN, estimateIter };
+		boundRef = weightedRef = iteratedRef = { limit.dt, NaN, lastIter };
 }
 
 DepthTimeStepper::Limit DepthTimeStepper::fullLimit()

@@ -65,6 +65,7 @@ class DepthTimeStepper : public TimeStepper {
 	Limit                boundCriterion();        // the gathered contacts' certified one (Gershgorin on the damped B(h))
 	Limit                contactCriterion();      // the gathered contacts' power iteration (its bound if not converged)
 	Limit                weightedCriterion();     // the certified bound from weighted rows (tighter, a few sweeps of |B|)
+	Limit                weightedLimit(const nsd::ContactSpectrum::Estimate& w); // that bound of w, reported (dtWeighted)
 	Limit                dampingReported(Limit l, Real undamped); // l.by "+damping" and dampingFactor, zeta if damping lowers it
 	Limit                aprioriCriterion();      // Rayleigh, depth, a material's contact time
 	Limit                fullLimit();             // the contacts' bound, else the a-priori one (dt NaN: none)
@@ -81,11 +82,9 @@ class DepthTimeStepper : public TimeStepper {
 	void                 applyStep(const Step& s);     // O.dt and the report of that step
 	Real                 growthReference() const; // the step the growth cap multiplies: the previous one, else the a-priori one
 	void                 setSceneStep(Real dt);   // O.dt = dt (StepChange recorded)
-	void                 resetReport();           // the update's report attributes to none
-	void                 resetEstimateReport();   // and the estimate's (dtSpectral, sweeps...)
+	void                 resetReport();           // the update's report attributes to none (dtSpectral, sweeps... too)
 	bool                 fromContacts = false; // the last update's criterion came from the contacts
 	Real                 estimateDamping = 0;    // NewtonIntegrator's damping it was computed with (gatherBodies)
-	long                 estimateIter   = -1;    // its iteration
 	size_t               estimateBodies = 0;
 	long                 lastIter = -1; // iteration of the last update
 	long                 growthSteps = 1; // the steps the growth cap of this update allows maxGrowth for
@@ -104,7 +103,6 @@ class DepthTimeStepper : public TimeStepper {
 	bool                 growthCapped = false; // the last step tried was held by maxGrowth
 	long                 horizonSteps() const { return timeStepUpdateInterval > 0 ? long(timeStepUpdateInterval) : horizon; }
 	void                 planWindow(Real limit, Real ref, long refIter, Real dtBefore, bool restart, Real undamped = NaN, Real undampedRef = NaN); // the next window (automatic)
-	Real                 estimateUndamped = NaN; // the last estimate's undamped limit
 	// what the automatic interval compares an estimate's limit with: the last one of the same kind (a bound with
 	// a bound, a weighted bound with a weighted one, an iterated limit with an iterated one: a bound after an
 	// iteration is no fall of the limit)
